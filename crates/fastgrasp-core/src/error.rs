@@ -1,0 +1,44 @@
+//! The error type every FastGrasp crate returns: each variant names the input and the fix.
+
+use std::path::PathBuf;
+
+/// Errors with enough context for a person to fix the input.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A configuration value is out of range or inconsistent.
+    #[error("invalid config `{key}`: {msg}")]
+    Config { key: String, msg: String },
+    /// A file could not be read or parsed.
+    #[error("cannot read {path}: {msg}")]
+    Input { path: PathBuf, msg: String },
+    /// A MuJoCo model failed to compile.
+    #[error("MuJoCo model `{name}` failed to compile: {msg}")]
+    Model { name: String, msg: String },
+    /// A numeric input was NaN or infinite.
+    #[error("non-finite value in {what}: {msg}")]
+    NonFinite { what: String, msg: String },
+    /// Any other failure, with its context.
+    #[error("{0}")]
+    Other(String),
+    /// An I/O error with the path involved.
+    #[error("I/O error on {path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+impl Error {
+    /// Shorthand for [`Error::Config`].
+    pub fn config(key: impl Into<String>, msg: impl Into<String>) -> Self {
+        Error::Config { key: key.into(), msg: msg.into() }
+    }
+    /// Shorthand for [`Error::Io`].
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io { path: path.into(), source }
+    }
+}
+
+/// Result alias over [`Error`].
+pub type Result<T> = std::result::Result<T, Error>;

@@ -1,0 +1,22 @@
+//! Subcommand modules: each has `Args` (clap) and `run(Args) -> anyhow::Result<Output>`.
+
+pub mod sim;
+
+/// What a subcommand returns: a human summary (stderr) and the JSON object (last stdout line).
+pub struct Output {
+    pub json: bool,
+    pub human: String,
+    pub value: serde_json::Value,
+}
+
+/// Print a command's output: human text to stderr, then the JSON line when asked.
+pub fn emit(out: &Output) {
+    if !out.human.is_empty() {
+        eprintln!("{}", out.human);
+    }
+    if out.json {
+        println!("{}", out.value);
+    } else if out.human.is_empty() {
+        println!("{:#}", out.value);
+    }
+}

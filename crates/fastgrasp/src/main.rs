@@ -1,0 +1,37 @@
+//! `fastgrasp`: one binary, one subcommand per job. Every subcommand takes `--json` and then
+//! prints exactly one JSON object as its last stdout line (scripts rely on it); human-readable
+//! progress goes to stderr. Errors exit non-zero with a message naming the input and the fix.
+
+mod cmd;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(name = "fastgrasp", version, about = "Fast dexterous grasping with a mobile manipulator (MuJoCo, CPU)")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Simulation tools: rollout, bench, snapshot.
+    Sim(cmd::sim::Args),
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Sim(a) => cmd::sim::run(a),
+    };
+    match result {
+        Ok(out) => cmd::emit(&out),
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            if std::env::args().any(|a| a == "--json") {
+                println!("{}", serde_json::json!({"ok": false, "error": format!("{e:#}")}));
+            }
+            std::process::exit(1);
+        }
+    }
+}
