@@ -1,11 +1,13 @@
 //! FastGrasp core: rotation conventions, poses, seeded RNG streams and the shared error type.
 
 pub mod error;
+pub mod object_model;
 pub mod rng;
 pub mod rotation;
 pub mod vec_env;
 
 pub use error::{Error, Result};
+pub use object_model::{Difficulty, ObjectModel, Split};
 pub use rng::{SeedStream, seeded_rng};
 pub use vec_env::{EpisodeInfo, StepOut, VecEnv};
 pub use rotation::{euler_from_matrix, matrix_from_euler, rot6d_from_matrix, matrix_from_rot6d};
