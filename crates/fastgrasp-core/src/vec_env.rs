@@ -21,6 +21,10 @@ pub struct EpisodeInfo {
     /// Sum over the episode of each weighted reward term, aligned with
     /// [`VecEnv::reward_term_names`].
     pub term_sums: Vec<f64>,
+    /// Object id of the episode (empty for tasks without objects).
+    pub object: String,
+    /// Hand–object offset distance HO.D. (cm) when the task measures it.
+    pub hod_cm: Option<f64>,
 }
 
 /// Output buffers of one batched step. Shapes: `obs`/`terminal_obs` (N·obs_dim),
@@ -71,5 +75,14 @@ pub trait VecEnv: Send {
     /// Names of the reward terms reported in [`EpisodeInfo::term_sums`].
     fn reward_term_names(&self) -> Vec<String> {
         Vec::new()
+    }
+    /// Serialised state of every env (physics, RNG streams, episode counters) so that a run
+    /// resumed from a checkpoint continues bit for bit; `None` when the env cannot do it.
+    fn save_state(&self) -> Option<Vec<u8>> {
+        None
+    }
+    /// Restore a state written by [`VecEnv::save_state`] of an env built the same way.
+    fn load_state(&mut self, _state: &[u8]) -> crate::Result<()> {
+        Err(crate::Error::Other("this VecEnv does not support load_state".into()))
     }
 }
