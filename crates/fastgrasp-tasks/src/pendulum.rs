@@ -27,7 +27,13 @@ pub struct PendulumParams {
 
 impl Default for PendulumParams {
     fn default() -> Self {
-        PendulumParams { max_steps: 200, init_noise: 0.05, max_angle: 0.2, max_cart: 0.95, action_weight: 0.01 }
+        PendulumParams {
+            max_steps: 200,
+            init_noise: 0.05,
+            max_angle: 0.2,
+            max_cart: 0.95,
+            action_weight: 0.01,
+        }
     }
 }
 

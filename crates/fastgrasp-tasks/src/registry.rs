@@ -35,12 +35,18 @@ fn info<T: Task>(t: &T) -> TaskInfo {
 
 /// Every registered task, in a stable order.
 pub fn tasks() -> Vec<TaskInfo> {
-    vec![info(&Pendulum::default()), info(&CartpoleSwingup::default())]
+    vec![
+        info(&Pendulum::default()),
+        info(&CartpoleSwingup::default()),
+    ]
 }
 
 /// The registry entry named `name`.
 pub fn task_info(name: &str) -> Result<TaskInfo> {
-    tasks().into_iter().find(|t| t.name == name).ok_or_else(|| unknown(name))
+    tasks()
+        .into_iter()
+        .find(|t| t.name == name)
+        .ok_or_else(|| unknown(name))
 }
 
 /// Build `num_envs` envs of task `name` (default parameters).
@@ -54,5 +60,8 @@ pub fn make(name: &str, num_envs: usize) -> Result<Box<dyn VecEnv>> {
 
 fn unknown(name: &str) -> Error {
     let names: Vec<&str> = tasks().iter().map(|t| t.name).collect();
-    Error::config("task", format!("unknown task `{name}`; registered: {}", names.join(", ")))
+    Error::config(
+        "task",
+        format!("unknown task `{name}`; registered: {}", names.join(", ")),
+    )
 }

@@ -44,12 +44,18 @@ impl<T: Task> TaskVecEnv<T> {
         if num_envs == 0 {
             return Err(Error::config("num_envs", "must be at least 1"));
         }
-        let model = MjModel::from_xml_string(task.xml())
-            .map_err(|e| Error::Model { name: task.name().into(), msg: format!("{e:?}") })?;
+        let model = MjModel::from_xml_string(task.xml()).map_err(|e| Error::Model {
+            name: task.name().into(),
+            msg: format!("{e:?}"),
+        })?;
         if model.ffi().nu as usize != task.act_dim() {
             return Err(Error::Model {
                 name: task.name().into(),
-                msg: format!("{} actuators but act_dim {}", model.ffi().nu, task.act_dim()),
+                msg: format!(
+                    "{} actuators but act_dim {}",
+                    model.ffi().nu,
+                    task.act_dim()
+                ),
             });
         }
         let model = Arc::new(model);
@@ -63,7 +69,12 @@ impl<T: Task> TaskVecEnv<T> {
                 term_sums: vec![0.0; nterms],
             })
             .collect();
-        Ok(TaskVecEnv { task, model, slots, min_len: 4 })
+        Ok(TaskVecEnv {
+            task,
+            model,
+            slots,
+            min_len: 4,
+        })
     }
 
     /// The task.
@@ -97,8 +108,16 @@ fn step_slot<T: Task>(
     terms: &mut [f64],
 ) -> SlotStep {
     // Validate before MuJoCo sees it: non-finite → 0, then clamp to the [-1, 1] contract.
-    let clamped: Vec<f32> =
-        action.iter().map(|&a| if a.is_finite() { a.clamp(-1.0, 1.0) } else { 0.0 }).collect();
+    let clamped: Vec<f32> = action
+        .iter()
+        .map(|&a| {
+            if a.is_finite() {
+                a.clamp(-1.0, 1.0)
+            } else {
+                0.0
+            }
+        })
+        .collect();
     for (c, &a) in slot.data.ctrl_mut().iter_mut().zip(&clamped) {
         *c = a as f64;
     }
@@ -112,8 +131,17 @@ fn step_slot<T: Task>(
     for (s, t) in slot.term_sums.iter_mut().zip(terms.iter()) {
         *s += t;
     }
-    let unstable = slot.data.qpos().iter().chain(slot.data.qvel()).any(|x| !x.is_finite());
-    let failure = if unstable { Some("unstable") } else { task.failure(&slot.data) };
+    let unstable = slot
+        .data
+        .qpos()
+        .iter()
+        .chain(slot.data.qvel())
+        .any(|x| !x.is_finite());
+    let failure = if unstable {
+        Some("unstable")
+    } else {
+        task.failure(&slot.data)
+    };
     let terminated = failure.is_some();
     let truncated = !terminated && slot.steps >= task.max_steps();
     task.observe(&slot.data, terminal_obs);
@@ -133,7 +161,12 @@ fn step_slot<T: Task>(
         obs.copy_from_slice(terminal_obs);
         None
     };
-    SlotStep { reward: reward as f32, terminated, truncated, episode }
+    SlotStep {
+        reward: reward as f32,
+        terminated,
+        truncated,
+        episode,
+    }
 }
 
 impl<T: Task> VecEnv for TaskVecEnv<T> {
@@ -151,14 +184,21 @@ impl<T: Task> VecEnv for TaskVecEnv<T> {
     }
     fn reset(&mut self, seed: u64, obs: &mut [f32], _critic_obs: &mut [f32]) {
         let d = self.task.obs_dim();
-        assert_eq!(obs.len(), self.slots.len() * d, "obs buffer must be num_envs·obs_dim");
+        assert_eq!(
+            obs.len(),
+            self.slots.len() * d,
+            "obs buffer must be num_envs·obs_dim"
+        );
         let task = &self.task;
-        self.slots.par_iter_mut().zip(obs.par_chunks_mut(d)).enumerate().with_min_len(self.min_len).for_each(
-            |(i, (slot, o))| {
+        self.slots
+            .par_iter_mut()
+            .zip(obs.par_chunks_mut(d))
+            .enumerate()
+            .with_min_len(self.min_len)
+            .for_each(|(i, (slot, o))| {
                 slot.rng = seeded_rng(seed, SeedStream::Reset, i as u64);
                 reset_slot(task, slot, o);
-            },
-        );
+            });
     }
     fn step(&mut self, actions: &[f32], out: &mut StepOut) {
         let (n, d, a) = (self.slots.len(), self.task.obs_dim(), self.task.act_dim());
@@ -194,14 +234,24 @@ impl<T: Task> VecEnv for TaskVecEnv<T> {
         }
     }
     fn reward_term_names(&self) -> Vec<String> {
-        self.task.reward_term_names().iter().map(|s| s.to_string()).collect()
+        self.task
+            .reward_term_names()
+            .iter()
+            .map(|s| s.to_string())
+            .collect()
     }
     fn save_state(&self) -> Option<Vec<u8>> {
         let mut w = Vec::new();
         w.extend_from_slice(STATE_MAGIC);
         put_u64(&mut w, self.slots.len() as u64);
         for s in &self.slots {
-            for x in s.data.qpos().iter().chain(s.data.qvel()).chain(s.data.qacc_warmstart()) {
+            for x in s
+                .data
+                .qpos()
+                .iter()
+                .chain(s.data.qvel())
+                .chain(s.data.qacc_warmstart())
+            {
                 put_f64(&mut w, *x);
             }
             put_f64(&mut w, s.data.time());
@@ -224,7 +274,10 @@ impl<T: Task> VecEnv for TaskVecEnv<T> {
         }
         let n = r.u64().ok_or_else(|| bad("truncated"))? as usize;
         if n != self.slots.len() {
-            return Err(bad(&format!("state has {n} envs, this batch {}", self.slots.len())));
+            return Err(bad(&format!(
+                "state has {n} envs, this batch {}",
+                self.slots.len()
+            )));
         }
         let mut decoded = Vec::with_capacity(n);
         let (nq, nv) = (self.model.ffi().nq as usize, self.model.ffi().nv as usize);
@@ -232,9 +285,17 @@ impl<T: Task> VecEnv for TaskVecEnv<T> {
         for _ in 0..n {
             let vals: Option<Vec<f64>> = (0..nq + 2 * nv + 1).map(|_| r.f64()).collect();
             let vals = vals.ok_or_else(|| bad("truncated"))?;
-            let seed: [u8; 32] = r.take(32).ok_or_else(|| bad("truncated"))?.try_into().unwrap();
+            let seed: [u8; 32] = r
+                .take(32)
+                .ok_or_else(|| bad("truncated"))?
+                .try_into()
+                .unwrap();
             let stream = r.u64().ok_or_else(|| bad("truncated"))?;
-            let word: [u8; 16] = r.take(16).ok_or_else(|| bad("truncated"))?.try_into().unwrap();
+            let word: [u8; 16] = r
+                .take(16)
+                .ok_or_else(|| bad("truncated"))?
+                .try_into()
+                .unwrap();
             let steps = r.u64().ok_or_else(|| bad("truncated"))? as u32;
             let ret = r.f64().ok_or_else(|| bad("truncated"))?;
             let sums: Option<Vec<f64>> = (0..nterms).map(|_| r.f64()).collect();
@@ -242,16 +303,28 @@ impl<T: Task> VecEnv for TaskVecEnv<T> {
             if vals.iter().chain(&sums).any(|x| !x.is_finite()) {
                 return Err(bad("non-finite values"));
             }
-            decoded.push((vals, seed, stream, u128::from_le_bytes(word), steps, ret, sums));
+            decoded.push((
+                vals,
+                seed,
+                stream,
+                u128::from_le_bytes(word),
+                steps,
+                ret,
+                sums,
+            ));
         }
         if r.pos != state.len() {
             return Err(bad("trailing bytes"));
         }
-        for (slot, (vals, seed, stream, word, steps, ret, sums)) in self.slots.iter_mut().zip(decoded) {
+        for (slot, (vals, seed, stream, word, steps, ret, sums)) in
+            self.slots.iter_mut().zip(decoded)
+        {
             slot.data.reset();
             slot.data.qpos_mut().copy_from_slice(&vals[..nq]);
             slot.data.qvel_mut().copy_from_slice(&vals[nq..nq + nv]);
-            slot.data.qacc_warmstart_mut().copy_from_slice(&vals[nq + nv..nq + 2 * nv]);
+            slot.data
+                .qacc_warmstart_mut()
+                .copy_from_slice(&vals[nq + nv..nq + 2 * nv]);
             slot.data.set_time(vals[nq + 2 * nv]);
             slot.data.forward();
             let mut rng = ChaCha8Rng::from_seed(seed);

@@ -14,7 +14,9 @@ fn rollout(env: &mut dyn VecEnv, seed: u64, steps: usize) -> (Vec<f32>, Vec<f32>
     let mut rng = seeded_rng(seed, SeedStream::Policy, 0);
     let (mut all_obs, mut all_rew, mut episodes) = (obs.clone(), Vec::new(), 0);
     for _ in 0..steps {
-        let act: Vec<f32> = (0..n * a).map(|_| rng.random_range(-1.0f32..=1.0)).collect();
+        let act: Vec<f32> = (0..n * a)
+            .map(|_| rng.random_range(-1.0f32..=1.0))
+            .collect();
         env.step(&act, &mut out);
         all_obs.extend_from_slice(&out.obs);
         all_obs.extend_from_slice(&out.terminal_obs);
@@ -23,7 +25,10 @@ fn rollout(env: &mut dyn VecEnv, seed: u64, steps: usize) -> (Vec<f32>, Vec<f32>
             assert!(e.ret.is_finite());
             assert_eq!(e.term_sums.len(), env.reward_term_names().len());
             let sum: f64 = e.term_sums.iter().sum();
-            assert!((sum - e.ret).abs() < 1e-6 * (1.0 + e.ret.abs()), "terms sum to the return");
+            assert!(
+                (sum - e.ret).abs() < 1e-6 * (1.0 + e.ret.abs()),
+                "terms sum to the return"
+            );
         }
         episodes += out.episodes.len();
     }
@@ -37,8 +42,16 @@ fn every_task_resets_and_steps_without_nan() {
         assert_eq!((env.obs_dim(), env.act_dim()), (t.obs_dim, t.act_dim));
         let steps = t.max_steps as usize + 10;
         let (obs, rew, episodes) = rollout(env.as_mut(), 3, steps);
-        assert!(obs.iter().chain(&rew).all(|x| x.is_finite()), "{}: NaN in obs or reward", t.name);
-        assert!(episodes >= 8, "{}: every env ends an episode within max_steps+10 steps", t.name);
+        assert!(
+            obs.iter().chain(&rew).all(|x| x.is_finite()),
+            "{}: NaN in obs or reward",
+            t.name
+        );
+        assert!(
+            episodes >= 8,
+            "{}: every env ends an episode within max_steps+10 steps",
+            t.name
+        );
         // NaN and out-of-range actions are sanitised, not handed to MuJoCo.
         let mut out = StepOut::new(8, t.obs_dim, 0);
         env.step(&vec![f32::NAN; 8 * t.act_dim], &mut out);
@@ -51,7 +64,10 @@ fn every_task_resets_and_steps_without_nan() {
 fn results_do_not_depend_on_thread_count() {
     for t in tasks() {
         let run = |threads: usize| {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
             pool.install(|| {
                 let mut env = make(t.name, 16).unwrap();
                 rollout(env.as_mut(), 11, 120)
@@ -59,8 +75,16 @@ fn results_do_not_depend_on_thread_count() {
         };
         let (o1, r1, _) = run(1);
         let (o2, r2, _) = run(3);
-        assert!(o1.iter().zip(&o2).all(|(a, b)| a.to_bits() == b.to_bits()), "{}", t.name);
-        assert!(r1.iter().zip(&r2).all(|(a, b)| a.to_bits() == b.to_bits()), "{}", t.name);
+        assert!(
+            o1.iter().zip(&o2).all(|(a, b)| a.to_bits() == b.to_bits()),
+            "{}",
+            t.name
+        );
+        assert!(
+            r1.iter().zip(&r2).all(|(a, b)| a.to_bits() == b.to_bits()),
+            "{}",
+            t.name
+        );
     }
 }
 
@@ -82,7 +106,13 @@ fn saved_state_continues_bit_for_bit() {
             assert_eq!(oa.reward, ob.reward);
             assert_eq!(oa.episodes, ob.episodes);
         }
-        assert!(make(t.name, n + 1).unwrap().load_state(&state).is_err(), "size mismatch is refused");
-        assert!(b.load_state(&state[..state.len() - 1]).is_err(), "truncated state is refused");
+        assert!(
+            make(t.name, n + 1).unwrap().load_state(&state).is_err(),
+            "size mismatch is refused"
+        );
+        assert!(
+            b.load_state(&state[..state.len() - 1]).is_err(),
+            "truncated state is refused"
+        );
     }
 }

@@ -1,0 +1,178 @@
+//! Actor-critic module (rsl_rl `ActorCritic`): two MLPs and a state-independent log-std.
+//!
+//! The actor maps normalised observations to the mean of a diagonal Gaussian over actions;
+//! its log-std is one learned vector. The critic maps (critic) observations to V(s).
+//! Weights are drawn from the run's ChaCha stream with PyTorch's `nn.Linear` default
+//! (U(±1/√fan_in) for weights and biases), so a seed fixes the network bit for bit.
+
+use crate::config::{Activation, PolicyConfig};
+use burn::module::{Module, Param};
+use burn::nn::Linear;
+use burn::tensor::activation::{elu, relu, tanh};
+use burn::tensor::{Device, Tensor, TensorData};
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+
+/// A multi-layer perceptron: `Linear → act → … → Linear` (no activation after the last).
+#[derive(Module, Debug)]
+pub struct Mlp {
+    layers: Vec<Linear>,
+    #[module(skip)]
+    activation: Activation,
+}
+
+impl Mlp {
+    /// Sizes `input → hidden… → output`, weights from `rng`.
+    pub fn new(
+        input: usize,
+        hidden: &[usize],
+        output: usize,
+        activation: Activation,
+        rng: &mut ChaCha8Rng,
+        device: &Device,
+    ) -> Self {
+        let mut dims = vec![input];
+        dims.extend_from_slice(hidden);
+        dims.push(output);
+        let layers = dims
+            .windows(2)
+            .map(|w| linear(w[0], w[1], rng, device))
+            .collect();
+        Mlp { layers, activation }
+    }
+
+    /// # Shapes: `x` [B, input] → [B, output].
+    pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {
+        let last = self.layers.len() - 1;
+        let mut x = x;
+        for (i, layer) in self.layers.iter().enumerate() {
+            x = layer.forward(x);
+            if i < last {
+                x = match self.activation {
+                    Activation::Elu => elu(x, 1.0),
+                    Activation::Relu => relu(x),
+                    Activation::Tanh => tanh(x),
+                };
+            }
+        }
+        x
+    }
+}
+
+/// `nn.Linear`-style layer with weight [input, output] and bias [output] ~ U(±1/√input).
+fn linear(input: usize, output: usize, rng: &mut ChaCha8Rng, device: &Device) -> Linear {
+    let k = 1.0 / (input as f32).sqrt();
+    let w: Vec<f32> = (0..input * output)
+        .map(|_| rng.random_range(-k..k))
+        .collect();
+    let b: Vec<f32> = (0..output).map(|_| rng.random_range(-k..k)).collect();
+    Linear {
+        weight: Param::from_data(TensorData::new(w, [input, output]), device),
+        bias: Some(Param::from_data(TensorData::new(b, [output]), device)),
+    }
+}
+
+/// Gaussian policy and value function.
+#[derive(Module, Debug)]
+pub struct ActorCritic {
+    pub actor: Mlp,
+    pub critic: Mlp,
+    /// Log standard deviation per action dimension. # Shapes: [act_dim].
+    pub log_std: Param<Tensor<1>>,
+}
+
+impl ActorCritic {
+    /// Build from the config; `critic_obs_dim` is the critic's input size (= `obs_dim` when
+    /// the critic sees the policy observation).
+    pub fn new(
+        obs_dim: usize,
+        critic_obs_dim: usize,
+        act_dim: usize,
+        cfg: &PolicyConfig,
+        rng: &mut ChaCha8Rng,
+        device: &Device,
+    ) -> Self {
+        let actor = Mlp::new(
+            obs_dim,
+            &cfg.actor_hidden_dims,
+            act_dim,
+            cfg.activation,
+            rng,
+            device,
+        );
+        let critic = Mlp::new(
+            critic_obs_dim,
+            &cfg.critic_hidden_dims,
+            1,
+            cfg.activation,
+            rng,
+            device,
+        );
+        let log_std = vec![cfg.init_noise_std.ln() as f32; act_dim];
+        ActorCritic {
+            actor,
+            critic,
+            log_std: Param::from_data(TensorData::new(log_std, [act_dim]), device),
+        }
+    }
+
+    /// Action mean. # Shapes: `obs` [B, obs_dim] → [B, act_dim].
+    pub fn action_mean(&self, obs: Tensor<2>) -> Tensor<2> {
+        self.actor.forward(obs)
+    }
+
+    /// State value. # Shapes: `critic_obs` [B, critic_obs_dim] → [B].
+    pub fn value(&self, critic_obs: Tensor<2>) -> Tensor<1> {
+        let v = self.critic.forward(critic_obs);
+        let b = v.dims()[0];
+        v.reshape([b])
+    }
+
+    /// Log-std vector. # Shapes: [act_dim].
+    pub fn log_std(&self) -> Tensor<1> {
+        self.log_std.val()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fastgrasp_core::{SeedStream, seeded_rng};
+
+    #[test]
+    fn shapes_and_seeded_init() {
+        let dev = Device::flex();
+        let cfg = PolicyConfig {
+            actor_hidden_dims: vec![8, 4],
+            critic_hidden_dims: vec![6],
+            ..Default::default()
+        };
+        let make = || {
+            ActorCritic::new(
+                3,
+                5,
+                2,
+                &cfg,
+                &mut seeded_rng(7, SeedStream::Policy, 1),
+                &dev,
+            )
+        };
+        let (a, b) = (make(), make());
+        let obs = Tensor::<2>::from_data(
+            TensorData::new(vec![0.1f32, -0.2, 0.3, 1.0, 2.0, 3.0], [2, 3]),
+            &dev,
+        );
+        let cobs = Tensor::<2>::zeros([2, 5], &dev);
+        let ma = a
+            .action_mean(obs.clone())
+            .into_data()
+            .try_to_vec::<f32>()
+            .unwrap();
+        let mb = b.action_mean(obs).into_data().try_to_vec::<f32>().unwrap();
+        assert_eq!(ma.len(), 4);
+        assert_eq!(ma, mb, "same seed, same network");
+        assert_eq!(a.value(cobs).dims(), [2]);
+        let ls = a.log_std().into_data().try_to_vec::<f32>().unwrap();
+        assert_eq!(ls, vec![0.0, 0.0], "init_noise_std = 1 → log-std 0");
+    }
+}

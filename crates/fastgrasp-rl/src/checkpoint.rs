@@ -1,0 +1,184 @@
+//! Atomic checkpoints: `checkpoints/iter_NNNNNN/` holding the model (`model.bpk`, burnpack via
+//! burn-store, ParamIds kept), the Adam state (`optim.bpk`), the runner state (`state.json`:
+//! iteration, learning rate, RNG, normalisers, current observations, episode windows, config)
+//! and the env state (`env.bin`). Written into `*.tmp` and renamed; `checkpoints/latest`
+//! names the newest complete one.
+
+use crate::actor_critic::ActorCritic;
+use crate::config::TrainConfig;
+use crate::normalizer::RunningNormalizer;
+use burn::optim::ModuleOptimizer;
+use burn_store::{BurnpackStore, ModuleSnapshot};
+use fastgrasp_core::{Error, Result};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+
+/// One point of the reward curve.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HistoryPoint {
+    pub iteration: usize,
+    pub env_steps: u64,
+    /// Mean return of the recent episodes (None before the first episode ends).
+    pub mean_return: Option<f64>,
+    /// Mean per-episode sum of each reward term, aligned with the env's term names.
+    pub terms: Vec<f64>,
+}
+
+/// Everything but the tensors.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RunnerState {
+    /// Format version of this struct.
+    pub format: u32,
+    pub config: TrainConfig,
+    pub obs_dim: usize,
+    pub critic_obs_dim: usize,
+    pub act_dim: usize,
+    pub term_names: Vec<String>,
+    /// Iterations completed.
+    pub iteration: usize,
+    pub env_steps: u64,
+    pub learning_rate: f64,
+    /// Action-noise and minibatch RNG.
+    pub rng: ChaCha8Rng,
+    pub obs_norm: Option<RunningNormalizer>,
+    pub critic_norm: Option<RunningNormalizer>,
+    /// Raw current observations. # Shapes: [N·obs_dim], [N·critic_obs_dim].
+    pub obs: Vec<f32>,
+    pub critic_obs: Vec<f32>,
+    pub ep_returns: VecDeque<f64>,
+    pub ep_lengths: VecDeque<f64>,
+    pub ep_terms: VecDeque<Vec<f64>>,
+    pub history: Vec<HistoryPoint>,
+    /// Training wall time so far (s).
+    pub elapsed_s: f64,
+}
+
+/// Current format of [`RunnerState`].
+pub const STATE_FORMAT: u32 = 1;
+
+/// Directory of the checkpoint after `iteration` iterations.
+pub fn checkpoint_dir(out_dir: &Path, iteration: usize) -> PathBuf {
+    out_dir
+        .join("checkpoints")
+        .join(format!("iter_{iteration:06}"))
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> Error + '_ {
+    move |e| Error::io(path, e)
+}
+
+/// Write a checkpoint atomically; returns its directory.
+pub fn save(
+    out_dir: &Path,
+    state: &RunnerState,
+    model: &ActorCritic,
+    optim: &ModuleOptimizer,
+    env_state: Option<&[u8]>,
+) -> Result<PathBuf> {
+    let dir = checkpoint_dir(out_dir, state.iteration);
+    let tmp = dir.with_extension("tmp");
+    if tmp.exists() {
+        std::fs::remove_dir_all(&tmp).map_err(io(&tmp))?;
+    }
+    std::fs::create_dir_all(&tmp).map_err(io(&tmp))?;
+    let mut store = BurnpackStore::from_file(tmp.join("model.bpk")).overwrite(true);
+    model
+        .save_into(&mut store)
+        .map_err(|e| Error::Other(format!("saving model: {e:?}")))?;
+    optim
+        .save(tmp.join("optim.bpk"))
+        .map_err(|e| Error::Other(format!("saving optimizer: {e:?}")))?;
+    let json = serde_json::to_vec(state).map_err(|e| Error::Other(e.to_string()))?;
+    std::fs::write(tmp.join("state.json"), json).map_err(io(&tmp))?;
+    if let Some(bytes) = env_state {
+        std::fs::write(tmp.join("env.bin"), bytes).map_err(io(&tmp))?;
+    }
+    if dir.exists() {
+        std::fs::remove_dir_all(&dir).map_err(io(&dir))?;
+    }
+    std::fs::rename(&tmp, &dir).map_err(io(&dir))?;
+    let latest = out_dir.join("checkpoints").join("latest");
+    let latest_tmp = latest.with_extension("tmp");
+    let name = dir.file_name().unwrap().to_string_lossy().into_owned();
+    std::fs::write(&latest_tmp, name).map_err(io(&latest_tmp))?;
+    std::fs::rename(&latest_tmp, &latest).map_err(io(&latest))?;
+    Ok(dir)
+}
+
+/// Resolve a checkpoint path: a checkpoint directory itself, or a run directory / its
+/// `checkpoints/` folder (then the one named by `latest`).
+pub fn resolve(path: &Path) -> Result<PathBuf> {
+    if path.join("state.json").exists() {
+        return Ok(path.to_path_buf());
+    }
+    for base in [path.join("checkpoints"), path.to_path_buf()] {
+        let latest = base.join("latest");
+        if let Ok(name) = std::fs::read_to_string(&latest) {
+            let dir = base.join(name.trim());
+            if dir.join("state.json").exists() {
+                return Ok(dir);
+            }
+        }
+    }
+    Err(Error::Input {
+        path: path.into(),
+        msg: "no checkpoint here (expected state.json, or checkpoints/latest)".into(),
+    })
+}
+
+/// Read the runner state of a checkpoint directory.
+pub fn load_state(dir: &Path) -> Result<RunnerState> {
+    let p = dir.join("state.json");
+    let bytes = std::fs::read(&p).map_err(io(&p))?;
+    let st: RunnerState = serde_json::from_slice(&bytes).map_err(|e| Error::Input {
+        path: p.clone(),
+        msg: e.to_string(),
+    })?;
+    if st.format != STATE_FORMAT {
+        return Err(Error::Input {
+            path: p,
+            msg: format!(
+                "state format {} (this build reads {STATE_FORMAT})",
+                st.format
+            ),
+        });
+    }
+    Ok(st)
+}
+
+/// Load the model weights (and their ParamIds) of a checkpoint into `model`.
+pub fn load_model(dir: &Path, model: &mut ActorCritic) -> Result<()> {
+    let p = dir.join("model.bpk");
+    let mut store = BurnpackStore::from_file(&p);
+    let res = model.load_from(&mut store).map_err(|e| Error::Input {
+        path: p.clone(),
+        msg: format!("{e:?}"),
+    })?;
+    if !res.missing.is_empty() || !res.errors.is_empty() {
+        return Err(Error::Input {
+            path: p,
+            msg: format!("model does not match the checkpoint: {res:?}"),
+        });
+    }
+    Ok(())
+}
+
+/// Load the optimizer state of a checkpoint.
+pub fn load_optim(dir: &Path, optim: ModuleOptimizer) -> Result<ModuleOptimizer> {
+    let p = dir.join("optim.bpk");
+    optim.load(&p).map_err(|e| Error::Input {
+        path: p,
+        msg: format!("{e:?}"),
+    })
+}
+
+/// The env state bytes of a checkpoint, when the env saved one.
+pub fn load_env_state(dir: &Path) -> Result<Option<Vec<u8>>> {
+    let p = dir.join("env.bin");
+    if !p.exists() {
+        return Ok(None);
+    }
+    std::fs::read(&p).map(Some).map_err(io(&p))
+}

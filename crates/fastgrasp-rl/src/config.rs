@@ -1,0 +1,279 @@
+//! The trainer's TOML configuration: every hyperparameter documented and defaulted.
+//!
+//! Defaults follow rsl_rl's `PPO` / `OnPolicyRunner` as Isaac Lab configures them for its
+//! manipulation tasks (DexSuite-style: 512-256-128 ELU networks, adaptive LR, 5 epochs × 4
+//! minibatches, γ = 0.99, λ = 0.95). Unknown keys are rejected so that typos fail loudly.
+
+use fastgrasp_core::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Everything the runner needs; sections map to `[runner]`, `[algorithm]`, `[policy]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainConfig {
+    pub runner: RunnerConfig,
+    pub algorithm: PpoConfig,
+    pub policy: PolicyConfig,
+}
+
+/// Rollout, logging and checkpoint settings (rsl_rl `OnPolicyRunner`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RunnerConfig {
+    /// Number of parallel envs the task is built with (the paper: 48).
+    pub num_envs: usize,
+    /// Policy steps collected per env per iteration (rsl_rl `num_steps_per_env`).
+    pub num_steps_per_env: usize,
+    /// Iterations `fastgrasp ppo train` runs.
+    pub max_iterations: usize,
+    /// Write a checkpoint every this many iterations (0: only after the last one).
+    pub save_interval: usize,
+    /// Normalise observations with running mean/variance (rsl_rl `empirical_normalization`).
+    pub empirical_normalization: bool,
+    /// Seed of env resets, weight init, action noise and minibatch shuffles.
+    pub seed: u64,
+    /// Number of most recent finished episodes averaged for the logged return (rsl_rl: 100).
+    pub stats_window: usize,
+    /// Show a progress bar on stderr.
+    pub progress: bool,
+    /// Redraw `reward_curve.png` every this many iterations (0: only at the end).
+    pub plot_interval: usize,
+}
+
+impl Default for RunnerConfig {
+    fn default() -> Self {
+        RunnerConfig {
+            num_envs: 48,
+            num_steps_per_env: 24,
+            max_iterations: 1500,
+            save_interval: 50,
+            empirical_normalization: true,
+            seed: 1,
+            stats_window: 100,
+            progress: true,
+            plot_interval: 50,
+        }
+    }
+}
+
+/// How the learning rate evolves (rsl_rl `schedule`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LrSchedule {
+    /// Keep `learning_rate`.
+    Fixed,
+    /// Divide by 1.5 when KL > 2·desired_kl, multiply by 1.5 when KL < desired_kl/2.
+    Adaptive,
+}
+
+/// PPO update hyperparameters (rsl_rl `PPO`; paper §IV-D, eq. 6).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PpoConfig {
+    /// Surrogate clip range ε of eq. 6 (ratio kept in [1−ε, 1+ε]).
+    pub clip_param: f64,
+    /// Discount factor γ per policy step.
+    pub gamma: f64,
+    /// GAE λ.
+    pub lam: f64,
+    /// Weight of the value loss.
+    pub value_loss_coef: f64,
+    /// Clip the value prediction around the rollout value by ±clip_param (rsl_rl).
+    pub use_clipped_value_loss: bool,
+    /// Weight of the entropy bonus.
+    pub entropy_coef: f64,
+    /// Initial Adam learning rate.
+    pub learning_rate: f64,
+    /// Learning-rate schedule.
+    pub schedule: LrSchedule,
+    /// Target KL(old‖new) per minibatch for the adaptive schedule.
+    pub desired_kl: f64,
+    /// Bounds of the adaptive learning rate.
+    pub min_lr: f64,
+    pub max_lr: f64,
+    /// Passes over the rollout per iteration.
+    pub num_learning_epochs: usize,
+    /// Minibatches per pass (minibatch size = num_envs·num_steps_per_env / this).
+    pub num_mini_batches: usize,
+    /// Clip the global L2 norm of all gradients to this (≤ 0 disables).
+    pub max_grad_norm: f64,
+    /// Normalise advantages to zero mean, unit std over the whole rollout.
+    pub normalize_advantage: bool,
+    /// Adam ε.
+    pub adam_eps: f64,
+}
+
+impl Default for PpoConfig {
+    fn default() -> Self {
+        PpoConfig {
+            clip_param: 0.2,
+            gamma: 0.99,
+            lam: 0.95,
+            value_loss_coef: 1.0,
+            use_clipped_value_loss: true,
+            entropy_coef: 0.005,
+            learning_rate: 1e-3,
+            schedule: LrSchedule::Adaptive,
+            desired_kl: 0.01,
+            min_lr: 1e-5,
+            max_lr: 1e-2,
+            num_learning_epochs: 5,
+            num_mini_batches: 4,
+            max_grad_norm: 1.0,
+            normalize_advantage: true,
+            adam_eps: 1e-8,
+        }
+    }
+}
+
+/// Hidden-layer activation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Activation {
+    Elu,
+    Relu,
+    Tanh,
+}
+
+/// Actor-critic network shape (rsl_rl `ActorCritic`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PolicyConfig {
+    /// Hidden widths of the actor MLP.
+    pub actor_hidden_dims: Vec<usize>,
+    /// Hidden widths of the critic MLP.
+    pub critic_hidden_dims: Vec<usize>,
+    /// Activation between hidden layers.
+    pub activation: Activation,
+    /// Initial action standard deviation (actions are in [-1, 1] units).
+    pub init_noise_std: f64,
+}
+
+impl Default for PolicyConfig {
+    fn default() -> Self {
+        PolicyConfig {
+            actor_hidden_dims: vec![512, 256, 128],
+            critic_hidden_dims: vec![512, 256, 128],
+            activation: Activation::Elu,
+            init_noise_std: 1.0,
+        }
+    }
+}
+
+impl TrainConfig {
+    /// Parse TOML text (missing keys take their defaults) and validate.
+    pub fn from_toml_str(text: &str) -> Result<Self> {
+        let cfg: TrainConfig =
+            toml::from_str(text).map_err(|e| Error::config("toml", e.to_string()))?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// Read and validate a TOML file.
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        Self::from_toml_str(&text).map_err(|e| Error::Input {
+            path: path.into(),
+            msg: e.to_string(),
+        })
+    }
+
+    /// The config as TOML text.
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string(self).expect("config serialises")
+    }
+
+    /// Check ranges and consistency; errors name the key.
+    pub fn validate(&self) -> Result<()> {
+        let (r, a, p) = (&self.runner, &self.algorithm, &self.policy);
+        let check = |ok: bool, key: &str, msg: &str| {
+            if ok {
+                Ok(())
+            } else {
+                Err(Error::config(key, msg))
+            }
+        };
+        check(r.num_envs >= 1, "runner.num_envs", "must be ≥ 1")?;
+        check(
+            r.num_steps_per_env >= 1,
+            "runner.num_steps_per_env",
+            "must be ≥ 1",
+        )?;
+        check(r.stats_window >= 1, "runner.stats_window", "must be ≥ 1")?;
+        check(
+            a.clip_param > 0.0 && a.clip_param < 1.0,
+            "algorithm.clip_param",
+            "must be in (0, 1)",
+        )?;
+        check(
+            (0.0..=1.0).contains(&a.gamma),
+            "algorithm.gamma",
+            "must be in [0, 1]",
+        )?;
+        check(
+            (0.0..=1.0).contains(&a.lam),
+            "algorithm.lam",
+            "must be in [0, 1]",
+        )?;
+        check(
+            a.learning_rate > 0.0,
+            "algorithm.learning_rate",
+            "must be > 0",
+        )?;
+        check(
+            a.min_lr > 0.0 && a.min_lr <= a.max_lr,
+            "algorithm.min_lr",
+            "need 0 < min_lr ≤ max_lr",
+        )?;
+        check(a.desired_kl > 0.0, "algorithm.desired_kl", "must be > 0")?;
+        check(
+            a.num_learning_epochs >= 1,
+            "algorithm.num_learning_epochs",
+            "must be ≥ 1",
+        )?;
+        let batch = r.num_envs * r.num_steps_per_env;
+        check(
+            a.num_mini_batches >= 1 && a.num_mini_batches <= batch,
+            "algorithm.num_mini_batches",
+            "must be in [1, num_envs·num_steps_per_env]",
+        )?;
+        check(a.adam_eps > 0.0, "algorithm.adam_eps", "must be > 0")?;
+        check(
+            !p.actor_hidden_dims.contains(&0),
+            "policy.actor_hidden_dims",
+            "widths must be ≥ 1",
+        )?;
+        check(
+            !p.critic_hidden_dims.contains(&0),
+            "policy.critic_hidden_dims",
+            "widths must be ≥ 1",
+        )?;
+        check(
+            p.init_noise_std > 0.0,
+            "policy.init_noise_std",
+            "must be > 0",
+        )?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn partial_toml_keeps_defaults_and_typos_fail() {
+        let cfg = TrainConfig::from_toml_str(
+            "[algorithm]\ngamma = 0.98\n[policy]\nactivation = \"tanh\"\n",
+        )
+        .unwrap();
+        assert_eq!(cfg.algorithm.gamma, 0.98);
+        assert_eq!(cfg.policy.activation, Activation::Tanh);
+        assert_eq!(cfg.runner, RunnerConfig::default());
+        assert!(TrainConfig::from_toml_str("[algorithm]\ngama = 0.98\n").is_err());
+        assert!(TrainConfig::from_toml_str("[algorithm]\nclip_param = 2.0\n").is_err());
+        let round = TrainConfig::from_toml_str(&TrainConfig::default().to_toml_string()).unwrap();
+        assert_eq!(round, TrainConfig::default());
+    }
+}

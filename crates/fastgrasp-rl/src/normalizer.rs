@@ -1,0 +1,124 @@
+//! Running observation normaliser (rsl_rl `EmpiricalNormalization`): per-feature mean and
+//! variance over every observation seen, merged batch by batch (Chan et al.), in f64.
+
+use serde::{Deserialize, Serialize};
+
+/// Running statistics of `dim` features; normalises as `(x − mean) / (std + eps)`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunningNormalizer {
+    /// Per-feature mean.
+    pub mean: Vec<f64>,
+    /// Per-feature population variance.
+    pub var: Vec<f64>,
+    /// Number of samples folded in.
+    pub count: u64,
+    /// Added to the std before dividing (rsl_rl: 1e-2).
+    pub eps: f64,
+}
+
+impl RunningNormalizer {
+    /// Identity statistics (mean 0, var 1) for `dim` features.
+    pub fn new(dim: usize) -> Self {
+        RunningNormalizer {
+            mean: vec![0.0; dim],
+            var: vec![1.0; dim],
+            count: 0,
+            eps: 1e-2,
+        }
+    }
+
+    /// Feature count.
+    pub fn dim(&self) -> usize {
+        self.mean.len()
+    }
+
+    /// Fold in a batch. # Shapes: `batch` (B·dim), row-major.
+    pub fn update(&mut self, batch: &[f32]) {
+        let d = self.dim();
+        if d == 0 || batch.is_empty() {
+            return;
+        }
+        let b = batch.len() / d;
+        let mut bmean = vec![0.0f64; d];
+        for row in batch.chunks_exact(d) {
+            for (m, &x) in bmean.iter_mut().zip(row) {
+                *m += x as f64;
+            }
+        }
+        bmean.iter_mut().for_each(|m| *m /= b as f64);
+        let mut bvar = vec![0.0f64; d];
+        for row in batch.chunks_exact(d) {
+            for ((v, &x), m) in bvar.iter_mut().zip(row).zip(&bmean) {
+                *v += (x as f64 - m).powi(2);
+            }
+        }
+        bvar.iter_mut().for_each(|v| *v /= b as f64);
+        if self.count == 0 {
+            self.mean = bmean;
+            self.var = bvar;
+        } else {
+            let (na, nb) = (self.count as f64, b as f64);
+            let n = na + nb;
+            for i in 0..d {
+                let delta = bmean[i] - self.mean[i];
+                self.mean[i] += delta * nb / n;
+                self.var[i] = (self.var[i] * na + bvar[i] * nb + delta * delta * na * nb / n) / n;
+            }
+        }
+        self.count += b as u64;
+    }
+
+    /// Normalise `x` (B·dim) into `out`.
+    pub fn normalize_into(&self, x: &[f32], out: &mut [f32]) {
+        let d = self.dim();
+        for (row, orow) in x.chunks_exact(d).zip(out.chunks_exact_mut(d)) {
+            for i in 0..d {
+                orow[i] = ((row[i] as f64 - self.mean[i]) / (self.var[i].sqrt() + self.eps)) as f32;
+            }
+        }
+    }
+
+    /// Normalised copy of `x` (B·dim).
+    pub fn normalize(&self, x: &[f32]) -> Vec<f32> {
+        let mut out = vec![0.0; x.len()];
+        self.normalize_into(x, &mut out);
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn batched_statistics_equal_the_whole_sample_statistics() {
+        // 2 features; feature 0 = 1..=10, feature 1 = 2·i² ; fed in uneven batches.
+        let xs: Vec<f32> = (1..=10)
+            .flat_map(|i| [i as f32, 2.0 * (i * i) as f32])
+            .collect();
+        let mut n = RunningNormalizer::new(2);
+        n.update(&xs[..6]);
+        n.update(&xs[6..8]);
+        n.update(&xs[8..]);
+        assert_eq!(n.count, 10);
+        for f in 0..2 {
+            let col: Vec<f64> = xs.iter().skip(f).step_by(2).map(|&x| x as f64).collect();
+            let mean = col.iter().sum::<f64>() / 10.0;
+            let var = col.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / 10.0;
+            assert!((n.mean[f] - mean).abs() < 1e-9, "mean of feature {f}");
+            assert!(
+                (n.var[f] - var).abs() < 1e-7 * var,
+                "variance of feature {f}"
+            );
+        }
+        // 1..=10: mean 5.5, population variance 8.25.
+        assert!((n.mean[0] - 5.5).abs() < 1e-12 && (n.var[0] - 8.25).abs() < 1e-9);
+        let z = n.normalize(&[5.5, n.mean[1] as f32]);
+        assert!(z[0].abs() < 1e-6 && z[1].abs() < 1e-4);
+        let one = n.normalize(&[5.5 + 8.25f64.sqrt() as f32 + 0.01, 0.0]);
+        assert!(
+            (one[0] - 1.0).abs() < 1e-5,
+            "x = mean + std + eps maps to 1"
+        );
+    }
+}

@@ -1,0 +1,639 @@
+//! The on-policy runner (rsl_rl `OnPolicyRunner`): collect `num_steps_per_env` steps from a
+//! `VecEnv`, compute GAE, run the PPO update, log, plot and checkpoint; resume exactly.
+//!
+//! The autodiff device lives only here and in [`crate::ppo`]: rollouts use a plain copy of
+//! the model (`Module::valid`), inference handles ([`crate::Policy`]) never see autodiff.
+
+use crate::actor_critic::ActorCritic;
+use crate::checkpoint::{self, HistoryPoint, RunnerState, STATE_FORMAT};
+use crate::config::TrainConfig;
+use crate::csv_log::CsvLog;
+use crate::gaussian;
+use crate::normalizer::RunningNormalizer;
+use crate::plot;
+use crate::policy::Policy;
+use crate::ppo::{UpdateStats, ppo_update};
+use crate::storage::{RolloutStorage, bootstrap_timeouts};
+use burn::module::Module;
+use burn::optim::{AdamConfig, ModuleOptimizer};
+use burn::tensor::{Device, Tensor, TensorData};
+use fastgrasp_core::{Error, Result, SeedStream, StepOut, VecEnv, seeded_rng};
+use serde::Serialize;
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The CPU device the library uses when the caller picks none: burn's `flex` backend.
+pub fn default_device() -> Device {
+    Device::flex()
+}
+
+/// What one iteration measured.
+#[derive(Debug, Clone, Serialize)]
+pub struct IterationLog {
+    pub iteration: usize,
+    pub env_steps: u64,
+    /// Steps per second over the whole iteration (CleanRL `charts/SPS`).
+    pub sps: f64,
+    /// Seconds spent collecting (env + inference), in the env alone, and in the update.
+    pub rollout_s: f64,
+    pub env_s: f64,
+    pub update_s: f64,
+    pub mean_return: Option<f64>,
+    pub mean_length: Option<f64>,
+    /// Mean per-episode sum of each reward term over the recent episodes.
+    pub terms: Vec<f64>,
+    pub stats: UpdateStats,
+}
+
+/// Result of [`Runner::train`].
+#[derive(Debug, Clone, Serialize)]
+pub struct TrainSummary {
+    /// Iterations completed in total (including those before a resume).
+    pub iterations: usize,
+    pub env_steps: u64,
+    /// Mean return / length of the last `stats_window` training episodes.
+    pub final_mean_return: Option<f64>,
+    pub final_mean_length: Option<f64>,
+    /// Wall time of this call (s) and its split.
+    pub wall_s: f64,
+    pub rollout_s: f64,
+    pub env_s: f64,
+    pub update_s: f64,
+    /// Env steps per second over this call: overall, during collection, during the update.
+    pub steps_per_s: f64,
+    pub rollout_steps_per_s: f64,
+    pub update_steps_per_s: f64,
+    /// Last checkpoint written.
+    pub last_checkpoint: Option<PathBuf>,
+    pub last: Option<IterationLog>,
+}
+
+/// Trains an [`ActorCritic`] on any [`VecEnv`] with PPO.
+pub struct Runner {
+    env: Box<dyn VecEnv>,
+    cfg: TrainConfig,
+    out_dir: PathBuf,
+    /// Plain device (rollouts) and its autodiff twin (updates).
+    device: Device,
+    train_device: Device,
+    model: Option<ActorCritic>,
+    optim: ModuleOptimizer,
+    state: RunnerState,
+    storage: RolloutStorage,
+    step_out: StepOut,
+    csv: Option<CsvLog>,
+    title: String,
+    /// A checkpoint resume could not restore the env exactly (env lacks save_state).
+    pub resumed_inexactly: bool,
+}
+
+impl Runner {
+    /// A runner on burn's `flex` CPU device; resets `env` with `cfg.runner.seed`. Logs and
+    /// checkpoints go to `out_dir`.
+    pub fn new(env: Box<dyn VecEnv>, cfg: TrainConfig, out_dir: impl AsRef<Path>) -> Result<Self> {
+        Self::with_device(env, cfg, out_dir, default_device())
+    }
+
+    /// As [`Runner::new`] on `device` (a plain device; autodiff is added for the update).
+    pub fn with_device(
+        mut env: Box<dyn VecEnv>,
+        cfg: TrainConfig,
+        out_dir: impl AsRef<Path>,
+        device: Device,
+    ) -> Result<Self> {
+        cfg.validate()?;
+        let out_dir = out_dir.as_ref().to_path_buf();
+        std::fs::create_dir_all(&out_dir).map_err(|e| Error::io(&out_dir, e))?;
+        let (n, d, dc, a) = (
+            env.num_envs(),
+            env.obs_dim(),
+            env.critic_obs_dim(),
+            env.act_dim(),
+        );
+        if n != cfg.runner.num_envs {
+            return Err(Error::config(
+                "runner.num_envs",
+                format!("config says {} but the env has {n}", cfg.runner.num_envs),
+            ));
+        }
+        if n * cfg.runner.num_steps_per_env < cfg.algorithm.num_mini_batches {
+            return Err(Error::config(
+                "algorithm.num_mini_batches",
+                "more minibatches than transitions",
+            ));
+        }
+        let seed = cfg.runner.seed;
+        let train_device = device.clone().autodiff();
+        let critic_in = if dc > 0 { dc } else { d };
+        let model = ActorCritic::new(
+            d,
+            critic_in,
+            a,
+            &cfg.policy,
+            &mut seeded_rng(seed, SeedStream::Policy, 1),
+            &train_device,
+        );
+        let optim = adam(&cfg);
+        let mut obs = vec![0.0; n * d];
+        let mut critic_obs = vec![0.0; n * dc];
+        env.reset(seed, &mut obs, &mut critic_obs);
+        let norm = cfg.runner.empirical_normalization;
+        let state = RunnerState {
+            format: STATE_FORMAT,
+            config: cfg.clone(),
+            obs_dim: d,
+            critic_obs_dim: dc,
+            act_dim: a,
+            term_names: env.reward_term_names(),
+            iteration: 0,
+            env_steps: 0,
+            learning_rate: cfg.algorithm.learning_rate,
+            rng: seeded_rng(seed, SeedStream::Policy, 0),
+            obs_norm: norm.then(|| RunningNormalizer::new(d)),
+            critic_norm: (norm && dc > 0).then(|| RunningNormalizer::new(dc)),
+            obs,
+            critic_obs,
+            ep_returns: VecDeque::new(),
+            ep_lengths: VecDeque::new(),
+            ep_terms: VecDeque::new(),
+            history: Vec::new(),
+            elapsed_s: 0.0,
+        };
+        let storage = RolloutStorage::new(n, cfg.runner.num_steps_per_env, d, critic_in, dc > 0, a);
+        Ok(Runner {
+            step_out: StepOut::new(n, d, dc),
+            env,
+            cfg,
+            out_dir,
+            device,
+            train_device,
+            model: Some(model),
+            optim,
+            state,
+            storage,
+            csv: None,
+            title: "PPO".into(),
+            resumed_inexactly: false,
+        })
+    }
+
+    /// Name shown in the plot title and progress bar.
+    pub fn set_title(&mut self, title: impl Into<String>) {
+        self.title = title.into();
+    }
+
+    /// Continue from a checkpoint (a checkpoint dir, or a run dir: its latest). Model, Adam
+    /// state, normalisers, RNG, learning rate, iteration, current observations and (when the
+    /// env supports it) the env state are restored, so the next iteration is the one the
+    /// original run computed. The checkpoint's `[runner]`/`[algorithm]` settings are kept
+    /// except `max_iterations`, `save_interval`, `plot_interval` and `progress` from `self`.
+    pub fn resume_from(&mut self, path: &Path) -> Result<PathBuf> {
+        let dir = checkpoint::resolve(path)?;
+        let mut st = checkpoint::load_state(&dir)?;
+        let env = &self.env;
+        if (st.obs_dim, st.critic_obs_dim, st.act_dim)
+            != (env.obs_dim(), env.critic_obs_dim(), env.act_dim())
+            || st.obs.len() != env.num_envs() * env.obs_dim()
+        {
+            return Err(Error::Input {
+                path: dir.clone(),
+                msg: "checkpoint was trained on an env of another shape".into(),
+            });
+        }
+        if st.config.policy != self.cfg.policy {
+            return Err(Error::Input {
+                path: dir.clone(),
+                msg: "checkpoint network differs from the config's [policy]".into(),
+            });
+        }
+        let mut model = self.model.take().expect("model present");
+        checkpoint::load_model(&dir, &mut model)?;
+        self.model = Some(model);
+        self.optim = checkpoint::load_optim(&dir, adam(&st.config))?;
+        match checkpoint::load_env_state(&dir)? {
+            Some(bytes) => {
+                self.env.load_state(&bytes).map_err(|e| Error::Input {
+                    path: dir.join("env.bin"),
+                    msg: e.to_string(),
+                })?;
+                self.resumed_inexactly = false;
+            }
+            None => {
+                // Not exact: start fresh episodes from a seed derived from the iteration.
+                let seed = st.config.runner.seed
+                    ^ (st.iteration as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+                self.env.reset(seed, &mut st.obs, &mut st.critic_obs);
+                self.resumed_inexactly = true;
+            }
+        }
+        let keep = &self.cfg.runner;
+        st.config.runner.max_iterations = keep.max_iterations;
+        st.config.runner.save_interval = keep.save_interval;
+        st.config.runner.plot_interval = keep.plot_interval;
+        st.config.runner.progress = keep.progress;
+        self.cfg = st.config.clone();
+        self.state = st;
+        self.csv = None;
+        Ok(dir)
+    }
+
+    /// Completed iterations.
+    pub fn iteration(&self) -> usize {
+        self.state.iteration
+    }
+
+    /// Env steps collected so far.
+    pub fn env_steps(&self) -> u64 {
+        self.state.env_steps
+    }
+
+    /// The run's output directory.
+    pub fn out_dir(&self) -> &Path {
+        &self.out_dir
+    }
+
+    /// The config in force.
+    pub fn config(&self) -> &TrainConfig {
+        &self.cfg
+    }
+
+    /// Reward-curve history (one point per iteration).
+    pub fn history(&self) -> &[HistoryPoint] {
+        &self.state.history
+    }
+
+    /// A deterministic inference handle on the current weights (plain device).
+    pub fn policy(&self) -> Policy {
+        Policy::from_parts(
+            self.model().valid(),
+            self.state.obs_norm.clone(),
+            self.state.obs_dim,
+            self.state.act_dim,
+            self.device.clone(),
+        )
+    }
+
+    fn model(&self) -> &ActorCritic {
+        self.model.as_ref().expect("model present")
+    }
+
+    fn csv_columns(&self) -> Vec<String> {
+        let mut c: Vec<String> = [
+            "iteration",
+            "env_steps",
+            "time_s",
+            "charts/SPS",
+            "time/rollout_s",
+            "time/env_s",
+            "time/update_s",
+            "charts/episodic_return",
+            "charts/episodic_length",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        c.extend(
+            UpdateStats::default()
+                .pairs()
+                .iter()
+                .map(|(k, _)| k.to_string()),
+        );
+        c.extend(self.state.term_names.iter().map(|t| format!("reward/{t}")));
+        c
+    }
+
+    /// Write a checkpoint of the current state now.
+    pub fn save_checkpoint(&self) -> Result<PathBuf> {
+        let env_state = self.env.save_state();
+        checkpoint::save(
+            &self.out_dir,
+            &self.state,
+            self.model(),
+            &self.optim,
+            env_state.as_deref(),
+        )
+    }
+
+    /// Run `iterations` more iterations; checkpoints every `save_interval` and after the last.
+    pub fn train(&mut self, iterations: usize) -> Result<TrainSummary> {
+        if self.csv.is_none() {
+            let keep = (self.state.iteration > 0).then_some(self.state.iteration);
+            self.csv = Some(CsvLog::open(
+                &self.out_dir.join("metrics.csv"),
+                self.csv_columns(),
+                keep,
+            )?);
+        }
+        let bar = if self.cfg.runner.progress {
+            indicatif::ProgressBar::new(iterations as u64)
+        } else {
+            indicatif::ProgressBar::hidden()
+        };
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{prefix} [{elapsed_precise}] {wide_bar} {pos}/{len} it  {msg}",
+            )
+            .expect("valid template"),
+        );
+        bar.set_prefix(self.title.clone());
+        let start = Instant::now();
+        let steps0 = self.state.env_steps;
+        let (mut rollout_s, mut env_s, mut update_s) = (0.0, 0.0, 0.0);
+        let mut last = None;
+        let mut last_checkpoint = None;
+        for k in 0..iterations {
+            let log = self.iterate()?;
+            rollout_s += log.rollout_s;
+            env_s += log.env_s;
+            update_s += log.update_s;
+            bar.set_message(format!(
+                "return {}  SPS {:.0}",
+                log.mean_return
+                    .map(|r| format!("{r:.1}"))
+                    .unwrap_or_else(|| "-".into()),
+                log.sps
+            ));
+            bar.inc(1);
+            let it = self.state.iteration;
+            let r = &self.cfg.runner;
+            if (r.save_interval > 0 && it.is_multiple_of(r.save_interval)) || k + 1 == iterations {
+                last_checkpoint = Some(self.save_checkpoint()?);
+            }
+            if (r.plot_interval > 0 && it.is_multiple_of(r.plot_interval)) || k + 1 == iterations {
+                self.plot()?;
+            }
+            last = Some(log);
+        }
+        bar.finish_and_clear();
+        let wall = start.elapsed().as_secs_f64();
+        let steps = (self.state.env_steps - steps0) as f64;
+        let (ret, len) = self.recent_means();
+        Ok(TrainSummary {
+            iterations: self.state.iteration,
+            env_steps: self.state.env_steps,
+            final_mean_return: ret,
+            final_mean_length: len,
+            wall_s: wall,
+            rollout_s,
+            env_s,
+            update_s,
+            steps_per_s: steps / wall.max(1e-9),
+            rollout_steps_per_s: steps / rollout_s.max(1e-9),
+            update_steps_per_s: steps / update_s.max(1e-9),
+            last_checkpoint,
+            last,
+        })
+    }
+
+    /// Draw `reward_curve.png` from the history.
+    pub fn plot(&self) -> Result<()> {
+        plot::reward_curve(
+            &self.out_dir.join("reward_curve.png"),
+            &self.title,
+            &self.state.term_names,
+            &self.state.history,
+        )
+    }
+
+    fn recent_means(&self) -> (Option<f64>, Option<f64>) {
+        let mean =
+            |v: &VecDeque<f64>| (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64);
+        (mean(&self.state.ep_returns), mean(&self.state.ep_lengths))
+    }
+
+    /// Normalised copy of the policy obs (updating the statistics when `update`).
+    fn norm_obs(&mut self, update: bool) -> Vec<f32> {
+        match self.state.obs_norm.as_mut() {
+            Some(n) => {
+                if update {
+                    n.update(&self.state.obs);
+                }
+                n.normalize(&self.state.obs)
+            }
+            None => self.state.obs.clone(),
+        }
+    }
+
+    fn norm_critic_obs(&mut self, update: bool) -> Vec<f32> {
+        match self.state.critic_norm.as_mut() {
+            Some(n) => {
+                if update {
+                    n.update(&self.state.critic_obs);
+                }
+                n.normalize(&self.state.critic_obs)
+            }
+            None => self.state.critic_obs.clone(),
+        }
+    }
+
+    /// One PPO iteration: rollout, returns, update, log.
+    fn iterate(&mut self) -> Result<IterationLog> {
+        let t0 = Instant::now();
+        let (n, d, dc) = (
+            self.env.num_envs(),
+            self.state.obs_dim,
+            self.state.critic_obs_dim,
+        );
+        let separate = dc > 0;
+        let gamma = self.cfg.algorithm.gamma;
+        let inference = self.model().valid();
+        let dev = self.device.clone();
+        let log_std: Vec<f32> = inference
+            .log_std()
+            .into_data()
+            .try_to_vec::<f32>()
+            .expect("f32");
+        self.storage.log_std = log_std.clone();
+        let mut env_s = 0.0;
+        let values_of = |m: &ActorCritic, x: Vec<f32>, w: usize| -> Vec<f32> {
+            let rows = x.len() / w;
+            m.value(Tensor::from_data(TensorData::new(x, [rows, w]), &dev))
+                .into_data()
+                .try_to_vec::<f32>()
+                .expect("f32")
+        };
+        for _ in 0..self.cfg.runner.num_steps_per_env {
+            let obs_n = self.norm_obs(true);
+            let cobs_n = if separate {
+                self.norm_critic_obs(true)
+            } else {
+                Vec::new()
+            };
+            let obs_t = Tensor::<2>::from_data(TensorData::new(obs_n.clone(), [n, d]), &dev);
+            let mean: Vec<f32> = inference
+                .action_mean(obs_t.clone())
+                .into_data()
+                .try_to_vec::<f32>()
+                .expect("f32");
+            let values = if separate {
+                values_of(&inference, cobs_n.clone(), dc)
+            } else {
+                inference
+                    .value(obs_t)
+                    .into_data()
+                    .try_to_vec::<f32>()
+                    .expect("f32")
+            };
+            let (actions, log_probs) = gaussian::sample(&mean, &log_std, &mut self.state.rng);
+            let clipped: Vec<f32> = actions.iter().map(|x| x.clamp(-1.0, 1.0)).collect();
+            let te = Instant::now();
+            self.env.step(&clipped, &mut self.step_out);
+            env_s += te.elapsed().as_secs_f64();
+            let out = &self.step_out;
+            let mut rewards = out.reward.clone();
+            if out
+                .truncated
+                .iter()
+                .zip(&out.terminated)
+                .any(|(&tr, &te)| tr && !te)
+            {
+                // V(terminal obs) with the current statistics (critic obs: the env reports no
+                // terminal critic obs, so the reset one stands in, as in rsl_rl).
+                let term_v = if separate {
+                    let c = self
+                        .state
+                        .critic_norm
+                        .as_ref()
+                        .map(|nm| nm.normalize(&out.critic_obs))
+                        .unwrap_or_else(|| out.critic_obs.clone());
+                    values_of(&inference, c, dc)
+                } else {
+                    let o = self
+                        .state
+                        .obs_norm
+                        .as_ref()
+                        .map(|nm| nm.normalize(&out.terminal_obs))
+                        .unwrap_or_else(|| out.terminal_obs.clone());
+                    values_of(&inference, o, d)
+                };
+                bootstrap_timeouts(
+                    &mut rewards,
+                    &out.terminated,
+                    &out.truncated,
+                    &term_v,
+                    gamma,
+                );
+            }
+            let dones: Vec<bool> = out
+                .terminated
+                .iter()
+                .zip(&out.truncated)
+                .map(|(&a, &b)| a || b)
+                .collect();
+            self.storage.add(
+                &obs_n, &cobs_n, &actions, &rewards, &dones, &values, &log_probs, &mean,
+            );
+            let w = self.cfg.runner.stats_window;
+            for e in &out.episodes {
+                push_window(&mut self.state.ep_returns, e.ret, w);
+                push_window(&mut self.state.ep_lengths, e.length as f64, w);
+                self.state.ep_terms.push_back(e.term_sums.clone());
+                while self.state.ep_terms.len() > w {
+                    self.state.ep_terms.pop_front();
+                }
+            }
+            self.state.obs.copy_from_slice(&out.obs);
+            if separate {
+                self.state.critic_obs.copy_from_slice(&out.critic_obs);
+            }
+        }
+        let last_values = if separate {
+            let c = self.norm_critic_obs(false);
+            values_of(&inference, c, dc)
+        } else {
+            let o = self.norm_obs(false);
+            values_of(&inference, o, d)
+        };
+        let alg = self.cfg.algorithm.clone();
+        self.storage
+            .compute_returns(&last_values, alg.gamma, alg.lam, alg.normalize_advantage);
+        self.state.env_steps += (n * self.cfg.runner.num_steps_per_env) as u64;
+        let rollout_s = t0.elapsed().as_secs_f64();
+        drop(inference);
+
+        let t1 = Instant::now();
+        let model = self.model.take().expect("model present");
+        let (model, stats) = ppo_update(
+            model,
+            &mut self.optim,
+            &mut self.state.learning_rate,
+            &self.storage,
+            &alg,
+            &mut self.state.rng,
+            &self.train_device,
+        );
+        self.model = Some(model);
+        let update_s = t1.elapsed().as_secs_f64();
+
+        self.state.iteration += 1;
+        let total = rollout_s + update_s;
+        self.state.elapsed_s += total;
+        let (mean_return, mean_length) = self.recent_means();
+        let nt = self.state.term_names.len();
+        let terms: Vec<f64> = if self.state.ep_terms.is_empty() {
+            vec![f64::NAN; nt]
+        } else {
+            (0..nt)
+                .map(|k| {
+                    self.state
+                        .ep_terms
+                        .iter()
+                        .map(|t| t.get(k).copied().unwrap_or(0.0))
+                        .sum::<f64>()
+                        / self.state.ep_terms.len() as f64
+                })
+                .collect()
+        };
+        let log = IterationLog {
+            iteration: self.state.iteration,
+            env_steps: self.state.env_steps,
+            sps: (n * self.cfg.runner.num_steps_per_env) as f64 / total.max(1e-9),
+            rollout_s,
+            env_s,
+            update_s,
+            mean_return,
+            mean_length,
+            terms: terms.clone(),
+            stats,
+        };
+        self.state.history.push(HistoryPoint {
+            iteration: log.iteration,
+            env_steps: log.env_steps,
+            mean_return,
+            terms: if mean_return.is_some() {
+                terms
+            } else {
+                Vec::new()
+            },
+        });
+        let mut row = vec![
+            log.iteration as f64,
+            log.env_steps as f64,
+            self.state.elapsed_s,
+            log.sps,
+            rollout_s,
+            env_s,
+            update_s,
+            mean_return.unwrap_or(f64::NAN),
+            mean_length.unwrap_or(f64::NAN),
+        ];
+        row.extend(log.stats.pairs().iter().map(|(_, v)| *v));
+        row.extend(log.terms.iter().copied());
+        self.csv.as_mut().expect("csv open").append(&row)?;
+        Ok(log)
+    }
+}
+
+fn adam(cfg: &TrainConfig) -> ModuleOptimizer {
+    AdamConfig::new()
+        .with_epsilon(cfg.algorithm.adam_eps as f32)
+        .init()
+}
+
+fn push_window(v: &mut VecDeque<f64>, x: f64, w: usize) {
+    v.push_back(x);
+    while v.len() > w {
+        v.pop_front();
+    }
+}
