@@ -17,12 +17,15 @@ struct Cli {
 enum Command {
     /// Simulation tools: rollout, bench, snapshot.
     Sim(cmd::sim::Args),
+    /// PPO: train on a known-answer task, evaluate a checkpoint, list tasks.
+    Ppo(cmd::ppo::Args),
 }
 
 fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Sim(a) => cmd::sim::run(a),
+        Command::Ppo(a) => cmd::ppo::run(a),
     };
     match result {
         Ok(out) => cmd::emit(&out),

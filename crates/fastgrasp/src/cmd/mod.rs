@@ -1,5 +1,6 @@
 //! Subcommand modules: each has `Args` (clap) and `run(Args) -> anyhow::Result<Output>`.
 
+pub mod ppo;
 pub mod sim;
 
 /// What a subcommand returns: a human summary (stderr) and the JSON object (last stdout line).
