@@ -22,7 +22,7 @@ use crate::grasp::{Frame, Grasp, HAND_DOF};
 #[derive(Debug, thiserror::Error)]
 pub enum CandidateIoError {
     /// File could not be opened / created.
-    #[error("{path}: {source}")]
+    #[error("cannot open {path}")]
     Io {
         /// The path.
         path: String,

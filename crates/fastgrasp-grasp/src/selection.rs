@@ -97,7 +97,7 @@ pub enum SelectError {
     #[error(transparent)]
     Cloud(#[from] CloudError),
     /// Bad candidate (index given).
-    #[error("candidate {index}: {source}")]
+    #[error("candidate {index} is invalid")]
     Candidate {
         /// Candidate row.
         index: usize,

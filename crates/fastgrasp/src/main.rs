@@ -17,6 +17,12 @@ struct Cli {
 enum Command {
     /// Simulation tools: rollout, bench, snapshot.
     Sim(cmd::sim::Args),
+    /// LEAP hand kinematics: `hand fk --qpos ...`.
+    Hand(cmd::grasp::HandArgs),
+    /// Envelopment quality (GWC, GDC, eq. 5) of one hand pose on a point cloud.
+    Quality(cmd::grasp::QualityArgs),
+    /// Grasp guidance selection among candidates (es | gdc | gwc | fs | random).
+    Select(cmd::grasp::SelectArgs),
     /// PPO: train on a known-answer task, evaluate a checkpoint, list tasks.
     Ppo(cmd::ppo::Args),
 }
@@ -25,6 +31,9 @@ fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Sim(a) => cmd::sim::run(a),
+        Command::Hand(a) => cmd::grasp::run_hand(a),
+        Command::Quality(a) => cmd::grasp::run_quality(a),
+        Command::Select(a) => cmd::grasp::run_select(a),
         Command::Ppo(a) => cmd::ppo::run(a),
     };
     match result {

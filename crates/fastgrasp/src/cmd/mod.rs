@@ -1,5 +1,6 @@
 //! Subcommand modules: each has `Args` (clap) and `run(Args) -> anyhow::Result<Output>`.
 
+pub mod grasp;
 pub mod ppo;
 pub mod sim;
 
