@@ -8,7 +8,7 @@
 use crate::config::{Activation, PolicyConfig};
 use burn::module::{Module, Param};
 use burn::nn::Linear;
-use burn::tensor::activation::{elu, relu, tanh};
+use burn::tensor::activation::{relu, tanh};
 use burn::tensor::{Device, Tensor, TensorData};
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
@@ -49,7 +49,7 @@ impl Mlp {
             x = layer.forward(x);
             if i < last {
                 x = match self.activation {
-                    Activation::Elu => elu(x, 1.0),
+                    Activation::Elu => safe_elu(x),
                     Activation::Relu => relu(x),
                     Activation::Tanh => tanh(x),
                 };
@@ -57,6 +57,16 @@ impl Mlp {
         }
         x
     }
+}
+
+/// ELU (α = 1): `x` where `x > 0`, else `exp(min(x, 0)) − 1`. burn's `elu` computes `exp(x)` on the
+/// whole tensor and masks it: for pre-activations above ≈ 88 the masked branch overflows to
+/// inf and its zero gradient times inf poisons the backward pass with NaN (seen on the
+/// cart-pole critic, whose values reach ≈ 85). Here `exp` only sees non-positive inputs.
+pub fn safe_elu(x: Tensor<2>) -> Tensor<2> {
+    let negative = x.clone().lower_equal_elem(0.0);
+    let scaled = x.clone().clamp_max(0.0).exp() - 1.0;
+    x.mask_where(negative, scaled)
 }
 
 /// `nn.Linear`-style layer with weight [input, output] and bias [output] ~ U(±1/√input).
@@ -138,6 +148,31 @@ impl ActorCritic {
 mod tests {
     use super::*;
     use fastgrasp_core::{SeedStream, seeded_rng};
+
+    #[test]
+    fn safe_elu_is_elu_with_finite_gradients_for_large_inputs() {
+        let dev = Device::flex().autodiff();
+        let x = Tensor::<2>::from_data(
+            TensorData::new(vec![-2.0f32, 0.0, 0.5, 200.0], [1, 4]),
+            &dev,
+        )
+        .require_grad();
+        let y = safe_elu(x.clone());
+        let v = y.clone().into_data().try_to_vec::<f32>().unwrap();
+        let want = [(-2.0f32).exp() - 1.0, 0.0, 0.5, 200.0];
+        assert!(
+            v.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-6),
+            "{v:?}"
+        );
+        let g = x
+            .grad(&y.sum().backward())
+            .unwrap()
+            .into_data()
+            .try_to_vec::<f32>()
+            .unwrap();
+        assert!(g.iter().all(|d| d.is_finite()), "gradient {g:?}");
+        assert!((g[0] - (-2.0f32).exp()).abs() < 1e-6 && (g[3] - 1.0).abs() < 1e-6);
+    }
 
     #[test]
     fn shapes_and_seeded_init() {
