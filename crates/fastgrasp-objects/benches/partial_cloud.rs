@@ -19,11 +19,21 @@ fn bench(c: &mut Criterion) {
     d.forward();
     let pose = DemoView::default().camera(scene.spawn[0]);
     let mut rng = seeded_rng(0, SeedStream::Misc, 0);
-    for (name, w, h) in [("partial_cloud_160x96", 160, 96), ("partial_cloud_848x480", 848, 480)] {
-        let cam = DepthCamera::new(PartialCloudConfig { width: w, height: h, ..Default::default() }).unwrap();
+    for (name, w, h) in [
+        ("partial_cloud_160x96", 160, 96),
+        ("partial_cloud_848x480", 848, 480),
+    ] {
+        let cam = DepthCamera::new(PartialCloudConfig {
+            width: w,
+            height: h,
+            ..Default::default()
+        })
+        .unwrap();
         let hits = cam.capture(&mut d, &pose, &geoms, &mut rng).unwrap().hits;
         eprintln!("{name}: {} rays, {hits} object hits", cam.rays());
-        c.bench_function(name, |b| b.iter(|| cam.capture(&mut d, &pose, &geoms, &mut rng).unwrap()));
+        c.bench_function(name, |b| {
+            b.iter(|| cam.capture(&mut d, &pose, &geoms, &mut rng).unwrap())
+        });
     }
 }
 

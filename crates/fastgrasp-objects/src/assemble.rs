@@ -35,7 +35,12 @@ pub fn assemble(spec: ObjectSpec) -> Result<ObjectModel, MeshIssue> {
         p.pos = sub(p.pos, c);
         if let Shape::Convex { mesh } = &mut p.shape {
             // Convex pieces keep object-frame vertices with an identity pose.
-            let world = Piece { shape: Shape::Convex { mesh: mesh.clone() }, pos: p.pos, rot: p.rot }.mesh();
+            let world = Piece {
+                shape: Shape::Convex { mesh: mesh.clone() },
+                pos: p.pos,
+                rot: p.rot,
+            }
+            .mesh();
             *mesh = world;
             p.pos = [0.0; 3];
             p.rot = crate::geometry::IDENTITY;
@@ -87,12 +92,23 @@ mod tests {
             category: "box".into(),
             difficulty: Difficulty::Easy,
             split: Split::Train,
-            pieces: vec![Piece::at(Shape::Box { half: [0.02, 0.03, 0.04] }, [1.0, 2.0, 3.0])],
+            pieces: vec![Piece::at(
+                Shape::Box {
+                    half: [0.02, 0.03, 0.04],
+                },
+                [1.0, 2.0, 3.0],
+            )],
             mass_kg: 0.2,
         };
         let o = assemble(spec).unwrap();
-        assert_eq!(o.dims_m.map(|d| (d * 1e6).round()), [40000.0, 60000.0, 80000.0]);
-        assert!((o.rest_z - 0.04).abs() < 1e-12, "rest 4 cm above the lowest point");
+        assert_eq!(
+            o.dims_m.map(|d| (d * 1e6).round()),
+            [40000.0, 60000.0, 80000.0]
+        );
+        assert!(
+            (o.rest_z - 0.04).abs() < 1e-12,
+            "rest 4 cm above the lowest point"
+        );
         assert!(o.geoms_xml.contains(r#"pos="0 0 0""#), "{}", o.geoms_xml);
         assert!(o.geoms_xml.contains(r#"mass="0.2""#));
     }

@@ -11,26 +11,40 @@ use crate::geometry::V3;
 
 /// Write `points` (m) as an (N, 3) little-endian float32 `.npy`.
 pub fn write_npy(path: &Path, points: &[V3]) -> Result<(), ObjectError> {
-    let flat: Vec<f32> = points.iter().flat_map(|p| p.iter().map(|x| *x as f32)).collect();
+    let flat: Vec<f32> = points
+        .iter()
+        .flat_map(|p| p.iter().map(|x| *x as f32))
+        .collect();
     let a = Array2::from_shape_vec((points.len(), 3), flat).expect("3 values per point");
-    ndarray_npy::write_npy(path, &a).map_err(|e| ObjectError::Other(format!("cannot write {}: {e}", path.display())))
+    ndarray_npy::write_npy(path, &a)
+        .map_err(|e| ObjectError::Other(format!("cannot write {}: {e}", path.display())))
 }
 
 /// Read an (N, 3) float32 `.npy` back (m).
 pub fn read_npy(path: &Path) -> Result<Vec<V3>, ObjectError> {
-    let a: Array2<f32> =
-        ndarray_npy::read_npy(path).map_err(|e| ObjectError::import(path, format!("{e}; expected an (N, 3) float32 .npy")))?;
+    let a: Array2<f32> = ndarray_npy::read_npy(path)
+        .map_err(|e| ObjectError::import(path, format!("{e}; expected an (N, 3) float32 .npy")))?;
     if a.ncols() != 3 {
-        return Err(ObjectError::import(path, format!("shape ({}, {}), expected (N, 3)", a.nrows(), a.ncols())));
+        return Err(ObjectError::import(
+            path,
+            format!("shape ({}, {}), expected (N, 3)", a.nrows(), a.ncols()),
+        ));
     }
-    Ok(a.rows().into_iter().map(|r| [r[0] as f64, r[1] as f64, r[2] as f64]).collect())
+    Ok(a.rows()
+        .into_iter()
+        .map(|r| [r[0] as f64, r[1] as f64, r[2] as f64])
+        .collect())
 }
 
 fn ensure_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         // The embedded DejaVu Sans parses; a failure would only lose the labels.
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            dejavu::sans::regular(),
+        );
     });
 }
 
@@ -41,9 +55,15 @@ pub fn write_png(path: &Path, points: &[V3], title: &str) -> Result<(), ObjectEr
     let err = |e: String| ObjectError::Other(format!("cannot draw {}: {e}", path.display()));
     let root = BitMapBackend::new(path, (1200, 420)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let root = root.titled(title, ("sans-serif", 20)).map_err(|e| err(e.to_string()))?;
+    let root = root
+        .titled(title, ("sans-serif", 20))
+        .map_err(|e| err(e.to_string()))?;
     let panels = root.split_evenly((1, 3));
-    let views = [(0usize, 1usize, "top: x-y (m)"), (0, 2, "front: x-z (m)"), (1, 2, "side: y-z (m)")];
+    let views = [
+        (0usize, 1usize, "top: x-y (m)"),
+        (0, 2, "front: x-z (m)"),
+        (1, 2, "side: y-z (m)"),
+    ];
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
     for p in points {
@@ -54,7 +74,11 @@ pub fn write_png(path: &Path, points: &[V3], title: &str) -> Result<(), ObjectEr
     }
     let span = (0..3).map(|k| hi[k] - lo[k]).fold(0.01f64, f64::max) * 0.55;
     for (panel, (a, b, name)) in panels.iter().zip(views) {
-        let (ca, cb) = if points.is_empty() { (0.0, 0.0) } else { ((lo[a] + hi[a]) / 2.0, (lo[b] + hi[b]) / 2.0) };
+        let (ca, cb) = if points.is_empty() {
+            (0.0, 0.0)
+        } else {
+            ((lo[a] + hi[a]) / 2.0, (lo[b] + hi[b]) / 2.0)
+        };
         let mut chart = ChartBuilder::on(panel)
             .caption(name, ("sans-serif", 16))
             .margin(10)
@@ -62,9 +86,18 @@ pub fn write_png(path: &Path, points: &[V3], title: &str) -> Result<(), ObjectEr
             .y_label_area_size(50)
             .build_cartesian_2d(ca - span..ca + span, cb - span..cb + span)
             .map_err(|e| err(e.to_string()))?;
-        chart.configure_mesh().x_labels(5).y_labels(5).draw().map_err(|e| err(e.to_string()))?;
         chart
-            .draw_series(points.iter().map(|p| Circle::new((p[a], p[b]), 2, RGBColor(200, 90, 20).filled())))
+            .configure_mesh()
+            .x_labels(5)
+            .y_labels(5)
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
+        chart
+            .draw_series(
+                points
+                    .iter()
+                    .map(|p| Circle::new((p[a], p[b]), 2, RGBColor(200, 90, 20).filled())),
+            )
             .map_err(|e| err(e.to_string()))?;
     }
     root.present().map_err(|e| err(e.to_string()))
@@ -82,7 +115,10 @@ mod tests {
         write_npy(&p, &pts).unwrap();
         let back = read_npy(&p).unwrap();
         assert_eq!(back.len(), 2);
-        assert!((back[0][2] - 0.03).abs() < 1e-8, "float32 keeps 3 cm to 10 nm");
+        assert!(
+            (back[0][2] - 0.03).abs() < 1e-8,
+            "float32 keeps 3 cm to 10 nm"
+        );
     }
 
     #[test]

@@ -24,7 +24,12 @@ pub struct DecompositionConfig {
 impl Default for DecompositionConfig {
     /// Resolution 64, concavity 0.01, at most 16 parts, 1 % convexity tolerance.
     fn default() -> Self {
-        DecompositionConfig { resolution: 64, concavity: 0.01, max_hulls: 16, convex_tolerance: 0.01 }
+        DecompositionConfig {
+            resolution: 64,
+            concavity: 0.01,
+            max_hulls: 16,
+            convex_tolerance: 0.01,
+        }
     }
 }
 
@@ -44,7 +49,11 @@ pub fn convex_parts(mesh: &Mesh, cfg: &DecompositionConfig) -> Result<Vec<Mesh>,
     if mesh.signed_volume() >= (1.0 - cfg.convex_tolerance) * hull.signed_volume() {
         return Ok(vec![hull]);
     }
-    let pts: Vec<Vector> = mesh.vertices.iter().map(|p| Vector::new(p[0], p[1], p[2])).collect();
+    let pts: Vec<Vector> = mesh
+        .vertices
+        .iter()
+        .map(|p| Vector::new(p[0], p[1], p[2]))
+        .collect();
     let params = VHACDParameters {
         resolution: cfg.resolution,
         concavity: cfg.concavity,
@@ -53,18 +62,27 @@ pub fn convex_parts(mesh: &Mesh, cfg: &DecompositionConfig) -> Result<Vec<Mesh>,
     };
     // VHACD asserts on some inputs: turn a panic into an error instead of ending the caller.
     let raw = std::panic::catch_unwind(|| {
-        VHACD::decompose(&params, &pts, &mesh.faces, true).compute_exact_convex_hulls(&pts, &mesh.faces)
+        VHACD::decompose(&params, &pts, &mesh.faces, true)
+            .compute_exact_convex_hulls(&pts, &mesh.faces)
     })
     .map_err(|p| {
-        let msg = p.downcast_ref::<String>().cloned().or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()));
-        format!("VHACD failed ({}); try another decomposition resolution", msg.unwrap_or_default())
+        let msg = p
+            .downcast_ref::<String>()
+            .cloned()
+            .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()));
+        format!(
+            "VHACD failed ({}); try another decomposition resolution",
+            msg.unwrap_or_default()
+        )
     })?;
     let min_volume = 1e-3 * mesh.signed_volume().abs();
     let parts: Vec<Mesh> = raw
         .into_iter()
         .filter_map(|(vs, _)| {
             let ps: Vec<[f64; 3]> = vs.iter().map(|p| [p.x, p.y, p.z]).collect();
-            convex_hull(&ps).ok().filter(|h| h.signed_volume() > min_volume)
+            convex_hull(&ps)
+                .ok()
+                .filter(|h| h.signed_volume() > min_volume)
         })
         .collect();
     if parts.is_empty() {

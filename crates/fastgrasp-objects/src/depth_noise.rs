@@ -25,7 +25,10 @@ mod tests {
         // FACTS §4 quotes f ≈ 424 px for 848 px (HFOV 90° in Intel's formula): 3.8 mm at 1 m.
         let s1 = depth_sigma(1.0, 0.08, 424.0, 0.05);
         assert!((s1 - 0.00377).abs() < 1e-4, "3.8 mm at 1 m: {s1}");
-        assert!((depth_sigma(2.0, 0.08, 424.0, 0.05) / s1 - 4.0).abs() < 1e-12, "quadratic in depth");
+        assert!(
+            (depth_sigma(2.0, 0.08, 424.0, 0.05) / s1 - 4.0).abs() < 1e-12,
+            "quadratic in depth"
+        );
         assert!((focal_px(848.0, 90f64.to_radians()) - 424.0).abs() < 1e-9);
     }
 }

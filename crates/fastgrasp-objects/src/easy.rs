@@ -9,7 +9,15 @@ use crate::piece::{Piece, Shape};
 use crate::tessellate::{SEGMENTS, frustum_mesh};
 
 /// Easy categories, in library order.
-pub const EASY_CATEGORIES: [&str; 7] = ["box", "cylinder", "sphere", "capsule", "ellipsoid", "can", "bottle"];
+pub const EASY_CATEGORIES: [&str; 7] = [
+    "box",
+    "cylinder",
+    "sphere",
+    "capsule",
+    "ellipsoid",
+    "can",
+    "bottle",
+];
 
 /// Mass range of easy objects (kg).
 pub const EASY_MASS_KG: (f64, f64) = (0.05, 0.5);
@@ -25,28 +33,57 @@ pub fn easy_pieces<R: Rng>(category: &str, rng: &mut R) -> Option<Vec<Piece>> {
     let o = [0.0; 3];
     let pieces = match category {
         "box" => {
-            let half = [cm(rng, 4.0, 10.0) / 2.0, cm(rng, 4.0, 10.0) / 2.0, cm(rng, 4.0, 22.0) / 2.0];
+            let half = [
+                cm(rng, 4.0, 10.0) / 2.0,
+                cm(rng, 4.0, 10.0) / 2.0,
+                cm(rng, 4.0, 22.0) / 2.0,
+            ];
             vec![Piece::at(Shape::Box { half }, o)]
         }
-        "cylinder" => vec![Piece::at(Shape::Cylinder { r: cm(rng, 2.0, 5.0), hh: cm(rng, 5.0, 22.0) / 2.0 }, o)],
-        "sphere" => vec![Piece::at(Shape::Sphere { r: cm(rng, 2.5, 5.0) }, o)],
+        "cylinder" => vec![Piece::at(
+            Shape::Cylinder {
+                r: cm(rng, 2.0, 5.0),
+                hh: cm(rng, 5.0, 22.0) / 2.0,
+            },
+            o,
+        )],
+        "sphere" => vec![Piece::at(
+            Shape::Sphere {
+                r: cm(rng, 2.5, 5.0),
+            },
+            o,
+        )],
         "capsule" => {
             // Lying along x (an upright capsule balances on a hemisphere).
             let (r, hl) = (cm(rng, 2.0, 4.0), cm(rng, 2.0, 7.0));
-            vec![Piece { shape: Shape::Capsule { r, hl }, pos: o, rot: frame_from_z([1.0, 0.0, 0.0]) }]
+            vec![Piece {
+                shape: Shape::Capsule { r, hl },
+                pos: o,
+                rot: frame_from_z([1.0, 0.0, 0.0]),
+            }]
         }
         "ellipsoid" => {
             // Shortest semi-axis vertical: the stable resting pose.
             let mut d = [cm(rng, 5.0, 10.0), cm(rng, 4.0, 9.0), cm(rng, 4.0, 8.0)];
             d.sort_by(|a, b| b.total_cmp(a));
-            vec![Piece::at(Shape::Ellipsoid { radii: [d[0] / 2.0, d[1] / 2.0, d[2] / 2.0] }, o)]
+            vec![Piece::at(
+                Shape::Ellipsoid {
+                    radii: [d[0] / 2.0, d[1] / 2.0, d[2] / 2.0],
+                },
+                o,
+            )]
         }
         "can" => {
             // Body plus a slightly narrower rim on top.
             let (r, h, rim) = (cm(rng, 2.75, 4.25), cm(rng, 8.0, 16.0), cm(rng, 0.5, 1.0));
             vec![
                 Piece::at(Shape::Cylinder { r, hh: h / 2.0 }, [0.0, 0.0, h / 2.0]),
-                Piece::at(Shape::Convex { mesh: frustum_mesh(r, h, 0.88 * r, h + rim, SEGMENTS) }, o),
+                Piece::at(
+                    Shape::Convex {
+                        mesh: frustum_mesh(r, h, 0.88 * r, h + rim, SEGMENTS),
+                    },
+                    o,
+                ),
             ]
         }
         "bottle" => {
@@ -54,8 +91,19 @@ pub fn easy_pieces<R: Rng>(category: &str, rng: &mut R) -> Option<Vec<Piece>> {
             let (rn, hs, hn) = (cm(rng, 1.0, 1.5), cm(rng, 2.0, 4.0), cm(rng, 2.0, 5.0));
             vec![
                 Piece::at(Shape::Cylinder { r, hh: hb / 2.0 }, [0.0, 0.0, hb / 2.0]),
-                Piece::at(Shape::Convex { mesh: frustum_mesh(r, hb, rn, hb + hs, SEGMENTS) }, o),
-                Piece::at(Shape::Cylinder { r: rn, hh: hn / 2.0 }, [0.0, 0.0, hb + hs + hn / 2.0]),
+                Piece::at(
+                    Shape::Convex {
+                        mesh: frustum_mesh(r, hb, rn, hb + hs, SEGMENTS),
+                    },
+                    o,
+                ),
+                Piece::at(
+                    Shape::Cylinder {
+                        r: rn,
+                        hh: hn / 2.0,
+                    },
+                    [0.0, 0.0, hb + hs + hn / 2.0],
+                ),
             ]
         }
         _ => return None,

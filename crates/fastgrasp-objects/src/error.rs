@@ -40,11 +40,17 @@ pub enum ObjectError {
 impl ObjectError {
     /// Shorthand for [`ObjectError::Io`].
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        ObjectError::Io { path: path.into(), source }
+        ObjectError::Io {
+            path: path.into(),
+            source,
+        }
     }
     /// Shorthand for [`ObjectError::Import`].
     pub fn import(path: impl Into<PathBuf>, msg: impl Into<String>) -> Self {
-        ObjectError::Import { path: path.into(), msg: msg.into() }
+        ObjectError::Import {
+            path: path.into(),
+            msg: msg.into(),
+        }
     }
 }
 

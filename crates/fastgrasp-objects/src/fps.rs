@@ -34,7 +34,10 @@ pub fn farthest_point_indices(points: &[V3], n: usize, start: usize) -> Vec<usiz
 
 /// The `n` farthest-point samples of `points` themselves.
 pub fn farthest_point_sample(points: &[V3], n: usize, start: usize) -> Vec<V3> {
-    farthest_point_indices(points, n, start).into_iter().map(|i| points[i]).collect()
+    farthest_point_indices(points, n, start)
+        .into_iter()
+        .map(|i| points[i])
+        .collect()
 }
 
 #[cfg(test)]

@@ -21,7 +21,10 @@ pub struct FullCloudConfig {
 impl Default for FullCloudConfig {
     /// 1024 points from 8 × 1024 uniform samples.
     fn default() -> Self {
-        FullCloudConfig { points: 1024, oversample: 8 }
+        FullCloudConfig {
+            points: 1024,
+            oversample: 8,
+        }
     }
 }
 
@@ -44,18 +47,31 @@ pub fn sample_surface<R: Rng>(mesh: &Mesh, count: usize, rng: &mut R) -> Vec<V3>
             // Uniform barycentric sample (square-root trick).
             let (r1, r2): (f64, f64) = (rng.random(), rng.random());
             let s = r1.sqrt();
-            add(add(scale(a, 1.0 - s), scale(b, s * (1.0 - r2))), scale(c, s * r2))
+            add(
+                add(scale(a, 1.0 - s), scale(b, s * (1.0 - r2))),
+                scale(c, s * r2),
+            )
         })
         .collect()
 }
 
 /// Full cloud of `object` in its own frame (m): `cfg.points` points, shape (N, 3).
-pub fn full_cloud<R: Rng>(object: &ObjectModel, cfg: &FullCloudConfig, rng: &mut R) -> Result<Vec<V3>, ObjectError> {
+pub fn full_cloud<R: Rng>(
+    object: &ObjectModel,
+    cfg: &FullCloudConfig,
+    rng: &mut R,
+) -> Result<Vec<V3>, ObjectError> {
     if cfg.points == 0 {
-        return Err(ObjectError::Config { key: "points".into(), msg: "must be at least 1".into() });
+        return Err(ObjectError::Config {
+            key: "points".into(),
+            msg: "must be at least 1".into(),
+        });
     }
     let mesh = Mesh::new(object.vertices.clone(), object.faces.clone());
-    mesh.validate().map_err(|issue| ObjectError::Mesh { what: format!("object `{}`", object.id), issue })?;
+    mesh.validate().map_err(|issue| ObjectError::Mesh {
+        what: format!("object `{}`", object.id),
+        issue,
+    })?;
     let dense = sample_surface(&mesh, cfg.points * cfg.oversample.max(1), rng);
     let start = rng.random_range(0..dense.len());
     Ok(farthest_point_sample(&dense, cfg.points, start))
@@ -69,7 +85,10 @@ pub fn to_world(points: &[V3], pos: V3, rot: &M3) -> Vec<V3> {
 
 /// Points from the world to the object frame: `rotᵀ · (p - pos)`.
 pub fn to_object(points: &[V3], pos: V3, rot: &M3) -> Vec<V3> {
-    points.iter().map(|p| crate::geometry::mat_t_vec(rot, crate::geometry::sub(*p, pos))).collect()
+    points
+        .iter()
+        .map(|p| crate::geometry::mat_t_vec(rot, crate::geometry::sub(*p, pos)))
+        .collect()
 }
 
 #[cfg(test)]
@@ -85,8 +104,14 @@ mod tests {
         let pts = sample_surface(&m, 6000, &mut rng);
         for axis in 0..3 {
             for sign in [-1.0, 1.0] {
-                let n = pts.iter().filter(|p| (p[axis] * sign - 0.05).abs() < 1e-12).count();
-                assert!((800..1200).contains(&n), "about 1000 of 6000 points on face {axis}{sign}: {n}");
+                let n = pts
+                    .iter()
+                    .filter(|p| (p[axis] * sign - 0.05).abs() < 1e-12)
+                    .count();
+                assert!(
+                    (800..1200).contains(&n),
+                    "about 1000 of 6000 points on face {axis}{sign}: {n}"
+                );
             }
         }
     }

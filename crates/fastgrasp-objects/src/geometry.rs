@@ -21,7 +21,11 @@ pub fn dot(a: V3, b: V3) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 pub fn cross(a: V3, b: V3) -> V3 {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
 }
 pub fn norm(a: V3) -> f64 {
     dot(a, a).sqrt()
@@ -65,14 +69,21 @@ pub fn rot_z(yaw: f64) -> M3 {
 /// A rotation whose third column (local z) is the unit vector `z` (for cylinders/capsules).
 pub fn frame_from_z(z: V3) -> M3 {
     let z = normalize(z).unwrap_or([0.0, 0.0, 1.0]);
-    let helper = if z[2].abs() < 0.9 { [0.0, 0.0, 1.0] } else { [1.0, 0.0, 0.0] };
+    let helper = if z[2].abs() < 0.9 {
+        [0.0, 0.0, 1.0]
+    } else {
+        [1.0, 0.0, 0.0]
+    };
     let x = normalize(cross(helper, z)).unwrap_or([1.0, 0.0, 0.0]);
     let y = cross(z, x);
     [[x[0], y[0], z[0]], [x[1], y[1], z[1]], [x[2], y[2], z[2]]]
 }
 /// The rotation taking unit vector `a` onto unit vector `b` (Rodrigues).
 pub fn rotation_between(a: V3, b: V3) -> M3 {
-    let (a, b) = (normalize(a).unwrap_or([0.0, 0.0, 1.0]), normalize(b).unwrap_or([0.0, 0.0, 1.0]));
+    let (a, b) = (
+        normalize(a).unwrap_or([0.0, 0.0, 1.0]),
+        normalize(b).unwrap_or([0.0, 0.0, 1.0]),
+    );
     let c = dot(a, b);
     let axis = cross(a, b);
     let s = norm(axis);
@@ -81,8 +92,15 @@ pub fn rotation_between(a: V3, b: V3) -> M3 {
             return IDENTITY;
         }
         // Opposite: any axis perpendicular to a, angle pi.
-        let helper = if a[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
-        (normalize(cross(a, helper)).unwrap_or([0.0, 0.0, 1.0]), std::f64::consts::PI)
+        let helper = if a[0].abs() < 0.9 {
+            [1.0, 0.0, 0.0]
+        } else {
+            [0.0, 1.0, 0.0]
+        };
+        (
+            normalize(cross(a, helper)).unwrap_or([0.0, 0.0, 1.0]),
+            std::f64::consts::PI,
+        )
     } else {
         (scale(axis, 1.0 / s), s.atan2(c))
     };
@@ -103,16 +121,36 @@ pub fn quat_from_mat(r: &M3) -> [f64; 4] {
     let t = r[0][0] + r[1][1] + r[2][2];
     let q = if t > 0.0 {
         let s = (t + 1.0).sqrt() * 2.0;
-        [0.25 * s, (r[2][1] - r[1][2]) / s, (r[0][2] - r[2][0]) / s, (r[1][0] - r[0][1]) / s]
+        [
+            0.25 * s,
+            (r[2][1] - r[1][2]) / s,
+            (r[0][2] - r[2][0]) / s,
+            (r[1][0] - r[0][1]) / s,
+        ]
     } else if r[0][0] > r[1][1] && r[0][0] > r[2][2] {
         let s = (1.0 + r[0][0] - r[1][1] - r[2][2]).sqrt() * 2.0;
-        [(r[2][1] - r[1][2]) / s, 0.25 * s, (r[0][1] + r[1][0]) / s, (r[0][2] + r[2][0]) / s]
+        [
+            (r[2][1] - r[1][2]) / s,
+            0.25 * s,
+            (r[0][1] + r[1][0]) / s,
+            (r[0][2] + r[2][0]) / s,
+        ]
     } else if r[1][1] > r[2][2] {
         let s = (1.0 + r[1][1] - r[0][0] - r[2][2]).sqrt() * 2.0;
-        [(r[0][2] - r[2][0]) / s, (r[0][1] + r[1][0]) / s, 0.25 * s, (r[1][2] + r[2][1]) / s]
+        [
+            (r[0][2] - r[2][0]) / s,
+            (r[0][1] + r[1][0]) / s,
+            0.25 * s,
+            (r[1][2] + r[2][1]) / s,
+        ]
     } else {
         let s = (1.0 + r[2][2] - r[0][0] - r[1][1]).sqrt() * 2.0;
-        [(r[1][0] - r[0][1]) / s, (r[0][2] + r[2][0]) / s, (r[1][2] + r[2][1]) / s, 0.25 * s]
+        [
+            (r[1][0] - r[0][1]) / s,
+            (r[0][2] + r[2][0]) / s,
+            (r[1][2] + r[2][1]) / s,
+            0.25 * s,
+        ]
     };
     let n = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).sqrt();
     [q[0] / n, q[1] / n, q[2] / n, q[3] / n]
@@ -121,9 +159,21 @@ pub fn quat_from_mat(r: &M3) -> [f64; 4] {
 pub fn mat_from_quat(q: [f64; 4]) -> M3 {
     let [w, x, y, z] = q;
     [
-        [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)],
-        [2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)],
-        [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)],
+        [
+            1.0 - 2.0 * (y * y + z * z),
+            2.0 * (x * y - w * z),
+            2.0 * (x * z + w * y),
+        ],
+        [
+            2.0 * (x * y + w * z),
+            1.0 - 2.0 * (x * x + z * z),
+            2.0 * (y * z - w * x),
+        ],
+        [
+            2.0 * (x * z - w * y),
+            2.0 * (y * z + w * x),
+            1.0 - 2.0 * (x * x + y * y),
+        ],
     ]
 }
 /// Row-major 9-array (MuJoCo `xmat`) to [`M3`].
@@ -142,11 +192,14 @@ impl Aabb {
     /// The box around `points`; `None` when empty.
     pub fn of(points: &[V3]) -> Option<Aabb> {
         let first = *points.first()?;
-        let mut b = Aabb { min: first, max: first };
+        let mut b = Aabb {
+            min: first,
+            max: first,
+        };
         for p in points {
-            for k in 0..3 {
-                b.min[k] = b.min[k].min(p[k]);
-                b.max[k] = b.max[k].max(p[k]);
+            for (k, x) in p.iter().enumerate() {
+                b.min[k] = b.min[k].min(*x);
+                b.max[k] = b.max[k].max(*x);
             }
         }
         Some(b)
@@ -182,10 +235,17 @@ mod tests {
 
     #[test]
     fn rotation_between_maps_a_onto_b() {
-        for (a, b) in [([0.3, -0.5, 0.8], [0.0, 0.0, -1.0]), ([0.0, 0.0, 1.0], [0.0, 0.0, -1.0]), ([1.0, 0.0, 0.0], [1.0, 0.0, 0.0])] {
+        for (a, b) in [
+            ([0.3, -0.5, 0.8], [0.0, 0.0, -1.0]),
+            ([0.0, 0.0, 1.0], [0.0, 0.0, -1.0]),
+            ([1.0, 0.0, 0.0], [1.0, 0.0, 0.0]),
+        ] {
             let r = rotation_between(a, b);
             let got = mat_vec(&r, normalize(a).unwrap());
-            assert!(norm(sub(got, normalize(b).unwrap())) < 1e-12, "{a:?} -> {b:?}");
+            assert!(
+                norm(sub(got, normalize(b).unwrap())) < 1e-12,
+                "{a:?} -> {b:?}"
+            );
         }
     }
 

@@ -14,8 +14,12 @@ pub fn convex_hull(points: &[V3]) -> Result<Mesh, MeshIssue> {
     if let Some(i) = points.iter().position(|p| p.iter().any(|x| !x.is_finite())) {
         return Err(MeshIssue::NonFinite(i));
     }
-    let pts: Vec<Vector> = points.iter().map(|p| Vector::new(p[0], p[1], p[2])).collect();
-    let (v, f) = parry3d_f64::transformation::try_convex_hull(&pts).map_err(|_| MeshIssue::NoVolume(0.0))?;
+    let pts: Vec<Vector> = points
+        .iter()
+        .map(|p| Vector::new(p[0], p[1], p[2]))
+        .collect();
+    let (v, f) =
+        parry3d_f64::transformation::try_convex_hull(&pts).map_err(|_| MeshIssue::NoVolume(0.0))?;
     let mut m = Mesh::new(v.iter().map(|p| [p.x, p.y, p.z]).collect(), f);
     if m.signed_volume() < 0.0 {
         m.flip();
@@ -27,7 +31,9 @@ pub fn convex_hull(points: &[V3]) -> Result<Mesh, MeshIssue> {
 
 /// Volume of the convex hull of `mesh`'s vertices (m³); 0 when no hull exists.
 pub fn hull_volume(mesh: &Mesh) -> f64 {
-    convex_hull(&mesh.vertices).map(|h| h.signed_volume()).unwrap_or(0.0)
+    convex_hull(&mesh.vertices)
+        .map(|h| h.signed_volume())
+        .unwrap_or(0.0)
 }
 
 #[cfg(test)]
@@ -45,7 +51,12 @@ mod tests {
 
     #[test]
     fn coplanar_points_have_no_hull() {
-        let pts = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]];
+        let pts = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [1.0, 1.0, 0.0],
+        ];
         assert!(convex_hull(&pts).is_err());
     }
 }

@@ -71,7 +71,10 @@ pub struct ImportReport {
 
 /// Read a mesh file (by extension: `.obj`, `.stl`) into a triangle mesh in file units.
 pub fn read_mesh_file(path: &Path) -> Result<Mesh, ObjectError> {
-    let ext = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase());
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase());
     let bytes = std::fs::read(path).map_err(|e| ObjectError::io(path, e))?;
     let parsed = match ext.as_deref() {
         Some("stl") => parse_stl(&bytes),
@@ -87,30 +90,60 @@ pub fn read_mesh_file(path: &Path) -> Result<Mesh, ObjectError> {
 /// An object id from a file stem: ASCII letters, digits, `_` and `-` kept, others become `_`.
 pub fn id_from_path(path: &Path) -> String {
     let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("mesh");
-    let id: String = stem.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' }).collect();
+    let id: String = stem
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
     if id.is_empty() { "mesh".into() } else { id }
 }
 
 /// Import one mesh file as an object with id `id`.
-pub fn import_mesh(path: &Path, id: &str, cfg: &ImportConfig) -> Result<(ObjectModel, ImportReport), ObjectError> {
+pub fn import_mesh(
+    path: &Path,
+    id: &str,
+    cfg: &ImportConfig,
+) -> Result<(ObjectModel, ImportReport), ObjectError> {
     let raw = read_mesh_file(path)?;
     import_mesh_data(raw, path, id, cfg)
 }
 
 /// Import an already-parsed mesh (`path` only names it in messages).
-pub fn import_mesh_data(mut mesh: Mesh, path: &Path, id: &str, cfg: &ImportConfig) -> Result<(ObjectModel, ImportReport), ObjectError> {
+pub fn import_mesh_data(
+    mut mesh: Mesh,
+    path: &Path,
+    id: &str,
+    cfg: &ImportConfig,
+) -> Result<(ObjectModel, ImportReport), ObjectError> {
     let fail = |msg: String| ObjectError::import(path, msg);
-    if let Some(i) = mesh.vertices.iter().position(|v| v.iter().any(|x| !x.is_finite())) {
-        return Err(fail(format!("vertex {i} has a NaN or infinite coordinate; repair the mesh")));
+    if let Some(i) = mesh
+        .vertices
+        .iter()
+        .position(|v| v.iter().any(|x| !x.is_finite()))
+    {
+        return Err(fail(format!(
+            "vertex {i} has a NaN or infinite coordinate; repair the mesh"
+        )));
     }
-    let ext = mesh.aabb().map(|b| crate::geometry::norm(b.size())).unwrap_or(0.0);
+    let ext = mesh
+        .aabb()
+        .map(|b| crate::geometry::norm(b.size()))
+        .unwrap_or(0.0);
     if ext <= 0.0 {
         return Err(fail("all vertices coincide; the mesh has no extent".into()));
     }
     mesh.weld(1e-7 * ext);
     mesh.drop_degenerate_faces();
     if mesh.faces.len() < 4 {
-        return Err(fail(format!("only {} non-degenerate triangles; a solid needs at least 4", mesh.faces.len())));
+        return Err(fail(format!(
+            "only {} non-degenerate triangles; a solid needs at least 4",
+            mesh.faces.len()
+        )));
     }
     let water = mesh.watertightness();
     if !water.is_watertight() && !cfg.allow_open {
@@ -130,26 +163,37 @@ pub fn import_mesh_data(mut mesh: Mesh, path: &Path, id: &str, cfg: &ImportConfi
         ScaleMode::Factor(f) => f,
     };
     if !(factor.is_finite() && factor > 0.0) {
-        return Err(ObjectError::Config { key: "scale".into(), msg: format!("scale factor {factor} must be finite and > 0") });
+        return Err(ObjectError::Config {
+            key: "scale".into(),
+            msg: format!("scale factor {factor} must be finite and > 0"),
+        });
     }
     mesh.scale(factor);
     let c = mesh.aabb().expect("non-empty").center();
     mesh.translate(scale(c, -1.0));
-    let hull = convex_hull(&mesh.vertices).map_err(|issue| fail(format!("{issue}; the mesh is flat or degenerate")))?;
+    let hull = convex_hull(&mesh.vertices)
+        .map_err(|issue| fail(format!("{issue}; the mesh is flat or degenerate")))?;
     let (volume, convex, parts) = if water.is_watertight() {
-        mesh.validate().map_err(|issue| fail(format!("{issue}; repair the mesh")))?;
+        mesh.validate()
+            .map_err(|issue| fail(format!("{issue}; repair the mesh")))?;
         let convex = is_convex(&mesh, cfg.decomposition.convex_tolerance);
-        let parts = convex_parts(&mesh, &cfg.decomposition).map_err(|e| fail(format!("convex decomposition: {e}")))?;
+        let parts = convex_parts(&mesh, &cfg.decomposition)
+            .map_err(|e| fail(format!("convex decomposition: {e}")))?;
         (mesh.signed_volume(), convex, parts)
     } else {
         (hull.signed_volume(), true, vec![hull.clone()])
     };
     if parts.is_empty() {
-        return Err(fail("convex decomposition produced no part; repair the mesh".into()));
+        return Err(fail(
+            "convex decomposition produced no part; repair the mesh".into(),
+        ));
     }
     let mass_kg = cfg.density_kg_m3 * volume;
     if !(mass_kg.is_finite() && mass_kg > 0.0) {
-        return Err(fail(format!("mass {mass_kg} kg from density {} kg/m^3 is not positive", cfg.density_kg_m3)));
+        return Err(fail(format!(
+            "mass {mass_kg} kg from density {} kg/m^3 is not positive",
+            cfg.density_kg_m3
+        )));
     }
     let part_volumes: Vec<f64> = parts.iter().map(|p| p.signed_volume()).collect();
     let total: f64 = part_volumes.iter().sum();
@@ -167,7 +211,11 @@ pub fn import_mesh_data(mut mesh: Mesh, path: &Path, id: &str, cfg: &ImportConfi
         geoms_xml.push('\n');
     }
     let dims = mesh.aabb().expect("non-empty").size();
-    let difficulty = cfg.difficulty.unwrap_or(if convex { Difficulty::Easy } else { Difficulty::Hard });
+    let difficulty = cfg.difficulty.unwrap_or(if convex {
+        Difficulty::Easy
+    } else {
+        Difficulty::Hard
+    });
     let object = ObjectModel {
         id: id.into(),
         category: "imported".into(),
@@ -181,25 +229,40 @@ pub fn import_mesh_data(mut mesh: Mesh, path: &Path, id: &str, cfg: &ImportConfi
         vertices: mesh.vertices,
         faces: mesh.faces,
     };
-    let report = ImportReport { path: path.into(), watertightness: water, convex, parts: parts.len(), scale: factor, volume_m3: volume };
+    let report = ImportReport {
+        path: path.into(),
+        watertightness: water,
+        convex,
+        parts: parts.len(),
+        scale: factor,
+        volume_m3: volume,
+    };
     Ok((object, report))
 }
 
 /// Import every `.obj` / `.stl` file of `dir` (sorted by name) as an object set; ids come from
 /// file stems (made unique with `_2`, `_3`, …). The first broken file stops the load with an
 /// error naming it.
-pub fn load_mesh_folder(dir: &Path, cfg: &ImportConfig) -> Result<Vec<(ObjectModel, ImportReport)>, ObjectError> {
+pub fn load_mesh_folder(
+    dir: &Path,
+    cfg: &ImportConfig,
+) -> Result<Vec<(ObjectModel, ImportReport)>, ObjectError> {
     let entries = std::fs::read_dir(dir).map_err(|e| ObjectError::io(dir, e))?;
     let mut files: Vec<PathBuf> = entries
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| {
             p.is_file()
-                && p.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("obj") || e.eq_ignore_ascii_case("stl"))
+                && p.extension()
+                    .and_then(|e| e.to_str())
+                    .is_some_and(|e| e.eq_ignore_ascii_case("obj") || e.eq_ignore_ascii_case("stl"))
         })
         .collect();
     files.sort();
     if files.is_empty() {
-        return Err(ObjectError::import(dir, "no .obj or .stl files in this folder; put the meshes there or pick the right folder"));
+        return Err(ObjectError::import(
+            dir,
+            "no .obj or .stl files in this folder; put the meshes there or pick the right folder",
+        ));
     }
     let mut seen = std::collections::HashSet::new();
     let mut out = Vec::new();

@@ -34,6 +34,8 @@ pub use full_cloud::{FullCloudConfig, full_cloud, sample_surface, to_object, to_
 pub use import::{ImportConfig, ImportReport, ScaleMode, import_mesh, load_mesh_folder};
 pub use library::{LibraryConfig, default_set, generate};
 pub use mesh::{Mesh, MeshIssue};
-pub use partial_cloud::{CameraPose, CloudError, DepthCamera, PartialCloud, PartialCloudConfig, capture_partial_cloud};
+pub use partial_cloud::{
+    CameraPose, CloudError, DepthCamera, PartialCloud, PartialCloudConfig, capture_partial_cloud,
+};
 pub use scene::{DemoView, TableSceneConfig, capture_demo, table_scene};
 pub use set_io::{Manifest, load_set, split_counts, write_set};

@@ -31,7 +31,14 @@ pub struct LibraryConfig {
 impl Default for LibraryConfig {
     /// 418 objects: 250 easy (60 test) and 168 hard (36 test), seed 0, densities 300–1000 kg/m³.
     fn default() -> Self {
-        LibraryConfig { seed: 0, easy: 250, hard: 168, test_easy: 60, test_hard: 36, density_kg_m3: (300.0, 1000.0) }
+        LibraryConfig {
+            seed: 0,
+            easy: 250,
+            hard: 168,
+            test_easy: 60,
+            test_hard: 36,
+            density_kg_m3: (300.0, 1000.0),
+        }
     }
 }
 
@@ -48,7 +55,9 @@ pub struct PlanEntry {
 
 /// `total` shared over `n` bins: the first `total % n` get one more.
 fn share(total: usize, n: usize) -> Vec<usize> {
-    (0..n).map(|i| total / n + usize::from(i < total % n)).collect()
+    (0..n)
+        .map(|i| total / n + usize::from(i < total % n))
+        .collect()
 }
 
 /// The ids, categories and splits of the set, without building any geometry.
@@ -92,14 +101,19 @@ pub fn plan(cfg: &LibraryConfig) -> Result<Vec<PlanEntry>, ObjectError> {
                 let j = rng.random_range(0..=i);
                 order.swap(i, j);
             }
-            let test_set: std::collections::HashSet<usize> = order[..n_test].iter().copied().collect();
+            let test_set: std::collections::HashSet<usize> =
+                order[..n_test].iter().copied().collect();
             for k in 0..count {
                 out.push(PlanEntry {
                     index: out.len(),
                     id: format!("{cat}_{k:03}"),
                     category: cat,
                     difficulty,
-                    split: if test_set.contains(&k) { Split::Test } else { Split::Train },
+                    split: if test_set.contains(&k) {
+                        Split::Test
+                    } else {
+                        Split::Train
+                    },
                 });
             }
             cat_index += 1;
@@ -115,10 +129,15 @@ pub fn build(cfg: &LibraryConfig, e: &PlanEntry) -> Result<ObjectModel, ObjectEr
         Difficulty::Easy => (easy_pieces(e.category, &mut rng), EASY_MASS_KG),
         Difficulty::Hard => (hard_pieces(e.category, &mut rng), HARD_MASS_KG),
     };
-    let pieces = pieces.ok_or_else(|| ObjectError::Other(format!("unknown category `{}`", e.category)))?;
+    let pieces =
+        pieces.ok_or_else(|| ObjectError::Other(format!("unknown category `{}`", e.category)))?;
     let volume: f64 = pieces.iter().map(|p| p.volume()).sum();
     let (lo, hi) = cfg.density_kg_m3;
-    let density = if hi > lo { rng.random_range(lo..hi) } else { lo };
+    let density = if hi > lo {
+        rng.random_range(lo..hi)
+    } else {
+        lo
+    };
     let mass_kg = (density * volume).clamp(mass_range.0, mass_range.1);
     let spec = ObjectSpec {
         id: e.id.clone(),
@@ -128,11 +147,17 @@ pub fn build(cfg: &LibraryConfig, e: &PlanEntry) -> Result<ObjectModel, ObjectEr
         pieces,
         mass_kg,
     };
-    assemble(spec).map_err(|issue| ObjectError::Mesh { what: format!("procedural object `{}`", e.id), issue })
+    assemble(spec).map_err(|issue| ObjectError::Mesh {
+        what: format!("procedural object `{}`", e.id),
+        issue,
+    })
 }
 
 /// Generate the whole set; `progress(done, total)` is called after each object.
-pub fn generate(cfg: &LibraryConfig, mut progress: impl FnMut(usize, usize)) -> Result<Vec<ObjectModel>, ObjectError> {
+pub fn generate(
+    cfg: &LibraryConfig,
+    mut progress: impl FnMut(usize, usize),
+) -> Result<Vec<ObjectModel>, ObjectError> {
     let entries = plan(cfg)?;
     let mut out = Vec::with_capacity(entries.len());
     for e in &entries {
@@ -144,7 +169,13 @@ pub fn generate(cfg: &LibraryConfig, mut progress: impl FnMut(usize, usize)) -> 
 
 /// The default 418-object set for `seed`.
 pub fn default_set(seed: u64) -> Result<Vec<ObjectModel>, ObjectError> {
-    generate(&LibraryConfig { seed, ..Default::default() }, |_, _| {})
+    generate(
+        &LibraryConfig {
+            seed,
+            ..Default::default()
+        },
+        |_, _| {},
+    )
 }
 
 #[cfg(test)]
@@ -155,19 +186,31 @@ mod tests {
     fn default_plan_has_418_objects_and_a_60_36_test_split() {
         let p = plan(&LibraryConfig::default()).unwrap();
         assert_eq!(p.len(), 418);
-        let count = |d, s| p.iter().filter(|e| e.difficulty == d && e.split == s).count();
+        let count = |d, s| {
+            p.iter()
+                .filter(|e| e.difficulty == d && e.split == s)
+                .count()
+        };
         assert_eq!(count(Difficulty::Easy, Split::Test), 60);
         assert_eq!(count(Difficulty::Hard, Split::Test), 36);
         let ids: std::collections::HashSet<_> = p.iter().map(|e| &e.id).collect();
         assert_eq!(ids.len(), 418, "ids are unique");
         for cat in EASY_CATEGORIES.iter().chain(&HARD_CATEGORIES) {
-            assert!(p.iter().any(|e| e.category == *cat && e.split == Split::Test), "{cat} has test objects");
+            assert!(
+                p.iter()
+                    .any(|e| e.category == *cat && e.split == Split::Test),
+                "{cat} has test objects"
+            );
         }
     }
 
     #[test]
     fn too_many_test_objects_is_a_config_error() {
-        let cfg = LibraryConfig { easy: 10, test_easy: 11, ..Default::default() };
+        let cfg = LibraryConfig {
+            easy: 10,
+            test_easy: 11,
+            ..Default::default()
+        };
         assert!(matches!(plan(&cfg), Err(ObjectError::Config { .. })));
     }
 }

@@ -22,7 +22,11 @@ pub enum MeshIssue {
     #[error("vertex {0} is not finite (NaN or infinite coordinate)")]
     NonFinite(usize),
     #[error("face {face} refers to vertex {index} but the mesh has {count} vertices")]
-    IndexOutOfRange { face: usize, index: u32, count: usize },
+    IndexOutOfRange {
+        face: usize,
+        index: u32,
+        count: usize,
+    },
     #[error("face {0} is degenerate (zero area or repeated vertex)")]
     Degenerate(usize),
     #[error("mesh is flat or too small: extent {0:?} m (each axis must exceed 0.1 mm)")]
@@ -57,7 +61,11 @@ impl Mesh {
     /// The three corners of face `f` (m).
     pub fn tri(&self, f: usize) -> [V3; 3] {
         let [a, b, c] = self.faces[f];
-        [self.vertices[a as usize], self.vertices[b as usize], self.vertices[c as usize]]
+        [
+            self.vertices[a as usize],
+            self.vertices[b as usize],
+            self.vertices[c as usize],
+        ]
     }
 
     /// Area of face `f` (m²).
@@ -124,7 +132,12 @@ impl Mesh {
     pub fn append(&mut self, other: &Mesh) {
         let off = self.vertices.len() as u32;
         self.vertices.extend_from_slice(&other.vertices);
-        self.faces.extend(other.faces.iter().map(|f| [f[0] + off, f[1] + off, f[2] + off]));
+        self.faces.extend(
+            other
+                .faces
+                .iter()
+                .map(|f| [f[0] + off, f[1] + off, f[2] + off]),
+        );
     }
 
     /// Check what MuJoCo and the samplers need: finite vertices, indices in range, no
@@ -136,13 +149,21 @@ impl Mesh {
         if self.vertices.len() < 4 {
             return Err(MeshIssue::TooFewVertices(self.vertices.len()));
         }
-        if let Some(i) = self.vertices.iter().position(|v| v.iter().any(|x| !x.is_finite())) {
+        if let Some(i) = self
+            .vertices
+            .iter()
+            .position(|v| v.iter().any(|x| !x.is_finite()))
+        {
             return Err(MeshIssue::NonFinite(i));
         }
         for (fi, f) in self.faces.iter().enumerate() {
             for &i in f {
                 if i as usize >= self.vertices.len() {
-                    return Err(MeshIssue::IndexOutOfRange { face: fi, index: i, count: self.vertices.len() });
+                    return Err(MeshIssue::IndexOutOfRange {
+                        face: fi,
+                        index: i,
+                        count: self.vertices.len(),
+                    });
                 }
             }
         }
@@ -153,7 +174,11 @@ impl Mesh {
         let ext = norm(size);
         for fi in 0..self.faces.len() {
             let f = self.faces[fi];
-            if f[0] == f[1] || f[1] == f[2] || f[0] == f[2] || self.face_area(fi) <= 1e-12 * ext * ext {
+            if f[0] == f[1]
+                || f[1] == f[2]
+                || f[0] == f[2]
+                || self.face_area(fi) <= 1e-12 * ext * ext
+            {
                 return Err(MeshIssue::Degenerate(fi));
             }
         }
@@ -171,7 +196,11 @@ impl Mesh {
         let before = self.faces.len();
         let verts = &self.vertices;
         self.faces.retain(|f| {
-            let [a, b, c] = [verts[f[0] as usize], verts[f[1] as usize], verts[f[2] as usize]];
+            let [a, b, c] = [
+                verts[f[0] as usize],
+                verts[f[1] as usize],
+                verts[f[2] as usize],
+            ];
             f[0] != f[1]
                 && f[1] != f[2]
                 && f[0] != f[2]
@@ -199,7 +228,11 @@ impl Mesh {
             if !used[i] {
                 continue;
             }
-            let key = [(v[0] / tol).round() as i64, (v[1] / tol).round() as i64, (v[2] / tol).round() as i64];
+            let key = [
+                (v[0] / tol).round() as i64,
+                (v[1] / tol).round() as i64,
+                (v[2] / tol).round() as i64,
+            ];
             let id = *map.entry(key).or_insert_with(|| {
                 new_vertices.push(*v);
                 (new_vertices.len() - 1) as u32
@@ -223,7 +256,11 @@ impl Mesh {
                 *directed.entry((f[k], f[(k + 1) % 3])).or_default() += 1;
             }
         }
-        let mut w = Watertightness { boundary_edges: 0, nonmanifold_edges: 0, misoriented_edges: 0 };
+        let mut w = Watertightness {
+            boundary_edges: 0,
+            nonmanifold_edges: 0,
+            misoriented_edges: 0,
+        };
         for (&(a, b), &n_ab) in &directed {
             if a > b && directed.contains_key(&(b, a)) {
                 continue; // counted from the (b, a) side

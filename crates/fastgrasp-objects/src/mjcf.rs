@@ -18,7 +18,11 @@ pub const PIECE_RGBA: [&str; 3] = ["0.85 0.45 0.15 1", "0.75 0.38 0.12 1", "0.9 
 pub fn num(x: f64) -> String {
     let s = format!("{x:.7}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" || s.is_empty() { "0".into() } else { s.into() }
+    if s == "-0" || s.is_empty() {
+        "0".into()
+    } else {
+        s.into()
+    }
 }
 
 /// Space-separated numbers.
@@ -29,8 +33,16 @@ pub fn nums(xs: &[f64]) -> String {
 /// `<mesh name=… vertex=… face=…/>` holding `mesh` inline (object-frame vertices, m).
 pub fn mesh_asset(name: &str, mesh: &Mesh) -> String {
     let v: Vec<String> = mesh.vertices.iter().map(|p| nums(p)).collect();
-    let f: Vec<String> = mesh.faces.iter().map(|t| format!("{} {} {}", t[0], t[1], t[2])).collect();
-    format!(r#"<mesh name="{name}" vertex="{}" face="{}"/>"#, v.join("  "), f.join("  "))
+    let f: Vec<String> = mesh
+        .faces
+        .iter()
+        .map(|t| format!("{} {} {}", t[0], t[1], t[2]))
+        .collect();
+    format!(
+        r#"<mesh name="{name}" vertex="{}" face="{}"/>"#,
+        v.join("  "),
+        f.join("  ")
+    )
 }
 
 #[cfg(test)]

@@ -13,7 +13,8 @@ pub fn parse_obj(text: &str) -> Result<Mesh, String> {
         match w.next() {
             Some("v") => {
                 let xs: Vec<&str> = w.collect();
-                let parsed: Result<Vec<f64>, _> = xs.iter().take(3).map(|s| s.parse::<f64>()).collect();
+                let parsed: Result<Vec<f64>, _> =
+                    xs.iter().take(3).map(|s| s.parse::<f64>()).collect();
                 match parsed {
                     Ok(v) if v.len() == 3 => m.vertices.push([v[0], v[1], v[2]]),
                     _ => {
@@ -29,13 +30,17 @@ pub fn parse_obj(text: &str) -> Result<Mesh, String> {
                 let mut idx = Vec::new();
                 for tok in w {
                     let first = tok.split('/').next().unwrap_or("");
-                    let i: i64 = first
-                        .parse()
-                        .map_err(|_| format!("line {}: face index `{tok}` is not an integer", ln + 1))?;
+                    let i: i64 = first.parse().map_err(|_| {
+                        format!("line {}: face index `{tok}` is not an integer", ln + 1)
+                    })?;
                     idx.push(i);
                 }
                 if idx.len() < 3 {
-                    return Err(format!("line {}: a face needs at least 3 vertices, found {}", ln + 1, idx.len()));
+                    return Err(format!(
+                        "line {}: a face needs at least 3 vertices, found {}",
+                        ln + 1,
+                        idx.len()
+                    ));
                 }
                 polys.push((ln + 1, idx));
             }
@@ -46,7 +51,10 @@ pub fn parse_obj(text: &str) -> Result<Mesh, String> {
         return Err("no vertices and no faces (empty file); export the mesh again as OBJ".into());
     }
     if polys.is_empty() {
-        return Err(format!("{} vertices but no faces (`f` lines); export the mesh with faces, not as a point cloud", m.vertices.len()));
+        return Err(format!(
+            "{} vertices but no faces (`f` lines); export the mesh with faces, not as a point cloud",
+            m.vertices.len()
+        ));
     }
     let n = m.vertices.len() as i64;
     for (ln, idx) in polys {

@@ -12,7 +12,9 @@ use rand::{Rng, RngExt};
 
 use crate::depth_noise::{depth_sigma, focal_px};
 use crate::fps::farthest_point_sample;
-use crate::geometry::{M3, V3, add, cross, mat_from_xmat, mat_t_vec, mat_vec, normalize, scale, sub};
+use crate::geometry::{
+    M3, V3, add, cross, mat_from_xmat, mat_t_vec, mat_vec, normalize, scale, sub,
+};
 
 /// Camera and cloud parameters; defaults follow the D435i depth stream.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -87,12 +89,20 @@ impl CameraPose {
         let z = normalize(sub(eye, target))?; // camera looks along -z
         let x = normalize(cross(up, z))?;
         let y = cross(z, x);
-        Some(CameraPose { pos: eye, rot: [[x[0], y[0], z[0]], [x[1], y[1], z[1]], [x[2], y[2], z[2]]], mount_body: None })
+        Some(CameraPose {
+            pos: eye,
+            rot: [[x[0], y[0], z[0]], [x[1], y[1], z[1]], [x[2], y[2], z[2]]],
+            mount_body: None,
+        })
     }
 
     /// From MuJoCo's `cam_xpos` / `cam_xmat` (or a site's `site_xpos` / `site_xmat`).
     pub fn from_xmat(pos: [f64; 3], xmat: &[f64; 9]) -> CameraPose {
-        CameraPose { pos, rot: mat_from_xmat(xmat), mount_body: None }
+        CameraPose {
+            pos,
+            rot: mat_from_xmat(xmat),
+            mount_body: None,
+        }
     }
 
     /// World point to camera frame (m).
@@ -134,12 +144,21 @@ pub enum CloudError {
          {other_hits} hit other geoms); it is occluded, outside the {min:.2}–{max:.2} m depth range, or \
          smaller than the ray spacing (raise the resolution)"
     )]
-    NotVisible { rays: usize, other_hits: usize, min: f64, max: f64 },
+    NotVisible {
+        rays: usize,
+        other_hits: usize,
+        min: f64,
+        max: f64,
+    },
     #[error(
         "partial cloud too small: {hits} object hits of {rays} rays, fewer than min_points = {min_points}; \
          move the camera closer or raise the ray-grid resolution"
     )]
-    TooFew { hits: usize, rays: usize, min_points: usize },
+    TooFew {
+        hits: usize,
+        rays: usize,
+        min_points: usize,
+    },
 }
 
 /// A depth camera with its precomputed ray grid (reuse it across captures).
@@ -156,20 +175,35 @@ pub struct DepthCamera {
 impl DepthCamera {
     /// Build the ray grid; errors for a non-positive resolution, FOV or depth range.
     pub fn new(cfg: PartialCloudConfig) -> Result<DepthCamera, crate::error::ObjectError> {
-        let bad = |key: &str, msg: &str| Err(crate::error::ObjectError::Config { key: key.into(), msg: msg.into() });
+        let bad = |key: &str, msg: &str| {
+            Err(crate::error::ObjectError::Config {
+                key: key.into(),
+                msg: msg.into(),
+            })
+        };
         if cfg.width == 0 || cfg.height == 0 {
             return bad("width/height", "the ray grid needs at least 1 × 1 rays");
         }
-        if !(cfg.hfov_deg > 0.0 && cfg.hfov_deg < 179.0 && cfg.vfov_deg > 0.0 && cfg.vfov_deg < 179.0) {
+        if !(cfg.hfov_deg > 0.0
+            && cfg.hfov_deg < 179.0
+            && cfg.vfov_deg > 0.0
+            && cfg.vfov_deg < 179.0)
+        {
             return bad("hfov_deg/vfov_deg", "fields of view must lie in (0°, 179°)");
         }
         if !(cfg.min_depth_m >= 0.0 && cfg.max_depth_m > cfg.min_depth_m) {
-            return bad("min_depth_m/max_depth_m", "need 0 <= min_depth_m < max_depth_m");
+            return bad(
+                "min_depth_m/max_depth_m",
+                "need 0 <= min_depth_m < max_depth_m",
+            );
         }
         if cfg.points == 0 {
             return bad("points", "must be at least 1");
         }
-        let (tx, ty) = ((cfg.hfov_deg.to_radians() / 2.0).tan(), (cfg.vfov_deg.to_radians() / 2.0).tan());
+        let (tx, ty) = (
+            (cfg.hfov_deg.to_radians() / 2.0).tan(),
+            (cfg.vfov_deg.to_radians() / 2.0).tan(),
+        );
         let mut grid = Vec::with_capacity(cfg.width * cfg.height);
         for v in 0..cfg.height {
             let yn = ty * (1.0 - 2.0 * (v as f64 + 0.5) / cfg.height as f64);
@@ -208,10 +242,22 @@ impl DepthCamera {
             return Err(CloudError::BadGeom { id, ngeom });
         }
         check_pose(pose)?;
-        let dirs: Vec<V3> =
-            self.grid.iter().zip(&self.lens).map(|(d, l)| scale(mat_vec(&pose.rot, *d), 1.0 / l)).collect();
+        let dirs: Vec<V3> = self
+            .grid
+            .iter()
+            .zip(&self.lens)
+            .map(|(d, l)| scale(mat_vec(&pose.rot, *d), 1.0 / l))
+            .collect();
         let max_len = self.lens.iter().cloned().fold(0.0, f64::max);
-        let (geoms, dist) = data.multi_ray(&pose.pos, &dirs, None, true, pose.mount_body, cfg.max_depth_m * max_len * 1.001, None);
+        let (geoms, dist) = data.multi_ray(
+            &pose.pos,
+            &dirs,
+            None,
+            true,
+            pose.mount_body,
+            cfg.max_depth_m * max_len * 1.001,
+            None,
+        );
         let f_px = focal_px(cfg.noise_width_px, cfg.hfov_deg.to_radians());
         let mut hits = Vec::new();
         let mut other_hits = 0;
@@ -228,20 +274,39 @@ impl DepthCamera {
                 other_hits += 1;
                 continue;
             }
-            let z = if cfg.noise { z + depth_sigma(z, cfg.sigma_disparity_px, f_px, cfg.baseline_m) * gaussian(rng) } else { z };
+            let z = if cfg.noise {
+                z + depth_sigma(z, cfg.sigma_disparity_px, f_px, cfg.baseline_m) * gaussian(rng)
+            } else {
+                z
+            };
             hits.push(add(pose.pos, scale(dirs[i], z * self.lens[i])));
         }
         let rays = self.grid.len();
         if hits.is_empty() {
-            let in_view = object_geoms.iter().any(|g| self.in_fov(pose, data.geom_xpos()[*g]));
+            let in_view = object_geoms
+                .iter()
+                .any(|g| self.in_fov(pose, data.geom_xpos()[*g]));
             return Err(if in_view {
-                CloudError::NotVisible { rays, other_hits, min: cfg.min_depth_m, max: cfg.max_depth_m }
+                CloudError::NotVisible {
+                    rays,
+                    other_hits,
+                    min: cfg.min_depth_m,
+                    max: cfg.max_depth_m,
+                }
             } else {
-                CloudError::OutsideFov { rays, hfov: cfg.hfov_deg, vfov: cfg.vfov_deg }
+                CloudError::OutsideFov {
+                    rays,
+                    hfov: cfg.hfov_deg,
+                    vfov: cfg.vfov_deg,
+                }
             });
         }
         if hits.len() < cfg.min_points {
-            return Err(CloudError::TooFew { hits: hits.len(), rays, min_points: cfg.min_points });
+            return Err(CloudError::TooFew {
+                hits: hits.len(),
+                rays,
+                min_points: cfg.min_points,
+            });
         }
         let n_hits = hits.len();
         let points = if n_hits >= cfg.points {
@@ -252,7 +317,12 @@ impl DepthCamera {
         } else {
             hits
         };
-        Ok(PartialCloud { points, rays, hits: n_hits, other_hits })
+        Ok(PartialCloud {
+            points,
+            rays,
+            hits: n_hits,
+            other_hits,
+        })
     }
 
     /// Whether world point `p` projects inside the image and lies in front of the camera.
@@ -261,7 +331,10 @@ impl DepthCamera {
         if c[2] >= 0.0 {
             return false;
         }
-        let (tx, ty) = ((self.cfg.hfov_deg.to_radians() / 2.0).tan(), (self.cfg.vfov_deg.to_radians() / 2.0).tan());
+        let (tx, ty) = (
+            (self.cfg.hfov_deg.to_radians() / 2.0).tan(),
+            (self.cfg.vfov_deg.to_radians() / 2.0).tan(),
+        );
         (c[0] / -c[2]).abs() <= tx && (c[1] / -c[2]).abs() <= ty
     }
 }
@@ -279,7 +352,12 @@ pub fn capture_partial_cloud<M: ModelType, R: Rng>(
 }
 
 fn check_pose(pose: &CameraPose) -> Result<(), CloudError> {
-    if pose.pos.iter().chain(pose.rot.iter().flatten()).any(|x| !x.is_finite()) {
+    if pose
+        .pos
+        .iter()
+        .chain(pose.rot.iter().flatten())
+        .any(|x| !x.is_finite())
+    {
         return Err(CloudError::BadPose);
     }
     for i in 0..3 {
@@ -308,14 +386,22 @@ mod tests {
     fn look_at_points_the_minus_z_axis_at_the_target() {
         let p = CameraPose::look_at([1.0, 0.0, 0.5], [0.0, 0.0, 0.0], [0.0, 0.0, 1.0]).unwrap();
         let c = p.to_camera([0.0, 0.0, 0.0]);
-        assert!(c[0].abs() < 1e-12 && c[1].abs() < 1e-12 && c[2] < 0.0, "target straight ahead: {c:?}");
+        assert!(
+            c[0].abs() < 1e-12 && c[1].abs() < 1e-12 && c[2] < 0.0,
+            "target straight ahead: {c:?}"
+        );
         let up = p.to_camera([1.0 - 0.1, 0.0, 0.5 + 0.2]);
         assert!(up[1] > 0.0, "world up is image up");
     }
 
     #[test]
     fn grid_corner_rays_span_the_d435i_field_of_view() {
-        let cam = DepthCamera::new(PartialCloudConfig { width: 2, height: 2, ..Default::default() }).unwrap();
+        let cam = DepthCamera::new(PartialCloudConfig {
+            width: 2,
+            height: 2,
+            ..Default::default()
+        })
+        .unwrap();
         assert_eq!(cam.rays(), 4);
         let d = cam.grid[0];
         // Ray centres of a 2-wide grid sit at a quarter of the half-FOV tangent... x = -tan(43.5°)/2.
@@ -325,7 +411,19 @@ mod tests {
 
     #[test]
     fn invalid_configs_are_rejected() {
-        assert!(DepthCamera::new(PartialCloudConfig { width: 0, ..Default::default() }).is_err());
-        assert!(DepthCamera::new(PartialCloudConfig { max_depth_m: 0.05, ..Default::default() }).is_err());
+        assert!(
+            DepthCamera::new(PartialCloudConfig {
+                width: 0,
+                ..Default::default()
+            })
+            .is_err()
+        );
+        assert!(
+            DepthCamera::new(PartialCloudConfig {
+                max_depth_m: 0.05,
+                ..Default::default()
+            })
+            .is_err()
+        );
     }
 }

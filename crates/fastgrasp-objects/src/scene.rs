@@ -24,15 +24,20 @@ pub struct TableSceneConfig {
     pub spacing_m: f64,
     /// Yaw of every object about z (rad).
     pub yaw_rad: f64,
-    /// Enable MuJoCo's multi-point convex collision (`multiccd`): without it a mesh or cylinder
-    /// gets one contact point per pair on a box table.
+    /// Enable MuJoCo's multi-point convex collision (`multiccd`). Off by default like the
+    /// robot scene; the stability test passes with it on and off.
     pub multiccd: bool,
 }
 
 impl Default for TableSceneConfig {
-    /// Table top at 0.75 m, 0.45 m spacing, zero yaw, multiccd on.
+    /// Table top at 0.75 m, 0.45 m spacing, zero yaw, multiccd off.
     fn default() -> Self {
-        TableSceneConfig { table_height_m: 0.75, spacing_m: 0.45, yaw_rad: 0.0, multiccd: true }
+        TableSceneConfig {
+            table_height_m: 0.75,
+            spacing_m: 0.45,
+            yaw_rad: 0.0,
+            multiccd: false,
+        }
     }
 }
 
@@ -49,14 +54,27 @@ pub struct TableScene {
 
 /// Reject objects MuJoCo could abort on: bad id, mass, surface mesh or missing geoms.
 pub fn check_object(o: &ObjectModel) -> Result<(), ObjectError> {
-    let bad = |msg: String| Err(ObjectError::Config { key: format!("object `{}`", o.id), msg });
-    if o.id.is_empty() || !o.id.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
+    let bad = |msg: String| {
+        Err(ObjectError::Config {
+            key: format!("object `{}`", o.id),
+            msg,
+        })
+    };
+    if o.id.is_empty()
+        || !o
+            .id
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+    {
         return bad("id must be non-empty ASCII letters, digits, '_' or '-'".into());
     }
     if !(o.mass_kg.is_finite() && o.mass_kg > 0.0) {
         return bad(format!("mass_kg {} must be finite and > 0", o.mass_kg));
     }
-    if !o.rest_z.is_finite() || o.rest_z < 0.0 || o.dims_m.iter().any(|d| !(d.is_finite() && *d > 0.0)) {
+    if !o.rest_z.is_finite()
+        || o.rest_z < 0.0
+        || o.dims_m.iter().any(|d| !(d.is_finite() && *d > 0.0))
+    {
         return bad("dims_m and rest_z must be finite and positive".into());
     }
     if !o.geoms_xml.contains("<geom") || !o.geoms_xml.contains("name=\"obj_") {
@@ -64,18 +82,27 @@ pub fn check_object(o: &ObjectModel) -> Result<(), ObjectError> {
     }
     Mesh::new(o.vertices.clone(), o.faces.clone())
         .validate()
-        .map_err(|issue| ObjectError::Mesh { what: format!("object `{}` surface", o.id), issue })
+        .map_err(|issue| ObjectError::Mesh {
+            what: format!("object `{}` surface", o.id),
+            issue,
+        })
 }
 
 /// MJCF of `objects` resting on one table (a grid of spawn points), with a floor.
-pub fn table_scene(objects: &[&ObjectModel], cfg: &TableSceneConfig) -> Result<TableScene, ObjectError> {
+pub fn table_scene(
+    objects: &[&ObjectModel],
+    cfg: &TableSceneConfig,
+) -> Result<TableScene, ObjectError> {
     for o in objects {
         check_object(o)?;
     }
     let n = objects.len().max(1);
     let cols = (n as f64).sqrt().ceil() as usize;
     let rows = n.div_ceil(cols);
-    let half = [cols as f64 * cfg.spacing_m / 2.0 + 0.1, rows as f64 * cfg.spacing_m / 2.0 + 0.1];
+    let half = [
+        cols as f64 * cfg.spacing_m / 2.0 + 0.1,
+        rows as f64 * cfg.spacing_m / 2.0 + 0.1,
+    ];
     let top = cfg.table_height_m;
     let rot = rot_z(cfg.yaw_rad);
     let quat = crate::geometry::quat_from_mat(&rot);
@@ -89,8 +116,16 @@ pub fn table_scene(objects: &[&ObjectModel], cfg: &TableSceneConfig) -> Result<T
             (r as f64 + 0.5) * cfg.spacing_m - half[1] + 0.1,
             top + o.rest_z,
         ];
-        let name = if objects.len() == 1 { "object".to_string() } else { format!("object_{k}") };
-        let joint = if objects.len() == 1 { "object_free".to_string() } else { format!("object_free_{k}") };
+        let name = if objects.len() == 1 {
+            "object".to_string()
+        } else {
+            format!("object_{k}")
+        };
+        let joint = if objects.len() == 1 {
+            "object_free".to_string()
+        } else {
+            format!("object_free_{k}")
+        };
         assets.push_str(&o.asset_xml);
         bodies_xml.push_str(&format!(
             "    <body name=\"{name}\" pos=\"{}\" quat=\"{}\">\n      <freejoint name=\"{joint}\"/>\n      {}\n    </body>\n",
@@ -101,7 +136,11 @@ pub fn table_scene(objects: &[&ObjectModel], cfg: &TableSceneConfig) -> Result<T
         bodies.push(name);
         spawn.push(p);
     }
-    let flag = if cfg.multiccd { r#"<flag multiccd="enable"/>"# } else { "" };
+    let flag = if cfg.multiccd {
+        r#"<flag multiccd="enable"/>"#
+    } else {
+        ""
+    };
     let xml = format!(
         r#"<mujoco model="fastgrasp_objects_table">
   <option timestep="0.00208333333333" integrator="implicitfast" cone="elliptic" impratio="10">{flag}</option>
@@ -120,12 +159,20 @@ pub fn table_scene(objects: &[&ObjectModel], cfg: &TableSceneConfig) -> Result<T
         hz = num(top / 2.0),
         tz = num(top / 2.0),
     );
-    Ok(TableScene { xml, bodies, spawn, rot })
+    Ok(TableScene {
+        xml,
+        bodies,
+        spawn,
+        rot,
+    })
 }
 
 /// Compile MJCF, mapping MuJoCo's message into an error naming `name`.
 pub fn compile(xml: &str, name: &str) -> Result<MjModel, ObjectError> {
-    MjModel::from_xml_string(xml).map_err(|e| ObjectError::Model { name: name.into(), msg: e.to_string() })
+    MjModel::from_xml_string(xml).map_err(|e| ObjectError::Model {
+        name: name.into(),
+        msg: e.to_string(),
+    })
 }
 
 /// Geom ids of body `body` (e.g. `object`).
@@ -133,7 +180,12 @@ pub fn body_geoms(m: &MjModel, body: &str) -> Result<Vec<usize>, ObjectError> {
     let b = m
         .name_to_id(MjtObjBase::mjOBJ_BODY, body)
         .ok_or_else(|| ObjectError::Other(format!("model has no body `{body}`")))?;
-    Ok(m.geom_bodyid().iter().enumerate().filter(|(_, id)| **id as usize == b).map(|(g, _)| g).collect())
+    Ok(m.geom_bodyid()
+        .iter()
+        .enumerate()
+        .filter(|(_, id)| **id as usize == b)
+        .map(|(g, _)| g)
+        .collect())
 }
 
 /// Where the demo camera looks from, relative to the object's spawn point.
@@ -153,21 +205,30 @@ pub struct DemoView {
 impl Default for DemoView {
     /// 0.6 m away, 40° above the table, from azimuth 210°, looking at the object centre.
     fn default() -> Self {
-        DemoView { distance_m: 0.6, elevation_deg: 40.0, azimuth_deg: 210.0, target_offset_m: [0.0; 3] }
+        DemoView {
+            distance_m: 0.6,
+            elevation_deg: 40.0,
+            azimuth_deg: 210.0,
+            target_offset_m: [0.0; 3],
+        }
     }
 }
 
 impl DemoView {
     /// The camera pose looking at `centre` (m, world).
     pub fn camera(&self, centre: V3) -> CameraPose {
-        let (el, az) = (self.elevation_deg.to_radians(), self.azimuth_deg.to_radians());
+        let (el, az) = (
+            self.elevation_deg.to_radians(),
+            self.azimuth_deg.to_radians(),
+        );
         let eye = [
             centre[0] + self.distance_m * el.cos() * az.cos(),
             centre[1] + self.distance_m * el.cos() * az.sin(),
             centre[2] + self.distance_m * el.sin(),
         ];
         let target = crate::geometry::add(centre, self.target_offset_m);
-        CameraPose::look_at(eye, target, [0.0, 0.0, 1.0]).expect("elevation below 90° keeps up and view apart")
+        CameraPose::look_at(eye, target, [0.0, 0.0, 1.0])
+            .expect("elevation below 90° keeps up and view apart")
     }
 }
 
@@ -197,5 +258,10 @@ pub fn capture_demo<R: Rng>(
     let camera = view.camera(scene.spawn[0]);
     let cam = DepthCamera::new(*cloud)?;
     let pc = cam.capture(&mut d, &camera, &geoms, rng)?;
-    Ok(DemoCapture { cloud: pc, camera, object_pos: scene.spawn[0], object_rot: scene.rot })
+    Ok(DemoCapture {
+        cloud: pc,
+        camera,
+        object_pos: scene.spawn[0],
+        object_rot: scene.rot,
+    })
 }

@@ -82,13 +82,20 @@ fn write(path: &Path, text: &str) -> Result<(), ObjectError> {
 }
 
 /// Write `objects` into `dir` (created if missing); `source` goes into the manifest as is.
-pub fn write_set(dir: &Path, objects: &[ObjectModel], source: serde_json::Value) -> Result<Manifest, ObjectError> {
+pub fn write_set(
+    dir: &Path,
+    objects: &[ObjectModel],
+    source: serde_json::Value,
+) -> Result<Manifest, ObjectError> {
     std::fs::create_dir_all(dir).map_err(|e| ObjectError::io(dir, e))?;
     let mut entries = Vec::with_capacity(objects.len());
     for o in objects {
         let (mjcf, model) = (format!("{}.xml", o.id), format!("{}.json", o.id));
         write(&dir.join(&mjcf), &standalone_mjcf(o))?;
-        write(&dir.join(&model), &serde_json::to_string(o).expect("ObjectModel serialises"))?;
+        write(
+            &dir.join(&model),
+            &serde_json::to_string(o).expect("ObjectModel serialises"),
+        )?;
         entries.push(ManifestEntry {
             id: o.id.clone(),
             category: o.category.clone(),
@@ -103,8 +110,14 @@ pub fn write_set(dir: &Path, objects: &[ObjectModel], source: serde_json::Value)
             model,
         });
     }
-    let manifest = Manifest { source, objects: entries };
-    write(&dir.join("manifest.json"), &serde_json::to_string_pretty(&manifest).expect("manifest serialises"))?;
+    let manifest = Manifest {
+        source,
+        objects: entries,
+    };
+    write(
+        &dir.join("manifest.json"),
+        &serde_json::to_string_pretty(&manifest).expect("manifest serialises"),
+    )?;
     write(&dir.join("summary.md"), &summary_markdown(objects))?;
     Ok(manifest)
 }
@@ -122,10 +135,15 @@ pub fn load_set(dir: &Path) -> Result<Vec<ObjectModel>, ObjectError> {
     for e in &manifest.objects {
         let p = dir.join(&e.model);
         let t = std::fs::read_to_string(&p).map_err(|err| ObjectError::io(&p, err))?;
-        let o: ObjectModel = serde_json::from_str(&t)
-            .map_err(|err| ObjectError::Set { path: p.clone(), msg: format!("not a valid object file ({err}); regenerate the set") })?;
+        let o: ObjectModel = serde_json::from_str(&t).map_err(|err| ObjectError::Set {
+            path: p.clone(),
+            msg: format!("not a valid object file ({err}); regenerate the set"),
+        })?;
         if o.id != e.id {
-            return Err(ObjectError::Set { path: p, msg: format!("holds object `{}` but the manifest says `{}`", o.id, e.id) });
+            return Err(ObjectError::Set {
+                path: p,
+                msg: format!("holds object `{}` but the manifest says `{}`", o.id, e.id),
+            });
         }
         crate::scene::check_object(&o)?;
         out.push(o);
@@ -143,10 +161,15 @@ pub fn summary_markdown(objects: &[ObjectModel]) -> String {
     );
     let mut cats: BTreeMap<(u8, String), Vec<&ObjectModel>> = BTreeMap::new();
     for o in objects {
-        cats.entry((o.difficulty as u8, o.category.clone())).or_default().push(o);
+        cats.entry((o.difficulty as u8, o.category.clone()))
+            .or_default()
+            .push(o);
     }
     for ((_, cat), os) in &cats {
-        let ext: Vec<f64> = os.iter().map(|o| o.dims_m.iter().cloned().fold(0.0, f64::max) * 100.0).collect();
+        let ext: Vec<f64> = os
+            .iter()
+            .map(|o| o.dims_m.iter().cloned().fold(0.0, f64::max) * 100.0)
+            .collect();
         let mass: Vec<f64> = os.iter().map(|o| o.mass_kg * 1000.0).collect();
         let tris: Vec<f64> = os.iter().map(|o| o.faces.len() as f64).collect();
         let range = |v: &[f64], prec: usize| {

@@ -36,7 +36,9 @@ pub fn parse_stl(bytes: &[u8]) -> Result<Mesh, String> {
 
 fn parse_binary(bytes: &[u8], n: usize) -> Result<Mesh, String> {
     if n == 0 {
-        return Err("binary STL with 0 triangles (empty mesh); export the object's geometry".into());
+        return Err(
+            "binary STL with 0 triangles (empty mesh); export the object's geometry".into(),
+        );
     }
     let mut m = Mesh::default();
     for t in 0..n {
@@ -45,7 +47,8 @@ fn parse_binary(bytes: &[u8], n: usize) -> Result<Mesh, String> {
             let mut v = [0.0; 3];
             for (c, x) in v.iter_mut().enumerate() {
                 let o = base + 12 * k + 4 * c;
-                *x = f32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]) as f64;
+                *x =
+                    f32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]) as f64;
             }
             m.vertices.push(v);
         }
@@ -66,7 +69,10 @@ fn parse_ascii(text: &str) -> Result<Mesh, String> {
         match w.next() {
             Some("facet") => {
                 if in_facet {
-                    return Err(format!("line {}: `facet` before the previous facet's `endfacet`; the file is corrupt", ln + 1));
+                    return Err(format!(
+                        "line {}: `facet` before the previous facet's `endfacet`; the file is corrupt",
+                        ln + 1
+                    ));
                 }
                 in_facet = true;
                 facet_line = ln + 1;
@@ -77,12 +83,21 @@ fn parse_ascii(text: &str) -> Result<Mesh, String> {
                 let parsed: Result<Vec<f64>, _> = xs.iter().map(|s| s.parse::<f64>()).collect();
                 match parsed {
                     Ok(v) if v.len() == 3 => corners.push([v[0], v[1], v[2]]),
-                    _ => return Err(format!("line {}: `vertex` needs 3 numbers, found `{}`", ln + 1, xs.join(" "))),
+                    _ => {
+                        return Err(format!(
+                            "line {}: `vertex` needs 3 numbers, found `{}`",
+                            ln + 1,
+                            xs.join(" ")
+                        ));
+                    }
                 }
             }
             Some("endfacet") => {
                 if corners.len() != 3 {
-                    return Err(format!("facet at line {facet_line} has {} vertices, STL needs 3", corners.len()));
+                    return Err(format!(
+                        "facet at line {facet_line} has {} vertices, STL needs 3",
+                        corners.len()
+                    ));
                 }
                 let i = m.vertices.len() as u32;
                 m.vertices.extend_from_slice(&corners);
@@ -94,13 +109,17 @@ fn parse_ascii(text: &str) -> Result<Mesh, String> {
         }
     }
     if in_facet {
-        return Err(format!("truncated ASCII STL: the facet at line {facet_line} never ends; the file was cut off, export it again"));
+        return Err(format!(
+            "truncated ASCII STL: the facet at line {facet_line} never ends; the file was cut off, export it again"
+        ));
     }
     if m.faces.is_empty() {
         return Err("ASCII STL with no facets (empty mesh); export the object's geometry".into());
     }
     if !ended {
-        return Err("truncated ASCII STL: no `endsolid` line; the file was cut off, export it again".into());
+        return Err(
+            "truncated ASCII STL: no `endsolid` line; the file was cut off, export it again".into(),
+        );
     }
     Ok(m)
 }
@@ -144,7 +163,13 @@ mod tests {
     fn binary_and_ascii_round_trip_twelve_triangles() {
         let b = box_mesh([0.5, 0.5, 0.5]);
         assert_eq!(parse_stl(&write_binary_stl(&b)).unwrap().faces.len(), 12);
-        assert_eq!(parse_stl(write_ascii_stl(&b, "cube").as_bytes()).unwrap().faces.len(), 12);
+        assert_eq!(
+            parse_stl(write_ascii_stl(&b, "cube").as_bytes())
+                .unwrap()
+                .faces
+                .len(),
+            12
+        );
     }
 
     #[test]

@@ -22,12 +22,18 @@ pub fn box_mesh(h: [f64; 3]) -> Mesh {
         ]);
     }
     let faces = vec![
-        [0, 2, 3], [0, 3, 1], // -z
-        [4, 5, 7], [4, 7, 6], // +z
-        [0, 1, 5], [0, 5, 4], // -y
-        [2, 6, 7], [2, 7, 3], // +y
-        [0, 4, 6], [0, 6, 2], // -x
-        [1, 3, 7], [1, 7, 5], // +x
+        [0, 2, 3],
+        [0, 3, 1], // -z
+        [4, 5, 7],
+        [4, 7, 6], // +z
+        [0, 1, 5],
+        [0, 5, 4], // -y
+        [2, 6, 7],
+        [2, 7, 3], // +y
+        [0, 4, 6],
+        [0, 6, 2], // -x
+        [1, 3, 7],
+        [1, 7, 5], // +x
     ];
     Mesh::new(v, faces)
 }
@@ -92,7 +98,11 @@ pub fn sphere_mesh(r: f64, rings: usize, segments: usize) -> Mesh {
     let profile: Vec<(f64, f64)> = (0..=rings)
         .map(|i| {
             let phi = -PI / 2.0 + PI * i as f64 / rings as f64;
-            if i == 0 || i == rings { (0.0, r * phi.sin()) } else { (r * phi.cos(), r * phi.sin()) }
+            if i == 0 || i == rings {
+                (0.0, r * phi.sin())
+            } else {
+                (r * phi.cos(), r * phi.sin())
+            }
         })
         .collect();
     revolve(&profile, segments)
@@ -132,8 +142,15 @@ mod tests {
 
     fn closed_and_outward(m: &Mesh) {
         m.validate().unwrap();
-        assert!(m.watertightness().is_watertight(), "{:?}", m.watertightness());
-        assert!(m.signed_volume() > 0.0, "outward winding gives positive volume");
+        assert!(
+            m.watertightness().is_watertight(),
+            "{:?}",
+            m.watertightness()
+        );
+        assert!(
+            m.signed_volume() > 0.0,
+            "outward winding gives positive volume"
+        );
     }
 
     #[test]
@@ -141,7 +158,10 @@ mod tests {
         let m = cylinder_mesh(0.05, 0.1, 128);
         closed_and_outward(&m);
         let exact = PI * 0.05 * 0.05 * 0.2;
-        assert!((m.signed_volume() / exact - 1.0).abs() < 1e-3, "within 0.1 % of pi r^2 h");
+        assert!(
+            (m.signed_volume() / exact - 1.0).abs() < 1e-3,
+            "within 0.1 % of pi r^2 h"
+        );
     }
 
     #[test]
@@ -151,7 +171,10 @@ mod tests {
         closed_and_outward(&frustum_mesh(0.04, 0.0, 0.015, 0.03, SEGMENTS));
         closed_and_outward(&ellipsoid_mesh([0.05, 0.03, 0.02], RINGS, SEGMENTS));
         let s = sphere_mesh(1.0, 64, 128);
-        assert!((s.signed_volume() / (4.0 / 3.0 * PI) - 1.0).abs() < 5e-3, "sphere volume 4/3 pi");
+        assert!(
+            (s.signed_volume() / (4.0 / 3.0 * PI) - 1.0).abs() < 5e-3,
+            "sphere volume 4/3 pi"
+        );
     }
 
     #[test]

@@ -20,7 +20,10 @@ pub fn union_surface(pieces: &[Piece]) -> Mesh {
         return meshes[0].clone();
     }
     let planes: Vec<Vec<Plane>> = meshes.iter().map(planes_of).collect();
-    let boxes: Vec<Aabb> = meshes.iter().map(|m| m.aabb().expect("piece mesh is not empty")).collect();
+    let boxes: Vec<Aabb> = meshes
+        .iter()
+        .map(|m| m.aabb().expect("piece mesh is not empty"))
+        .collect();
     let mut out = Mesh::default();
     for (i, m) in meshes.iter().enumerate() {
         for f in 0..m.faces.len() {
@@ -32,7 +35,10 @@ pub fn union_surface(pieces: &[Piece]) -> Mesh {
                     continue;
                 }
                 // Coplanar faces facing the same way: the lower-index piece keeps them.
-                polys = polys.into_iter().flat_map(|p| subtract_convex(p, &planes[j], j > i)).collect();
+                polys = polys
+                    .into_iter()
+                    .flat_map(|p| subtract_convex(p, &planes[j], j > i))
+                    .collect();
                 if polys.is_empty() {
                     break;
                 }
@@ -52,13 +58,23 @@ pub fn union_surface(pieces: &[Piece]) -> Mesh {
 /// A polygon lying on one of the planes with the same outward normal counts as outside that
 /// plane when `keep_same_coplanar` (so one of two overlapping coplanar faces survives).
 fn subtract_convex(poly: Vec<V3>, planes: &[Plane], keep_same_coplanar: bool) -> Vec<Vec<V3>> {
+    // A plane with the whole polygon outside separates it from the polytope: keep it whole
+    // (cutting plane by plane first would shatter it into needless fragments).
+    if planes
+        .iter()
+        .any(|pl| poly.iter().all(|p| dot(pl.n, *p) - pl.d > ON_PLANE))
+    {
+        return vec![poly];
+    }
     let mut outside = Vec::new();
     let normal = crate::geometry::normalize(cross(sub(poly[1], poly[0]), sub(poly[2], poly[0])));
     let mut rest = poly;
     for pl in planes {
         let coplanar_same = keep_same_coplanar
             && normal.is_some_and(|n| dot(n, pl.n) > 1.0 - 1e-9)
-            && rest.iter().all(|p| (dot(pl.n, *p) - pl.d).abs() <= ON_PLANE);
+            && rest
+                .iter()
+                .all(|p| (dot(pl.n, *p) - pl.d).abs() <= ON_PLANE);
         if coplanar_same {
             outside.push(rest);
             return outside;
@@ -90,9 +106,17 @@ fn split(poly: &[V3], pl: &Plane) -> (Vec<V3>, Vec<V3>) {
     for k in 0..poly.len() {
         let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
         let (sa, sb) = (s[k], s[(k + 1) % poly.len()]);
-        if inside_of(sa) { inside.push(a) } else { outside.push(a) }
+        if inside_of(sa) {
+            inside.push(a)
+        } else {
+            outside.push(a)
+        }
         if inside_of(sa) != inside_of(sb) {
-            let t = if sa == sb { 0.5 } else { (sa / (sa - sb)).clamp(0.0, 1.0) };
+            let t = if sa == sb {
+                0.5
+            } else {
+                (sa / (sa - sb)).clamp(0.0, 1.0)
+            };
             let x = lerp(a, b, t);
             inside.push(x);
             outside.push(x);
@@ -129,8 +153,15 @@ mod tests {
         let b = Piece::at(Shape::Box { half: [0.01; 3] }, [0.01, 0.0, 0.0]);
         let u = union_surface(&[a, b]);
         let expected_area = 2.0 * (0.04 * 0.02) * 2.0 + 2.0 * 0.02 * 0.02;
-        assert!((u.area() - expected_area).abs() < 1e-10, "outer area {} m^2 vs {expected_area}", u.area());
-        assert!((u.signed_volume() - 0.04 * 0.02 * 0.02).abs() < 1e-12, "volume 16 cm^3");
+        assert!(
+            (u.area() - expected_area).abs() < 1e-10,
+            "outer area {} m^2 vs {expected_area}",
+            u.area()
+        );
+        assert!(
+            (u.signed_volume() - 0.04 * 0.02 * 0.02).abs() < 1e-12,
+            "volume 16 cm^3"
+        );
     }
 
     #[test]
@@ -139,6 +170,9 @@ mod tests {
         let a = Piece::at(Shape::Box { half: [0.01; 3] }, [0.0, 0.0, 0.0]);
         let b = Piece::at(Shape::Box { half: [0.01; 3] }, [0.01, 0.0, 0.0]);
         let u = union_surface(&[a, b]);
-        assert!((u.signed_volume() - 0.03 * 0.02 * 0.02).abs() < 1e-12, "volume 12 cm^3");
+        assert!(
+            (u.signed_volume() - 0.03 * 0.02 * 0.02).abs() < 1e-12,
+            "volume 12 cm^3"
+        );
     }
 }

@@ -14,14 +14,20 @@ use fastgrasp_core::{ObjectModel, SeedStream, seeded_rng};
 use fastgrasp_objects::geometry::{dot, sub};
 use fastgrasp_objects::library::{LibraryConfig, build, plan};
 use fastgrasp_objects::{
-    CloudError, DemoView, FullCloudConfig, ObjectError, PartialCloudConfig, capture_demo, full_cloud, object_mesh, to_object,
+    CloudError, DemoView, FullCloudConfig, ObjectError, PartialCloudConfig, capture_demo,
+    full_cloud, object_mesh, to_object,
 };
 
 /// The first object of each category of the default plan.
 fn one_per_category() -> Vec<ObjectModel> {
     let cfg = LibraryConfig::default();
     let mut seen = std::collections::HashSet::new();
-    plan(&cfg).unwrap().into_iter().filter(|e| seen.insert(e.category)).map(|e| build(&cfg, &e).unwrap()).collect()
+    plan(&cfg)
+        .unwrap()
+        .into_iter()
+        .filter(|e| seen.insert(e.category))
+        .map(|e| build(&cfg, &e).unwrap())
+        .collect()
 }
 
 #[test]
@@ -31,26 +37,47 @@ fn full_cloud_points_lie_on_the_surface_within_one_millimetre() {
         let pc = full_cloud(&o, &FullCloudConfig::default(), &mut rng).unwrap();
         assert_eq!(pc.len(), 1024, "{}", o.id);
         let mesh = object_mesh(&o);
-        let worst = pc.iter().map(|p| nearest_on_mesh(&mesh, *p).0).fold(0.0, f64::max);
-        assert!(worst < 1e-3, "{}: farthest point {worst:e} m from the surface", o.id);
+        let worst = pc
+            .iter()
+            .map(|p| nearest_on_mesh(&mesh, *p).0)
+            .fold(0.0, f64::max);
+        assert!(
+            worst < 1e-3,
+            "{}: farthest point {worst:e} m from the surface",
+            o.id
+        );
         // Farthest-point sampling spreads the points: they span the object's bounding box.
         for k in 0..3 {
             let lo = pc.iter().map(|p| p[k]).fold(f64::INFINITY, f64::min);
             let hi = pc.iter().map(|p| p[k]).fold(f64::NEG_INFINITY, f64::max);
-            assert!(hi - lo > 0.9 * o.dims_m[k], "{}: cloud spans {:.4} of {:.4} m on axis {k}", o.id, hi - lo, o.dims_m[k]);
+            assert!(
+                hi - lo > 0.9 * o.dims_m[k],
+                "{}: cloud spans {:.4} of {:.4} m on axis {k}",
+                o.id,
+                hi - lo,
+                o.dims_m[k]
+            );
         }
     }
 }
 
 #[test]
 fn partial_cloud_sees_only_the_camera_facing_side() {
-    let exact = PartialCloudConfig { noise: false, ..Default::default() };
+    let exact = PartialCloudConfig {
+        noise: false,
+        ..Default::default()
+    };
     let mut rng = seeded_rng(0, SeedStream::Misc, 2);
     for o in one_per_category() {
-        // Items under 3 cm get ~10 rays of the default grid at 0.6 m: look from 0.3 m.
-        let distance_m = if o.category == "small" { 0.3 } else { 0.6 };
-        let view = DemoView { distance_m, ..Default::default() };
-        let cap = capture_demo(&o, &view, &exact, &mut rng).unwrap_or_else(|e| panic!("{}: {e}", o.id));
+        // Items under 3 cm get ~10 rays of the default grid at 0.6 m, a 1 cm rod ~30: look
+        // at those from 0.3 m.
+        let distance_m = if matches!(o.category.as_str(), "small" | "rod") { 0.3 } else { 0.6 };
+        let view = DemoView {
+            distance_m,
+            ..Default::default()
+        };
+        let cap =
+            capture_demo(&o, &view, &exact, &mut rng).unwrap_or_else(|e| panic!("{}: {e}", o.id));
         assert!(cap.cloud.hits >= 32, "{}: {} hits", o.id, cap.cloud.hits);
         assert_eq!(cap.cloud.points.len(), 1024);
         let mesh = object_mesh(&o);
@@ -66,11 +93,20 @@ fn partial_cloud_sees_only_the_camera_facing_side() {
         }
         // Points on an edge can be nearest to the adjoining, turned-away face; none may be
         // on the far side.
-        assert!(back * 50 <= local.len(), "{}: {back} of {} points on faces turned away from the camera", o.id, local.len());
+        assert!(
+            back * 50 <= local.len(),
+            "{}: {back} of {} points on faces turned away from the camera",
+            o.id,
+            local.len()
+        );
         let centre_dist = dot(sub(eye, [0.0; 3]), sub(eye, [0.0; 3])).sqrt();
         for p in &local {
             let along = dot(*p, sub(eye, [0.0; 3])) / centre_dist;
-            assert!(along > -0.5 * o.dims_m.iter().cloned().fold(0.0, f64::max) - 1e-3, "{}: point behind the object", o.id);
+            assert!(
+                along > -0.5 * o.dims_m.iter().cloned().fold(0.0, f64::max) - 1e-3,
+                "{}: point behind the object",
+                o.id
+            );
         }
     }
 }
@@ -79,7 +115,13 @@ fn partial_cloud_sees_only_the_camera_facing_side() {
 fn depth_noise_stays_within_a_centimetre_at_sixty_centimetres() {
     let o = one_per_category().remove(0);
     let mut rng = seeded_rng(0, SeedStream::Misc, 3);
-    let cap = capture_demo(&o, &DemoView::default(), &PartialCloudConfig::default(), &mut rng).unwrap();
+    let cap = capture_demo(
+        &o,
+        &DemoView::default(),
+        &PartialCloudConfig::default(),
+        &mut rng,
+    )
+    .unwrap();
     let mesh = object_mesh(&o);
     let local = to_object(&cap.cloud.points, cap.object_pos, &cap.object_rot);
     let d: Vec<f64> = local.iter().map(|p| nearest_on_mesh(&mesh, *p).0).collect();
@@ -87,28 +129,59 @@ fn depth_noise_stays_within_a_centimetre_at_sixty_centimetres() {
     let rms = (d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64).sqrt();
     // sigma_z(0.6 m) = 0.36 * 0.08 / (447 * 0.05) = 1.3 mm along the ray.
     assert!(worst < 0.01, "worst {worst:e} m");
-    assert!(rms > 2e-4 && rms < 3e-3, "noise is on and millimetre-sized: rms {rms:e} m");
+    assert!(
+        rms > 2e-4 && rms < 3e-3,
+        "noise is on and millimetre-sized: rms {rms:e} m"
+    );
 }
 
 #[test]
 fn object_outside_the_field_of_view_gives_a_clear_empty_cloud_error() {
     let o = one_per_category().remove(0);
     let mut rng = seeded_rng(0, SeedStream::Misc, 4);
-    let away = DemoView { target_offset_m: [0.0, 0.0, 3.0], ..Default::default() };
+    let away = DemoView {
+        target_offset_m: [0.0, 0.0, 3.0],
+        ..Default::default()
+    };
     let err = capture_demo(&o, &away, &PartialCloudConfig::default(), &mut rng).unwrap_err();
-    assert!(matches!(err, ObjectError::Cloud(CloudError::OutsideFov { rays: 15360, .. })), "{err}");
+    assert!(
+        matches!(
+            err,
+            ObjectError::Cloud(CloudError::OutsideFov { rays: 15360, .. })
+        ),
+        "{err}"
+    );
     let msg = err.to_string();
-    assert!(msg.contains("empty partial cloud") && msg.contains("outside the camera"), "{msg}");
+    assert!(
+        msg.contains("empty partial cloud") && msg.contains("outside the camera"),
+        "{msg}"
+    );
 
     // Seen from below the table top the object is in view but hidden.
-    let below = DemoView { elevation_deg: -30.0, ..Default::default() };
+    let below = DemoView {
+        elevation_deg: -30.0,
+        ..Default::default()
+    };
     let err = capture_demo(&o, &below, &PartialCloudConfig::default(), &mut rng).unwrap_err();
-    assert!(matches!(err, ObjectError::Cloud(CloudError::NotVisible { .. })), "{err}");
+    assert!(
+        matches!(err, ObjectError::Cloud(CloudError::NotVisible { .. })),
+        "{err}"
+    );
     assert!(err.to_string().contains("occluded"), "{err}");
 
     // Too far for the grid: a handful of hits is reported, not padded silently.
-    let far = DemoView { distance_m: 1.5, ..Default::default() };
-    let small = PartialCloudConfig { width: 40, height: 24, ..Default::default() };
+    let far = DemoView {
+        distance_m: 1.5,
+        ..Default::default()
+    };
+    let small = PartialCloudConfig {
+        width: 40,
+        height: 24,
+        ..Default::default()
+    };
     let err = capture_demo(&o, &far, &small, &mut rng).unwrap_err();
-    assert!(matches!(err, ObjectError::Cloud(CloudError::TooFew { .. })), "{err}");
+    assert!(
+        matches!(err, ObjectError::Cloud(CloudError::TooFew { .. })),
+        "{err}"
+    );
 }

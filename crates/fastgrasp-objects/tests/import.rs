@@ -26,22 +26,43 @@ fn cube_in_every_format_imports_as_one_convex_part_with_density_mass() {
     let files = [
         ("cube.obj", write_obj(&cube_mm()).into_bytes()),
         ("cube_bin.stl", write_binary_stl(&cube_mm())),
-        ("cube_ascii.STL", write_ascii_stl(&cube_mm(), "cube").into_bytes()),
+        (
+            "cube_ascii.STL",
+            write_ascii_stl(&cube_mm(), "cube").into_bytes(),
+        ),
     ];
-    let cfg = ImportConfig { scale: ScaleMode::Factor(0.001), density_kg_m3: 800.0, ..Default::default() };
+    let cfg = ImportConfig {
+        scale: ScaleMode::Factor(0.001),
+        density_kg_m3: 800.0,
+        ..Default::default()
+    };
     for (name, bytes) in &files {
         let p = dir.path().join(name);
         std::fs::write(&p, bytes).unwrap();
         let (o, r) = import_mesh(&p, "cube", &cfg).unwrap();
-        assert!(r.convex && r.parts == 1 && r.watertightness.is_watertight(), "{name}: {r:?}");
+        assert!(
+            r.convex && r.parts == 1 && r.watertightness.is_watertight(),
+            "{name}: {r:?}"
+        );
         // 5 cm cube: 125 cm^3 x 800 kg/m^3 = 100 g.
-        assert!((o.mass_kg - 0.1).abs() < 1e-6, "{name}: mass {} kg", o.mass_kg);
-        assert!(o.dims_m.iter().all(|d| (d - 0.05).abs() < 1e-6), "{name}: {:?}", o.dims_m);
+        assert!(
+            (o.mass_kg - 0.1).abs() < 1e-6,
+            "{name}: mass {} kg",
+            o.mass_kg
+        );
+        assert!(
+            o.dims_m.iter().all(|d| (d - 0.05).abs() < 1e-6),
+            "{name}: {:?}",
+            o.dims_m
+        );
         assert_eq!(o.difficulty, Difficulty::Easy);
     }
     let fit = ImportConfig::default();
     let (o, r) = import_mesh(&dir.path().join("cube.obj"), "cube", &fit).unwrap();
-    assert!((o.dims_m[0] - 0.12).abs() < 1e-9 && (r.scale - 0.12 / 50.0).abs() < 1e-12, "largest extent fitted to 12 cm");
+    assert!(
+        (o.dims_m[0] - 0.12).abs() < 1e-9 && (r.scale - 0.12 / 50.0).abs() < 1e-12,
+        "largest extent fitted to 12 cm"
+    );
 }
 
 #[test]
@@ -49,7 +70,10 @@ fn non_convex_l_prism_is_decomposed_and_compiles_in_mujoco() {
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("ell.obj");
     std::fs::write(&p, write_obj(&common::l_prism(0.1, 0.03))).unwrap();
-    let cfg = ImportConfig { scale: ScaleMode::Factor(1.0), ..Default::default() };
+    let cfg = ImportConfig {
+        scale: ScaleMode::Factor(1.0),
+        ..Default::default()
+    };
     let (o, r) = import_mesh(&p, "ell", &cfg).unwrap();
     assert!(!r.convex, "an L is not convex");
     assert!(r.parts >= 2, "VHACD splits the L into {} parts", r.parts);
@@ -64,7 +88,9 @@ fn non_convex_l_prism_is_decomposed_and_compiles_in_mujoco() {
 fn import_err(dir: &Path, name: &str, bytes: &[u8]) -> String {
     let p = dir.join(name);
     std::fs::write(&p, bytes).unwrap();
-    let e = import_mesh(&p, "x", &ImportConfig::default()).unwrap_err().to_string();
+    let e = import_mesh(&p, "x", &ImportConfig::default())
+        .unwrap_err()
+        .to_string();
     assert!(e.contains(name), "error names the file: {e}");
     e
 }
@@ -81,23 +107,39 @@ fn broken_truncated_and_empty_files_give_errors_naming_file_and_fix() {
     assert!(import_err(d, "empty.obj", b"").contains("empty"));
     assert!(import_err(d, "cut.stl", &bin[..bin.len() - 20]).contains("truncated"));
     assert!(import_err(d, "cut_header.stl", &bin[..40]).contains("truncated"));
-    assert!(import_err(d, "cut_ascii.stl", &ascii.as_bytes()[..ascii.len() * 2 / 3]).contains("truncated"));
+    assert!(
+        import_err(d, "cut_ascii.stl", &ascii.as_bytes()[..ascii.len() * 2 / 3])
+            .contains("truncated")
+    );
     let cut_obj = &obj[..obj.len() - 10];
     let e = import_err(d, "cut.obj", cut_obj.as_bytes());
     assert!(e.contains("line"), "{e}");
     assert!(import_err(d, "garbage.obj", b"v 1 2 banana\n").contains("vertex needs 3 numbers"));
     assert!(import_err(d, "binary.obj", &[0xff, 0xfe, 0x00, 0x01]).contains("not a text file"));
-    assert!(import_err(d, "points.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n").contains("no faces"));
+    assert!(
+        import_err(d, "points.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n").contains("no faces")
+    );
     assert!(import_err(d, "mesh.ply", b"ply\n").contains("use .obj or .stl"));
     // A cube with one triangle missing is open.
     let mut open = cube_mm();
     open.faces.pop();
     let e = import_err(d, "open.obj", write_obj(&open).as_bytes());
-    assert!(e.contains("not watertight") && e.contains("allow_open"), "{e}");
+    assert!(
+        e.contains("not watertight") && e.contains("allow_open"),
+        "{e}"
+    );
     let nan = "v nan 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n";
     assert!(import_err(d, "nan.obj", nan.as_bytes()).contains("NaN"));
     // Open meshes are accepted on request, as their convex hull.
-    let (o, r) = import_mesh(&d.join("open.obj"), "open", &ImportConfig { allow_open: true, ..Default::default() }).unwrap();
+    let (o, r) = import_mesh(
+        &d.join("open.obj"),
+        "open",
+        &ImportConfig {
+            allow_open: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     assert!(!r.watertightness.is_watertight() && r.parts == 1 && o.mass_kg > 0.0);
 }
 
@@ -105,12 +147,18 @@ fn broken_truncated_and_empty_files_give_errors_naming_file_and_fix() {
 fn a_folder_of_meshes_loads_as_a_set_and_an_empty_folder_is_an_error() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("a cube.obj"), write_obj(&cube_mm())).unwrap();
-    std::fs::write(dir.path().join("ell.stl"), write_binary_stl(&common::l_prism(100.0, 30.0))).unwrap();
+    std::fs::write(
+        dir.path().join("ell.stl"),
+        write_binary_stl(&common::l_prism(100.0, 30.0)),
+    )
+    .unwrap();
     std::fs::write(dir.path().join("notes.txt"), "not a mesh").unwrap();
     let set = load_mesh_folder(dir.path(), &ImportConfig::default()).unwrap();
     let ids: Vec<_> = set.iter().map(|(o, _)| o.id.as_str()).collect();
     assert_eq!(ids, ["a_cube", "ell"]);
     let empty = tempfile::tempdir().unwrap();
-    let e = load_mesh_folder(empty.path(), &ImportConfig::default()).unwrap_err().to_string();
+    let e = load_mesh_folder(empty.path(), &ImportConfig::default())
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("no .obj or .stl files"), "{e}");
 }

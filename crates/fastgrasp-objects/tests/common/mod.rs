@@ -60,7 +60,14 @@ pub fn nearest_on_mesh(m: &Mesh, p: V3) -> (f64, V3) {
 /// A closed L-shaped prism (arms `arm` long, `arm/2` wide, `h` tall; units as given).
 pub fn l_prism(arm: f64, h: f64) -> Mesh {
     let w = arm / 2.0;
-    let poly = [[0.0, 0.0], [arm, 0.0], [arm, w], [w, w], [w, arm], [0.0, arm]];
+    let poly = [
+        [0.0, 0.0],
+        [arm, 0.0],
+        [arm, w],
+        [w, w],
+        [w, arm],
+        [0.0, arm],
+    ];
     let n = poly.len() as u32;
     let mut v = Vec::new();
     for z in [0.0, h] {
