@@ -25,6 +25,8 @@ enum Command {
     Select(cmd::grasp::SelectArgs),
     /// PPO: train on a known-answer task, evaluate a checkpoint, list tasks.
     Ppo(cmd::ppo::Args),
+    /// Object library: generate the set, import meshes, write point clouds.
+    Objects(cmd::objects::Args),
 }
 
 fn main() {
@@ -35,6 +37,7 @@ fn main() {
         Command::Quality(a) => cmd::grasp::run_quality(a),
         Command::Select(a) => cmd::grasp::run_select(a),
         Command::Ppo(a) => cmd::ppo::run(a),
+        Command::Objects(a) => cmd::objects::run(a),
     };
     match result {
         Ok(out) => cmd::emit(&out),

@@ -1,6 +1,7 @@
 //! Subcommand modules: each has `Args` (clap) and `run(Args) -> anyhow::Result<Output>`.
 
 pub mod grasp;
+pub mod objects;
 pub mod ppo;
 pub mod sim;
 
