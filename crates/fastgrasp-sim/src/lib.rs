@@ -1,2 +1,12 @@
-//! FastGrasp simulation layer over MuJoCo (mujoco-rs 7 / MuJoCo 3.17).
+//! FastGrasp simulation layer over MuJoCo (mujoco-rs 7 / MuJoCo 3.17): robot/scene MJCF
+//! assembly, the robot layout (ids), and low-level helpers. Task logic lives in fastgrasp-env.
+
+pub mod layout;
+pub mod primitives;
+pub mod robot_mjcf;
+#[cfg(feature = "render")]
+pub mod snapshot;
+
+pub use layout::{Part, RobotLayout};
 pub use mujoco_rs;
+pub use robot_mjcf::{TableGeometry, robot_xml, scene_xml};

@@ -1,0 +1,99 @@
+//! Action mapping A_t = (v_base 2, arm 5, hand 16) ∈ [-1, 1]²³ → commands (paper §IV-D
+//! Action), and the rate limits of paper §III Robot Setup applied at every MuJoCo step.
+
+use crate::config::RobotConfig;
+use fastgrasp_sim::RobotLayout;
+
+/// Action size: base (v_f, v_y) 2 + arm 5 + hand 16.
+pub const ACT_DIM: usize = 23;
+
+/// Desired commands decoded from one policy action.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Commands {
+    /// Forward velocity (m/s) and yaw rate (rad/s).
+    pub v_f: f64,
+    pub v_y: f64,
+    /// Arm joint targets (rad), joints j1 j2 j3 j5 j6.
+    pub arm: [f64; 5],
+    /// Hand joint targets (rad), LEAP order.
+    pub hand: [f64; 16],
+}
+
+/// Map a clipped action to desired commands (paper §IV-D Action): v_f = max(a₀,0)·v_max
+/// (or a₀·v_max with reverse allowed), v_y = a₁·ω_max, arm = home + a·half_range clipped to the
+/// joint range, hand = lo + (a+1)/2·(hi − lo) over the LEAP joint range.
+pub fn decode_action(a: &[f32], cfg: &RobotConfig, layout: &RobotLayout) -> Commands {
+    debug_assert_eq!(a.len(), ACT_DIM);
+    let c = |x: f32| (x as f64).clamp(-1.0, 1.0);
+    let v_f = if cfg.allow_reverse { c(a[0]) } else { c(a[0]).max(0.0) } * cfg.max_forward_speed;
+    let v_y = c(a[1]) * cfg.max_yaw_rate;
+    let mut arm = [0.0; 5];
+    for i in 0..5 {
+        let r = layout.arm_range[i];
+        arm[i] = (cfg.arm_home[i] + c(a[2 + i]) * cfg.arm_action_half_range[i]).clamp(r[0], r[1]);
+    }
+    let mut hand = [0.0; 16];
+    for i in 0..16 {
+        let r = layout.hand_range[i];
+        hand[i] = r[0] + 0.5 * (c(a[7 + i]) + 1.0) * (r[1] - r[0]);
+    }
+    Commands { v_f, v_y, arm, hand }
+}
+
+/// Move `current` toward `target` by at most `max_rate·dt` (rate limit, paper §III Robot Setup).
+#[inline]
+pub fn rate_limit(current: f64, target: f64, max_rate: f64, dt: f64) -> f64 {
+    let step = max_rate * dt;
+    current + (target - current).clamp(-step, step)
+}
+
+/// The commands actually sent to the actuators, rate limited toward the desired ones.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct CommandFilter {
+    pub sent: Commands,
+}
+
+impl CommandFilter {
+    /// Limits per second: base forward acceleration v_max/t_max (0 → 1.3 m/s in 0.7 s), yaw
+    /// acceleration ω_max/t_max, arm 100°/s and hand 90°/s joint target rates.
+    pub fn advance(&mut self, desired: &Commands, cfg: &RobotConfig, dt: f64) {
+        let acc = cfg.max_forward_speed / cfg.time_to_max_speed;
+        let yaw_acc = cfg.max_yaw_rate / cfg.time_to_max_speed;
+        let arm_rate = cfg.arm_max_deg_s.to_radians();
+        let hand_rate = cfg.hand_max_deg_s.to_radians();
+        let s = &mut self.sent;
+        s.v_f = rate_limit(s.v_f, desired.v_f, acc, dt);
+        s.v_y = rate_limit(s.v_y, desired.v_y, yaw_acc, dt);
+        for i in 0..5 {
+            s.arm[i] = rate_limit(s.arm[i], desired.arm[i], arm_rate, dt);
+        }
+        for i in 0..16 {
+            s.hand[i] = rate_limit(s.hand[i], desired.hand[i], hand_rate, dt);
+        }
+    }
+
+    /// Write the sent commands into MuJoCo's `ctrl` (lateral velocity target 0: no slip).
+    pub fn write_ctrl(&self, ctrl: &mut [f64], layout: &RobotLayout) {
+        ctrl[layout.act_base[0]] = self.sent.v_f;
+        ctrl[layout.act_base[1]] = 0.0;
+        ctrl[layout.act_base[2]] = self.sent.v_y;
+        for i in 0..5 {
+            ctrl[layout.act_arm[i]] = self.sent.arm[i];
+        }
+        for i in 0..16 {
+            ctrl[layout.act_hand[i]] = self.sent.hand[i];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rate_limit_moves_at_most_rate_times_dt() {
+        assert_eq!(rate_limit(0.0, 1.0, 2.0, 0.1), 0.2);
+        assert_eq!(rate_limit(0.0, -1.0, 2.0, 0.1), -0.2);
+        assert_eq!(rate_limit(0.0, 0.05, 2.0, 0.1), 0.05);
+    }
+}

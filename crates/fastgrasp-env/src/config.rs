@@ -1,0 +1,232 @@
+//! The FastGrasp env configuration (TOML): control rates, robot limits, scene, episode,
+//! success detection, tactile threshold. Rewards and randomization have their own structs.
+//!
+//! Every field has a unit and a default; `configs/env.toml` lists them all.
+
+use serde::{Deserialize, Serialize};
+
+use crate::randomization::RandomizationConfig;
+use crate::rewards::RewardConfig;
+
+/// Control timing (paper §V-A Training and Experimental Setup: physics 60 Hz, policy every
+/// 4 physics steps = 15 Hz). MuJoCo integrates each 60 Hz physics step in `substeps`
+/// finer steps for contact stability (docs/decisions.md: substeps).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ControlConfig {
+    /// Physics step rate (Hz).
+    pub physics_hz: f64,
+    /// Physics steps per policy step.
+    pub decimation: u32,
+    /// MuJoCo steps per physics step (the MJCF timestep must equal 1/(physics_hz·substeps)).
+    pub substeps: u32,
+}
+
+impl Default for ControlConfig {
+    fn default() -> Self {
+        ControlConfig { physics_hz: 60.0, decimation: 4, substeps: 8 }
+    }
+}
+
+impl ControlConfig {
+    /// Policy period (s): 1/15 s by default.
+    pub fn policy_dt(&self) -> f64 {
+        self.decimation as f64 / self.physics_hz
+    }
+    /// MuJoCo timestep (s).
+    pub fn mj_dt(&self) -> f64 {
+        1.0 / (self.physics_hz * self.substeps as f64)
+    }
+}
+
+/// Robot command limits (paper §III Robot Setup) and the action mapping.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RobotConfig {
+    /// Max forward speed |v_f| (m/s).
+    pub max_forward_speed: f64,
+    /// Max yaw rate |v_y| (rad/s).
+    pub max_yaw_rate: f64,
+    /// Time to go from standstill to max forward speed (s); sets the forward acceleration limit.
+    pub time_to_max_speed: f64,
+    /// Max arm joint target rate (deg/s).
+    pub arm_max_deg_s: f64,
+    /// Max hand joint target rate (deg/s).
+    pub hand_max_deg_s: f64,
+    /// Arm home posture (rad), joints j1, j2, j3, j5, j6 (docs/robot.md).
+    pub arm_home: [f64; 5],
+    /// Arm action half-range around home (rad): target = home + a·half_range, clipped to limits.
+    pub arm_action_half_range: [f64; 5],
+    /// Allow reverse driving (negative v_f); the paper's base drives forward.
+    pub allow_reverse: bool,
+}
+
+impl Default for RobotConfig {
+    fn default() -> Self {
+        RobotConfig {
+            max_forward_speed: 1.3,
+            max_yaw_rate: 1.0,
+            time_to_max_speed: 0.7,
+            arm_max_deg_s: 100.0,
+            hand_max_deg_s: 90.0,
+            arm_home: [std::f64::consts::PI, 0.4, -1.6, 0.0, std::f64::consts::PI],
+            arm_action_half_range: [1.5, 1.2, 1.5, 1.5, 1.5],
+            allow_reverse: false,
+        }
+    }
+}
+
+/// Scene layout (paper §III Simulation Setup): the robot starts at the origin facing +x; the
+/// table stands ahead on the robot's left; the object is ≥ 2.0 m in front.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SceneConfig {
+    /// Object x range (m) in front of the robot's start (paper: at least 2.0 m).
+    pub object_x: [f64; 2],
+    /// Object y range (m), left of the robot's driving line.
+    pub object_y: [f64; 2],
+    /// Table-top height range (m).
+    pub table_height: [f64; 2],
+    /// y of the table's near (robot-side) edge (m); the base's left side is at y = 0.292.
+    pub table_near_edge_y: f64,
+    /// Random object yaw on the table (rad, uniform in ±value).
+    pub object_yaw: f64,
+}
+
+impl Default for SceneConfig {
+    fn default() -> Self {
+        SceneConfig {
+            object_x: [2.0, 2.4],
+            object_y: [0.56, 0.68],
+            table_height: [0.55, 0.70],
+            table_near_edge_y: 0.45,
+            object_yaw: std::f64::consts::PI,
+        }
+    }
+}
+
+/// Episode limits and the success / hold / drop detectors (paper §V-A Evaluation Metric).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EpisodeConfig {
+    /// Time limit (s); reaching it is a time-out (truncation), not a failure.
+    pub time_limit_s: f64,
+    /// Hold duration that completes a success (s): the paper's 2 s.
+    pub hold_s: f64,
+    /// Object lift above its resting height that counts as lifted (m).
+    pub lift_height: f64,
+    /// Object below `table_top - drop_margin` counts as dropped (m).
+    pub drop_margin: f64,
+    /// Touch-sensor normal-force threshold for a binary contact (N).
+    pub touch_threshold_n: f64,
+    /// Minimum number of active touch sensors for "held in the hand".
+    pub min_hold_contacts: u32,
+    /// End the episode on success once the hold completes (else run to the time limit).
+    pub end_on_success: bool,
+}
+
+impl Default for EpisodeConfig {
+    fn default() -> Self {
+        EpisodeConfig {
+            time_limit_s: 6.0,
+            hold_s: 2.0,
+            lift_height: 0.03,
+            drop_margin: 0.05,
+            touch_threshold_n: 0.2,
+            min_hold_contacts: 2,
+            end_on_success: true,
+        }
+    }
+}
+
+/// Observation switches (Table II ablations are config).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ObservationConfig {
+    /// Include the 9 tactile bits (false = the "w/o Tactile_obs" ablation: zeros).
+    pub tactile: bool,
+    /// Include the guidance g (false = zeros, e.g. the one-stage baseline).
+    pub guidance: bool,
+}
+
+impl Default for ObservationConfig {
+    fn default() -> Self {
+        ObservationConfig { tactile: true, guidance: true }
+    }
+}
+
+/// Everything the FastGrasp env reads.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct EnvConfig {
+    pub control: ControlConfig,
+    pub robot: RobotConfig,
+    pub scene: SceneConfig,
+    pub episode: EpisodeConfig,
+    pub observation: ObservationConfig,
+    pub rewards: RewardConfig,
+    pub randomization: RandomizationConfig,
+}
+
+impl EnvConfig {
+    /// Parse a TOML file; errors name the file and the offending key.
+    pub fn from_toml_file(path: &std::path::Path) -> fastgrasp_core::Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| fastgrasp_core::Error::io(path, e))?;
+        Self::from_toml_str(&text).map_err(|e| match e {
+            fastgrasp_core::Error::Config { key, msg } => fastgrasp_core::Error::Input {
+                path: path.into(),
+                msg: format!("{key}: {msg}"),
+            },
+            other => other,
+        })
+    }
+
+    /// Parse TOML text and validate.
+    pub fn from_toml_str(text: &str) -> fastgrasp_core::Result<Self> {
+        let cfg: EnvConfig =
+            toml::from_str(text).map_err(|e| fastgrasp_core::Error::config("toml", e.to_string()))?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// Check ranges; the error names the key and the valid range.
+    pub fn validate(&self) -> fastgrasp_core::Result<()> {
+        use fastgrasp_core::Error;
+        let pos = |k: &str, v: f64| {
+            if v.is_finite() && v > 0.0 { Ok(()) } else { Err(Error::config(k, format!("must be finite and > 0, got {v}"))) }
+        };
+        pos("control.physics_hz", self.control.physics_hz)?;
+        if self.control.decimation == 0 || self.control.substeps == 0 {
+            return Err(Error::config("control.decimation/substeps", "must be >= 1"));
+        }
+        pos("robot.max_forward_speed", self.robot.max_forward_speed)?;
+        pos("robot.max_yaw_rate", self.robot.max_yaw_rate)?;
+        pos("robot.time_to_max_speed", self.robot.time_to_max_speed)?;
+        pos("robot.arm_max_deg_s", self.robot.arm_max_deg_s)?;
+        pos("robot.hand_max_deg_s", self.robot.hand_max_deg_s)?;
+        pos("episode.time_limit_s", self.episode.time_limit_s)?;
+        pos("episode.hold_s", self.episode.hold_s)?;
+        pos("episode.touch_threshold_n", self.episode.touch_threshold_n)?;
+        for (k, r) in [
+            ("scene.object_x", self.scene.object_x),
+            ("scene.object_y", self.scene.object_y),
+            ("scene.table_height", self.scene.table_height),
+        ] {
+            if !(r[0].is_finite() && r[1].is_finite() && r[0] <= r[1]) {
+                return Err(Error::config(k, format!("must be [lo, hi] with lo <= hi, got {r:?}")));
+            }
+        }
+        if self.scene.object_x[0] < 2.0 {
+            return Err(Error::config(
+                "scene.object_x",
+                "paper §III: the object starts at least 2.0 m in front of the robot",
+            ));
+        }
+        if self.scene.object_y[0] <= self.scene.table_near_edge_y {
+            return Err(Error::config("scene.object_y", "objects must lie on the table (y > table_near_edge_y)"));
+        }
+        self.rewards.validate()?;
+        self.randomization.validate()?;
+        Ok(())
+    }
+}

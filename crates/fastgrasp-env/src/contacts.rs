@@ -1,0 +1,80 @@
+//! Contact classification of one MuJoCo state: unintended collisions (paper §III: reset on
+//! unintended collision), hand–object / object–table contact, and the 9 binary touch bits.
+
+use fastgrasp_sim::{Part, RobotLayout};
+
+/// What the current contacts say.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ContactSummary {
+    /// A contact that ends the episode: robot–table, robot–floor (except the base),
+    /// robot–self (base–arm/hand, arm–arm, arm–hand), base–anything but the floor.
+    pub unintended: Option<(Part, Part)>,
+    /// Number of hand geoms touching the object.
+    pub hand_object: u32,
+    /// The object touches the table or the floor.
+    pub object_support: bool,
+    /// The object touches the floor.
+    pub object_floor: bool,
+}
+
+/// Is a contact between parts `a` and `b` unintended (ends the episode)?
+pub fn is_unintended(a: Part, b: Part) -> bool {
+    use Part::*;
+    let (a, b) = if (a as u8) <= (b as u8) { (a, b) } else { (b, a) };
+    match (a, b) {
+        (Floor, Base) => false,
+        (_, Base) | (Base, _) => true,
+        (Floor | Table, Arm | Hand) => true,
+        (Arm, Arm) | (Arm, Hand) => true,
+        _ => false,
+    }
+}
+
+/// Classify every active contact of `data` (geom pairs from `mjData.contact`).
+pub fn summarize(contacts: &[(usize, usize)], layout: &RobotLayout) -> ContactSummary {
+    let mut s = ContactSummary::default();
+    for &(g1, g2) in contacts {
+        let (a, b) = (layout.geom_part[g1], layout.geom_part[g2]);
+        if s.unintended.is_none() && is_unintended(a, b) {
+            s.unintended = Some((a, b));
+        }
+        match (a, b) {
+            (Part::Object, Part::Hand) | (Part::Hand, Part::Object) => s.hand_object += 1,
+            (Part::Object, Part::Table) | (Part::Table, Part::Object) => s.object_support = true,
+            (Part::Object, Part::Floor) | (Part::Floor, Part::Object) => {
+                s.object_support = true;
+                s.object_floor = true;
+            }
+            _ => {}
+        }
+    }
+    s
+}
+
+/// Binary touch bits: sensor value (N) above `threshold` (paper §IV-D c_t; threshold in config).
+pub fn touch_bits(sensordata: &[f64], layout: &RobotLayout, threshold: f64) -> [bool; 9] {
+    let mut bits = [false; 9];
+    for (i, &adr) in layout.touch_adr.iter().enumerate() {
+        bits[i] = sensordata[adr] > threshold;
+    }
+    bits
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use Part::*;
+
+    #[test]
+    fn unintended_pairs() {
+        assert!(!is_unintended(Base, Floor));
+        assert!(is_unintended(Base, Table));
+        assert!(is_unintended(Object, Base));
+        assert!(is_unintended(Hand, Table));
+        assert!(is_unintended(Arm, Hand));
+        assert!(is_unintended(Floor, Arm));
+        assert!(!is_unintended(Hand, Object));
+        assert!(!is_unintended(Object, Table));
+        assert!(!is_unintended(Arm, Object));
+    }
+}

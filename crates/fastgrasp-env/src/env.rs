@@ -1,0 +1,599 @@
+//! One FastGrasp environment (paper §III Simulation Setup, §IV-D): reset, step at 15 Hz over
+//! 4 physics steps of 60 Hz (each integrated in MuJoCo substeps), observation, the ten reward
+//! terms, terminations (unintended collision, drop, divergence), success and HO.D.
+
+use std::sync::Arc;
+
+use fastgrasp_core::{SeedStream, euler_from_matrix, matrix_from_euler, seeded_rng};
+use fastgrasp_sim::mujoco_rs::prelude::*;
+use fastgrasp_sim::{Part, RobotLayout};
+use nalgebra::{Matrix3, Rotation3, Vector3};
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+
+use crate::actions::{ACT_DIM, CommandFilter, Commands, decode_action};
+use crate::config::EnvConfig;
+use crate::contacts::{ContactSummary, summarize, touch_bits};
+use crate::guidance::{Guidance, GuidanceProvider, GuidanceRequest};
+use crate::model_bank::{CompiledScene, ModelBank};
+use crate::observation::{OBS_DIM, ObsParts, assemble_observation};
+use crate::randomization::{ModelScales, gaussian};
+use crate::rewards::{RewardInputs, term_names};
+
+/// Why an episode ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EndReason {
+    /// Held for the hold duration: success (terminated).
+    Success,
+    /// Unintended collision (terminated).
+    Collision,
+    /// Object dropped / fell off the table (terminated).
+    Drop,
+    /// Simulation diverged (NaN / MuJoCo instability warning); counted, terminated.
+    Diverged,
+    /// Time limit (truncated, not a failure for PPO).
+    TimeLimit,
+}
+
+impl EndReason {
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            EndReason::Success => "success",
+            EndReason::Collision => "collision",
+            EndReason::Drop => "drop",
+            EndReason::Diverged => "diverged",
+            EndReason::TimeLimit => "time_limit",
+        }
+    }
+    /// Terminal for bootstrapping (everything but the time limit).
+    pub fn is_terminal(&self) -> bool {
+        !matches!(self, EndReason::TimeLimit)
+    }
+}
+
+/// Result of one environment step.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct StepResult {
+    pub reward: f64,
+    /// Weighted reward terms (paper order (i)–(x)).
+    pub terms: [f64; 10],
+    pub end: Option<EndReason>,
+}
+
+/// Summary of a finished episode.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct EpisodeSummary {
+    pub object: String,
+    pub length: u32,
+    pub reason: EndReason,
+    pub success: bool,
+    /// HO.D. (cm): object displacement in the palm frame from first hand contact to the end;
+    /// `None` when the hand never touched the object.
+    pub hod_cm: Option<f64>,
+    pub ret: f64,
+    pub term_sums: [f64; 10],
+    /// Detail of a collision (`"hand-table"`, ...).
+    pub detail: String,
+}
+
+/// How envs pick their object at each reset.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ObjectSchedule {
+    /// env i uses objects i, i+stride, i+2·stride, ... (mod set size): distinct per env.
+    Stride { stride: usize },
+    /// Always this object.
+    Fixed(usize),
+}
+
+/// A single FastGrasp environment.
+pub struct FastGraspEnv {
+    cfg: Arc<EnvConfig>,
+    bank: Arc<ModelBank>,
+    provider: Arc<dyn GuidanceProvider>,
+    index: usize,
+    schedule: ObjectSchedule,
+    episode: u64,
+    obj: usize,
+    scene: Option<Arc<CompiledScene>>,
+    data: Option<MjData<Box<MjModel>>>,
+    rng_reset: ChaCha8Rng,
+    rng_noise: ChaCha8Rng,
+    filter: CommandFilter,
+    desired: Commands,
+    guidance: Guidance,
+    table_top: f64,
+    obj_rest_z: f64,
+    steps: u32,
+    hold_time: f64,
+    ever_held: bool,
+    contact_palm: Option<Vector3<f64>>,
+    last_palm_pos: Vector3<f64>,
+    ret: f64,
+    term_sums: [f64; 10],
+    last_touch: [bool; 9],
+    diverged_total: u64,
+    contacts_buf: Vec<(usize, usize)>,
+    last_detail: String,
+    last_summary: Option<EpisodeSummary>,
+}
+
+fn mat_from_mj(x: &[f64; 9]) -> Matrix3<f64> {
+    Matrix3::from_row_slice(x)
+}
+
+impl FastGraspEnv {
+    /// A new env; call [`FastGraspEnv::reset`] before stepping.
+    pub fn new(
+        cfg: Arc<EnvConfig>,
+        bank: Arc<ModelBank>,
+        provider: Arc<dyn GuidanceProvider>,
+        index: usize,
+        seed: u64,
+        schedule: ObjectSchedule,
+    ) -> Self {
+        FastGraspEnv {
+            cfg,
+            bank,
+            provider,
+            index,
+            schedule,
+            episode: 0,
+            obj: usize::MAX,
+            scene: None,
+            data: None,
+            rng_reset: seeded_rng(seed, SeedStream::Reset, index as u64),
+            rng_noise: seeded_rng(seed, SeedStream::Noise, index as u64),
+            filter: CommandFilter::default(),
+            desired: Commands::default(),
+            guidance: Guidance { pos: [0.0; 3], rot: [0.0; 3], qpos: [0.0; 16] },
+            table_top: 0.0,
+            obj_rest_z: 0.0,
+            steps: 0,
+            hold_time: 0.0,
+            ever_held: false,
+            contact_palm: None,
+            last_palm_pos: Vector3::zeros(),
+            ret: 0.0,
+            term_sums: [0.0; 10],
+            last_touch: [false; 9],
+            diverged_total: 0,
+            contacts_buf: Vec::with_capacity(64),
+            last_detail: String::new(),
+            last_summary: None,
+        }
+    }
+
+    pub fn config(&self) -> &EnvConfig {
+        &self.cfg
+    }
+    pub fn layout(&self) -> &RobotLayout {
+        &self.scene.as_ref().expect("reset first").layout
+    }
+    /// The MuJoCo data (for rendering, rays, tests).
+    pub fn data(&self) -> &MjData<Box<MjModel>> {
+        self.data.as_ref().expect("reset first")
+    }
+    pub fn data_mut(&mut self) -> &mut MjData<Box<MjModel>> {
+        self.data.as_mut().expect("reset first")
+    }
+    pub fn guidance(&self) -> &Guidance {
+        &self.guidance
+    }
+    pub fn object_index(&self) -> usize {
+        self.obj
+    }
+    pub fn table_top(&self) -> f64 {
+        self.table_top
+    }
+    /// Episodes reset because the simulation diverged, since creation.
+    pub fn diverged_total(&self) -> u64 {
+        self.diverged_total
+    }
+    /// The summary of the last finished episode.
+    pub fn last_summary(&self) -> Option<&EpisodeSummary> {
+        self.last_summary.as_ref()
+    }
+    /// The shared bank and guidance provider (to build sibling envs).
+    pub fn shared(&self) -> (Arc<ModelBank>, Arc<dyn GuidanceProvider>) {
+        (self.bank.clone(), self.provider.clone())
+    }
+    /// Force the object of the next reset (evaluation harness).
+    pub fn set_schedule(&mut self, s: ObjectSchedule) {
+        self.schedule = s;
+    }
+
+    fn next_object(&self) -> usize {
+        let n = self.bank.len();
+        match self.schedule {
+            ObjectSchedule::Stride { stride } => (self.index + self.episode as usize * stride.max(1)) % n,
+            ObjectSchedule::Fixed(i) => i % n,
+        }
+    }
+
+    /// Start a new episode (paper §III: robot at its initial state, object relocated on a table
+    /// of random height). Writes the first observation into `obs` (length [`OBS_DIM`]).
+    pub fn reset(&mut self, obs: &mut [f32]) -> fastgrasp_core::Result<()> {
+        let obj = self.next_object();
+        self.episode += 1;
+        if obj != self.obj || self.data.is_none() {
+            let scene = self.bank.scene(obj)?;
+            let model = scene.model.clone();
+            self.data = Some(MjData::new(Box::new(model)));
+            self.scene = Some(scene);
+            self.obj = obj;
+        }
+        let cfg = self.cfg.clone();
+        let scene = self.scene.clone().unwrap();
+        let layout = &scene.layout;
+        let object = self.bank.object(obj).clone();
+        let sc = &cfg.scene;
+        let dr = &cfg.randomization;
+        let rng = &mut self.rng_reset;
+        let uni = |rng: &mut ChaCha8Rng, r: [f64; 2], on: bool| {
+            if on && r[1] > r[0] { rng.random_range(r[0]..=r[1]) } else { 0.5 * (r[0] + r[1]) }
+        };
+        let table_top = uni(rng, sc.table_height, dr.table_height);
+        let ox = uni(rng, sc.object_x, dr.object_pose);
+        let oy = uni(rng, sc.object_y, dr.object_pose);
+        let yaw = if dr.object_pose { rng.random_range(-sc.object_yaw..=sc.object_yaw) } else { 0.0 };
+        let scales = ModelScales::sample(dr, rng);
+        self.table_top = table_top;
+        self.obj_rest_z = table_top + object.rest_z;
+
+        let data = self.data.as_mut().unwrap();
+        data.reset();
+        apply_model_scales(data, &scene, &scales);
+        // Table: its top at the body origin (mocap), centred on the object region in x.
+        let table = self.bank.table();
+        let tx = 0.5 * (sc.object_x[0] + sc.object_x[1]);
+        let ty = sc.table_near_edge_y + table.half_y;
+        data.mocap_pos_mut()[layout.mocap_table] = [tx, ty, table_top];
+        // Robot initial state: base at the origin facing +x, arm at home, hand open.
+        {
+            let q = data.qpos_mut();
+            for i in 0..5 {
+                q[layout.arm_qpos[i]] = cfg.robot.arm_home[i];
+            }
+            let a = layout.object_qpos;
+            q[a] = ox;
+            q[a + 1] = oy;
+            q[a + 2] = self.obj_rest_z + 0.001;
+            q[a + 3] = (0.5 * yaw).cos();
+            q[a + 4] = 0.0;
+            q[a + 5] = 0.0;
+            q[a + 6] = (0.5 * yaw).sin();
+        }
+        let mut sent = Commands::default();
+        sent.arm = cfg.robot.arm_home;
+        for i in 0..16 {
+            sent.hand[i] = 0.0f64.clamp(layout.hand_range[i][0], layout.hand_range[i][1]);
+            data.qpos_mut()[layout.hand_qpos[i]] = sent.hand[i];
+        }
+        self.filter = CommandFilter { sent };
+        self.desired = sent;
+        self.filter.write_ctrl(data.ctrl_mut(), layout);
+        data.forward();
+
+        let object_rot = Rotation3::from_axis_angle(&Vector3::z_axis(), yaw).into_inner();
+        let req = GuidanceRequest {
+            env_index: self.index,
+            object: &object,
+            object_pos: [ox, oy, self.obj_rest_z],
+            object_rot,
+            toward_robot: [0.0, -1.0, 0.0],
+        };
+        self.guidance = self.provider.guidance(&req);
+        self.steps = 0;
+        self.hold_time = 0.0;
+        self.ever_held = false;
+        self.contact_palm = None;
+        self.ret = 0.0;
+        self.term_sums = [0.0; 10];
+        self.last_touch = [false; 9];
+        self.last_detail.clear();
+        self.last_palm_pos = Vector3::from(data.xpos()[layout.body_palm]);
+        self.observe(obs);
+        Ok(())
+    }
+
+    /// Palm-frame position of the object centre.
+    fn object_in_palm(data: &MjData<Box<MjModel>>, layout: &RobotLayout) -> Vector3<f64> {
+        let p = Vector3::from(data.xpos()[layout.body_palm]);
+        let r = mat_from_mj(&data.xmat()[layout.body_palm]);
+        let o = Vector3::from(data.xipos()[layout.body_object]);
+        r.transpose() * (o - p)
+    }
+
+    fn collect_contacts(data: &MjData<Box<MjModel>>, buf: &mut Vec<(usize, usize)>) {
+        buf.clear();
+        for c in data.contact() {
+            if c.exclude == 0 {
+                buf.push((c.geom1 as usize, c.geom2 as usize));
+            }
+        }
+    }
+
+    fn diverged(data: &MjData<Box<MjModel>>) -> bool {
+        let w = data.warning();
+        if w[MjtWarning::mjWARN_BADQACC as usize].number > 0
+            || w[MjtWarning::mjWARN_BADQPOS as usize].number > 0
+            || w[MjtWarning::mjWARN_BADQVEL as usize].number > 0
+        {
+            return true;
+        }
+        !(data.qpos().iter().all(|v| v.is_finite()) && data.qvel().iter().all(|v| v.is_finite()))
+    }
+
+    /// Apply one policy action (length [`ACT_DIM`], in [-1, 1]); writes the next observation.
+    /// When the episode ends, `obs` holds its last observation and the caller resets.
+    pub fn step(&mut self, action: &[f32], obs: &mut [f32]) -> StepResult {
+        debug_assert_eq!(action.len(), ACT_DIM);
+        let cfg = self.cfg.clone();
+        let scene = self.scene.clone().expect("reset first");
+        let layout = &scene.layout;
+        // Action noise (domain randomization) and non-finite rejection.
+        let mut a = [0f32; ACT_DIM];
+        let mut action_sq = 0.0;
+        for i in 0..ACT_DIM {
+            let mut v = if action[i].is_finite() { action[i] } else { 0.0 };
+            v = v.clamp(-1.0, 1.0);
+            action_sq += (v as f64) * (v as f64);
+            if cfg.randomization.action_noise > 0.0 {
+                v += (cfg.randomization.action_noise * gaussian(&mut self.rng_noise)) as f32;
+            }
+            a[i] = v;
+        }
+        self.desired = decode_action(&a, &cfg.robot, layout);
+        let mj_dt = cfg.control.mj_dt();
+        let phys_dt = 1.0 / cfg.control.physics_hz;
+        let mut end: Option<EndReason> = None;
+        let data = self.data.as_mut().unwrap();
+        'outer: for _ in 0..cfg.control.decimation {
+            for _ in 0..cfg.control.substeps {
+                self.filter.advance(&self.desired, &cfg.robot, mj_dt);
+                self.filter.write_ctrl(data.ctrl_mut(), layout);
+                data.step();
+            }
+            if Self::diverged(data) {
+                end = Some(EndReason::Diverged);
+                self.diverged_total += 1;
+                break 'outer;
+            }
+            Self::collect_contacts(data, &mut self.contacts_buf);
+            let cs: ContactSummary = summarize(&self.contacts_buf, layout);
+            if let Some((p1, p2)) = cs.unintended {
+                self.last_detail = format!("{}-{}", part_name(p1), part_name(p2));
+                end = Some(EndReason::Collision);
+                break 'outer;
+            }
+            if cs.hand_object > 0 && self.contact_palm.is_none() {
+                self.contact_palm = Some(Self::object_in_palm(data, layout));
+            }
+            let oz = data.xipos()[layout.body_object][2];
+            let lifted = oz > self.obj_rest_z + cfg.episode.lift_height;
+            let held = cs.hand_object as u32 >= cfg.episode.min_hold_contacts.min(2) && !cs.object_support && lifted;
+            if held {
+                self.hold_time += phys_dt;
+                self.ever_held = true;
+            } else {
+                self.hold_time = 0.0;
+            }
+            if oz < self.table_top - cfg.episode.drop_margin || cs.object_floor || (self.ever_held && cs.object_support) {
+                end = Some(EndReason::Drop);
+                break 'outer;
+            }
+            if cfg.episode.end_on_success && self.hold_time >= cfg.episode.hold_s - 1e-9 {
+                end = Some(EndReason::Success);
+                break 'outer;
+            }
+        }
+        self.steps += 1;
+        if end.is_none() && self.steps as f64 * cfg.control.policy_dt() >= cfg.episode.time_limit_s - 1e-9 {
+            end = Some(if !cfg.episode.end_on_success && self.hold_time >= cfg.episode.hold_s - 1e-9 {
+                EndReason::Success
+            } else {
+                EndReason::TimeLimit
+            });
+        }
+        let diverged = end == Some(EndReason::Diverged);
+        let mut res = StepResult { end, ..Default::default() };
+        if diverged {
+            // State is not trustworthy: no reward, a zero observation, and the caller resets.
+            obs.iter_mut().for_each(|o| *o = 0.0);
+        } else {
+            let x = self.reward_inputs(action_sq);
+            res.reward = cfg.rewards.evaluate(&x, &mut res.terms);
+            self.observe(obs);
+        }
+        self.ret += res.reward;
+        for i in 0..10 {
+            self.term_sums[i] += res.terms[i];
+        }
+        if let Some(reason) = end {
+            let hod_cm = match (self.contact_palm, diverged) {
+                (Some(p0), false) => {
+                    let p1 = Self::object_in_palm(self.data.as_ref().unwrap(), layout);
+                    Some((p1 - p0).norm() * 100.0)
+                }
+                _ => None,
+            };
+            self.last_summary = Some(EpisodeSummary {
+                object: self.bank.object(self.obj).id.clone(),
+                length: self.steps,
+                reason,
+                success: reason == EndReason::Success,
+                hod_cm,
+                ret: self.ret,
+                term_sums: self.term_sums,
+                detail: self.last_detail.clone(),
+            });
+        }
+        res
+    }
+
+    fn reward_inputs(&mut self, action_sq: f64) -> RewardInputs {
+        let layout = &self.scene.as_ref().unwrap().layout;
+        let data = self.data.as_ref().unwrap();
+        let cfg = &self.cfg;
+        let palm = Vector3::from(data.xpos()[layout.body_palm]);
+        let rot_ee = euler_from_matrix(&mat_from_mj(&data.xmat()[layout.body_palm]));
+        let v_ee = (palm - self.last_palm_pos).norm() / cfg.control.policy_dt();
+        self.last_palm_pos = palm;
+        let shoulder = Vector3::from(data.xpos()[layout.body_shoulder]);
+        let qv = data.qvel();
+        let yaw = data.qpos()[layout.base_qpos[2]];
+        let (vx, vy) = (qv[layout.base_qvel[0]], qv[layout.base_qvel[1]]);
+        let v_f = vx * yaw.cos() + vy * yaw.sin();
+        let q = data.qpos();
+        let mut q_hand = [0.0; 16];
+        for i in 0..16 {
+            q_hand[i] = q[layout.hand_qpos[i]];
+        }
+        let touch = self.last_touch;
+        let mut c_fingers = [false; 8];
+        c_fingers.copy_from_slice(&touch[1..9]);
+        RewardInputs {
+            pos_ee: palm.into(),
+            rot_ee,
+            v_ee,
+            r_arm: (palm - shoulder).norm(),
+            v_f,
+            v_y: qv[layout.base_qvel[2]],
+            base_xy: [q[layout.base_qpos[0]], q[layout.base_qpos[1]]],
+            base_vel_xy: [vx, vy],
+            base_yaw: yaw,
+            heading0: [1.0, 0.0],
+            pos_obj: data.xipos()[layout.body_object],
+            q_hand,
+            pos_g: self.guidance.pos,
+            rot_g: self.guidance.rot,
+            q_g: self.guidance.qpos,
+            c_palm: touch[0],
+            c_fingers,
+            hold_time: self.hold_time,
+            action_sq,
+        }
+    }
+
+    /// Assemble O_t from the current state (with observation noise).
+    fn observe(&mut self, obs: &mut [f32]) {
+        let layout = &self.scene.as_ref().unwrap().layout;
+        let data = self.data.as_ref().unwrap();
+        let cfg = &self.cfg;
+        let dr = &cfg.randomization;
+        let rng = &mut self.rng_noise;
+        let mut noise = |s: f64| if s > 0.0 { s * gaussian(rng) } else { 0.0 };
+        let q = data.qpos();
+        let qv = data.qvel();
+        let mut p = ObsParts::default();
+        for i in 0..5 {
+            p.q_arm[i] = q[layout.arm_qpos[i]] + noise(dr.obs_noise_joint);
+        }
+        for i in 0..16 {
+            p.q_hand[i] = q[layout.hand_qpos[i]] + noise(dr.obs_noise_joint);
+        }
+        let yaw = q[layout.base_qpos[2]];
+        p.v_f = qv[layout.base_qvel[0]] * yaw.cos() + qv[layout.base_qvel[1]] * yaw.sin();
+        p.v_y = qv[layout.base_qvel[2]];
+        let obj = Vector3::from(data.xipos()[layout.body_object]);
+        let cam_p = Vector3::from(data.cam_xpos()[layout.camera_wrist]);
+        let cam_r = mat_from_mj(&data.cam_xmat()[layout.camera_wrist]);
+        let oc = cam_r.transpose() * (obj - cam_p);
+        for i in 0..3 {
+            p.obj_cam[i] = oc[i] + noise(dr.obs_noise_object);
+        }
+        let pc = Vector3::from(data.site_xpos()[layout.site_palm_center]);
+        p.obj_palm_dist = (obj - pc).norm();
+        let touch = touch_bits(data.sensordata(), layout, cfg.episode.touch_threshold_n);
+        self.last_touch = touch;
+        p.contacts = touch;
+        // Guidance in the current robot base frame (docs/decisions.md: guidance frame).
+        let base = Vector3::new(q[layout.base_qpos[0]], q[layout.base_qpos[1]], 0.0);
+        let rb = Rotation3::from_axis_angle(&Vector3::z_axis(), yaw).into_inner();
+        let gp = rb.transpose() * (Vector3::from(self.guidance.pos) - base);
+        p.g_pos = gp.into();
+        p.g_rot = euler_from_matrix(&(rb.transpose() * matrix_from_euler(self.guidance.rot)));
+        p.g_qpos = self.guidance.qpos;
+        assemble_observation(&p, cfg.observation.tactile, cfg.observation.guidance, obs);
+    }
+
+    /// Reward term names in table order.
+    pub fn reward_term_names() -> Vec<String> {
+        term_names()
+    }
+
+    /// Current binary touch bits (palm first).
+    pub fn touch(&self) -> [bool; 9] {
+        self.last_touch
+    }
+
+    /// Base forward velocity (m/s) from the state.
+    pub fn base_forward_velocity(&self) -> f64 {
+        let layout = self.layout();
+        let d = self.data();
+        let yaw = d.qpos()[layout.base_qpos[2]];
+        d.qvel()[layout.base_qvel[0]] * yaw.cos() + d.qvel()[layout.base_qvel[1]] * yaw.sin()
+    }
+
+    /// The commands currently sent to the actuators (after rate limiting).
+    pub fn sent_commands(&self) -> &Commands {
+        &self.filter.sent
+    }
+
+    /// Observation dimension.
+    pub const fn obs_dim() -> usize {
+        OBS_DIM
+    }
+}
+
+fn part_name(p: Part) -> &'static str {
+    match p {
+        Part::Floor => "floor",
+        Part::Table => "table",
+        Part::Object => "object",
+        Part::Base => "base",
+        Part::Arm => "arm",
+        Part::Hand => "hand",
+    }
+}
+
+/// Write `nominal × scale` into the env's model copy for every randomized parameter.
+fn apply_model_scales(data: &mut MjData<Box<MjModel>>, scene: &CompiledScene, s: &ModelScales) {
+    let nominal = &scene.model;
+    let layout = &scene.layout;
+    // SAFETY: only parameter values are written (no sizes or addresses), into arrays whose
+    // lengths equal the nominal model's (the copy was cloned from it).
+    let m = unsafe { data.model_mut() };
+    let nb = nominal.body_mass();
+    let mb = m.body_mass_mut();
+    mb[layout.body_object] = nb[layout.body_object] * s.object_mass;
+    let nf = nominal.geom_friction();
+    let mf = m.geom_friction_mut();
+    for g in 0..nf.len() {
+        let p = layout.geom_part[g];
+        if matches!(p, Part::Object | Part::Hand) {
+            mf[g][0] = nf[g][0] * s.friction;
+        }
+    }
+    let nd = nominal.dof_damping();
+    let nfl = nominal.dof_frictionloss();
+    let md = m.dof_damping_mut();
+    for &v in layout.arm_qvel.iter().chain(layout.hand_qvel.iter()) {
+        md[v] = nd[v] * s.joint_damping;
+    }
+    let mfl = m.dof_frictionloss_mut();
+    for &v in layout.arm_qvel.iter().chain(layout.hand_qvel.iter()) {
+        mfl[v] = nfl[v] * s.joint_friction;
+    }
+    let ng = nominal.actuator_gainprm();
+    let nbias = nominal.actuator_biasprm();
+    for &a in layout.act_hand.iter() {
+        let kp = ng[a][0] * s.hand_kp;
+        // SAFETY: gain/bias parameters are plain values MuJoCo reads each step; no sizes change.
+        unsafe {
+            m.actuator_gainprm_mut()[a][0] = kp;
+            m.actuator_biasprm_mut()[a][1] = nbias[a][1] * s.hand_kp;
+        }
+    }
+}

@@ -1,0 +1,71 @@
+//! The grasp guidance g (paper §IV-D Observation): palm position (3), Euler rotation (3) and
+//! hand joints (16), an episode input given by the caller through [`GuidanceProvider`].
+//!
+//! Until the grasp pipeline (CVAE + selection) provides it, [`HeuristicGuidance`] is used:
+//! a forward grasp at the object's centre with an open-hand posture — named as such in logs.
+
+use fastgrasp_core::{ObjectModel, matrix_from_euler};
+use nalgebra::{Matrix3, Vector3};
+
+/// A grasp guidance in the world frame at episode start (m, rad).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Guidance {
+    /// Palm-frame origin position (world, m).
+    pub pos: [f64; 3],
+    /// Palm orientation, fixed-axis XYZ Euler (world, rad).
+    pub rot: [f64; 3],
+    /// Hand joint targets (rad), LEAP order.
+    pub qpos: [f64; 16],
+}
+
+/// What a provider sees when it must choose the guidance of an episode.
+pub struct GuidanceRequest<'a> {
+    pub env_index: usize,
+    pub object: &'a ObjectModel,
+    /// Object pose at reset: position (world, m) and rotation matrix (object → world).
+    pub object_pos: [f64; 3],
+    pub object_rot: Matrix3<f64>,
+    /// Unit vector (world) from the object towards the robot's driving line.
+    pub toward_robot: [f64; 3],
+}
+
+/// The one interface through which guidance enters an episode.
+pub trait GuidanceProvider: Send + Sync {
+    /// Short name for logs and reports (e.g. `"heuristic"`, `"cvae+es"`).
+    fn name(&self) -> &str;
+    /// The guidance for this episode, world frame.
+    fn guidance(&self, req: &GuidanceRequest<'_>) -> Guidance;
+}
+
+/// The documented stand-in: palm centred on the object, approaching from the robot side
+/// (palm normal = −toward_robot), fingers pointing along world +x (the driving direction),
+/// hand open (q = 0).
+#[derive(Debug, Clone, Default)]
+pub struct HeuristicGuidance;
+
+/// Palm-centre offset in the palm frame (m): `palm_center` site of the LEAP MJCF.
+pub const PALM_CENTER_IN_PALM: [f64; 3] = [-0.049, -0.0355, -0.035];
+
+impl GuidanceProvider for HeuristicGuidance {
+    fn name(&self) -> &str {
+        "heuristic"
+    }
+    fn guidance(&self, req: &GuidanceRequest<'_>) -> Guidance {
+        let n = Vector3::from(req.toward_robot).normalize();
+        // Palm frame axes in world: x = fingers = +x_world projected ⟂ n; z = −(palm normal) = n.
+        let z = n;
+        let mut x = Vector3::x() - z * z.dot(&Vector3::x());
+        if x.norm() < 1e-6 {
+            x = Vector3::z() - z * z.dot(&Vector3::z());
+        }
+        let x = x.normalize();
+        let y = z.cross(&x);
+        let r = Matrix3::from_columns(&[x, y, z]);
+        let rot = fastgrasp_core::euler_from_matrix(&r);
+        // Put the palm centre 2 cm outside the object's surface on the robot side.
+        let half_depth = 0.5 * req.object.dims_m[0].min(req.object.dims_m[1]);
+        let centre = Vector3::from(req.object_pos) + n * (half_depth + 0.02);
+        let pos = centre - matrix_from_euler(rot) * Vector3::from(PALM_CENTER_IN_PALM);
+        Guidance { pos: [pos.x, pos.y, pos.z], rot, qpos: [0.0; 16] }
+    }
+}

@@ -1,0 +1,27 @@
+//! The FastGrasp task MDP (paper §III Simulation Setup, §IV-D Policy Learning) over MuJoCo:
+//! config, action mapping and rate limits, observation, the ten reward terms, contacts and
+//! terminations, domain randomization, guidance input, single and vectorized envs, registry.
+
+pub mod actions;
+pub mod bench;
+pub mod config;
+pub mod contacts;
+pub mod env;
+pub mod guidance;
+pub mod hand_posture;
+pub mod model_bank;
+pub mod observation;
+pub mod randomization;
+pub mod registry;
+pub mod rewards;
+#[cfg(feature = "render")]
+pub mod snapshot;
+pub mod vec_env;
+
+pub use actions::ACT_DIM;
+pub use config::EnvConfig;
+pub use env::{EndReason, EpisodeSummary, FastGraspEnv, ObjectSchedule, StepResult};
+pub use guidance::{Guidance, GuidanceProvider, GuidanceRequest, HeuristicGuidance};
+pub use model_bank::ModelBank;
+pub use observation::OBS_DIM;
+pub use vec_env::VecFastGrasp;

@@ -1,0 +1,355 @@
+//! The ten reward terms of paper §IV-D "Reward Design" as pure functions, one table with
+//! weights and gates (config), and the manager that evaluates and logs them per term.
+//!
+//! Per-step values are *not* multiplied by dt; weights carry the scale (docs/decisions.md).
+
+use serde::{Deserialize, Serialize};
+
+/// Everything a reward term may read, computed once per policy step (world frame, m, rad, s).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RewardInputs {
+    /// End-effector (palm frame origin) position.
+    pub pos_ee: [f64; 3],
+    /// End-effector orientation as fixed-axis XYZ Euler angles (fastgrasp_core::rotation).
+    pub rot_ee: [f64; 3],
+    /// End-effector linear speed (m/s).
+    pub v_ee: f64,
+    /// Arm operation radius: distance from the arm base (shoulder) to the end-effector (m).
+    pub r_arm: f64,
+    /// Measured base forward velocity (m/s) and yaw rate (rad/s).
+    pub v_f: f64,
+    pub v_y: f64,
+    /// Base planar position and planar velocity (world).
+    pub base_xy: [f64; 2],
+    pub base_vel_xy: [f64; 2],
+    /// Base heading (rad).
+    pub base_yaw: f64,
+    /// The robot's initial horizontal heading (unit, world xy).
+    pub heading0: [f64; 2],
+    /// Object position (centre of mass).
+    pub pos_obj: [f64; 3],
+    /// Hand joint positions (rad, 16).
+    pub q_hand: [f64; 16],
+    /// Guidance: palm position, Euler rotation, hand joints.
+    pub pos_g: [f64; 3],
+    pub rot_g: [f64; 3],
+    pub q_g: [f64; 16],
+    /// Binary contacts: palm and the 8 finger segments.
+    pub c_palm: bool,
+    pub c_fingers: [bool; 8],
+    /// Continuous time the object has been held in the hand (s).
+    pub hold_time: f64,
+    /// Squared norm of the policy action ‖a‖² (actions in [-1, 1]).
+    pub action_sq: f64,
+}
+
+impl RewardInputs {
+    /// ‖pos_g − pos_ee‖₂ (m), the distance every gate reads.
+    pub fn guidance_distance(&self) -> f64 {
+        norm3(sub3(self.pos_g, self.pos_ee))
+    }
+}
+
+fn sub3(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+fn norm3(a: [f64; 3]) -> f64 {
+    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+}
+fn wrap_angle(a: f64) -> f64 {
+    let t = std::f64::consts::TAU;
+    let mut x = (a + std::f64::consts::PI) % t;
+    if x < 0.0 {
+        x += t;
+    }
+    x - std::f64::consts::PI
+}
+
+/// Gate distances and term constants (paper §IV-D values as defaults).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RewardParams {
+    /// R_height is active when ‖pos_g − pos_ee‖ > this (m). Paper: 0.5.
+    pub height_gate: f64,
+    /// R_pre-grasp is active when ‖pos_g − pos_ee‖ ≤ this (m). Paper: 0.1.
+    pub pregrasp_gate: f64,
+    /// R_hand switches from "open" to "match guidance" at this distance (m). Paper: 0.2.
+    pub hand_gate: f64,
+    /// R_reach is active when ‖pos_g − pos_ee‖ ≤ this (m). Paper: 0.25.
+    pub reach_gate: f64,
+    /// α_rot and α_pos of R_pre-grasp (paper: "> 0", values not given).
+    pub alpha_rot: f64,
+    pub alpha_pos: f64,
+    /// Cap on v_ee inside exp(v_ee) (m/s), so a diverging step cannot blow up the reward.
+    pub reach_speed_cap: f64,
+}
+
+impl Default for RewardParams {
+    fn default() -> Self {
+        RewardParams {
+            height_gate: 0.5,
+            pregrasp_gate: 0.1,
+            hand_gate: 0.2,
+            reach_gate: 0.25,
+            alpha_rot: 0.5,
+            alpha_pos: 2.0,
+            reach_speed_cap: 3.0,
+        }
+    }
+}
+
+/// (i) Arm operation radius reward R_radius = ‖r_arm‖₂ (paper §IV-D (i)).
+pub fn r_radius(x: &RewardInputs, _p: &RewardParams) -> f64 {
+    x.r_arm.abs()
+}
+
+/// (ii) Base movement velocity reward R_move = ‖v_f‖ + ‖v_y‖ (paper §IV-D (ii)).
+pub fn r_move(x: &RewardInputs, _p: &RewardParams) -> f64 {
+    x.v_f.abs() + x.v_y.abs()
+}
+
+/// (iii) Base movement orientation reward R_ori = −‖ω‖ (paper §IV-D (iii)): ω is the angle
+/// between the target direction — robot → the point offset from pos_g by r_arm along the
+/// robot's initial horizontal heading, p* = pos_g + r_arm·h₀ (literal reading, docs/decisions.md)
+/// — and the base velocity direction (the heading when the base is nearly still).
+pub fn r_ori(x: &RewardInputs, _p: &RewardParams) -> f64 {
+    let target = [x.pos_g[0] + x.r_arm * x.heading0[0], x.pos_g[1] + x.r_arm * x.heading0[1]];
+    let d = [target[0] - x.base_xy[0], target[1] - x.base_xy[1]];
+    let speed = (x.base_vel_xy[0].powi(2) + x.base_vel_xy[1].powi(2)).sqrt();
+    let vel_dir = if speed > 0.05 { x.base_vel_xy[1].atan2(x.base_vel_xy[0]) } else { x.base_yaw };
+    if d[0].hypot(d[1]) < 1e-9 {
+        return 0.0;
+    }
+    -wrap_angle(d[1].atan2(d[0]) - vel_dir).abs()
+}
+
+/// (iv) Height reward R_height = −‖pos_ee-h − pos_obj-h‖ when ‖pos_g − pos_ee‖ > 0.5, else 0
+/// (paper §IV-D (iv)).
+pub fn r_height(x: &RewardInputs, p: &RewardParams) -> f64 {
+    if x.guidance_distance() > p.height_gate { -(x.pos_ee[2] - x.pos_obj[2]).abs() } else { 0.0 }
+}
+
+/// (v) Pre-grasp reward R_pre-grasp = −α_rot‖rot_ee − rot_g‖ − α_pos‖pos_ee − pos_g‖₂ when
+/// ‖pos_g − pos_ee‖ ≤ 0.1, else 0 (paper §IV-D (v)); Euler differences are wrapped to (−π, π].
+pub fn r_pregrasp(x: &RewardInputs, p: &RewardParams) -> f64 {
+    let d = x.guidance_distance();
+    if d > p.pregrasp_gate {
+        return 0.0;
+    }
+    let r = [wrap_angle(x.rot_ee[0] - x.rot_g[0]), wrap_angle(x.rot_ee[1] - x.rot_g[1]), wrap_angle(x.rot_ee[2] - x.rot_g[2])];
+    -p.alpha_rot * norm3(r) - p.alpha_pos * d
+}
+
+/// (vi) Hand joint configuration alignment R_hand = 1/(1 + 2‖q_hand‖) when
+/// ‖pos_g − pos_ee‖ > 0.2, otherwise 5/(1 + 2‖q_hand − q_g‖) (paper §IV-D (vi)).
+pub fn r_hand(x: &RewardInputs, p: &RewardParams) -> f64 {
+    if x.guidance_distance() > p.hand_gate {
+        let n = x.q_hand.iter().map(|q| q * q).sum::<f64>().sqrt();
+        1.0 / (1.0 + 2.0 * n)
+    } else {
+        let n = x.q_hand.iter().zip(&x.q_g).map(|(q, g)| (q - g) * (q - g)).sum::<f64>().sqrt();
+        5.0 / (1.0 + 2.0 * n)
+    }
+}
+
+/// (vii) Rapid completion reward R_reach = e^{v_ee} when ‖pos_g − pos_ee‖ ≤ 0.25, else 0
+/// (paper §IV-D (vii)); v_ee is capped at `reach_speed_cap`.
+pub fn r_reach(x: &RewardInputs, p: &RewardParams) -> f64 {
+    if x.guidance_distance() <= p.reach_gate { x.v_ee.min(p.reach_speed_cap).exp() } else { 0.0 }
+}
+
+/// (viii) Stable grasping reward R_stable = 2·Δt_grasp, Δt_grasp the time the object has been
+/// held (s) (paper §IV-D (viii)).
+pub fn r_stable(x: &RewardInputs, _p: &RewardParams) -> f64 {
+    2.0 * x.hold_time
+}
+
+/// (ix) Tactile reward R_tactile = f_touch = Σ c_i over finger segments when c_palm ≠ 0, else 0
+/// (paper §IV-D (ix)).
+pub fn r_tactile(x: &RewardInputs, _p: &RewardParams) -> f64 {
+    if x.c_palm { x.c_fingers.iter().filter(|c| **c).count() as f64 } else { 0.0 }
+}
+
+/// (x) Control penalty R_action = −‖a‖₂² (paper §IV-D (x)).
+pub fn r_action(x: &RewardInputs, _p: &RewardParams) -> f64 {
+    -x.action_sq
+}
+
+/// A reward term: a pure function of the step's inputs and the shared parameters.
+pub type TermFn = fn(&RewardInputs, &RewardParams) -> f64;
+
+/// The table: (name, function) in the paper's order (i)–(x). Weights come from config.
+pub const REWARD_TERMS: [(&str, TermFn); 10] = [
+    ("radius", r_radius),
+    ("move", r_move),
+    ("ori", r_ori),
+    ("height", r_height),
+    ("pregrasp", r_pregrasp),
+    ("hand", r_hand),
+    ("reach", r_reach),
+    ("stable", r_stable),
+    ("tactile", r_tactile),
+    ("action", r_action),
+];
+
+/// Weights of the ten terms (0 disables a term: the Table II "w/o X" ablations).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RewardWeights {
+    pub radius: f64,
+    pub r#move: f64,
+    pub ori: f64,
+    pub height: f64,
+    pub pregrasp: f64,
+    pub hand: f64,
+    pub reach: f64,
+    pub stable: f64,
+    pub tactile: f64,
+    pub action: f64,
+}
+
+impl Default for RewardWeights {
+    fn default() -> Self {
+        RewardWeights {
+            radius: 0.2,
+            r#move: 0.5,
+            ori: 0.3,
+            height: 1.0,
+            pregrasp: 1.0,
+            hand: 0.3,
+            reach: 0.3,
+            stable: 1.0,
+            tactile: 0.3,
+            action: 0.01,
+        }
+    }
+}
+
+impl RewardWeights {
+    /// Weights in [`REWARD_TERMS`] order.
+    pub fn as_array(&self) -> [f64; 10] {
+        [
+            self.radius, self.r#move, self.ori, self.height, self.pregrasp, self.hand, self.reach, self.stable,
+            self.tactile, self.action,
+        ]
+    }
+}
+
+/// Reward config: weights and parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct RewardConfig {
+    pub weights: RewardWeights,
+    pub params: RewardParams,
+}
+
+impl RewardConfig {
+    /// Weights and gates must be finite; gates positive.
+    pub fn validate(&self) -> fastgrasp_core::Result<()> {
+        for (w, (n, _)) in self.weights.as_array().iter().zip(REWARD_TERMS.iter()) {
+            if !w.is_finite() {
+                return Err(fastgrasp_core::Error::config(format!("rewards.weights.{n}"), "must be finite"));
+            }
+        }
+        let p = &self.params;
+        for (k, v) in [
+            ("height_gate", p.height_gate),
+            ("pregrasp_gate", p.pregrasp_gate),
+            ("hand_gate", p.hand_gate),
+            ("reach_gate", p.reach_gate),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(fastgrasp_core::Error::config(format!("rewards.params.{k}"), "must be > 0"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Evaluate every term with non-zero weight; writes weighted values into `out` (10) and
+    /// returns their sum.
+    pub fn evaluate(&self, x: &RewardInputs, out: &mut [f64; 10]) -> f64 {
+        let w = self.weights.as_array();
+        let mut total = 0.0;
+        for (i, (_, f)) in REWARD_TERMS.iter().enumerate() {
+            out[i] = if w[i] == 0.0 { 0.0 } else { w[i] * f(x, &self.params) };
+            total += out[i];
+        }
+        total
+    }
+}
+
+/// Names of the terms, `reward/<name>` in logs.
+pub fn term_names() -> Vec<String> {
+    REWARD_TERMS.iter().map(|(n, _)| n.to_string()).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn base() -> RewardInputs {
+        RewardInputs { heading0: [1.0, 0.0], ..Default::default() }
+    }
+
+    #[test]
+    fn hand_reward_switches_at_the_gate() {
+        let p = RewardParams::default();
+        let mut x = base();
+        x.pos_g = [0.3, 0.0, 0.0]; // 0.3 m > 0.2 m: open-hand branch, q_hand = 0 → 1
+        assert!((r_hand(&x, &p) - 1.0).abs() < 1e-12);
+        x.pos_g = [0.1, 0.0, 0.0]; // inside: 5/(1+2‖0 − q_g‖), q_g = 0 → 5
+        assert!((r_hand(&x, &p) - 5.0).abs() < 1e-12);
+        x.q_g[0] = 1.0; // ‖q − q_g‖ = 1 → 5/3
+        assert!((r_hand(&x, &p) - 5.0 / 3.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn gates_of_height_pregrasp_reach() {
+        let p = RewardParams::default();
+        let mut x = base();
+        x.pos_obj = [0.0, 0.0, 0.7];
+        x.pos_ee = [0.0, 0.0, 0.9];
+        x.pos_g = [1.0, 0.0, 0.9]; // 1 m away
+        assert!((r_height(&x, &p) + 0.2).abs() < 1e-12);
+        assert_eq!(r_pregrasp(&x, &p), 0.0);
+        assert_eq!(r_reach(&x, &p), 0.0);
+        x.pos_g = [0.05, 0.0, 0.9]; // 5 cm away
+        assert_eq!(r_height(&x, &p), 0.0);
+        assert!((r_pregrasp(&x, &p) + 2.0 * 0.05).abs() < 1e-12);
+        x.v_ee = 1.0;
+        assert!((r_reach(&x, &p) - 1.0f64.exp()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn tactile_counts_fingers_only_with_palm_contact() {
+        let p = RewardParams::default();
+        let mut x = base();
+        x.c_fingers = [true, true, false, true, false, false, false, true];
+        assert_eq!(r_tactile(&x, &p), 0.0);
+        x.c_palm = true;
+        assert_eq!(r_tactile(&x, &p), 4.0);
+    }
+
+    #[test]
+    fn orientation_is_zero_when_driving_at_the_target() {
+        let p = RewardParams::default();
+        let mut x = base();
+        x.pos_g = [2.0, 0.0, 0.8];
+        x.r_arm = 0.5;
+        x.base_vel_xy = [1.0, 0.0];
+        assert!(r_ori(&x, &p).abs() < 1e-12);
+        x.base_vel_xy = [0.0, 1.0]; // 90° off
+        assert!((r_ori(&x, &p) + std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn zero_weight_disables_a_term() {
+        let mut cfg = RewardConfig::default();
+        cfg.weights.action = 0.0;
+        let mut x = base();
+        x.action_sq = 4.0;
+        let mut out = [0.0; 10];
+        cfg.evaluate(&x, &mut out);
+        assert_eq!(out[9], 0.0);
+    }
+}

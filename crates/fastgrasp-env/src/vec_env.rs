@@ -1,0 +1,161 @@
+//! N FastGrasp envs stepped in parallel with rayon (one MjData per env, compiled models
+//! shared through the [`ModelBank`]); bitwise identical for a seed whatever the thread count,
+//! because every env owns its RNG streams and MuJoCo data.
+
+use std::sync::Arc;
+
+use fastgrasp_core::{EpisodeInfo, StepOut, VecEnv};
+use rayon::prelude::*;
+
+use crate::actions::ACT_DIM;
+use crate::config::EnvConfig;
+use crate::env::{EpisodeSummary, FastGraspEnv, ObjectSchedule};
+use crate::guidance::GuidanceProvider;
+use crate::model_bank::ModelBank;
+use crate::observation::OBS_DIM;
+
+/// The vectorized FastGrasp env.
+pub struct VecFastGrasp {
+    envs: Vec<FastGraspEnv>,
+    pool: rayon::ThreadPool,
+    seed: u64,
+    /// Summaries of every finished episode, in completion order (drained by the caller).
+    pub finished: Vec<EpisodeSummary>,
+    dt: f64,
+}
+
+impl VecFastGrasp {
+    /// `num_envs` envs over `bank` with `threads` rayon workers (0 = rayon's default).
+    /// Compiles every scene up front so a reset can never fail mid-run.
+    pub fn new(
+        cfg: EnvConfig,
+        bank: Arc<ModelBank>,
+        provider: Arc<dyn GuidanceProvider>,
+        num_envs: usize,
+        threads: usize,
+        seed: u64,
+    ) -> fastgrasp_core::Result<Self> {
+        cfg.validate()?;
+        if num_envs == 0 {
+            return Err(fastgrasp_core::Error::config("envs", "need at least 1 env"));
+        }
+        bank.compile_all()?;
+        let cfg = Arc::new(cfg);
+        let dt = cfg.control.policy_dt();
+        let envs = (0..num_envs)
+            .map(|i| {
+                FastGraspEnv::new(cfg.clone(), bank.clone(), provider.clone(), i, seed, ObjectSchedule::Stride { stride: num_envs })
+            })
+            .collect();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| fastgrasp_core::Error::Other(format!("thread pool: {e}")))?;
+        Ok(VecFastGrasp { envs, pool, seed, finished: Vec::new(), dt })
+    }
+
+    pub fn envs(&self) -> &[FastGraspEnv] {
+        &self.envs
+    }
+    pub fn envs_mut(&mut self) -> &mut [FastGraspEnv] {
+        &mut self.envs
+    }
+    /// Total divergence resets over all envs.
+    pub fn diverged_total(&self) -> u64 {
+        self.envs.iter().map(|e| e.diverged_total()).sum()
+    }
+    /// Run `f` inside this env's thread pool.
+    pub fn install<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
+        self.pool.install(f)
+    }
+}
+
+fn info_from(i: usize, s: &EpisodeSummary) -> EpisodeInfo {
+    EpisodeInfo {
+        env: i,
+        length: s.length,
+        ret: s.ret,
+        success: s.success,
+        reason: s.reason.as_str().to_string(),
+        term_sums: s.term_sums.to_vec(),
+        object: s.object.clone(),
+        hod_cm: s.hod_cm,
+    }
+}
+
+impl VecEnv for VecFastGrasp {
+    fn num_envs(&self) -> usize {
+        self.envs.len()
+    }
+    fn obs_dim(&self) -> usize {
+        OBS_DIM
+    }
+    fn act_dim(&self) -> usize {
+        ACT_DIM
+    }
+    fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    fn reset(&mut self, seed: u64, obs: &mut [f32], _critic_obs: &mut [f32]) {
+        if seed != self.seed {
+            // Re-seed: rebuild the envs with the new streams.
+            let cfg = Arc::new(self.envs[0].config().clone());
+            let n = self.envs.len();
+            let (bank, provider) = self.envs[0].shared();
+            self.envs = (0..n)
+                .map(|i| FastGraspEnv::new(cfg.clone(), bank.clone(), provider.clone(), i, seed, ObjectSchedule::Stride { stride: n }))
+                .collect();
+            self.seed = seed;
+        }
+        let envs = &mut self.envs;
+        self.pool.install(|| {
+            envs.par_iter_mut().zip(obs.par_chunks_mut(OBS_DIM)).for_each(|(e, o)| {
+                e.reset(o).expect("scenes are compiled at construction");
+            });
+        });
+    }
+
+    fn step(&mut self, actions: &[f32], out: &mut StepOut) {
+        let n = self.envs.len();
+        assert_eq!(actions.len(), n * ACT_DIM, "actions must be num_envs × {ACT_DIM}");
+        if out.obs.len() != n * OBS_DIM {
+            *out = StepOut::new(n, OBS_DIM, 0);
+        }
+        out.episodes.clear();
+        let envs = &mut self.envs;
+        let StepOut { obs, reward, terminated, truncated, terminal_obs, .. } = out;
+        self.pool.install(|| {
+            envs.par_iter_mut()
+                .zip(actions.par_chunks(ACT_DIM))
+                .zip(obs.par_chunks_mut(OBS_DIM))
+                .zip(terminal_obs.par_chunks_mut(OBS_DIM))
+                .zip(reward.par_iter_mut())
+                .zip(terminated.par_iter_mut().zip(truncated.par_iter_mut()))
+                .for_each(|(((((e, a), o), to), r), (term, trunc))| {
+                    let res = e.step(a, o);
+                    *r = res.reward as f32;
+                    *term = false;
+                    *trunc = false;
+                    if let Some(end) = res.end {
+                        *term = end.is_terminal();
+                        *trunc = !end.is_terminal();
+                        to.copy_from_slice(o);
+                        e.reset(o).expect("scenes are compiled at construction");
+                    }
+                });
+        });
+        for (i, e) in self.envs.iter().enumerate() {
+            if out.terminated[i] || out.truncated[i] {
+                if let Some(s) = e.last_summary() {
+                    out.episodes.push(info_from(i, s));
+                    self.finished.push(s.clone());
+                }
+            }
+        }
+    }
+
+    fn reward_term_names(&self) -> Vec<String> {
+        crate::rewards::term_names()
+    }
+}

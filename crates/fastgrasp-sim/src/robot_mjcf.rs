@@ -1,0 +1,120 @@
+//! Assembly of the whole-body robot MJCF: the hand blocks of `leap_right_hand.xml` spliced
+//! into `fastgrasp_robot.xml`, then the scene (table, object) spliced in.
+//!
+//! Both files are embedded in the binary (`include_str!`), so `fastgrasp` needs no asset
+//! folder at run time; the files in `assets/robot/` stay loadable by any MuJoCo viewer.
+
+use fastgrasp_core::{Error, ObjectModel, Result};
+
+/// The standalone LEAP hand MJCF (palm fixed in the world).
+pub const LEAP_HAND_XML: &str = include_str!("../../../assets/robot/leap_right_hand.xml");
+/// The whole-body robot template with `@hand-*` and `@scene-*` markers.
+pub const ROBOT_TEMPLATE_XML: &str = include_str!("../../../assets/robot/fastgrasp_robot.xml");
+
+/// Text between `<!-- @{name}-begin -->` and `<!-- @{name}-end -->` of the hand file.
+fn hand_block(name: &str) -> Result<&'static str> {
+    let begin = format!("<!-- @{name}-begin -->");
+    let end = format!("<!-- @{name}-end -->");
+    let s = LEAP_HAND_XML
+        .find(&begin)
+        .ok_or_else(|| Error::Other(format!("leap_right_hand.xml lacks marker {begin}")))?;
+    let e = LEAP_HAND_XML
+        .find(&end)
+        .ok_or_else(|| Error::Other(format!("leap_right_hand.xml lacks marker {end}")))?;
+    Ok(&LEAP_HAND_XML[s + begin.len()..e])
+}
+
+/// Replace the single marker `<!-- @{name} -->` in `xml` by `content`.
+fn splice(xml: &str, name: &str, content: &str) -> Result<String> {
+    let marker = format!("<!-- @{name} -->");
+    if xml.matches(&marker).count() != 1 {
+        return Err(Error::Other(format!("robot template must contain marker {marker} exactly once")));
+    }
+    Ok(xml.replacen(&marker, content, 1))
+}
+
+/// The robot MJCF with the hand spliced in and the scene markers left in place.
+pub fn robot_xml() -> Result<String> {
+    let mut xml = ROBOT_TEMPLATE_XML.to_string();
+    for block in ["hand-defaults", "hand-body", "hand-actuators", "hand-sensors"] {
+        xml = splice(&xml, block, hand_block(block)?)?;
+    }
+    Ok(xml)
+}
+
+/// Table geometry shared by the scene builder and the env (m).
+///
+/// The table is a mocap body whose top surface is at the body origin, so its height is
+/// randomised per episode through `mocap_pos` without recompiling the model.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TableGeometry {
+    /// Half extent along world x (m).
+    pub half_x: f64,
+    /// Half extent along world y (m).
+    pub half_y: f64,
+    /// Depth of the table block below its top (m); it reaches below the floor on purpose.
+    pub depth: f64,
+}
+
+impl Default for TableGeometry {
+    fn default() -> Self {
+        TableGeometry { half_x: 0.40, half_y: 0.25, depth: 1.5 }
+    }
+}
+
+/// The full scene MJCF: robot + table + one free object.
+pub fn scene_xml(object: &ObjectModel, table: &TableGeometry) -> Result<String> {
+    validate_object(object)?;
+    let robot = robot_xml()?;
+    let assets = object.asset_xml.clone();
+    let bodies = format!(
+        r#"<body name="table" mocap="true" pos="2.2 0.7 0.65">
+      <geom name="table_top" type="box" size="{hx} {hy} {hz}" pos="0 0 -{hz}" contype="1" conaffinity="0" material="table_mat" condim="3" friction="0.6 0.005 0.0001"/>
+    </body>
+    <body name="object" pos="2.2 0.6 0.8">
+      <freejoint name="object_free"/>
+      {geoms}
+    </body>"#,
+        hx = table.half_x,
+        hy = table.half_y,
+        hz = table.depth / 2.0,
+        geoms = object.geoms_xml
+    );
+    let xml = splice(&robot, "scene-assets", &assets)?;
+    splice(&xml, "scene-bodies", &bodies)
+}
+
+/// Reject objects that would make MuJoCo abort or misbehave (names, mass, sizes).
+pub fn validate_object(object: &ObjectModel) -> Result<()> {
+    let bad = |msg: &str| Err(Error::config(format!("object `{}`", object.id), msg.to_string()));
+    if object.id.is_empty() || !object.id.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
+        return bad("id must be non-empty ASCII letters, digits, '_' or '-'");
+    }
+    if !(object.mass_kg.is_finite() && object.mass_kg > 0.0) {
+        return bad("mass_kg must be finite and > 0");
+    }
+    if object.dims_m.iter().any(|d| !(d.is_finite() && *d > 0.0)) {
+        return bad("dims_m must be finite and > 0");
+    }
+    if !object.rest_z.is_finite() || object.rest_z < 0.0 {
+        return bad("rest_z must be finite and >= 0");
+    }
+    if !object.geoms_xml.contains("<geom") {
+        return bad("geoms_xml holds no <geom>");
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn robot_xml_has_every_hand_block_spliced() {
+        let xml = robot_xml().unwrap();
+        assert!(!xml.contains("<!-- @hand-"));
+        assert!(xml.contains("name=\"palm\""));
+        assert!(xml.contains("touch name=\"t_th_ds\""));
+        assert!(xml.contains("<!-- @scene-bodies -->"));
+    }
+}
