@@ -109,17 +109,34 @@ impl PointCloud {
         if n == 0 {
             return None;
         }
-        let mut lo = [f64::INFINITY; 4];
-        let mut hi = [f64::NEG_INFINITY; 4];
+        // Four independent lanes of points per direction so the compiler can keep them in SIMD
+        // registers; `if v < m { v } else { m }` maps onto min/max instructions.
+        const L: usize = 4;
+        let mut lo = [[f64::INFINITY; L]; 4];
+        let mut hi = [[f64::NEG_INFINITY; L]; 4];
         let (xs, ys, zs) = (&self.x[..n], &self.y[..n], &self.z[..n]);
-        for i in 0..n {
-            let (x, y, z) = (xs[i], ys[i], zs[i]);
-            for j in 0..4 {
-                let v = d[j].x * x + d[j].y * y + d[j].z * z;
-                lo[j] = if v < lo[j] { v } else { lo[j] };
-                hi[j] = if v > hi[j] { v } else { hi[j] };
+        let blocks = n / L;
+        for c in 0..blocks {
+            let b = c * L;
+            let (x, y, z) = (&xs[b..b + L], &ys[b..b + L], &zs[b..b + L]);
+            for (j, dj) in d.iter().enumerate() {
+                let (dx, dy, dz) = (dj.x, dj.y, dj.z);
+                for l in 0..L {
+                    let v = dx * x[l] + dy * y[l] + dz * z[l];
+                    lo[j][l] = if v < lo[j][l] { v } else { lo[j][l] };
+                    hi[j][l] = if v > hi[j][l] { v } else { hi[j][l] };
+                }
             }
         }
+        for i in blocks * L..n {
+            for (j, dj) in d.iter().enumerate() {
+                let v = dj.x * xs[i] + dj.y * ys[i] + dj.z * zs[i];
+                lo[j][0] = lo[j][0].min(v);
+                hi[j][0] = hi[j][0].max(v);
+            }
+        }
+        let lo = lo.map(|l| l.iter().copied().fold(f64::INFINITY, f64::min));
+        let hi = hi.map(|h| h.iter().copied().fold(f64::NEG_INFINITY, f64::max));
         Some([
             (lo[0], hi[0]),
             (lo[1], hi[1]),

@@ -4,7 +4,7 @@
 //! Pipeline per call: executability (rotation only) → keypoints by MuJoCo FK → collision → score.
 //! A candidate that fails a filter is not scored unless `score_rejected`. Ties go to the lowest
 //! index. When no candidate passes and `fallback_unfiltered` is set, the best of *all* candidates
-//! is chosen and `fell_back` is reported. [`Selector`] reuses every buffer: with ES/GDC/GWC/random
+//! is chosen and `fell_back` is reported. [`Selector`] reuses every buffer: in every mode
 //! a call allocates nothing once it has seen a cloud and candidate list of the same size.
 
 use nalgebra::Vector3;
@@ -235,7 +235,7 @@ impl Selector {
                 &reference,
                 &p.filters.executability,
             );
-            let need_kp = ex.pass || p.score_rejected || !mode.filters() || p.fallback_unfiltered;
+            let need_kp = ex.pass || p.score_rejected || !mode.filters();
             let mut r = CandidateResult {
                 executability: ex,
                 collision: None,

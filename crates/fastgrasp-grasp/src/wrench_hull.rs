@@ -14,7 +14,9 @@
 //! (every point inside every facet); a failed check retries with the next, larger joggle, as Qhull's
 //! `QJ` does. The joggle changes ε by about the joggle size times the largest coordinate.
 
-use nalgebra::{Matrix5, SVector};
+#[cfg(test)]
+use nalgebra::Matrix5;
+use nalgebra::SVector;
 
 /// Relative joggle sizes tried in turn: the first whose hull passes the check (every input point
 /// inside every facet within `1e-9`·scale) gives ε.
@@ -39,6 +41,50 @@ pub struct WrenchHull {
     ridges: Vec<[u16; 5]>,
     horizon: Vec<[u16; 5]>,
     used: Vec<bool>,
+    order: Vec<(f64, u16)>,
+    last_joggle: f64,
+}
+
+/// Unit-free null vector of the 5 × 6 matrix with rows `a` (Gaussian elimination with complete
+/// pivoting; the non-pivot column is the free variable). Zero when the rows are dependent.
+fn null_vector(mut a: [V6; 5]) -> V6 {
+    let mut col = [0usize, 1, 2, 3, 4, 5];
+    for k in 0..5 {
+        // Pivot: largest |a[r][col[c]]| over r ≥ k, c ≥ k.
+        let (mut br, mut bc, mut bv) = (k, k, 0.0f64);
+        for (r, row) in a.iter().enumerate().skip(k) {
+            for (c, &cc) in col.iter().enumerate().skip(k) {
+                let v = row[cc].abs();
+                if v > bv {
+                    (br, bc, bv) = (r, c, v);
+                }
+            }
+        }
+        if bv == 0.0 {
+            return V6::zeros();
+        }
+        a.swap(k, br);
+        col.swap(k, bc);
+        let pk = a[k];
+        let piv = pk[col[k]];
+        for row in a.iter_mut().skip(k + 1) {
+            let f = row[col[k]] / piv;
+            if f != 0.0 {
+                *row -= pk * f;
+            }
+        }
+    }
+    // Back substitution with x[col[5]] = 1.
+    let mut x = V6::zeros();
+    x[col[5]] = 1.0;
+    for k in (0..5).rev() {
+        let mut acc = 0.0;
+        for &cc in &col[k + 1..] {
+            acc += a[k][cc] * x[cc];
+        }
+        x[col[k]] = -acc / a[k][col[k]];
+    }
+    x
 }
 
 fn hyperplane(pts: &[V6], v: &[u16; 6], interior: &V6) -> Option<(V6, f64)> {
@@ -47,12 +93,7 @@ fn hyperplane(pts: &[V6], v: &[u16; 6], interior: &V6) -> Option<(V6, f64)> {
     for k in 0..5 {
         rows[k] = pts[v[k + 1] as usize] - p0;
     }
-    let mut n = V6::zeros();
-    for i in 0..6 {
-        let m = Matrix5::from_fn(|r, c| rows[r][if c < i { c } else { c + 1 }]);
-        let d = m.determinant();
-        n[i] = if i % 2 == 0 { d } else { -d };
-    }
+    let mut n = null_vector(rows);
     let len = n.norm();
     if !len.is_finite() || len <= 1e-300 {
         return None;
@@ -86,6 +127,7 @@ impl WrenchHull {
                 return 0.0;
             };
             eps = e;
+            self.last_joggle = joggle;
             if self.check(scale) {
                 break;
             }
@@ -124,7 +166,8 @@ impl WrenchHull {
         self.used.clear();
         self.used.resize(m, false);
         let mut simplex = [0u16; 7];
-        let mut basis: Vec<V6> = Vec::new(); // at most 6 vectors; small and rare enough
+        let mut basis = [V6::zeros(); 6]; // orthonormal basis of the simplex's span so far
+        let mut nb = 0;
         let first = (0..m)
             .max_by(|&a, &b| pts[a].norm().total_cmp(&pts[b].norm()))
             .unwrap_or(0);
@@ -137,7 +180,7 @@ impl WrenchHull {
                     continue;
                 }
                 let mut d = pts[i] - pts[first];
-                for e in &basis {
+                for e in &basis[..nb] {
                     d -= *e * e.dot(&d);
                 }
                 let dn = d.norm();
@@ -149,10 +192,11 @@ impl WrenchHull {
                 return None;
             }
             let mut d = pts[best.0] - pts[first];
-            for e in &basis {
+            for e in &basis[..nb] {
                 d -= *e * e.dot(&d);
             }
-            basis.push(d / d.norm());
+            basis[nb] = d / d.norm();
+            nb += 1;
             *slot = best.0 as u16;
             self.used[best.0] = true;
         }
@@ -175,10 +219,16 @@ impl WrenchHull {
             self.facets.push(Facet { v, n, b });
         }
         let tol = 1e-12 * scale;
-        for p in 0..m {
-            if self.used[p] {
-                continue;
+        // Farthest points first (as Quickhull): fewer facets are built and torn down again.
+        self.order.clear();
+        for (p, q) in pts.iter().enumerate() {
+            if !self.used[p] {
+                self.order.push(((q - interior).norm_squared(), p as u16));
             }
+        }
+        self.order.sort_unstable_by(|a, b| b.0.total_cmp(&a.0));
+        for oi in 0..self.order.len() {
+            let p = self.order[oi].1 as usize;
             let q = pts[p];
             self.ridges.clear();
             let mut any = false;
@@ -233,6 +283,11 @@ impl WrenchHull {
             eps = eps.min(f.b);
         }
         Some(if eps.is_finite() { eps } else { 0.0 })
+    }
+
+    /// Joggle (relative) of the last hull (diagnostics).
+    pub fn last_joggle(&self) -> f64 {
+        self.last_joggle
     }
 
     /// Number of facets of the last hull (diagnostics).
