@@ -71,7 +71,11 @@ fn partial_cloud_sees_only_the_camera_facing_side() {
     for o in one_per_category() {
         // Items under 3 cm get ~10 rays of the default grid at 0.6 m, a 1 cm rod ~30: look
         // at those from 0.3 m.
-        let distance_m = if matches!(o.category.as_str(), "small" | "rod") { 0.3 } else { 0.6 };
+        let distance_m = if matches!(o.category.as_str(), "small" | "rod") {
+            0.3
+        } else {
+            0.6
+        };
         let view = DemoView {
             distance_m,
             ..Default::default()
