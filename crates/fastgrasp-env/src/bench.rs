@@ -1,9 +1,10 @@
 //! Throughput of the vectorized env against bare `mj_step` of the same models, measured side
 //! by side in one process (interleaved slices so machine noise hits both alike).
 //!
-//! The raw loop copies every env's MuJoCo state, then advances it with the same number of
-//! MuJoCo steps per policy step (decimation × substeps), the controls the env last sent, and
-//! no env logic (no action decoding, rate limiting, contacts, observations or rewards).
+//! Each slice first copies every env's MuJoCo state and records the controls the env sends at
+//! every MuJoCo step; the raw loop then replays exactly those controls on the copies with bare
+//! `mj_step` (same model, same substeps, same trajectory) and no env logic (no action decoding,
+//! rate limiting, contacts, observations, rewards or resets).
 
 use std::time::{Duration, Instant};
 
@@ -53,16 +54,7 @@ pub fn bench(env: &mut VecFastGrasp, threads: usize, seconds: f64, seed: u64) ->
     let mut episodes = 0;
     let mut k = 0usize;
     while t_env < half || t_raw < half {
-        // Env slice.
-        let t0 = Instant::now();
-        while t0.elapsed() < slice {
-            env.step(&actions[k % actions.len()], &mut out);
-            episodes += out.episodes.len();
-            k += 1;
-            s_env += n as u64;
-        }
-        t_env += t0.elapsed();
-        // Raw slice on copies of the current states and controls.
+        // Copy the states, record the controls during the env slice.
         let mut raw: Vec<MjData<Box<MjModel>>> = env
             .envs()
             .iter()
@@ -73,18 +65,33 @@ pub fn bench(env: &mut VecFastGrasp, threads: usize, seconds: f64, seed: u64) ->
                 c
             })
             .collect();
-        let t0 = Instant::now();
-        while t0.elapsed() < slice {
-            env.install(|| {
-                raw.par_iter_mut().for_each(|d| {
-                    for _ in 0..mj_per_policy {
-                        d.step();
-                    }
-                })
-            });
-            s_raw += n as u64;
+        for e in env.envs_mut() {
+            e.record_ctrl(Some(Vec::with_capacity(1 << 16)));
         }
+        let t0 = Instant::now();
+        let mut steps = 0u64;
+        while t0.elapsed() < slice {
+            env.step(&actions[k % actions.len()], &mut out);
+            episodes += out.episodes.len();
+            k += 1;
+            steps += 1;
+        }
+        t_env += t0.elapsed();
+        s_env += steps * n as u64;
+        let records: Vec<Vec<f64>> = env.envs_mut().iter_mut().map(|e| e.record_ctrl(None).unwrap_or_default()).collect();
+        // Raw slice: bare mj_step replaying the recorded controls.
+        let t0 = Instant::now();
+        env.install(|| {
+            raw.par_iter_mut().zip(records.par_iter()).for_each(|(d, rec)| {
+                let nu = d.ctrl().len();
+                for c in rec.chunks_exact(nu) {
+                    d.ctrl_mut().copy_from_slice(c);
+                    d.step();
+                }
+            })
+        });
         t_raw += t0.elapsed();
+        s_raw += records.iter().map(|r| (r.len() / raw[0].ctrl().len()) as u64).sum::<u64>() / mj_per_policy as u64;
     }
     let pe = s_env as f64 / t_env.as_secs_f64();
     let pr = s_raw as f64 / t_raw.as_secs_f64();

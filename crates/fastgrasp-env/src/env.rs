@@ -116,6 +116,8 @@ pub struct FastGraspEnv {
     contacts_buf: Vec<(usize, usize)>,
     last_detail: String,
     last_summary: Option<EpisodeSummary>,
+    /// When set, every `ctrl` vector sent to MuJoCo is appended here (benchmark replay).
+    ctrl_record: Option<Vec<f64>>,
 }
 
 fn mat_from_mj(x: &[f64; 9]) -> Matrix3<f64> {
@@ -161,6 +163,7 @@ impl FastGraspEnv {
             contacts_buf: Vec::with_capacity(64),
             last_detail: String::new(),
             last_summary: None,
+            ctrl_record: None,
         }
     }
 
@@ -198,6 +201,11 @@ impl FastGraspEnv {
     pub fn shared(&self) -> (Arc<ModelBank>, Arc<dyn GuidanceProvider>) {
         (self.bank.clone(), self.provider.clone())
     }
+    /// Start (`Some(buffer)`) or stop (`None`) recording the controls sent to MuJoCo; returns
+    /// the previous buffer (one `nu`-vector per MuJoCo step).
+    pub fn record_ctrl(&mut self, buf: Option<Vec<f64>>) -> Option<Vec<f64>> {
+        std::mem::replace(&mut self.ctrl_record, buf)
+    }
     /// Force the object of the next reset (evaluation harness).
     pub fn set_schedule(&mut self, s: ObjectSchedule) {
         self.schedule = s;
@@ -226,7 +234,8 @@ impl FastGraspEnv {
         let cfg = self.cfg.clone();
         let scene = self.scene.clone().unwrap();
         let layout = &scene.layout;
-        let object = self.bank.object(obj).clone();
+        let bank = self.bank.clone();
+        let object = bank.object(obj);
         let sc = &cfg.scene;
         let dr = &cfg.randomization;
         let rng = &mut self.rng_reset;
@@ -278,7 +287,7 @@ impl FastGraspEnv {
         let object_rot = Rotation3::from_axis_angle(&Vector3::z_axis(), yaw).into_inner();
         let req = GuidanceRequest {
             env_index: self.index,
-            object: &object,
+            object,
             object_pos: [ox, oy, self.obj_rest_z],
             object_rot,
             toward_robot: [0.0, -1.0, 0.0],
@@ -314,14 +323,16 @@ impl FastGraspEnv {
         }
     }
 
-    fn diverged(data: &MjData<Box<MjModel>>) -> bool {
+    /// MuJoCo's instability warnings (it resets the data itself on a bad qacc).
+    fn warned(data: &MjData<Box<MjModel>>) -> bool {
         let w = data.warning();
-        if w[MjtWarning::mjWARN_BADQACC as usize].number > 0
+        w[MjtWarning::mjWARN_BADQACC as usize].number > 0
             || w[MjtWarning::mjWARN_BADQPOS as usize].number > 0
             || w[MjtWarning::mjWARN_BADQVEL as usize].number > 0
-        {
-            return true;
-        }
+    }
+
+    /// A non-finite state.
+    fn non_finite(data: &MjData<Box<MjModel>>) -> bool {
         !(data.qpos().iter().all(|v| v.is_finite()) && data.qvel().iter().all(|v| v.is_finite()))
     }
 
@@ -353,9 +364,12 @@ impl FastGraspEnv {
             for _ in 0..cfg.control.substeps {
                 self.filter.advance(&self.desired, &cfg.robot, mj_dt);
                 self.filter.write_ctrl(data.ctrl_mut(), layout);
+                if let Some(rec) = self.ctrl_record.as_mut() {
+                    rec.extend_from_slice(data.ctrl());
+                }
                 data.step();
             }
-            if Self::diverged(data) {
+            if Self::warned(data) || (self.steps == 0 && Self::non_finite(data)) {
                 end = Some(EndReason::Diverged);
                 self.diverged_total += 1;
                 break 'outer;
@@ -387,6 +401,10 @@ impl FastGraspEnv {
                 end = Some(EndReason::Success);
                 break 'outer;
             }
+        }
+        if end.is_none() && Self::non_finite(data) {
+            end = Some(EndReason::Diverged);
+            self.diverged_total += 1;
         }
         self.steps += 1;
         if end.is_none() && self.steps as f64 * cfg.control.policy_dt() >= cfg.episode.time_limit_s - 1e-9 {
