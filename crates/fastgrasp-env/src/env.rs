@@ -252,6 +252,8 @@ impl FastGraspEnv {
 
         let data = self.data.as_mut().unwrap();
         data.reset();
+        // The MuJoCo timestep follows the control config (physics_hz × substeps).
+        data.model_opt_mut().timestep = cfg.control.mj_dt();
         apply_model_scales(data, &scene, &scales);
         // Table: its top at the body origin (mocap), centred on the object region in x.
         let table = self.bank.table();

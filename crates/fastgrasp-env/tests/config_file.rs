@@ -1,0 +1,29 @@
+//! `configs/env.toml` lists every env parameter with its default value; it must parse and
+//! equal `EnvConfig::default()` (so the documented file never drifts from the code), and bad
+//! configs must fail with an error naming the key.
+
+use fastgrasp_env::EnvConfig;
+
+const PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/env.toml");
+
+#[test]
+fn shipped_env_toml_equals_the_defaults() {
+    if std::env::var("FASTGRASP_WRITE_ENV_TOML").is_ok() {
+        let text = toml::to_string_pretty(&EnvConfig::default()).unwrap();
+        std::fs::write(PATH, format!("# FastGrasp env defaults (units in crates/fastgrasp-env/src/config.rs, rewards.rs,\n# randomization.rs). Generated from EnvConfig::default(); a test keeps them equal.\n\n{text}")).unwrap();
+    }
+    let cfg = EnvConfig::from_toml_file(std::path::Path::new(PATH)).unwrap();
+    assert_eq!(cfg, EnvConfig::default());
+}
+
+#[test]
+fn bad_configs_name_the_key() {
+    let e = EnvConfig::from_toml_str("[robot]\nmax_forward_speed = -1.0\n").unwrap_err().to_string();
+    assert!(e.contains("robot.max_forward_speed"), "{e}");
+    let e = EnvConfig::from_toml_str("[scene]\nobject_x = [1.0, 2.0]\n").unwrap_err().to_string();
+    assert!(e.contains("2.0 m"), "{e}");
+    let e = EnvConfig::from_toml_str("[robot]\nmax_fwd = 1.0\n").unwrap_err().to_string();
+    assert!(e.contains("max_fwd"), "{e}");
+    let e = EnvConfig::from_toml_str("[rewards.weights]\ntactile = nan\n").unwrap_err().to_string();
+    assert!(e.contains("rewards.weights.tactile"), "{e}");
+}
