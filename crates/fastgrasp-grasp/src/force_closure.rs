@@ -12,7 +12,7 @@
 //! 4. **Wrenches** — `w = [f; (c − o) × f / r]`, with `o` the cloud centroid and `r` the largest
 //!    point-to-centroid distance (torque made scale-free, as in GraspIt!/Dex-Net).
 //! 5. **ε** — the radius of the largest origin-centred ball inside the convex hull of all primitive
-//!    wrenches (the L∞ / "sum of unit contact forces" metric), from the 6-D convex hull of
+//!    wrenches (Ferrari–Canny's L1 metric: the contact forces sum to at most 1), from the 6-D convex hull of
 //!    [`crate::wrench_hull`]; 0 when the origin is outside or on the hull, or the wrenches do not
 //!    span R⁶ — i.e. no force closure.
 //!
