@@ -48,11 +48,15 @@ pub struct PartialCloudConfig {
     /// When the object got between `min_points` and `points` hits, repeat them cyclically to
     /// return exactly `points` points (the CVAE needs a fixed N); else return the hits.
     pub pad_to_points: bool,
+    /// Cast only the grid rays whose pixels fall inside the image rectangle of the object
+    /// geoms' bounding spheres (MuJoCo `geom_rbound`): the same object hits as casting the
+    /// whole grid, for a fraction of the rays. Off: every ray is cast.
+    pub roi: bool,
 }
 
 impl Default for PartialCloudConfig {
     /// 87° × 58°, 160 × 96 rays, 0.11–3 m, noise on (σ_d 0.08 px, B 50 mm, 848 px stream),
-    /// 1024 points, at least 32 hits, padded.
+    /// 1024 points, at least 32 hits, padded, region-of-interest casting on.
     fn default() -> Self {
         PartialCloudConfig {
             hfov_deg: 87.0,
@@ -68,6 +72,7 @@ impl Default for PartialCloudConfig {
             points: 1024,
             min_points: 32,
             pad_to_points: true,
+            roi: true,
         }
     }
 }
@@ -117,7 +122,7 @@ pub struct PartialCloud {
     /// Points in the world frame (m), shape (N, 3): N = `points` (padded or downsampled), or the
     /// hit count when padding is off and there are fewer hits.
     pub points: Vec<V3>,
-    /// Rays cast (`width × height`).
+    /// Rays cast: `width × height`, or the region of interest's share of them with `roi`.
     pub rays: usize,
     /// Rays that hit the object within the depth range.
     pub hits: usize,
@@ -136,7 +141,7 @@ pub enum CloudError {
     BadPose,
     #[error(
         "empty partial cloud: the object is outside the camera's {hfov:.0}°×{vfov:.0}° field of view \
-         ({rays} rays, none hit it); point the camera at the object"
+         ({rays} rays cast, none hit it); point the camera at the object"
     )]
     OutsideFov { rays: usize, hfov: f64, vfov: f64 },
     #[error(
@@ -242,30 +247,46 @@ impl DepthCamera {
             return Err(CloudError::BadGeom { id, ngeom });
         }
         check_pose(pose)?;
-        let dirs: Vec<V3> = self
-            .grid
+        // Rays to cast (grid indices, in grid order): every ray, or only those whose pixels can
+        // see the object's bounding spheres. Either way the object hits are the same.
+        let selected: Vec<usize> = match cfg
+            .roi
+            .then(|| self.roi(data, pose, object_geoms))
+            .flatten()
+        {
+            Some((u0, u1, v0, v1)) => (v0..v1)
+                .flat_map(|v| (u0..u1).map(move |u| v * cfg.width + u))
+                .collect(),
+            None if cfg.roi && self.roi_is_empty(data, pose, object_geoms) => Vec::new(),
+            None => (0..self.grid.len()).collect(),
+        };
+        let dirs: Vec<V3> = selected
             .iter()
-            .zip(&self.lens)
-            .map(|(d, l)| scale(mat_vec(&pose.rot, *d), 1.0 / l))
+            .map(|&i| scale(mat_vec(&pose.rot, self.grid[i]), 1.0 / self.lens[i]))
             .collect();
         let max_len = self.lens.iter().cloned().fold(0.0, f64::max);
-        let (geoms, dist) = data.multi_ray(
-            &pose.pos,
-            &dirs,
-            None,
-            true,
-            pose.mount_body,
-            cfg.max_depth_m * max_len * 1.001,
-            None,
-        );
+        let (geoms, dist) = if dirs.is_empty() {
+            (Vec::new(), Vec::new())
+        } else {
+            data.multi_ray(
+                &pose.pos,
+                &dirs,
+                None,
+                true,
+                pose.mount_body,
+                cfg.max_depth_m * max_len * 1.001,
+                None,
+            )
+        };
         let f_px = focal_px(cfg.noise_width_px, cfg.hfov_deg.to_radians());
         let mut hits = Vec::new();
         let mut other_hits = 0;
-        for (i, (g, d)) in geoms.iter().zip(&dist).enumerate() {
+        for (k, (g, d)) in geoms.iter().zip(&dist).enumerate() {
             let Some(g) = g else { continue };
             if *d < 0.0 {
                 continue;
             }
+            let i = selected[k];
             let z = d / self.lens[i];
             if z < cfg.min_depth_m || z > cfg.max_depth_m {
                 continue;
@@ -279,9 +300,9 @@ impl DepthCamera {
             } else {
                 z
             };
-            hits.push(add(pose.pos, scale(dirs[i], z * self.lens[i])));
+            hits.push(add(pose.pos, scale(dirs[k], z * self.lens[i])));
         }
-        let rays = self.grid.len();
+        let rays = selected.len();
         if hits.is_empty() {
             let in_view = object_geoms
                 .iter()
@@ -323,6 +344,65 @@ impl DepthCamera {
             hits: n_hits,
             other_hits,
         })
+    }
+
+    /// Pixel rectangle `[u0, u1) × [v0, v1)` covering the projections of the object geoms'
+    /// bounding spheres, clipped to the image; `None` when it is empty or when a sphere reaches
+    /// behind the image plane (then the whole grid is needed).
+    fn roi<M: ModelType>(
+        &self,
+        data: &MjData<M>,
+        pose: &CameraPose,
+        geoms: &[usize],
+    ) -> Option<(usize, usize, usize, usize)> {
+        let cfg = &self.cfg;
+        let (tx, ty) = (
+            (cfg.hfov_deg.to_radians() / 2.0).tan(),
+            (cfg.vfov_deg.to_radians() / 2.0).tan(),
+        );
+        let (mut x0, mut x1, mut y0, mut y1) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for &g in geoms {
+            let c = pose.to_camera(data.geom_xpos()[g]);
+            let r = data.model().geom_rbound()[g];
+            let (near, far) = (-c[2] - r, -c[2] + r);
+            if near <= 1e-6 {
+                return None;
+            }
+            // Extremes of x / depth over the sphere's box, conservatively.
+            let lo = |a: f64| if a < 0.0 { a / near } else { a / far };
+            let hi = |a: f64| if a > 0.0 { a / near } else { a / far };
+            x0 = x0.min(lo(c[0] - r));
+            x1 = x1.max(hi(c[0] + r));
+            y0 = y0.min(lo(c[1] - r));
+            y1 = y1.max(hi(c[1] + r));
+        }
+        // Ray u has x = tx (2 (u + 0.5) / W - 1); ray v has y = ty (1 - 2 (v + 0.5) / H).
+        let (w, h) = (cfg.width as f64, cfg.height as f64);
+        let u_of = |x: f64| (x / tx + 1.0) / 2.0 * w - 0.5;
+        let v_of = |y: f64| (1.0 - y / ty) / 2.0 * h - 0.5;
+        let u0 = (u_of(x0).floor() - 1.0).max(0.0);
+        let u1 = (u_of(x1).ceil() + 2.0).min(w);
+        let v0 = (v_of(y1).floor() - 1.0).max(0.0);
+        let v1 = (v_of(y0).ceil() + 2.0).min(h);
+        (u1 > u0 && v1 > v0).then_some((u0 as usize, u1 as usize, v0 as usize, v1 as usize))
+    }
+
+    /// Whether the object's bounding spheres lie wholly in front of the camera yet project
+    /// outside the image (nothing to cast).
+    fn roi_is_empty<M: ModelType>(
+        &self,
+        data: &MjData<M>,
+        pose: &CameraPose,
+        geoms: &[usize],
+    ) -> bool {
+        geoms.iter().all(|&g| {
+            -pose.to_camera(data.geom_xpos()[g])[2] - data.model().geom_rbound()[g] > 1e-6
+        }) && self.roi(data, pose, geoms).is_none()
     }
 
     /// Whether world point `p` projects inside the image and lies in front of the camera.

@@ -116,6 +116,46 @@ fn partial_cloud_sees_only_the_camera_facing_side() {
 }
 
 #[test]
+fn region_of_interest_casting_gives_the_full_grid_cloud_with_fewer_rays() {
+    for o in one_per_category().iter().step_by(3) {
+        let view = DemoView {
+            distance_m: 0.5,
+            ..Default::default()
+        };
+        let full_cfg = PartialCloudConfig {
+            roi: false,
+            width: 424,
+            height: 240,
+            ..Default::default()
+        };
+        let roi_cfg = PartialCloudConfig {
+            roi: true,
+            ..full_cfg
+        };
+        let full = capture_demo(o, &view, &full_cfg, &mut seeded_rng(5, SeedStream::Misc, 5))
+            .unwrap()
+            .cloud;
+        let roi = capture_demo(o, &view, &roi_cfg, &mut seeded_rng(5, SeedStream::Misc, 5))
+            .unwrap()
+            .cloud;
+        assert_eq!(full.rays, 424 * 240);
+        assert!(
+            roi.rays * 4 < full.rays,
+            "{}: {} of {} rays cast",
+            o.id,
+            roi.rays,
+            full.rays
+        );
+        assert_eq!(
+            (roi.hits, &roi.points),
+            (full.hits, &full.points),
+            "{}: same object hits and points",
+            o.id
+        );
+    }
+}
+
+#[test]
 fn depth_noise_stays_within_a_centimetre_at_sixty_centimetres() {
     let o = one_per_category().remove(0);
     let mut rng = seeded_rng(0, SeedStream::Misc, 3);
@@ -149,10 +189,7 @@ fn object_outside_the_field_of_view_gives_a_clear_empty_cloud_error() {
     };
     let err = capture_demo(&o, &away, &PartialCloudConfig::default(), &mut rng).unwrap_err();
     assert!(
-        matches!(
-            err,
-            ObjectError::Cloud(CloudError::OutsideFov { rays: 15360, .. })
-        ),
+        matches!(err, ObjectError::Cloud(CloudError::OutsideFov { .. })),
         "{err}"
     );
     let msg = err.to_string();
