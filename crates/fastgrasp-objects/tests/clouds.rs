@@ -5,7 +5,9 @@
 //! 1.5 mm of the surface (MuJoCo's primitives and meshes sit where the surface mesh says) and
 //! only on faces turned towards the camera; with the D435i noise they stay within 1 cm; an
 //! object outside the field of view, or hidden under the table, gives a typed error with a
-//! clear message instead of an empty cloud.
+//! clear message instead of an empty cloud. Region-of-interest casting changes nothing but the
+//! ray count, and a hand-written model with the camera's mount body in the way works once that
+//! body is excluded.
 
 mod common;
 
@@ -225,4 +227,50 @@ fn object_outside_the_field_of_view_gives_a_clear_empty_cloud_error() {
         matches!(err, ObjectError::Cloud(CloudError::TooFew { .. })),
         "{err}"
     );
+}
+
+/// Any model works: a hand-written scene with a 4 cm sphere 0.5 m in front of a camera whose
+/// mount body carries a plate 0.2 m ahead of the lens. The plate hides the sphere unless the
+/// mount body is excluded from the rays.
+#[test]
+fn capture_works_on_any_model_and_excludes_the_mount_body() {
+    use fastgrasp_objects::CameraPose;
+    use fastgrasp_objects::scene::body_geoms;
+    use mujoco_rs::prelude::*;
+    let xml = r#"<mujoco><worldbody>
+      <body name="wrist" pos="0 0 1"><geom name="plate" type="box" size="0.1 0.1 0.005" pos="0.2 0 0"/></body>
+      <body name="ball" pos="0.5 0 1"><freejoint/><geom name="obj_ball" type="sphere" size="0.02"/></body>
+    </worldbody></mujoco>"#;
+    let m = MjModel::from_xml_string(xml).unwrap();
+    let mut d = MjData::new(&m);
+    d.forward();
+    let geoms = body_geoms(&m, "ball").unwrap();
+    let wrist = m
+        .name_to_id(
+            mujoco_rs::wrappers::mj_model::MjtObjBase::mjOBJ_BODY,
+            "wrist",
+        )
+        .unwrap();
+    let mut pose = CameraPose::look_at([0.0, 0.0, 1.0], [0.5, 0.0, 1.0], [0.0, 0.0, 1.0]).unwrap();
+    let cfg = PartialCloudConfig {
+        width: 424,
+        height: 240,
+        noise: false,
+        ..Default::default()
+    };
+    let mut rng = seeded_rng(0, SeedStream::Misc, 6);
+    let err = fastgrasp_objects::capture_partial_cloud(&mut d, &pose, &geoms, &cfg, &mut rng)
+        .unwrap_err();
+    assert!(
+        matches!(err, ObjectError::Cloud(CloudError::NotVisible { .. })),
+        "plate hides the ball: {err}"
+    );
+    pose.mount_body = Some(wrist);
+    let pc =
+        fastgrasp_objects::capture_partial_cloud(&mut d, &pose, &geoms, &cfg, &mut rng).unwrap();
+    for p in &pc.points {
+        let r = ((p[0] - 0.5).powi(2) + p[1].powi(2) + (p[2] - 1.0).powi(2)).sqrt();
+        assert!((r - 0.02).abs() < 1e-6, "on the 2 cm sphere: {r}");
+        assert!(p[0] < 0.5, "on the camera's side of the ball");
+    }
 }
