@@ -144,7 +144,7 @@ pub fn table_scene(
     let xml = format!(
         r#"<mujoco model="fastgrasp_objects_table">
   <option timestep="0.00208333333333" integrator="implicitfast" cone="elliptic" impratio="10">{flag}</option>
-  <size memory="256M"/>
+  <size memory="{memory}M"/>
   <asset>
 {assets}  </asset>
   <worldbody>
@@ -154,6 +154,8 @@ pub fn table_scene(
 {bodies_xml}  </worldbody>
 </mujoco>
 "#,
+        // Arena: 8 MB plus 0.5 MB per object (contacts of a crowded table).
+        memory = 8 + objects.len() / 2,
         hx = num(half[0]),
         hy = num(half[1]),
         hz = num(top / 2.0),
