@@ -25,7 +25,7 @@ fn ppo_balances_the_pendulum() {
         "mean return {ret} below the solved level {}",
         info.solved_return
     );
-    let mut env = fastgrasp_tasks::make("pendulum", 16).unwrap();
+    let mut env = fastgrasp_tasks::make_eval("pendulum", 16).unwrap();
     let e = evaluate(&runner.policy(), env.as_mut(), 1234, 16, 10_000).unwrap();
     assert!(
         e.mean_length >= 0.95 * info.max_steps as f64,

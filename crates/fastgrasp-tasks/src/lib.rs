@@ -11,6 +11,6 @@ pub mod task_vec_env;
 
 pub use cartpole_swingup::{CartpoleSwingup, CartpoleSwingupParams};
 pub use pendulum::{Pendulum, PendulumParams};
-pub use registry::{TaskInfo, make, task_info, tasks};
+pub use registry::{TaskInfo, make, make_eval, task_info, tasks};
 pub use task::Task;
 pub use task_vec_env::TaskVecEnv;

@@ -49,11 +49,26 @@ pub fn task_info(name: &str) -> Result<TaskInfo> {
         .ok_or_else(|| unknown(name))
 }
 
-/// Build `num_envs` envs of task `name` (default parameters).
+/// Build `num_envs` envs of task `name` (default parameters) for training: the first
+/// episodes end at random lengths so the batch covers every phase of an episode
+/// ([`TaskVecEnv::with_random_start`]).
 pub fn make(name: &str, num_envs: usize) -> Result<Box<dyn VecEnv>> {
+    build(name, num_envs, true)
+}
+
+/// As [`make`] but every episode runs its full length (for evaluation).
+pub fn make_eval(name: &str, num_envs: usize) -> Result<Box<dyn VecEnv>> {
+    build(name, num_envs, false)
+}
+
+fn build(name: &str, num_envs: usize, random_start: bool) -> Result<Box<dyn VecEnv>> {
     Ok(match name {
-        "pendulum" => Box::new(TaskVecEnv::new(Pendulum::default(), num_envs)?),
-        "cartpole-swingup" => Box::new(TaskVecEnv::new(CartpoleSwingup::default(), num_envs)?),
+        "pendulum" => Box::new(
+            TaskVecEnv::new(Pendulum::default(), num_envs)?.with_random_start(random_start),
+        ),
+        "cartpole-swingup" => Box::new(
+            TaskVecEnv::new(CartpoleSwingup::default(), num_envs)?.with_random_start(random_start),
+        ),
         _ => return Err(unknown(name)),
     })
 }

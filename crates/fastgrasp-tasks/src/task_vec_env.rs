@@ -7,7 +7,7 @@
 use crate::task::{Data, Task};
 use fastgrasp_core::{EpisodeInfo, Error, Result, SeedStream, StepOut, VecEnv, seeded_rng};
 use mujoco_rs::prelude::*;
-use rand::SeedableRng;
+use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -17,6 +17,9 @@ struct Slot {
     data: Data,
     rng: ChaCha8Rng,
     steps: u32,
+    /// Policy steps after which this episode is truncated (`max_steps`, or a random
+    /// shorter first episode with [`TaskVecEnv::with_random_start`]).
+    limit: u32,
     ret: f64,
     term_sums: Vec<f64>,
 }
@@ -36,6 +39,8 @@ pub struct TaskVecEnv<T: Task> {
     slots: Vec<Slot>,
     /// Rayon chunk size: envs per work item.
     min_len: usize,
+    /// First episodes after `reset` end at a random step in [1, max_steps].
+    random_start: bool,
 }
 
 impl<T: Task> TaskVecEnv<T> {
@@ -65,6 +70,7 @@ impl<T: Task> TaskVecEnv<T> {
                 data: MjData::new(model.clone()),
                 rng: seeded_rng(0, SeedStream::Reset, i as u64),
                 steps: 0,
+                limit: task.max_steps(),
                 ret: 0.0,
                 term_sums: vec![0.0; nterms],
             })
@@ -74,7 +80,17 @@ impl<T: Task> TaskVecEnv<T> {
             model,
             slots,
             min_len: 4,
+            random_start: false,
         })
+    }
+
+    /// Truncate each env's first episode after `reset` at a random length in
+    /// [1, max_steps] drawn from its reset stream, so that a batch of envs covers every
+    /// phase of an episode instead of marching in lockstep (rsl_rl / Isaac Lab
+    /// `init_at_random_ep_len`). Use for training, not for evaluation.
+    pub fn with_random_start(mut self, on: bool) -> Self {
+        self.random_start = on;
+        self
     }
 
     /// The task.
@@ -93,6 +109,7 @@ fn reset_slot<T: Task>(task: &T, slot: &mut Slot, obs: &mut [f32]) {
     task.reset(&mut slot.data, &mut slot.rng);
     slot.data.forward();
     slot.steps = 0;
+    slot.limit = task.max_steps();
     slot.ret = 0.0;
     slot.term_sums.iter_mut().for_each(|s| *s = 0.0);
     task.observe(&slot.data, obs);
@@ -143,7 +160,7 @@ fn step_slot<T: Task>(
         task.failure(&slot.data)
     };
     let terminated = failure.is_some();
-    let truncated = !terminated && slot.steps >= task.max_steps();
+    let truncated = !terminated && slot.steps >= slot.limit;
     task.observe(&slot.data, terminal_obs);
     let episode = if terminated || truncated {
         let info = EpisodeInfo {
@@ -189,7 +206,7 @@ impl<T: Task> VecEnv for TaskVecEnv<T> {
             self.slots.len() * d,
             "obs buffer must be num_envs·obs_dim"
         );
-        let task = &self.task;
+        let (task, random_start) = (&self.task, self.random_start);
         self.slots
             .par_iter_mut()
             .zip(obs.par_chunks_mut(d))
@@ -198,6 +215,9 @@ impl<T: Task> VecEnv for TaskVecEnv<T> {
             .for_each(|(i, (slot, o))| {
                 slot.rng = seeded_rng(seed, SeedStream::Reset, i as u64);
                 reset_slot(task, slot, o);
+                if random_start {
+                    slot.limit = slot.rng.random_range(1..=task.max_steps());
+                }
             });
     }
     fn step(&mut self, actions: &[f32], out: &mut StepOut) {
@@ -258,7 +278,7 @@ impl<T: Task> VecEnv for TaskVecEnv<T> {
             w.extend_from_slice(&s.rng.get_seed());
             put_u64(&mut w, s.rng.get_stream());
             w.extend_from_slice(&s.rng.get_word_pos().to_le_bytes());
-            put_u64(&mut w, s.steps as u64);
+            put_u64(&mut w, s.steps as u64 | (s.limit as u64) << 32);
             put_f64(&mut w, s.ret);
             for x in &s.term_sums {
                 put_f64(&mut w, *x);
@@ -296,7 +316,7 @@ impl<T: Task> VecEnv for TaskVecEnv<T> {
                 .ok_or_else(|| bad("truncated"))?
                 .try_into()
                 .unwrap();
-            let steps = r.u64().ok_or_else(|| bad("truncated"))? as u32;
+            let steps = r.u64().ok_or_else(|| bad("truncated"))?;
             let ret = r.f64().ok_or_else(|| bad("truncated"))?;
             let sums: Option<Vec<f64>> = (0..nterms).map(|_| r.f64()).collect();
             let sums = sums.ok_or_else(|| bad("truncated"))?;
@@ -331,7 +351,8 @@ impl<T: Task> VecEnv for TaskVecEnv<T> {
             rng.set_stream(stream);
             rng.set_word_pos(word);
             slot.rng = rng;
-            slot.steps = steps;
+            slot.steps = steps as u32;
+            slot.limit = (steps >> 32) as u32;
             slot.ret = ret;
             slot.term_sums = sums;
         }
@@ -339,7 +360,7 @@ impl<T: Task> VecEnv for TaskVecEnv<T> {
     }
 }
 
-const STATE_MAGIC: &[u8; 8] = b"FGTASK01";
+const STATE_MAGIC: &[u8; 8] = b"FGTASK02";
 
 fn put_u64(w: &mut Vec<u8>, x: u64) {
     w.extend_from_slice(&x.to_le_bytes());

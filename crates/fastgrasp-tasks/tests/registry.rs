@@ -116,3 +116,37 @@ fn saved_state_continues_bit_for_bit() {
         );
     }
 }
+
+#[test]
+fn training_envs_start_out_of_lockstep_and_eval_envs_run_full_episodes() {
+    let info = fastgrasp_tasks::task_info("cartpole-swingup").unwrap();
+    let first_lengths = |mut env: Box<dyn VecEnv>| {
+        let (n, d) = (env.num_envs(), env.obs_dim());
+        let mut obs = vec![0.0; n * d];
+        env.reset(2, &mut obs, &mut []);
+        let mut out = StepOut::new(n, d, 0);
+        let mut lengths = vec![0u32; n];
+        for _ in 0..info.max_steps {
+            env.step(&vec![0.0; n], &mut out);
+            for e in &out.episodes {
+                if lengths[e.env] == 0 {
+                    lengths[e.env] = e.length;
+                }
+            }
+        }
+        lengths
+    };
+    let train = first_lengths(make("cartpole-swingup", 16).unwrap());
+    let distinct: std::collections::BTreeSet<u32> = train.iter().copied().collect();
+    assert!(
+        distinct.len() >= 12,
+        "first episodes end at spread-out steps: {train:?}"
+    );
+    assert!(train.iter().all(|&l| (1..=info.max_steps).contains(&l)));
+    let eval = first_lengths(fastgrasp_tasks::make_eval("cartpole-swingup", 4).unwrap());
+    assert_eq!(
+        eval,
+        vec![info.max_steps; 4],
+        "evaluation episodes run the full 10 s"
+    );
+}

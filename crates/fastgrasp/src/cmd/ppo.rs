@@ -115,7 +115,7 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
                 .with_context(|| format!("writing {}", out.join("config.toml").display()))?;
             let s = runner.train(iters)?;
             let eval = if eval_episodes > 0 {
-                let mut env = fastgrasp_tasks::make(&task, cfg.runner.num_envs)?;
+                let mut env = fastgrasp_tasks::make_eval(&task, cfg.runner.num_envs)?;
                 Some(evaluate(
                     &runner.policy(),
                     env.as_mut(),
@@ -179,7 +179,7 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
         } => {
             let info = fastgrasp_tasks::task_info(&task)?;
             let policy = Policy::load(&checkpoint)?;
-            let mut env = fastgrasp_tasks::make(&task, episodes.clamp(1, 48))?;
+            let mut env = fastgrasp_tasks::make_eval(&task, episodes.clamp(1, 48))?;
             anyhow::ensure!(
                 policy.obs_dim() == env.obs_dim() && policy.act_dim() == env.act_dim(),
                 "checkpoint does not fit task {task}"
