@@ -16,7 +16,7 @@
     <default class="leap">
       <joint axis="0 0 -1" damping="0.3" armature="0.00149376" frictionloss="0.02"/>
       <position kp="3.0" kv="0.03" forcerange="-0.95 0.95"/>
-      <geom type="box" contype="16" conaffinity="13" friction="0.8 0.02 0.0001" condim="3"
+      <geom type="box" contype="16" conaffinity="13" friction="1.0 0.02 0.0001" condim="3"
             solref="0.008 1" solimp="0.95 0.99 0.001" rgba="0.25 0.25 0.28 1" group="1"/>
       <site group="4" rgba="1 0.2 0.2 0.3"/>
       <default class="leap_touch">

@@ -8,7 +8,7 @@ use crate::mesh::Mesh;
 /// friction, which keeps a pinched object from spinning), sliding friction 0.8 (moderate:
 /// cardboard/plastic on rubber fingertips), torsional 0.01 m, rolling 0.0002 m, and the soft
 /// contact parameters of the built-in primitive objects in `fastgrasp-sim`.
-pub const OBJECT_GEOM_ATTRS: &str = r#"contype="2" conaffinity="31" condim="4" friction="0.8 0.01 0.0002" solref="0.008 1" solimp="0.95 0.99 0.001""#;
+pub use fastgrasp_core::OBJECT_GEOM_ATTRS;
 
 /// Display colours cycled over an object's pieces (`rgba`); alpha must stay 1: MuJoCo's ray
 /// casts skip transparent (alpha 0) geoms.

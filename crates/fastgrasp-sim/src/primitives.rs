@@ -1,11 +1,12 @@
 //! Built-in primitive objects (cube, cylinder, sphere, box): the fallback object set and the
 //! objects of the physical sanity tests. Same [`ObjectModel`] interface as the object library.
 
-use fastgrasp_core::{Difficulty, ObjectModel, Split};
+use fastgrasp_core::{Difficulty, OBJECT_GEOM_ATTRS, ObjectModel, Split};
 
-/// Shared geom attributes of every object geom (collision bits: docs/decisions.md).
-pub const OBJECT_GEOM_ATTRS: &str =
-    r#"contype="2" conaffinity="31" condim="3" friction="0.8 0.01 0.0002" solref="0.008 1" solimp="0.95 0.99 0.001" rgba="0.9 0.45 0.1 1""#;
+/// Display colour of the primitives.
+const RGBA: &str = r#"rgba="0.9 0.45 0.1 1""#;
+
+
 
 /// A box of full size `size` (m) and mass (kg).
 pub fn box_object(id: &str, size: [f64; 3], mass_kg: f64) -> ObjectModel {
@@ -20,7 +21,7 @@ pub fn box_object(id: &str, size: [f64; 3], mass_kg: f64) -> ObjectModel {
         dims_m: size,
         asset_xml: String::new(),
         geoms_xml: format!(
-            r#"<geom name="obj_0" type="box" size="{} {} {}" mass="{mass_kg}" {OBJECT_GEOM_ATTRS}/>"#,
+            r#"<geom name="obj_0" type="box" size="{} {} {}" mass="{mass_kg}" {RGBA} {OBJECT_GEOM_ATTRS}/>"#,
             h[0], h[1], h[2]
         ),
         rest_z: h[2],
@@ -41,7 +42,7 @@ pub fn cylinder_object(id: &str, d: f64, h: f64, mass_kg: f64) -> ObjectModel {
         dims_m: [d, d, h],
         asset_xml: String::new(),
         geoms_xml: format!(
-            r#"<geom name="obj_0" type="cylinder" size="{} {}" mass="{mass_kg}" {OBJECT_GEOM_ATTRS}/>"#,
+            r#"<geom name="obj_0" type="cylinder" size="{} {}" mass="{mass_kg}" {RGBA} {OBJECT_GEOM_ATTRS}/>"#,
             d / 2.0,
             h / 2.0
         ),
