@@ -15,6 +15,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// The main job on shipped defaults: objects, evaluation episodes, report (minutes).
+    Demo(cmd::demo::Args),
     /// Simulation tools: rollout, bench, snapshot.
     Sim(cmd::sim::Args),
     /// LEAP hand kinematics: `hand fk --qpos ...`.
@@ -32,6 +34,7 @@ enum Command {
 fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Demo(a) => cmd::demo::run(a),
         Command::Sim(a) => cmd::sim::run(a),
         Command::Hand(a) => cmd::grasp::run_hand(a),
         Command::Quality(a) => cmd::grasp::run_quality(a),
