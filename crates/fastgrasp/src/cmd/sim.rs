@@ -23,6 +23,10 @@ pub struct EnvOpts {
     /// Env config TOML (defaults: configs/env.toml values, built in).
     #[arg(long)]
     pub config: Option<PathBuf>,
+    /// Objects: `primitives` (built-in cube, cylinders, box), `test` (held-out objects of the
+    /// default library), or a set folder written by `fastgrasp objects generate|import`.
+    #[arg(long, default_value = "primitives")]
+    pub objects: String,
     /// Seed (episodes, randomization, random policy).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -81,8 +85,10 @@ pub fn load_env_config(path: &Option<PathBuf>) -> anyhow::Result<EnvConfig> {
     })
 }
 
-fn primitives() -> anyhow::Result<Arc<ModelBank>> {
-    Ok(Arc::new(ModelBank::new(fastgrasp_sim::primitives::default_primitives(), Default::default())?))
+/// The object set named by `--objects` as a model bank.
+fn object_bank(opts: &EnvOpts) -> anyhow::Result<Arc<ModelBank>> {
+    let objects = fastgrasp_eval::objects::load_objects(&opts.objects, 0)?;
+    Ok(Arc::new(ModelBank::new(objects, Default::default())?))
 }
 
 pub fn run(args: Args) -> anyhow::Result<Output> {
@@ -91,7 +97,7 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
         SimCommand::Bench { envs, threads, seconds, opts } => bench(envs, threads, seconds, &opts),
         SimCommand::Snapshot { out, size, opts } => snapshot(&out, size, &opts),
         SimCommand::Info { opts } => {
-            let bank = primitives()?;
+            let bank = object_bank(&opts)?;
             let scene = bank.scene(0)?;
             let f = scene.model.ffi();
             let cfg = load_env_config(&opts.config)?;
@@ -110,7 +116,7 @@ fn rollout(envs: usize, episodes: usize, policy: &str, threads: usize, opts: &En
     }
     let cfg = load_env_config(&opts.config)?;
     let guidance = Arc::new(HeuristicGuidance);
-    let mut env = VecFastGrasp::new(cfg, primitives()?, guidance, envs, threads, opts.seed)?;
+    let mut env = VecFastGrasp::new(cfg, object_bank(opts)?, guidance, envs, threads, opts.seed)?;
     let n = env.num_envs();
     let mut obs = vec![0f32; n * OBS_DIM];
     env.reset(opts.seed, &mut obs, &mut []);
@@ -178,7 +184,7 @@ fn bench(envs: usize, threads: usize, seconds: f64, opts: &EnvOpts) -> anyhow::R
         anyhow::bail!("--seconds must be > 0");
     }
     let cfg = load_env_config(&opts.config)?;
-    let mut env = VecFastGrasp::new(cfg, primitives()?, Arc::new(HeuristicGuidance), envs, threads, opts.seed)?;
+    let mut env = VecFastGrasp::new(cfg, object_bank(opts)?, Arc::new(HeuristicGuidance), envs, threads, opts.seed)?;
     eprintln!("benchmarking {envs} envs on {threads} threads for {seconds} s ...");
     let r = fastgrasp_env::bench::bench(&mut env, threads, seconds, opts.seed);
     let human = format!(
@@ -190,7 +196,7 @@ fn bench(envs: usize, threads: usize, seconds: f64, opts: &EnvOpts) -> anyhow::R
 
 fn snapshot(out: &std::path::Path, size: u32, opts: &EnvOpts) -> anyhow::Result<Output> {
     let cfg = load_env_config(&opts.config)?;
-    let paths = fastgrasp_env::snapshot::scene_and_grasp_pictures(cfg, primitives()?, out, size, opts.seed)?;
+    let paths = fastgrasp_env::snapshot::scene_and_grasp_pictures(cfg, object_bank(opts)?, out, size, opts.seed)?;
     let v = json!({"scene_png": paths.0, "grasp_png": paths.1});
     Ok(Output { json: opts.json, human: format!("wrote {} and {}", paths.0.display(), paths.1.display()), value: v })
 }
