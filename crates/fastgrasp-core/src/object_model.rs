@@ -10,8 +10,7 @@ use serde::{Deserialize, Serialize};
 /// object = contype 2, collides with everything), condim 3 and sliding friction 0.8 (the 2 s
 /// hold tests pass with these; with condim 4 a 6 cm cylinder slipped 30 mm), soft contacts
 /// matching the LEAP geoms.
-pub const OBJECT_GEOM_ATTRS: &str =
-    r#"contype="2" conaffinity="31" condim="3" friction="0.8 0.01 0.0002" solref="0.008 1" solimp="0.95 0.99 0.001""#;
+pub const OBJECT_GEOM_ATTRS: &str = r#"contype="2" conaffinity="31" condim="3" friction="0.8 0.01 0.0002" solref="0.008 1" solimp="0.95 0.99 0.001""#;
 
 /// Grasp difficulty label (paper §V-A: easy / hard test cases by geometric complexity).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]

@@ -21,7 +21,14 @@ pub fn euler_from_matrix(m: &Matrix3<f64>) -> [f64; 3] {
 
 /// The 6-D representation: the first two columns of `m`, column-major.
 pub fn rot6d_from_matrix(m: &Matrix3<f64>) -> [f64; 6] {
-    [m[(0, 0)], m[(1, 0)], m[(2, 0)], m[(0, 1)], m[(1, 1)], m[(2, 1)]]
+    [
+        m[(0, 0)],
+        m[(1, 0)],
+        m[(2, 0)],
+        m[(0, 1)],
+        m[(1, 1)],
+        m[(2, 1)],
+    ]
 }
 
 /// Gram–Schmidt of a 6-D representation back to a rotation matrix. A degenerate input
@@ -29,16 +36,22 @@ pub fn rot6d_from_matrix(m: &Matrix3<f64>) -> [f64; 6] {
 pub fn matrix_from_rot6d(r: [f64; 6]) -> Matrix3<f64> {
     let a = Vector3::new(r[0], r[1], r[2]);
     let b = Vector3::new(r[3], r[4], r[5]);
-    let Some(x) = a.try_normalize(1e-12) else { return Matrix3::identity() };
+    let Some(x) = a.try_normalize(1e-12) else {
+        return Matrix3::identity();
+    };
     let b_perp = b - x * x.dot(&b);
-    let Some(y) = b_perp.try_normalize(1e-12) else { return Matrix3::identity() };
+    let Some(y) = b_perp.try_normalize(1e-12) else {
+        return Matrix3::identity();
+    };
     let z = x.cross(&y);
     Matrix3::from_columns(&[x, y, z])
 }
 
 /// Rotation matrix from a MuJoCo quaternion `(w, x, y, z)`.
 pub fn matrix_from_quat(q: [f64; 4]) -> Matrix3<f64> {
-    let uq = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[0], q[1], q[2], q[3]));
+    let uq = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+        q[0], q[1], q[2], q[3],
+    ));
     uq.to_rotation_matrix().into_inner()
 }
 

@@ -83,6 +83,8 @@ pub trait VecEnv: Send {
     }
     /// Restore a state written by [`VecEnv::save_state`] of an env built the same way.
     fn load_state(&mut self, _state: &[u8]) -> crate::Result<()> {
-        Err(crate::Error::Other("this VecEnv does not support load_state".into()))
+        Err(crate::Error::Other(
+            "this VecEnv does not support load_state".into(),
+        ))
     }
 }

@@ -25,7 +25,11 @@ pub struct Commands {
 pub fn decode_action(a: &[f32], cfg: &RobotConfig, layout: &RobotLayout) -> Commands {
     debug_assert_eq!(a.len(), ACT_DIM);
     let c = |x: f32| (x as f64).clamp(-1.0, 1.0);
-    let v_f = if cfg.allow_reverse { c(a[0]) } else { c(a[0]).max(0.0) } * cfg.max_forward_speed;
+    let v_f = if cfg.allow_reverse {
+        c(a[0])
+    } else {
+        c(a[0]).max(0.0)
+    } * cfg.max_forward_speed;
     let v_y = c(a[1]) * cfg.max_yaw_rate;
     let mut arm = [0.0; 5];
     for i in 0..5 {
@@ -37,7 +41,12 @@ pub fn decode_action(a: &[f32], cfg: &RobotConfig, layout: &RobotLayout) -> Comm
         let r = layout.hand_range[i];
         hand[i] = r[0] + 0.5 * (c(a[7 + i]) + 1.0) * (r[1] - r[0]);
     }
-    Commands { v_f, v_y, arm, hand }
+    Commands {
+        v_f,
+        v_y,
+        arm,
+        hand,
+    }
 }
 
 /// Move `current` toward `target` by at most `max_rate·dt` (rate limit, paper §III Robot Setup).

@@ -45,8 +45,13 @@ pub fn bench(env: &mut VecFastGrasp, threads: usize, seconds: f64, seed: u64) ->
     let mut rng = seeded_rng(seed, SeedStream::Policy, 0);
     let cfg = env.envs()[0].config().clone();
     let mj_per_policy = cfg.control.decimation * cfg.control.substeps;
-    let actions: Vec<Vec<f32>> =
-        (0..64).map(|_| (0..n * ACT_DIM).map(|_| rng.random_range(-1.0..=1.0)).collect()).collect();
+    let actions: Vec<Vec<f32>> = (0..64)
+        .map(|_| {
+            (0..n * ACT_DIM)
+                .map(|_| rng.random_range(-1.0..=1.0))
+                .collect()
+        })
+        .collect();
     let slice = Duration::from_secs_f64((seconds / 10.0).clamp(0.05, 1.0));
     let half = Duration::from_secs_f64(seconds / 2.0);
     let (mut t_env, mut t_raw) = (Duration::ZERO, Duration::ZERO);
@@ -78,20 +83,30 @@ pub fn bench(env: &mut VecFastGrasp, threads: usize, seconds: f64, seed: u64) ->
         }
         t_env += t0.elapsed();
         s_env += steps * n as u64;
-        let records: Vec<Vec<f64>> = env.envs_mut().iter_mut().map(|e| e.record_ctrl(None).unwrap_or_default()).collect();
+        let records: Vec<Vec<f64>> = env
+            .envs_mut()
+            .iter_mut()
+            .map(|e| e.record_ctrl(None).unwrap_or_default())
+            .collect();
         // Raw slice: bare mj_step replaying the recorded controls.
         let t0 = Instant::now();
         env.install(|| {
-            raw.par_iter_mut().zip(records.par_iter()).for_each(|(d, rec)| {
-                let nu = d.ctrl().len();
-                for c in rec.chunks_exact(nu) {
-                    d.ctrl_mut().copy_from_slice(c);
-                    d.step();
-                }
-            })
+            raw.par_iter_mut()
+                .zip(records.par_iter())
+                .for_each(|(d, rec)| {
+                    let nu = d.ctrl().len();
+                    for c in rec.chunks_exact(nu) {
+                        d.ctrl_mut().copy_from_slice(c);
+                        d.step();
+                    }
+                })
         });
         t_raw += t0.elapsed();
-        s_raw += records.iter().map(|r| (r.len() / raw[0].ctrl().len()) as u64).sum::<u64>() / mj_per_policy as u64;
+        s_raw += records
+            .iter()
+            .map(|r| (r.len() / raw[0].ctrl().len()) as u64)
+            .sum::<u64>()
+            / mj_per_policy as u64;
     }
     let pe = s_env as f64 / t_env.as_secs_f64();
     let pr = s_raw as f64 / t_raw.as_secs_f64();

@@ -24,7 +24,11 @@ pub struct ControlConfig {
 
 impl Default for ControlConfig {
     fn default() -> Self {
-        ControlConfig { physics_hz: 60.0, decimation: 4, substeps: 8 }
+        ControlConfig {
+            physics_hz: 60.0,
+            decimation: 4,
+            substeps: 8,
+        }
     }
 }
 
@@ -151,7 +155,10 @@ pub struct ObservationConfig {
 
 impl Default for ObservationConfig {
     fn default() -> Self {
-        ObservationConfig { tactile: true, guidance: true }
+        ObservationConfig {
+            tactile: true,
+            guidance: true,
+        }
     }
 }
 
@@ -183,8 +190,8 @@ impl EnvConfig {
 
     /// Parse TOML text and validate.
     pub fn from_toml_str(text: &str) -> fastgrasp_core::Result<Self> {
-        let cfg: EnvConfig =
-            toml::from_str(text).map_err(|e| fastgrasp_core::Error::config("toml", e.to_string()))?;
+        let cfg: EnvConfig = toml::from_str(text)
+            .map_err(|e| fastgrasp_core::Error::config("toml", e.to_string()))?;
         cfg.validate()?;
         Ok(cfg)
     }
@@ -193,7 +200,11 @@ impl EnvConfig {
     pub fn validate(&self) -> fastgrasp_core::Result<()> {
         use fastgrasp_core::Error;
         let pos = |k: &str, v: f64| {
-            if v.is_finite() && v > 0.0 { Ok(()) } else { Err(Error::config(k, format!("must be finite and > 0, got {v}"))) }
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(Error::config(k, format!("must be finite and > 0, got {v}")))
+            }
         };
         pos("control.physics_hz", self.control.physics_hz)?;
         if self.control.decimation == 0 || self.control.substeps == 0 {
@@ -213,7 +224,10 @@ impl EnvConfig {
             ("scene.table_height", self.scene.table_height),
         ] {
             if !(r[0].is_finite() && r[1].is_finite() && r[0] <= r[1]) {
-                return Err(Error::config(k, format!("must be [lo, hi] with lo <= hi, got {r:?}")));
+                return Err(Error::config(
+                    k,
+                    format!("must be [lo, hi] with lo <= hi, got {r:?}"),
+                ));
             }
         }
         if self.scene.object_x[0] < 2.0 {
@@ -223,7 +237,10 @@ impl EnvConfig {
             ));
         }
         if self.scene.object_y[0] <= self.scene.table_near_edge_y {
-            return Err(Error::config("scene.object_y", "objects must lie on the table (y > table_near_edge_y)"));
+            return Err(Error::config(
+                "scene.object_y",
+                "objects must lie on the table (y > table_near_edge_y)",
+            ));
         }
         self.rewards.validate()?;
         self.randomization.validate()?;

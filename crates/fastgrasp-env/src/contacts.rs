@@ -20,7 +20,11 @@ pub struct ContactSummary {
 /// Is a contact between parts `a` and `b` unintended (ends the episode)?
 pub fn is_unintended(a: Part, b: Part) -> bool {
     use Part::*;
-    let (a, b) = if (a as u8) <= (b as u8) { (a, b) } else { (b, a) };
+    let (a, b) = if (a as u8) <= (b as u8) {
+        (a, b)
+    } else {
+        (b, a)
+    };
     match (a, b) {
         (Floor, Base) => false,
         (_, Base) | (Base, _) => true,

@@ -148,7 +148,11 @@ impl FastGraspEnv {
             rng_noise: seeded_rng(seed, SeedStream::Noise, index as u64),
             filter: CommandFilter::default(),
             desired: Commands::default(),
-            guidance: Guidance { pos: [0.0; 3], rot: [0.0; 3], qpos: [0.0; 16] },
+            guidance: Guidance {
+                pos: [0.0; 3],
+                rot: [0.0; 3],
+                qpos: [0.0; 16],
+            },
             table_top: 0.0,
             obj_rest_z: 0.0,
             steps: 0,
@@ -214,7 +218,9 @@ impl FastGraspEnv {
     fn next_object(&self) -> usize {
         let n = self.bank.len();
         match self.schedule {
-            ObjectSchedule::Stride { stride } => (self.index + self.episode as usize * stride.max(1)) % n,
+            ObjectSchedule::Stride { stride } => {
+                (self.index + self.episode as usize * stride.max(1)) % n
+            }
             ObjectSchedule::Fixed(i) => i % n,
         }
     }
@@ -240,12 +246,20 @@ impl FastGraspEnv {
         let dr = &cfg.randomization;
         let rng = &mut self.rng_reset;
         let uni = |rng: &mut ChaCha8Rng, r: [f64; 2], on: bool| {
-            if on && r[1] > r[0] { rng.random_range(r[0]..=r[1]) } else { 0.5 * (r[0] + r[1]) }
+            if on && r[1] > r[0] {
+                rng.random_range(r[0]..=r[1])
+            } else {
+                0.5 * (r[0] + r[1])
+            }
         };
         let table_top = uni(rng, sc.table_height, dr.table_height);
         let ox = uni(rng, sc.object_x, dr.object_pose);
         let oy = uni(rng, sc.object_y, dr.object_pose);
-        let yaw = if dr.object_pose { rng.random_range(-sc.object_yaw..=sc.object_yaw) } else { 0.0 };
+        let yaw = if dr.object_pose {
+            rng.random_range(-sc.object_yaw..=sc.object_yaw)
+        } else {
+            0.0
+        };
         let scales = ModelScales::sample(dr, rng);
         self.table_top = table_top;
         self.obj_rest_z = table_top + object.rest_z;
@@ -275,8 +289,10 @@ impl FastGraspEnv {
             q[a + 5] = 0.0;
             q[a + 6] = (0.5 * yaw).sin();
         }
-        let mut sent = Commands::default();
-        sent.arm = cfg.robot.arm_home;
+        let mut sent = Commands {
+            arm: cfg.robot.arm_home,
+            ..Default::default()
+        };
         for i in 0..16 {
             sent.hand[i] = 0.0f64.clamp(layout.hand_range[i][0], layout.hand_range[i][1]);
             data.qpos_mut()[layout.hand_qpos[i]] = sent.hand[i];
@@ -349,7 +365,11 @@ impl FastGraspEnv {
         let mut a = [0f32; ACT_DIM];
         let mut action_sq = 0.0;
         for i in 0..ACT_DIM {
-            let mut v = if action[i].is_finite() { action[i] } else { 0.0 };
+            let mut v = if action[i].is_finite() {
+                action[i]
+            } else {
+                0.0
+            };
             v = v.clamp(-1.0, 1.0);
             action_sq += (v as f64) * (v as f64);
             if cfg.randomization.action_noise > 0.0 {
@@ -388,14 +408,18 @@ impl FastGraspEnv {
             }
             let oz = data.xipos()[layout.body_object][2];
             let lifted = oz > self.obj_rest_z + cfg.episode.lift_height;
-            let held = cs.hand_object as u32 >= cfg.episode.min_hold_contacts.min(2) && !cs.object_support && lifted;
+            let held =
+                cs.hand_object >= cfg.episode.min_hold_contacts && !cs.object_support && lifted;
             if held {
                 self.hold_time += phys_dt;
                 self.ever_held = true;
             } else {
                 self.hold_time = 0.0;
             }
-            if oz < self.table_top - cfg.episode.drop_margin || cs.object_floor || (self.ever_held && cs.object_support) {
+            if oz < self.table_top - cfg.episode.drop_margin
+                || cs.object_floor
+                || (self.ever_held && cs.object_support)
+            {
                 end = Some(EndReason::Drop);
                 break 'outer;
             }
@@ -409,15 +433,22 @@ impl FastGraspEnv {
             self.diverged_total += 1;
         }
         self.steps += 1;
-        if end.is_none() && self.steps as f64 * cfg.control.policy_dt() >= cfg.episode.time_limit_s - 1e-9 {
-            end = Some(if !cfg.episode.end_on_success && self.hold_time >= cfg.episode.hold_s - 1e-9 {
-                EndReason::Success
-            } else {
-                EndReason::TimeLimit
-            });
+        if end.is_none()
+            && self.steps as f64 * cfg.control.policy_dt() >= cfg.episode.time_limit_s - 1e-9
+        {
+            end = Some(
+                if !cfg.episode.end_on_success && self.hold_time >= cfg.episode.hold_s - 1e-9 {
+                    EndReason::Success
+                } else {
+                    EndReason::TimeLimit
+                },
+            );
         }
         let diverged = end == Some(EndReason::Diverged);
-        let mut res = StepResult { end, ..Default::default() };
+        let mut res = StepResult {
+            end,
+            ..Default::default()
+        };
         if diverged {
             // State is not trustworthy: no reward, a zero observation, and the caller resets.
             obs.iter_mut().for_each(|o| *o = 0.0);
@@ -559,6 +590,13 @@ impl FastGraspEnv {
     /// The commands currently sent to the actuators (after rate limiting).
     pub fn sent_commands(&self) -> &Commands {
         &self.filter.sent
+    }
+
+    /// Replace the commands currently sent (the rate limiter's state), e.g. after a scripted
+    /// [`crate::hand_posture::close_on_object`] so that stepping continues from that posture.
+    pub fn set_sent_commands(&mut self, sent: Commands) {
+        self.filter.sent = sent;
+        self.desired = sent;
     }
 
     /// Observation dimension.

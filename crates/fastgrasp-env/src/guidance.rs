@@ -66,6 +66,10 @@ impl GuidanceProvider for HeuristicGuidance {
         let half_depth = 0.5 * req.object.dims_m[0].min(req.object.dims_m[1]);
         let centre = Vector3::from(req.object_pos) + n * (half_depth + 0.02);
         let pos = centre - matrix_from_euler(rot) * Vector3::from(PALM_CENTER_IN_PALM);
-        Guidance { pos: [pos.x, pos.y, pos.z], rot, qpos: [0.0; 16] }
+        Guidance {
+            pos: [pos.x, pos.y, pos.z],
+            rot,
+            qpos: [0.0; 16],
+        }
     }
 }

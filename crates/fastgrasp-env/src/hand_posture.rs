@@ -12,8 +12,9 @@ use crate::env::FastGraspEnv;
 
 /// Closed power grasp (rad, LEAP order): fingers mcp = pip = 1.1, dip = 0.77, no abduction;
 /// thumb cmc 2.0, axl 0.0, mcp 1.0, ipl 0.0.
-pub const POWER_GRASP: [f64; 16] =
-    [1.1, 0.0, 1.1, 0.77, 1.1, 0.0, 1.1, 0.77, 1.1, 0.0, 1.1, 0.77, 2.0, 0.0, 1.0, 0.0];
+pub const POWER_GRASP: [f64; 16] = [
+    1.1, 0.0, 1.1, 0.77, 1.1, 0.0, 1.1, 0.77, 1.1, 0.0, 1.1, 0.77, 2.0, 0.0, 1.0, 0.0,
+];
 
 /// Where a held object's centre sits in the palm frame, before its half-width offset along
 /// the palm normal: under the proximal phalanges, between index and ring, on the palm face (m).
@@ -23,7 +24,10 @@ pub const GRASP_CENTER_IN_PALM: [f64; 3] = [0.01, -0.0225, -0.035];
 pub fn palm_frame(env: &FastGraspEnv) -> (Vector3<f64>, Matrix3<f64>) {
     let l = env.layout();
     let d = env.data();
-    (Vector3::from(d.xpos()[l.body_palm]), Matrix3::from_row_slice(&d.xmat()[l.body_palm]))
+    (
+        Vector3::from(d.xpos()[l.body_palm]),
+        Matrix3::from_row_slice(&d.xmat()[l.body_palm]),
+    )
 }
 
 /// Object centre in the palm frame (m).
@@ -35,7 +39,13 @@ pub fn object_in_palm(env: &FastGraspEnv) -> Vector3<f64> {
 
 /// Advance the env's MuJoCo data for `seconds` with rate-limited commands (no task logic);
 /// `pin` holds the object at that free-joint pose at every MuJoCo step (a support).
-pub fn run_physics(env: &mut FastGraspEnv, filter: &mut CommandFilter, desired: &Commands, seconds: f64, pin: Option<[f64; 7]>) {
+pub fn run_physics(
+    env: &mut FastGraspEnv,
+    filter: &mut CommandFilter,
+    desired: &Commands,
+    seconds: f64,
+    pin: Option<[f64; 7]>,
+) {
     let cfg = env.config().clone();
     let l = env.layout().clone();
     let dt = cfg.control.mj_dt();
@@ -46,7 +56,9 @@ pub fn run_physics(env: &mut FastGraspEnv, filter: &mut CommandFilter, desired: 
         filter.write_ctrl(d.ctrl_mut(), &l);
         if let Some(p) = pin {
             d.qpos_mut()[l.object_qpos..l.object_qpos + 7].copy_from_slice(&p);
-            d.qvel_mut()[l.object_qvel..l.object_qvel + 6].iter_mut().for_each(|v| *v = 0.0);
+            d.qvel_mut()[l.object_qvel..l.object_qvel + 6]
+                .iter_mut()
+                .for_each(|v| *v = 0.0);
         }
         d.step();
     }
@@ -55,7 +67,12 @@ pub fn run_physics(env: &mut FastGraspEnv, filter: &mut CommandFilter, desired: 
 /// Move the table away, hold the object (half-width `half`, m) against the palm, close
 /// `posture` around it for `close_s` seconds while it is supported, then release the support.
 /// Returns the filter and desired commands to continue with.
-pub fn close_on_object(env: &mut FastGraspEnv, half: f64, posture: [f64; 16], close_s: f64) -> (CommandFilter, Commands) {
+pub fn close_on_object(
+    env: &mut FastGraspEnv,
+    half: f64,
+    posture: [f64; 16],
+    close_s: f64,
+) -> (CommandFilter, Commands) {
     let l = env.layout().clone();
     env.data_mut().mocap_pos_mut()[l.mocap_table] = [2.2, 0.7, -5.0];
     env.data_mut().forward();
@@ -63,7 +80,9 @@ pub fn close_on_object(env: &mut FastGraspEnv, half: f64, posture: [f64; 16], cl
     let normal = -r.column(2).into_owned();
     let p = pp + r * Vector3::from(GRASP_CENTER_IN_PALM) + normal * (half + 0.005);
     let pin = [p.x, p.y, p.z, 1.0, 0.0, 0.0, 0.0];
-    let mut filter = CommandFilter { sent: *env.sent_commands() };
+    let mut filter = CommandFilter {
+        sent: *env.sent_commands(),
+    };
     let mut desired = *env.sent_commands();
     desired.hand = posture;
     run_physics(env, &mut filter, &desired, close_s, Some(pin));

@@ -24,13 +24,20 @@ impl ModelBank {
     /// A bank over `objects`; nothing is compiled yet. Errors on an empty set.
     pub fn new(objects: Vec<ObjectModel>, table: TableGeometry) -> Result<Self> {
         if objects.is_empty() {
-            return Err(Error::config("objects", "the object set is empty; generate one with `fastgrasp objects generate` or use the primitives"));
+            return Err(Error::config(
+                "objects",
+                "the object set is empty; generate one with `fastgrasp objects generate` or use the primitives",
+            ));
         }
         for o in &objects {
             fastgrasp_sim::robot_mjcf::validate_object(o)?;
         }
         let scenes = (0..objects.len()).map(|_| OnceLock::new()).collect();
-        Ok(ModelBank { objects, table, scenes })
+        Ok(ModelBank {
+            objects,
+            table,
+            scenes,
+        })
     }
 
     pub fn len(&self) -> usize {
@@ -54,16 +61,22 @@ impl ModelBank {
         let r = self.scenes[i].get_or_init(|| {
             let o = &self.objects[i];
             let xml = scene_xml(o, &self.table).map_err(|e| e.to_string())?;
-            let model = MjModel::from_xml_string(&xml).map_err(|e| format!("object `{}`: {e:?}", o.id))?;
+            let model =
+                MjModel::from_xml_string(&xml).map_err(|e| format!("object `{}`: {e:?}", o.id))?;
             let layout = RobotLayout::new(&model).map_err(|e| e.to_string())?;
             Ok(Arc::new(CompiledScene { model, layout }))
         });
-        r.clone().map_err(|msg| Error::Model { name: self.objects[i].id.clone(), msg })
+        r.clone().map_err(|msg| Error::Model {
+            name: self.objects[i].id.clone(),
+            msg,
+        })
     }
 
     /// Compile every scene now (e.g. before timing), in parallel.
     pub fn compile_all(&self) -> Result<()> {
         use rayon::prelude::*;
-        (0..self.len()).into_par_iter().try_for_each(|i| self.scene(i).map(|_| ()))
+        (0..self.len())
+            .into_par_iter()
+            .try_for_each(|i| self.scene(i).map(|_| ()))
     }
 }

@@ -50,7 +50,9 @@ pub fn assemble_observation(p: &ObsParts, tactile: bool, guidance: bool, out: &m
     put(p.v_y); // 1
     p.obj_cam.iter().for_each(|&v| put(v)); // 3
     put(p.obj_palm_dist); // 1
-    p.contacts.iter().for_each(|&c| put(if tactile && c { 1.0 } else { 0.0 })); // 9
+    p.contacts
+        .iter()
+        .for_each(|&c| put(if tactile && c { 1.0 } else { 0.0 })); // 9
     let gs = if guidance { 1.0 } else { 0.0 };
     p.g_pos.iter().for_each(|&v| put(gs * v)); // 3
     p.g_rot.iter().for_each(|&v| put(gs * v)); // 3

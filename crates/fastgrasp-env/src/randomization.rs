@@ -20,11 +20,19 @@ pub struct ScaleRange {
 
 impl ScaleRange {
     const fn on(lo: f64, hi: f64) -> Self {
-        ScaleRange { enabled: true, lo, hi }
+        ScaleRange {
+            enabled: true,
+            lo,
+            hi,
+        }
     }
     /// A sampled scale (1 when disabled).
     pub fn sample(&self, rng: &mut impl rand::Rng) -> f64 {
-        if self.enabled && self.hi > self.lo { rng.random_range(self.lo..=self.hi) } else { 1.0 }
+        if self.enabled && self.hi > self.lo {
+            rng.random_range(self.lo..=self.hi)
+        } else {
+            1.0
+        }
     }
 }
 
@@ -74,7 +82,11 @@ impl Default for RandomizationConfig {
 impl RandomizationConfig {
     /// Everything off: the deterministic nominal scene.
     pub fn none() -> Self {
-        let off = ScaleRange { enabled: false, lo: 1.0, hi: 1.0 };
+        let off = ScaleRange {
+            enabled: false,
+            lo: 1.0,
+            hi: 1.0,
+        };
         RandomizationConfig {
             table_height: false,
             object_pose: false,
@@ -111,7 +123,10 @@ impl RandomizationConfig {
             ("action_noise", self.action_noise),
         ] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(fastgrasp_core::Error::config(format!("randomization.{k}"), "must be >= 0"));
+                return Err(fastgrasp_core::Error::config(
+                    format!("randomization.{k}"),
+                    "must be >= 0",
+                ));
             }
         }
         Ok(())

@@ -19,23 +19,50 @@ pub struct EnvSpec {
 }
 
 fn primitives_bank() -> fastgrasp_core::Result<Arc<ModelBank>> {
-    Ok(Arc::new(ModelBank::new(fastgrasp_sim::primitives::default_primitives(), Default::default())?))
+    Ok(Arc::new(ModelBank::new(
+        fastgrasp_sim::primitives::default_primitives(),
+        Default::default(),
+    )?))
 }
 
 fn make_default(n: usize, threads: usize, seed: u64) -> fastgrasp_core::Result<Box<dyn VecEnv>> {
-    Ok(Box::new(VecFastGrasp::new(EnvConfig::default(), primitives_bank()?, Arc::new(HeuristicGuidance), n, threads, seed)?))
+    Ok(Box::new(VecFastGrasp::new(
+        EnvConfig::default(),
+        primitives_bank()?,
+        Arc::new(HeuristicGuidance),
+        n,
+        threads,
+        seed,
+    )?))
 }
 
 fn make_nodr(n: usize, threads: usize, seed: u64) -> fastgrasp_core::Result<Box<dyn VecEnv>> {
-    let cfg = EnvConfig { randomization: RandomizationConfig::none(), ..Default::default() };
-    Ok(Box::new(VecFastGrasp::new(cfg, primitives_bank()?, Arc::new(HeuristicGuidance), n, threads, seed)?))
+    let cfg = EnvConfig {
+        randomization: RandomizationConfig::none(),
+        ..Default::default()
+    };
+    Ok(Box::new(VecFastGrasp::new(
+        cfg,
+        primitives_bank()?,
+        Arc::new(HeuristicGuidance),
+        n,
+        threads,
+        seed,
+    )?))
 }
 
 fn make_half_speed(n: usize, threads: usize, seed: u64) -> fastgrasp_core::Result<Box<dyn VecEnv>> {
     let mut cfg = EnvConfig::default();
     cfg.robot.max_forward_speed = 0.65;
     cfg.robot.max_yaw_rate = 0.5;
-    Ok(Box::new(VecFastGrasp::new(cfg, primitives_bank()?, Arc::new(HeuristicGuidance), n, threads, seed)?))
+    Ok(Box::new(VecFastGrasp::new(
+        cfg,
+        primitives_bank()?,
+        Arc::new(HeuristicGuidance),
+        n,
+        threads,
+        seed,
+    )?))
 }
 
 /// Every registered env.
@@ -46,7 +73,11 @@ pub fn registry() -> Vec<EnvSpec> {
             description: "FastGrasp task, primitives object set, heuristic guidance, default randomization (1.3 m/s, 1.0 rad/s)",
             make: make_default,
         },
-        EnvSpec { name: "fastgrasp-nodr", description: "FastGrasp task without domain randomization", make: make_nodr },
+        EnvSpec {
+            name: "fastgrasp-nodr",
+            description: "FastGrasp task without domain randomization",
+            make: make_nodr,
+        },
         EnvSpec {
             name: "fastgrasp-half-speed",
             description: "FastGrasp task at 0.65 m/s and 0.5 rad/s (paper Table III's reduced speed)",

@@ -113,10 +113,17 @@ pub fn r_move(x: &RewardInputs, _p: &RewardParams) -> f64 {
 /// robot's initial horizontal heading, p* = pos_g + r_arm·h₀ (literal reading, docs/decisions.md)
 /// — and the base velocity direction (the heading when the base is nearly still).
 pub fn r_ori(x: &RewardInputs, _p: &RewardParams) -> f64 {
-    let target = [x.pos_g[0] + x.r_arm * x.heading0[0], x.pos_g[1] + x.r_arm * x.heading0[1]];
+    let target = [
+        x.pos_g[0] + x.r_arm * x.heading0[0],
+        x.pos_g[1] + x.r_arm * x.heading0[1],
+    ];
     let d = [target[0] - x.base_xy[0], target[1] - x.base_xy[1]];
     let speed = (x.base_vel_xy[0].powi(2) + x.base_vel_xy[1].powi(2)).sqrt();
-    let vel_dir = if speed > 0.05 { x.base_vel_xy[1].atan2(x.base_vel_xy[0]) } else { x.base_yaw };
+    let vel_dir = if speed > 0.05 {
+        x.base_vel_xy[1].atan2(x.base_vel_xy[0])
+    } else {
+        x.base_yaw
+    };
     if d[0].hypot(d[1]) < 1e-9 {
         return 0.0;
     }
@@ -126,7 +133,11 @@ pub fn r_ori(x: &RewardInputs, _p: &RewardParams) -> f64 {
 /// (iv) Height reward R_height = −‖pos_ee-h − pos_obj-h‖ when ‖pos_g − pos_ee‖ > 0.5, else 0
 /// (paper §IV-D (iv)).
 pub fn r_height(x: &RewardInputs, p: &RewardParams) -> f64 {
-    if x.guidance_distance() > p.height_gate { -(x.pos_ee[2] - x.pos_obj[2]).abs() } else { 0.0 }
+    if x.guidance_distance() > p.height_gate {
+        -(x.pos_ee[2] - x.pos_obj[2]).abs()
+    } else {
+        0.0
+    }
 }
 
 /// (v) Pre-grasp reward R_pre-grasp = −α_rot‖rot_ee − rot_g‖ − α_pos‖pos_ee − pos_g‖₂ when
@@ -136,7 +147,11 @@ pub fn r_pregrasp(x: &RewardInputs, p: &RewardParams) -> f64 {
     if d > p.pregrasp_gate {
         return 0.0;
     }
-    let r = [wrap_angle(x.rot_ee[0] - x.rot_g[0]), wrap_angle(x.rot_ee[1] - x.rot_g[1]), wrap_angle(x.rot_ee[2] - x.rot_g[2])];
+    let r = [
+        wrap_angle(x.rot_ee[0] - x.rot_g[0]),
+        wrap_angle(x.rot_ee[1] - x.rot_g[1]),
+        wrap_angle(x.rot_ee[2] - x.rot_g[2]),
+    ];
     -p.alpha_rot * norm3(r) - p.alpha_pos * d
 }
 
@@ -147,7 +162,13 @@ pub fn r_hand(x: &RewardInputs, p: &RewardParams) -> f64 {
         let n = x.q_hand.iter().map(|q| q * q).sum::<f64>().sqrt();
         1.0 / (1.0 + 2.0 * n)
     } else {
-        let n = x.q_hand.iter().zip(&x.q_g).map(|(q, g)| (q - g) * (q - g)).sum::<f64>().sqrt();
+        let n = x
+            .q_hand
+            .iter()
+            .zip(&x.q_g)
+            .map(|(q, g)| (q - g) * (q - g))
+            .sum::<f64>()
+            .sqrt();
         5.0 / (1.0 + 2.0 * n)
     }
 }
@@ -155,7 +176,11 @@ pub fn r_hand(x: &RewardInputs, p: &RewardParams) -> f64 {
 /// (vii) Rapid completion reward R_reach = e^{v_ee} when ‖pos_g − pos_ee‖ ≤ 0.25, else 0
 /// (paper §IV-D (vii)); v_ee is capped at `reach_speed_cap`.
 pub fn r_reach(x: &RewardInputs, p: &RewardParams) -> f64 {
-    if x.guidance_distance() <= p.reach_gate { x.v_ee.min(p.reach_speed_cap).exp() } else { 0.0 }
+    if x.guidance_distance() <= p.reach_gate {
+        x.v_ee.min(p.reach_speed_cap).exp()
+    } else {
+        0.0
+    }
 }
 
 /// (viii) Stable grasping reward R_stable = 2·Δt_grasp, Δt_grasp the time the object has been
@@ -167,7 +192,11 @@ pub fn r_stable(x: &RewardInputs, _p: &RewardParams) -> f64 {
 /// (ix) Tactile reward R_tactile = f_touch = Σ c_i over finger segments when c_palm ≠ 0, else 0
 /// (paper §IV-D (ix)).
 pub fn r_tactile(x: &RewardInputs, _p: &RewardParams) -> f64 {
-    if x.c_palm { x.c_fingers.iter().filter(|c| **c).count() as f64 } else { 0.0 }
+    if x.c_palm {
+        x.c_fingers.iter().filter(|c| **c).count() as f64
+    } else {
+        0.0
+    }
 }
 
 /// (x) Control penalty R_action = −‖a‖₂² (paper §IV-D (x)).
@@ -229,8 +258,16 @@ impl RewardWeights {
     /// Weights in [`REWARD_TERMS`] order.
     pub fn as_array(&self) -> [f64; 10] {
         [
-            self.radius, self.r#move, self.ori, self.height, self.pregrasp, self.hand, self.reach, self.stable,
-            self.tactile, self.action,
+            self.radius,
+            self.r#move,
+            self.ori,
+            self.height,
+            self.pregrasp,
+            self.hand,
+            self.reach,
+            self.stable,
+            self.tactile,
+            self.action,
         ]
     }
 }
@@ -248,7 +285,10 @@ impl RewardConfig {
     pub fn validate(&self) -> fastgrasp_core::Result<()> {
         for (w, (n, _)) in self.weights.as_array().iter().zip(REWARD_TERMS.iter()) {
             if !w.is_finite() {
-                return Err(fastgrasp_core::Error::config(format!("rewards.weights.{n}"), "must be finite"));
+                return Err(fastgrasp_core::Error::config(
+                    format!("rewards.weights.{n}"),
+                    "must be finite",
+                ));
             }
         }
         let p = &self.params;
@@ -259,7 +299,10 @@ impl RewardConfig {
             ("reach_gate", p.reach_gate),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(fastgrasp_core::Error::config(format!("rewards.params.{k}"), "must be > 0"));
+                return Err(fastgrasp_core::Error::config(
+                    format!("rewards.params.{k}"),
+                    "must be > 0",
+                ));
             }
         }
         Ok(())
@@ -271,7 +314,11 @@ impl RewardConfig {
         let w = self.weights.as_array();
         let mut total = 0.0;
         for (i, (_, f)) in REWARD_TERMS.iter().enumerate() {
-            out[i] = if w[i] == 0.0 { 0.0 } else { w[i] * f(x, &self.params) };
+            out[i] = if w[i] == 0.0 {
+                0.0
+            } else {
+                w[i] * f(x, &self.params)
+            };
             total += out[i];
         }
         total
@@ -288,7 +335,10 @@ mod tests {
     use super::*;
 
     fn base() -> RewardInputs {
-        RewardInputs { heading0: [1.0, 0.0], ..Default::default() }
+        RewardInputs {
+            heading0: [1.0, 0.0],
+            ..Default::default()
+        }
     }
 
     #[test]

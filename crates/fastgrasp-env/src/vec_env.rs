@@ -44,14 +44,27 @@ impl VecFastGrasp {
         let dt = cfg.control.policy_dt();
         let envs = (0..num_envs)
             .map(|i| {
-                FastGraspEnv::new(cfg.clone(), bank.clone(), provider.clone(), i, seed, ObjectSchedule::Stride { stride: num_envs })
+                FastGraspEnv::new(
+                    cfg.clone(),
+                    bank.clone(),
+                    provider.clone(),
+                    i,
+                    seed,
+                    ObjectSchedule::Stride { stride: num_envs },
+                )
             })
             .collect();
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .map_err(|e| fastgrasp_core::Error::Other(format!("thread pool: {e}")))?;
-        Ok(VecFastGrasp { envs, pool, seed, finished: Vec::new(), dt })
+        Ok(VecFastGrasp {
+            envs,
+            pool,
+            seed,
+            finished: Vec::new(),
+            dt,
+        })
     }
 
     pub fn envs(&self) -> &[FastGraspEnv] {
@@ -104,27 +117,49 @@ impl VecEnv for VecFastGrasp {
             let n = self.envs.len();
             let (bank, provider) = self.envs[0].shared();
             self.envs = (0..n)
-                .map(|i| FastGraspEnv::new(cfg.clone(), bank.clone(), provider.clone(), i, seed, ObjectSchedule::Stride { stride: n }))
+                .map(|i| {
+                    FastGraspEnv::new(
+                        cfg.clone(),
+                        bank.clone(),
+                        provider.clone(),
+                        i,
+                        seed,
+                        ObjectSchedule::Stride { stride: n },
+                    )
+                })
                 .collect();
             self.seed = seed;
         }
         let envs = &mut self.envs;
         self.pool.install(|| {
-            envs.par_iter_mut().zip(obs.par_chunks_mut(OBS_DIM)).for_each(|(e, o)| {
-                e.reset(o).expect("scenes are compiled at construction");
-            });
+            envs.par_iter_mut()
+                .zip(obs.par_chunks_mut(OBS_DIM))
+                .for_each(|(e, o)| {
+                    e.reset(o).expect("scenes are compiled at construction");
+                });
         });
     }
 
     fn step(&mut self, actions: &[f32], out: &mut StepOut) {
         let n = self.envs.len();
-        assert_eq!(actions.len(), n * ACT_DIM, "actions must be num_envs × {ACT_DIM}");
+        assert_eq!(
+            actions.len(),
+            n * ACT_DIM,
+            "actions must be num_envs × {ACT_DIM}"
+        );
         if out.obs.len() != n * OBS_DIM {
             *out = StepOut::new(n, OBS_DIM, 0);
         }
         out.episodes.clear();
         let envs = &mut self.envs;
-        let StepOut { obs, reward, terminated, truncated, terminal_obs, .. } = out;
+        let StepOut {
+            obs,
+            reward,
+            terminated,
+            truncated,
+            terminal_obs,
+            ..
+        } = out;
         self.pool.install(|| {
             envs.par_iter_mut()
                 .zip(actions.par_chunks(ACT_DIM))
@@ -146,11 +181,11 @@ impl VecEnv for VecFastGrasp {
                 });
         });
         for (i, e) in self.envs.iter().enumerate() {
-            if out.terminated[i] || out.truncated[i] {
-                if let Some(s) = e.last_summary() {
-                    out.episodes.push(info_from(i, s));
-                    self.finished.push(s.clone());
-                }
+            if (out.terminated[i] || out.truncated[i])
+                && let Some(s) = e.last_summary()
+            {
+                out.episodes.push(info_from(i, s));
+                self.finished.push(s.clone());
             }
         }
     }

@@ -18,12 +18,20 @@ fn shipped_env_toml_equals_the_defaults() {
 
 #[test]
 fn bad_configs_name_the_key() {
-    let e = EnvConfig::from_toml_str("[robot]\nmax_forward_speed = -1.0\n").unwrap_err().to_string();
+    let e = EnvConfig::from_toml_str("[robot]\nmax_forward_speed = -1.0\n")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("robot.max_forward_speed"), "{e}");
-    let e = EnvConfig::from_toml_str("[scene]\nobject_x = [1.0, 2.0]\n").unwrap_err().to_string();
+    let e = EnvConfig::from_toml_str("[scene]\nobject_x = [1.0, 2.0]\n")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("2.0 m"), "{e}");
-    let e = EnvConfig::from_toml_str("[robot]\nmax_fwd = 1.0\n").unwrap_err().to_string();
+    let e = EnvConfig::from_toml_str("[robot]\nmax_fwd = 1.0\n")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("max_fwd"), "{e}");
-    let e = EnvConfig::from_toml_str("[rewards.weights]\ntactile = nan\n").unwrap_err().to_string();
+    let e = EnvConfig::from_toml_str("[rewards.weights]\ntactile = nan\n")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("rewards.weights.tactile"), "{e}");
 }

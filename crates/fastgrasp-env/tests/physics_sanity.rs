@@ -20,7 +20,14 @@ fn env_for(obj: ObjectModel) -> FastGraspEnv {
     let bank = Arc::new(ModelBank::new(vec![obj], Default::default()).unwrap());
     let mut cfg = EnvConfig::default();
     cfg.randomization = RandomizationConfig::none();
-    let mut env = FastGraspEnv::new(Arc::new(cfg), bank, Arc::new(HeuristicGuidance), 0, 7, ObjectSchedule::Fixed(0));
+    let mut env = FastGraspEnv::new(
+        Arc::new(cfg),
+        bank,
+        Arc::new(HeuristicGuidance),
+        0,
+        7,
+        ObjectSchedule::Fixed(0),
+    );
     let mut obs = vec![0f32; OBS_DIM];
     env.reset(&mut obs).unwrap();
     env
@@ -35,7 +42,12 @@ fn hold_test_with(obj: ObjectModel, speed: f64, posture: [f64; 16]) -> (f64, boo
 
 /// As [`hold_test_with`] with the closing time as a parameter; also returns the slip after a
 /// 0.25 s settling period (m).
-fn hold_test_close(obj: ObjectModel, speed: f64, posture: [f64; 16], close_s: f64) -> ((f64, bool), f64) {
+fn hold_test_close(
+    obj: ObjectModel,
+    speed: f64,
+    posture: [f64; 16],
+    close_s: f64,
+) -> ((f64, bool), f64) {
     let half = obj.dims_m[0] / 2.0;
     let mut env = env_for(obj);
     let body = env.layout().body_object;
@@ -48,7 +60,10 @@ fn hold_test_close(obj: ObjectModel, speed: f64, posture: [f64; 16], close_s: f6
     run_physics(&mut env, &mut filter, &desired, 1.75, None);
     if speed > 0.0 {
         let v = env.base_forward_velocity();
-        assert!((v - speed).abs() < 0.02, "base speed {v:.3} m/s, commanded {speed}");
+        assert!(
+            (v - speed).abs() < 0.02,
+            "base speed {v:.3} m/s, commanded {speed}"
+        );
     }
     let end = object_in_palm(&env);
     let z1 = env.data().xipos()[body][2];
@@ -59,20 +74,37 @@ fn hold_test_close(obj: ObjectModel, speed: f64, posture: [f64; 16], close_s: f6
         .iter()
         .filter(|c| {
             let (a, b) = (l.geom_part[c.geom1 as usize], l.geom_part[c.geom2 as usize]);
-            matches!((a, b), (Part::Object, Part::Hand) | (Part::Hand, Part::Object))
+            matches!(
+                (a, b),
+                (Part::Object, Part::Hand) | (Part::Hand, Part::Object)
+            )
         })
         .count();
-    (((end - start).norm(), z1 > z0 - 0.02 && touching >= 2), (end - settled).norm())
+    (
+        ((end - start).norm(), z1 > z0 - 0.02 && touching >= 2),
+        (end - settled).norm(),
+    )
 }
 
 #[test]
 fn hold_is_robust_to_the_closing_time() {
     for close_s in [1.2, 1.4, 1.6] {
-        for obj in [box_object("cube5", [0.05; 3], 0.10), cylinder_object("cyl6", 0.06, 0.12, 0.20)] {
+        for obj in [
+            box_object("cube5", [0.05; 3], 0.10),
+            cylinder_object("cyl6", 0.06, 0.12, 0.20),
+        ] {
             let id = obj.id.clone();
             let ((slip, held), after) = hold_test_close(obj, 0.0, POWER_GRASP, close_s);
-            println!("close {close_s} s, {id}: {:.1} mm in 2 s ({:.1} mm after 0.25 s settling), held {held}", slip * 1e3, after * 1e3);
-            assert!(held && slip < 0.04, "{id} closed for {close_s} s: held {held}, moved {:.1} mm", slip * 1e3);
+            println!(
+                "close {close_s} s, {id}: {:.1} mm in 2 s ({:.1} mm after 0.25 s settling), held {held}",
+                slip * 1e3,
+                after * 1e3
+            );
+            assert!(
+                held && slip < 0.04,
+                "{id} closed for {close_s} s: held {held}, moved {:.1} mm",
+                slip * 1e3
+            );
         }
     }
 }
@@ -83,21 +115,35 @@ fn hold_test(obj: ObjectModel, speed: f64) -> (f64, bool) {
 
 #[test]
 fn closed_hand_holds_5cm_cube_and_6cm_cylinder_for_2s_base_still() {
-    for obj in [box_object("cube5", [0.05; 3], 0.10), cylinder_object("cyl6", 0.06, 0.12, 0.20)] {
+    for obj in [
+        box_object("cube5", [0.05; 3], 0.10),
+        cylinder_object("cyl6", 0.06, 0.12, 0.20),
+    ] {
         let id = obj.id.clone();
         let (slip, up) = hold_test(obj, 0.0);
         println!("{id}: slip {:.1} mm", slip * 1e3);
-        assert!(up && slip < 0.04, "{id}: held {up}, moved {:.1} mm in the palm frame over 2 s (limit 40 mm)", slip * 1e3);
+        assert!(
+            up && slip < 0.04,
+            "{id}: held {up}, moved {:.1} mm in the palm frame over 2 s (limit 40 mm)",
+            slip * 1e3
+        );
     }
 }
 
 #[test]
 fn closed_hand_holds_while_base_drives_at_0_65_m_s() {
-    for obj in [box_object("cube5", [0.05; 3], 0.10), cylinder_object("cyl6", 0.06, 0.12, 0.20)] {
+    for obj in [
+        box_object("cube5", [0.05; 3], 0.10),
+        cylinder_object("cyl6", 0.06, 0.12, 0.20),
+    ] {
         let id = obj.id.clone();
         let (slip, up) = hold_test(obj, 0.65);
         println!("{id} @0.65 m/s: slip {:.1} mm", slip * 1e3);
-        assert!(up && slip < 0.04, "{id}: held {up}, moved {:.1} mm in the palm frame at 0.65 m/s (limit 40 mm)", slip * 1e3);
+        assert!(
+            up && slip < 0.04,
+            "{id}: held {up}, moved {:.1} mm in the palm frame at 0.65 m/s (limit 40 mm)",
+            slip * 1e3
+        );
     }
 }
 
@@ -118,9 +164,15 @@ fn base_reaches_1_3_m_s_in_0_7_s() {
     }
     let t = t_reach.expect("base never reached 98 % of 1.3 m/s in 2 s");
     println!("time to 98 % of 1.3 m/s: {t:.3} s");
-    assert!((t - 0.7).abs() <= 0.05 + dt, "0 → 1.3 m/s took {t:.3} s, expected 0.7 ± 0.05 s");
+    assert!(
+        (t - 0.7).abs() <= 0.05 + dt,
+        "0 → 1.3 m/s took {t:.3} s, expected 0.7 ± 0.05 s"
+    );
     let v = env.base_forward_velocity();
-    assert!((v - 1.3).abs() < 0.02, "steady speed {v:.3} m/s, expected 1.3");
+    assert!(
+        (v - 1.3).abs() < 0.02,
+        "steady speed {v:.3} m/s, expected 1.3"
+    );
 }
 
 #[test]
@@ -134,7 +186,12 @@ fn joint_targets_move_no_faster_than_their_limits() {
         *v = 1.0;
     }
     let dt = env.config().control.policy_dt();
-    let mut prev_q: Vec<f64> = l.arm_qpos.iter().chain(l.hand_qpos.iter()).map(|&i| env.data().qpos()[i]).collect();
+    let mut prev_q: Vec<f64> = l
+        .arm_qpos
+        .iter()
+        .chain(l.hand_qpos.iter())
+        .map(|&i| env.data().qpos()[i])
+        .collect();
     let mut prev_t = *env.sent_commands();
     let mut max_arm: f64 = 0.0;
     let mut max_hand: f64 = 0.0;
@@ -150,17 +207,39 @@ fn joint_targets_move_no_faster_than_their_limits() {
             max_hand = max_hand.max((t.hand[i] - prev_t.hand[i]).abs() / dt);
         }
         prev_t = t;
-        let q: Vec<f64> = l.arm_qpos.iter().chain(l.hand_qpos.iter()).map(|&i| env.data().qpos()[i]).collect();
+        let q: Vec<f64> = l
+            .arm_qpos
+            .iter()
+            .chain(l.hand_qpos.iter())
+            .map(|&i| env.data().qpos()[i])
+            .collect();
         for (i, (a1, a0)) in q.iter().zip(&prev_q).enumerate() {
             let rate = (a1 - a0).abs() / dt;
             let lim = if i < 5 { 100f64 } else { 90f64 }.to_radians();
-            assert!(rate <= lim * 1.10, "joint {i} moved at {:.1} deg/s (limit {:.0} deg/s + 10 % tracking overshoot)", rate.to_degrees(), lim.to_degrees());
+            assert!(
+                rate <= lim * 1.10,
+                "joint {i} moved at {:.1} deg/s (limit {:.0} deg/s + 10 % tracking overshoot)",
+                rate.to_degrees(),
+                lim.to_degrees()
+            );
         }
         prev_q = q;
     }
-    println!("max target rates: arm {:.1} deg/s, hand {:.1} deg/s", max_arm.to_degrees(), max_hand.to_degrees());
-    assert!(max_arm <= 100f64.to_radians() + 1e-9 && max_arm > 90f64.to_radians(), "arm target rate {:.2} deg/s", max_arm.to_degrees());
-    assert!(max_hand <= 90f64.to_radians() + 1e-9 && max_hand > 80f64.to_radians(), "hand target rate {:.2} deg/s", max_hand.to_degrees());
+    println!(
+        "max target rates: arm {:.1} deg/s, hand {:.1} deg/s",
+        max_arm.to_degrees(),
+        max_hand.to_degrees()
+    );
+    assert!(
+        max_arm <= 100f64.to_radians() + 1e-9 && max_arm > 90f64.to_radians(),
+        "arm target rate {:.2} deg/s",
+        max_arm.to_degrees()
+    );
+    assert!(
+        max_hand <= 90f64.to_radians() + 1e-9 && max_hand > 80f64.to_radians(),
+        "hand target rate {:.2} deg/s",
+        max_hand.to_degrees()
+    );
 }
 
 /// The grid search that chose `POWER_GRASP` (run by hand; prints the best postures).
@@ -168,14 +247,35 @@ fn joint_targets_move_no_faster_than_their_limits() {
 #[ignore]
 fn search_grasp() {
     let mut res = vec![];
-    for cmc in [0.8, 1.2, 1.6, 2.0] { for axl in [0.0, 0.5, 1.0, 1.5] { for mcp in [0.0, 0.5, 1.0] { for ipl in [0.0, 0.6] { for sflex in [0.8, 1.1] {
-        let mut c = [0.0; 16];
-        for f in 0..3 { c[4 * f] = sflex; c[4 * f + 2] = sflex; c[4 * f + 3] = 0.7 * sflex; }
-        c[12..16].copy_from_slice(&[cmc, axl, mcp, ipl]);
-        let (a, ua) = hold_test_with(box_object("cube5", [0.05; 3], 0.10), 0.0, c);
-        let (b, ub) = hold_test_with(cylinder_object("cyl6", 0.06, 0.12, 0.20), 0.0, c);
-        res.push((a.max(b) + if ua && ub { 0.0 } else { 1.0 }, sflex, [cmc, axl, mcp, ipl], a, b));
-    }}}}}
+    for cmc in [0.8, 1.2, 1.6, 2.0] {
+        for axl in [0.0, 0.5, 1.0, 1.5] {
+            for mcp in [0.0, 0.5, 1.0] {
+                for ipl in [0.0, 0.6] {
+                    for sflex in [0.8, 1.1] {
+                        let mut c = [0.0; 16];
+                        for f in 0..3 {
+                            c[4 * f] = sflex;
+                            c[4 * f + 2] = sflex;
+                            c[4 * f + 3] = 0.7 * sflex;
+                        }
+                        c[12..16].copy_from_slice(&[cmc, axl, mcp, ipl]);
+                        let (a, ua) = hold_test_with(box_object("cube5", [0.05; 3], 0.10), 0.0, c);
+                        let (b, ub) =
+                            hold_test_with(cylinder_object("cyl6", 0.06, 0.12, 0.20), 0.0, c);
+                        res.push((
+                            a.max(b) + if ua && ub { 0.0 } else { 1.0 },
+                            sflex,
+                            [cmc, axl, mcp, ipl],
+                            a,
+                            b,
+                        ));
+                    }
+                }
+            }
+        }
+    }
     res.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap());
-    for r in res.iter().take(10) { println!("{r:?}"); }
+    for r in res.iter().take(10) {
+        println!("{r:?}");
+    }
 }

@@ -12,7 +12,11 @@ fn every_registered_env_steps_without_nan() {
         let n = env.num_envs();
         let mut obs = vec![0f32; n * env.obs_dim()];
         env.reset(11, &mut obs, &mut []);
-        assert!(obs.iter().all(|v| v.is_finite()), "{}: non-finite reset observation", spec.name);
+        assert!(
+            obs.iter().all(|v| v.is_finite()),
+            "{}: non-finite reset observation",
+            spec.name
+        );
         let mut out = StepOut::new(n, env.obs_dim(), 0);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
         let mut episodes = 0;
@@ -20,14 +24,28 @@ fn every_registered_env_steps_without_nan() {
             let actions: Vec<f32> = if k % 2 == 0 {
                 vec![0.0; n * env.act_dim()]
             } else {
-                (0..n * env.act_dim()).map(|_| rng.random_range(-1.0..=1.0)).collect()
+                (0..n * env.act_dim())
+                    .map(|_| rng.random_range(-1.0..=1.0))
+                    .collect()
             };
             env.step(&actions, &mut out);
-            assert!(out.obs.iter().all(|v| v.is_finite()), "{}: NaN observation at step {k}", spec.name);
-            assert!(out.reward.iter().all(|v| v.is_finite()), "{}: NaN reward at step {k}", spec.name);
+            assert!(
+                out.obs.iter().all(|v| v.is_finite()),
+                "{}: NaN observation at step {k}",
+                spec.name
+            );
+            assert!(
+                out.reward.iter().all(|v| v.is_finite()),
+                "{}: NaN reward at step {k}",
+                spec.name
+            );
             episodes += out.episodes.len();
         }
         // 100 steps at 15 Hz exceed the 6 s time limit: every env finished an episode.
-        assert!(episodes >= n, "{}: only {episodes} episodes ended in 100 steps", spec.name);
+        assert!(
+            episodes >= n,
+            "{}: only {episodes} episodes ended in 100 steps",
+            spec.name
+        );
     }
 }

@@ -9,12 +9,14 @@ use mujoco_rs::wrappers::mj_model::MjtObjBase;
 pub const ARM_JOINTS: [&str; 5] = ["j1", "j2", "j3", "j5", "j6"];
 /// LEAP joints in qpos/actuator order (FACTS §2.1).
 pub const HAND_JOINTS: [&str; 16] = [
-    "if_mcp", "if_rot", "if_pip", "if_dip", "mf_mcp", "mf_rot", "mf_pip", "mf_dip", "rf_mcp", "rf_rot",
-    "rf_pip", "rf_dip", "th_cmc", "th_axl", "th_mcp", "th_ipl",
+    "if_mcp", "if_rot", "if_pip", "if_dip", "mf_mcp", "mf_rot", "mf_pip", "mf_dip", "rf_mcp",
+    "rf_rot", "rf_pip", "rf_dip", "th_cmc", "th_axl", "th_mcp", "th_ipl",
 ];
 /// The 9 touch sensors: palm first, then (middle, distal) segments of index, middle, ring, thumb.
-pub const TOUCH_SENSORS: [&str; 9] =
-    ["t_palm", "t_if_md", "t_if_ds", "t_mf_md", "t_mf_ds", "t_rf_md", "t_rf_ds", "t_th_px", "t_th_ds"];
+pub const TOUCH_SENSORS: [&str; 9] = [
+    "t_palm", "t_if_md", "t_if_ds", "t_mf_md", "t_mf_ds", "t_rf_md", "t_rf_ds", "t_th_px",
+    "t_th_ds",
+];
 /// Fingertip sites (index, middle, ring, thumb).
 pub const TIP_SITES: [&str; 4] = ["if_tip", "mf_tip", "rf_tip", "th_tip"];
 
@@ -72,8 +74,10 @@ pub struct RobotLayout {
 }
 
 fn id(m: &MjModel, ty: MjtObjBase, name: &str) -> Result<usize> {
-    m.name_to_id(ty, name)
-        .ok_or_else(|| Error::Model { name: "scene".into(), msg: format!("missing {ty:?} `{name}`") })
+    m.name_to_id(ty, name).ok_or_else(|| Error::Model {
+        name: "scene".into(),
+        msg: format!("missing {ty:?} `{name}`"),
+    })
 }
 
 fn joint_adr(m: &MjModel, name: &str) -> Result<(usize, usize, [f64; 2])> {
@@ -142,7 +146,10 @@ impl RobotLayout {
         // SAFETY: body ids are < nbody.
         let mocap_table = unsafe { *f.body_mocapid.add(body_table) };
         if mocap_table < 0 {
-            return Err(Error::Model { name: "scene".into(), msg: "table must be a mocap body".into() });
+            return Err(Error::Model {
+                name: "scene".into(),
+                msg: "table must be a mocap body".into(),
+            });
         }
         let body_base = id(m, MjtObjBase::mjOBJ_BODY, "base")?;
         let body_arm_base = id(m, MjtObjBase::mjOBJ_BODY, "cr5_base")?;

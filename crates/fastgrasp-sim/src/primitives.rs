@@ -6,8 +6,6 @@ use fastgrasp_core::{Difficulty, OBJECT_GEOM_ATTRS, ObjectModel, Split};
 /// Display colour of the primitives.
 const RGBA: &str = r#"rgba="0.9 0.45 0.1 1""#;
 
-
-
 /// A box of full size `size` (m) and mass (kg).
 pub fn box_object(id: &str, size: [f64; 3], mass_kg: f64) -> ObjectModel {
     let h = [size[0] / 2.0, size[1] / 2.0, size[2] / 2.0];
@@ -69,8 +67,18 @@ fn box_mesh(h: [f64; 3]) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
         v.push([s(1) * h[0], s(2) * h[1], s(4) * h[2]]);
     }
     let f = vec![
-        [0, 2, 3], [0, 3, 1], [4, 5, 7], [4, 7, 6], [0, 1, 5], [0, 5, 4],
-        [2, 6, 7], [2, 7, 3], [0, 4, 6], [0, 6, 2], [1, 3, 7], [1, 7, 5],
+        [0, 2, 3],
+        [0, 3, 1],
+        [4, 5, 7],
+        [4, 7, 6],
+        [0, 1, 5],
+        [0, 5, 4],
+        [2, 6, 7],
+        [2, 7, 3],
+        [0, 4, 6],
+        [0, 6, 2],
+        [1, 3, 7],
+        [1, 7, 5],
     ];
     (v, f)
 }

@@ -28,7 +28,9 @@ fn hand_block(name: &str) -> Result<&'static str> {
 fn splice(xml: &str, name: &str, content: &str) -> Result<String> {
     let marker = format!("<!-- @{name} -->");
     if xml.matches(&marker).count() != 1 {
-        return Err(Error::Other(format!("robot template must contain marker {marker} exactly once")));
+        return Err(Error::Other(format!(
+            "robot template must contain marker {marker} exactly once"
+        )));
     }
     Ok(xml.replacen(&marker, content, 1))
 }
@@ -36,7 +38,12 @@ fn splice(xml: &str, name: &str, content: &str) -> Result<String> {
 /// The robot MJCF with the hand spliced in and the scene markers left in place.
 pub fn robot_xml() -> Result<String> {
     let mut xml = ROBOT_TEMPLATE_XML.to_string();
-    for block in ["hand-defaults", "hand-body", "hand-actuators", "hand-sensors"] {
+    for block in [
+        "hand-defaults",
+        "hand-body",
+        "hand-actuators",
+        "hand-sensors",
+    ] {
         xml = splice(&xml, block, hand_block(block)?)?;
     }
     Ok(xml)
@@ -58,7 +65,11 @@ pub struct TableGeometry {
 
 impl Default for TableGeometry {
     fn default() -> Self {
-        TableGeometry { half_x: 0.40, half_y: 0.25, depth: 1.5 }
+        TableGeometry {
+            half_x: 0.40,
+            half_y: 0.25,
+            depth: 1.5,
+        }
     }
 }
 
@@ -86,8 +97,18 @@ pub fn scene_xml(object: &ObjectModel, table: &TableGeometry) -> Result<String> 
 
 /// Reject objects that would make MuJoCo abort or misbehave (names, mass, sizes).
 pub fn validate_object(object: &ObjectModel) -> Result<()> {
-    let bad = |msg: &str| Err(Error::config(format!("object `{}`", object.id), msg.to_string()));
-    if object.id.is_empty() || !object.id.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
+    let bad = |msg: &str| {
+        Err(Error::config(
+            format!("object `{}`", object.id),
+            msg.to_string(),
+        ))
+    };
+    if object.id.is_empty()
+        || !object
+            .id
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+    {
         return bad("id must be non-empty ASCII letters, digits, '_' or '-'");
     }
     if !(object.mass_kg.is_finite() && object.mass_kg > 0.0) {

@@ -33,20 +33,30 @@ pub fn render_views<M: ModelType>(
         .width(w)
         .height(h)
         .build(model)
-        .map_err(|e| Error::Other(format!("renderer (EGL/OpenGL) unavailable: {e:?}; install libegl1 and libgl1-mesa-dri")))?;
+        .map_err(|e| {
+            Error::Other(format!(
+                "renderer (EGL/OpenGL) unavailable: {e:?}; install libegl1 and libgl1-mesa-dri"
+            ))
+        })?;
     let (w, h) = (w as usize, h as usize);
     let mut canvas = vec![0u8; w * views.len() * h * 3];
     for (k, v) in views.iter().enumerate() {
-        let mut cam = MjvCamera::default();
-        cam.type_ = MjtCamera::mjCAMERA_FREE as i32;
-        cam.lookat = v.lookat;
-        cam.distance = v.distance;
-        cam.azimuth = v.azimuth;
-        cam.elevation = v.elevation;
+        let cam = MjvCamera {
+            type_: MjtCamera::mjCAMERA_FREE as i32,
+            lookat: v.lookat,
+            distance: v.distance,
+            azimuth: v.azimuth,
+            elevation: v.elevation,
+            ..Default::default()
+        };
         r.set_camera(cam);
-        r.sync_data(data).map_err(|e| Error::Other(format!("render sync: {e:?}")))?;
-        r.render().map_err(|e| Error::Other(format!("render: {e:?}")))?;
-        let rgb = r.rgb_flat().ok_or_else(|| Error::Other("renderer returned no RGB".into()))?;
+        r.sync_data(data)
+            .map_err(|e| Error::Other(format!("render sync: {e:?}")))?;
+        r.render()
+            .map_err(|e| Error::Other(format!("render: {e:?}")))?;
+        let rgb = r
+            .rgb_flat()
+            .ok_or_else(|| Error::Other("renderer returned no RGB".into()))?;
         for row in 0..h {
             let src = &rgb[row * w * 3..(row + 1) * w * 3];
             let dst = (row * w * views.len() + k * w) * 3;
@@ -56,11 +66,18 @@ pub fn render_views<M: ModelType>(
     let tmp = out.with_extension("png.tmp");
     {
         let f = std::fs::File::create(&tmp).map_err(|e| Error::io(&tmp, e))?;
-        let mut enc = png::Encoder::new(std::io::BufWriter::new(f), (w * views.len()) as u32, h as u32);
+        let mut enc = png::Encoder::new(
+            std::io::BufWriter::new(f),
+            (w * views.len()) as u32,
+            h as u32,
+        );
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
-        let mut wr = enc.write_header().map_err(|e| Error::Other(format!("png: {e}")))?;
-        wr.write_image_data(&canvas).map_err(|e| Error::Other(format!("png: {e}")))?;
+        let mut wr = enc
+            .write_header()
+            .map_err(|e| Error::Other(format!("png: {e}")))?;
+        wr.write_image_data(&canvas)
+            .map_err(|e| Error::Other(format!("png: {e}")))?;
     }
     std::fs::rename(&tmp, out).map_err(|e| Error::io(out, e))?;
     Ok(())

@@ -29,14 +29,21 @@ fn leap_fingertips_at_q0_match_facts_within_0_1_mm() {
         let s = m.name_to_id(MjtObjBase::mjOBJ_SITE, site).unwrap();
         let p = in_frame(&d, palm, d.site_xpos()[s]);
         for k in 0..3 {
-            assert!((p[k] - e[k]).abs() < 1e-4, "{site}: {p:?} vs FACTS {e:?} (m)");
+            assert!(
+                (p[k] - e[k]).abs() < 1e-4,
+                "{site}: {p:?} vs FACTS {e:?} (m)"
+            );
         }
     }
 }
 
 #[test]
 fn cr5_flange_with_q2_and_q4_at_minus_90_deg_matches_facts() {
-    let xml = scene_xml(&primitives::box_object("c", [0.05; 3], 0.1), &TableGeometry::default()).unwrap();
+    let xml = scene_xml(
+        &primitives::box_object("c", [0.05; 3], 0.1),
+        &TableGeometry::default(),
+    )
+    .unwrap();
     let m = MjModel::from_xml_string(&xml).unwrap();
     let mut d = MjData::new(&m);
     let layout = RobotLayout::new(&m).unwrap();
@@ -46,10 +53,16 @@ fn cr5_flange_with_q2_and_q4_at_minus_90_deg_matches_facts() {
     let p = in_frame(&d, layout.body_arm_base, flange);
     let e = [0.784, -0.246, 0.031];
     for k in 0..3 {
-        assert!((p[k] - e[k]).abs() < 1e-3, "flange {p:?} vs FACTS {e:?} (m)");
+        assert!(
+            (p[k] - e[k]).abs() < 1e-3,
+            "flange {p:?} vs FACTS {e:?} (m)"
+        );
     }
     // The arm at home does not touch the base or itself.
-    for (i, q) in [std::f64::consts::PI, 0.4, -1.6, 0.0, std::f64::consts::PI].iter().enumerate() {
+    for (i, q) in [std::f64::consts::PI, 0.4, -1.6, 0.0, std::f64::consts::PI]
+        .iter()
+        .enumerate()
+    {
         d.qpos_mut()[layout.arm_qpos[i]] = *q;
     }
     d.forward();
