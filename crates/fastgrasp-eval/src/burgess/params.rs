@@ -1,0 +1,100 @@
+//! Parameters of the Burgess et al. baseline (documented units, TOML-loadable, `Default`).
+
+use serde::{Deserialize, Serialize};
+
+/// The reactive whole-body controller's gains, weights, limits and grasp trigger.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BurgessParams {
+    /// Position gain of the end-effector task ν_p = k_p·e_p (1/s).
+    pub k_pos: f64,
+    /// Orientation gain ν_ω = k_r·e_r (1/s); e_r is the axis-angle error to the level side grasp.
+    pub k_rot: f64,
+    /// Largest commanded lateral/vertical ee speed (m/s).
+    pub max_ee_speed: f64,
+    /// Largest commanded ee angular speed (rad/s).
+    pub max_ee_rot_speed: f64,
+    /// Nominal base forward speed as a fraction of `robot.max_forward_speed`.
+    pub base_speed_fraction: f64,
+    /// Lowest base forward speed as a fraction of `robot.max_forward_speed` (the base keeps moving).
+    pub base_min_fraction: f64,
+    /// Weight of (v_f − v_nominal)² (s²/m²).
+    pub w_base_speed: f64,
+    /// Weight of ω² (s²/rad²).
+    pub w_yaw: f64,
+    /// Weight of each q̇² (s²/rad²).
+    pub w_joint: f64,
+    /// Slack weights of the linear (x, y, z) and angular task rows.
+    pub w_slack_pos: f64,
+    pub w_slack_rot: f64,
+    /// Manipulability gain λ_m: linear cost −λ_m ∇m (NEO's manipulability term).
+    pub manipulability_gain: f64,
+    /// Arm joint speed limit as a fraction of `robot.arm_max_deg_s`.
+    pub joint_speed_fraction: f64,
+    /// Joint-limit damper: influence distance ρ_i and stop distance ρ_s (rad), gain ξ (1/s).
+    pub damper_influence: f64,
+    pub damper_stop: f64,
+    pub damper_gain: f64,
+    /// Lowest allowed grasp-point height above the table top (m; the ring fingertip hangs
+    /// ≈ 6 cm below it in the level side grasp) and its damper gain (1/s).
+    pub palm_table_clearance: f64,
+    pub table_damper_gain: f64,
+    /// Pre-grasp stand-off: grasp point this far on the robot side (−y) of the object point (m).
+    pub pregrasp_standoff: f64,
+    /// Grasp offset: final grasp-point distance on the robot side of the object point (m).
+    pub grasp_offset: f64,
+    /// Switch from pre-grasp to grasp target when the grasp point is within this distance of the
+    /// pre-grasp point in the x–z plane (m).
+    pub pregrasp_switch: f64,
+    /// Close the hand when the grasp point is within this distance of the object point (m),
+    /// or when any touch sensor fires.
+    pub close_distance: f64,
+    /// After the close trigger, keep tracking the object this long before lifting (s).
+    pub close_track_s: f64,
+    /// Lift height of the palm above its height at the trigger (m).
+    pub lift_height: f64,
+    /// Closing posture (rad, LEAP order); default `fastgrasp_env::hand_posture::POWER_GRASP`.
+    pub close_posture: [f64; 16],
+    /// Open pre-shape (rad, LEAP order).
+    pub preshape: [f64; 16],
+}
+
+impl Default for BurgessParams {
+    fn default() -> Self {
+        BurgessParams {
+            k_pos: 4.0,
+            k_rot: 2.0,
+            max_ee_speed: 0.8,
+            max_ee_rot_speed: 1.0,
+            base_speed_fraction: 1.0,
+            base_min_fraction: 0.5,
+            w_base_speed: 10.0,
+            w_yaw: 10.0,
+            w_joint: 0.05,
+            w_slack_pos: 200.0,
+            w_slack_rot: 5.0,
+            manipulability_gain: 0.01,
+            joint_speed_fraction: 0.95,
+            damper_influence: 0.3,
+            damper_stop: 0.05,
+            damper_gain: 1.0,
+            palm_table_clearance: 0.105,
+            table_damper_gain: 2.0,
+            pregrasp_standoff: 0.12,
+            grasp_offset: 0.045,
+            pregrasp_switch: 0.25,
+            close_distance: 0.08,
+            close_track_s: 0.3,
+            lift_height: 0.15,
+            close_posture: fastgrasp_env::hand_posture::POWER_GRASP,
+            preshape: [0.0; 16],
+        }
+    }
+}
+
+impl BurgessParams {
+    /// Parse TOML (every key optional).
+    pub fn from_toml_str(s: &str) -> Result<Self, String> {
+        toml::from_str(s).map_err(|e| e.to_string())
+    }
+}

@@ -1,0 +1,23 @@
+//! FastGrasp evaluation (paper §V-A Evaluation Metric, Table I): the [`Controller`] interface,
+//! the harness (trials × held-out objects → S.R. and HO.D. with 95 % intervals), shards and
+//! their bit-identical merge, Table I reports, and the Burgess et al. reactive QP baseline.
+
+pub mod burgess;
+pub mod controller;
+pub mod harness;
+pub mod objects;
+pub mod report;
+pub mod shard;
+pub mod shard_file;
+pub mod simple;
+pub mod stats;
+pub mod tables;
+pub mod trial;
+
+pub use controller::{Controller, ControllerFactory, EpisodeContext, PointCloudKind, StateView};
+pub use harness::{EvalSpec, ShardRun, merge_dirs, report_of, run_header, run_shard};
+pub use report::{GroupResult, ObjectInfo, ObjectResult, Report};
+pub use shard::ShardSpec;
+pub use shard_file::{RunHeader, ShardFile};
+pub use stats::{BootstrapConfig, wilson};
+pub use trial::TrialRecord;

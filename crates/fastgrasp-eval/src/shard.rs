@@ -1,0 +1,85 @@
+//! Deterministic slices of an evaluation: shard `i/N` owns the global trials with
+//! `trial % N == i` (interleaved, so every shard sees every object and takes about the same
+//! time). A trial's outcome depends only on its id, so the union of all shards is the
+//! unsharded run.
+
+/// Shard `index` of `count` (0-based index).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct ShardSpec {
+    pub index: u32,
+    pub count: u32,
+}
+
+impl Default for ShardSpec {
+    /// The whole run: shard 0/1.
+    fn default() -> Self {
+        ShardSpec { index: 0, count: 1 }
+    }
+}
+
+impl ShardSpec {
+    /// Parse `"i/N"` with 0 ≤ i < N.
+    pub fn parse(s: &str) -> Result<Self, String> {
+        let (a, b) = s
+            .split_once('/')
+            .ok_or_else(|| format!("--shard `{s}`: expected i/N, e.g. 0/8"))?;
+        let index: u32 = a
+            .trim()
+            .parse()
+            .map_err(|_| format!("--shard `{s}`: i is not a number"))?;
+        let count: u32 = b
+            .trim()
+            .parse()
+            .map_err(|_| format!("--shard `{s}`: N is not a number"))?;
+        if count == 0 || index >= count {
+            return Err(format!(
+                "--shard `{s}`: need 0 <= i < N (shards are 0-based: 0/{count} .. {}/{count})",
+                count.max(1) - 1
+            ));
+        }
+        Ok(ShardSpec { index, count })
+    }
+
+    /// The global trial ids of this shard, ascending, out of `total` trials.
+    pub fn trials(&self, total: u64) -> Vec<u64> {
+        (self.index as u64..total)
+            .step_by(self.count as usize)
+            .collect()
+    }
+
+    /// File name of this shard's result.
+    pub fn file_name(&self) -> String {
+        format!("shard-{:04}-of-{:04}.json", self.index, self.count)
+    }
+}
+
+impl std::fmt::Display for ShardSpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shards_partition_the_trials() {
+        let total = 103;
+        let mut all: Vec<u64> = (0..5)
+            .flat_map(|i| ShardSpec { index: i, count: 5 }.trials(total))
+            .collect();
+        all.sort();
+        assert_eq!(
+            all,
+            (0..total).collect::<Vec<_>>(),
+            "5 shards cover trials 0..103 exactly once"
+        );
+        assert_eq!(
+            ShardSpec::parse("2/8"),
+            Ok(ShardSpec { index: 2, count: 8 })
+        );
+        assert!(ShardSpec::parse("8/8").is_err());
+        assert!(ShardSpec::parse("1").is_err());
+    }
+}

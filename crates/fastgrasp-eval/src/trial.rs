@@ -1,0 +1,110 @@
+//! One evaluation trial: a fresh env for (object, trial k) whose RNG streams depend only on
+//! the run seed and the global trial id, so a trial's outcome never depends on which shard or
+//! thread ran it. Records the env's success and HO.D. detectors' verdict (paper §V-A).
+
+use std::sync::Arc;
+
+use fastgrasp_core::{SeedStream, seeded_rng};
+use fastgrasp_env::{
+    EnvConfig, FastGraspEnv, GuidanceProvider, ModelBank, OBS_DIM, ObjectSchedule,
+};
+use rand::RngExt;
+
+use crate::controller::{ControllerFactory, EpisodeContext, PointCloudKind, StateView};
+
+/// The outcome of one trial, as stored in shard files.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TrialRecord {
+    /// Global trial id = object index × trials per object + k.
+    pub trial: u64,
+    /// Index of the object in the evaluated set.
+    pub object: usize,
+    /// Trial number k of this object (0-based).
+    pub k: u32,
+    /// Held for the hold duration (paper §V-A S.R.).
+    pub success: bool,
+    /// Why the episode ended (`success`, `collision`, `drop`, `diverged`, `time_limit`).
+    pub reason: String,
+    /// Collision detail (`"hand-table"`, ...), empty otherwise.
+    pub detail: String,
+    /// Policy steps.
+    pub length: u32,
+    /// HO.D. (cm) from first hand contact to the end; `None` without contact.
+    pub hod_cm: Option<f64>,
+    /// Whether any action component was non-finite (a controller bug; the env zeroes it).
+    pub nan_action: bool,
+}
+
+/// Everything a trial needs, shared by all trials of a run.
+pub struct TrialRunner<'a> {
+    pub env_config: Arc<EnvConfig>,
+    pub bank: Arc<ModelBank>,
+    pub guidance: Arc<dyn GuidanceProvider>,
+    pub factory: &'a dyn ControllerFactory,
+    pub point_cloud: PointCloudKind,
+    pub seed: u64,
+    pub trials_per_object: u32,
+}
+
+impl TrialRunner<'_> {
+    /// The controller seed of trial `trial` (independent of sharding).
+    pub fn controller_seed(&self, trial: u64) -> u64 {
+        seeded_rng(self.seed, SeedStream::Policy, trial).random()
+    }
+
+    /// Run global trial `trial` to the end of its episode.
+    pub fn run(&self, trial: u64) -> fastgrasp_core::Result<TrialRecord> {
+        let per = self.trials_per_object.max(1) as u64;
+        let object = (trial / per) as usize;
+        let k = (trial % per) as u32;
+        let mut env = FastGraspEnv::new(
+            self.env_config.clone(),
+            self.bank.clone(),
+            self.guidance.clone(),
+            trial as usize,
+            self.seed,
+            ObjectSchedule::Fixed(object),
+        );
+        let mut obs = vec![0f32; OBS_DIM];
+        env.reset(&mut obs)?;
+        let mut ctl = self.factory.make();
+        let guidance = *env.guidance();
+        {
+            let ctx = EpisodeContext {
+                trial,
+                seed: self.controller_seed(trial),
+                object: self.bank.object(object),
+                env_config: &self.env_config,
+                guidance: &guidance,
+                point_cloud: self.point_cloud,
+                state: StateView::new(&env),
+            };
+            ctl.reset(&ctx);
+        }
+        let max_steps = (self.env_config.episode.time_limit_s / self.env_config.control.policy_dt())
+            .ceil() as u32
+            + 2;
+        let mut nan_action = false;
+        for _ in 0..max_steps {
+            let a = ctl.act(&obs, &StateView::new(&env));
+            nan_action |= a.iter().any(|v| !v.is_finite());
+            if env.step(&a, &mut obs).end.is_some() {
+                let s = env.last_summary().expect("an ended episode has a summary");
+                return Ok(TrialRecord {
+                    trial,
+                    object,
+                    k,
+                    success: s.success,
+                    reason: s.reason.as_str().to_string(),
+                    detail: s.detail.clone(),
+                    length: s.length,
+                    hod_cm: s.hod_cm,
+                    nan_action,
+                });
+            }
+        }
+        Err(fastgrasp_core::Error::Other(format!(
+            "trial {trial}: episode did not end within {max_steps} steps"
+        )))
+    }
+}

@@ -1,0 +1,200 @@
+//! The harness on the four primitives with short (1.5 s) episodes: merging 3 shards gives the
+//! unsharded report bit for bit; a cut-off shard file is detected and redone, an unfinished
+//! one is resumed, both ending equal to the uninterrupted run; the Burgess controller
+//! finishes episodes with finite actions and no QP failure storm.
+
+use std::sync::Arc;
+
+use fastgrasp_env::{EnvConfig, HeuristicGuidance};
+use fastgrasp_eval::burgess::BurgessFactory;
+use fastgrasp_eval::simple::RandomFactory;
+use fastgrasp_eval::*;
+
+fn spec(trials: u32) -> EvalSpec {
+    let mut env_config = EnvConfig::default();
+    env_config.episode.time_limit_s = 1.5;
+    EvalSpec {
+        env_config,
+        objects: fastgrasp_sim::primitives::default_primitives(),
+        objects_source: "primitives".into(),
+        trials_per_object: trials,
+        seed: 11,
+        point_cloud: PointCloudKind::Full,
+        bootstrap: BootstrapConfig {
+            resamples: 200,
+            coverage: 0.95,
+        },
+        threads: 2,
+        checkpoint_every: 2,
+    }
+}
+
+fn run(spec: &EvalSpec, shard: ShardSpec, out: Option<&std::path::Path>) -> ShardRun {
+    run_shard(
+        spec,
+        &RandomFactory,
+        Arc::new(HeuristicGuidance),
+        shard,
+        out,
+        &|_, _| {},
+    )
+    .unwrap()
+}
+
+#[test]
+fn merged_shards_equal_the_unsharded_run_bit_for_bit() {
+    let s = spec(2);
+    let whole = run(&s, ShardSpec::default(), None);
+    let rep_whole = report_of(&whole.file.header, &whole.file.trials);
+    assert_eq!(rep_whole.trials, 8, "4 objects × 2 trials");
+    let dir = tempfile::tempdir().unwrap();
+    for i in 0..3 {
+        run(&s, ShardSpec { index: i, count: 3 }, Some(dir.path()));
+    }
+    let (_, merged) = merge_dirs(&[dir.path().to_path_buf()]).unwrap();
+    let a = serde_json::to_string(&rep_whole).unwrap();
+    let b = serde_json::to_string(&merged).unwrap();
+    assert_eq!(a, b, "merged report differs from the unsharded one");
+    assert_eq!(
+        whole.file.trials,
+        {
+            let mut t: Vec<TrialRecord> = Vec::new();
+            t.extend(
+                ShardFile::load(
+                    &dir.path()
+                        .join(ShardSpec { index: 0, count: 3 }.file_name()),
+                )
+                .unwrap()
+                .trials,
+            );
+            t.extend(
+                ShardFile::load(
+                    &dir.path()
+                        .join(ShardSpec { index: 1, count: 3 }.file_name()),
+                )
+                .unwrap()
+                .trials,
+            );
+            t.extend(
+                ShardFile::load(
+                    &dir.path()
+                        .join(ShardSpec { index: 2, count: 3 }.file_name()),
+                )
+                .unwrap()
+                .trials,
+            );
+            t.sort_by_key(|r| r.trial);
+            t
+        },
+        "every trial record (f64 HO.D. included) survives the files bit for bit"
+    );
+    // A missing shard is refused.
+    std::fs::remove_file(
+        dir.path()
+            .join(ShardSpec { index: 1, count: 3 }.file_name()),
+    )
+    .unwrap();
+    let err = merge_dirs(&[dir.path().to_path_buf()])
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("missing shards: 1/3"), "{err}");
+}
+
+#[test]
+fn killed_shards_are_detected_and_resumed() {
+    let s = spec(2);
+    let shard = ShardSpec { index: 0, count: 2 };
+    let dir = tempfile::tempdir().unwrap();
+    let first = run(&s, shard, Some(dir.path()));
+    assert_eq!((first.ran, first.resumed), (4, 0));
+    let path = first.path.clone().unwrap();
+    let full = std::fs::read(&path).unwrap();
+
+    // A file cut off mid-write (a kill during a non-atomic copy): detected, shard redone.
+    std::fs::write(&path, &full[..full.len() / 2]).unwrap();
+    assert!(
+        ShardFile::load(&path).is_err(),
+        "a truncated shard file must not load"
+    );
+    let redo = run(&s, shard, Some(dir.path()));
+    assert!(redo.note.is_some(), "the cut-off file is reported");
+    assert_eq!(
+        (redo.ran, redo.resumed),
+        (4, 0),
+        "all 4 trials of the shard rerun"
+    );
+    assert_eq!(redo.file, first.file);
+
+    // An unfinished checkpoint (killed between chunks): the finished trials are kept.
+    let mut partial = first.file.clone();
+    partial.trials.truncate(1);
+    partial.complete = false;
+    partial.save(&path).unwrap();
+    let resumed = run(&s, shard, Some(dir.path()));
+    assert_eq!(
+        (resumed.ran, resumed.resumed),
+        (3, 1),
+        "1 trial resumed, 3 run"
+    );
+    assert_eq!(
+        resumed.file, first.file,
+        "resumed shard equals the uninterrupted one"
+    );
+
+    // A finished file is reused without running anything.
+    let again = run(&s, shard, Some(dir.path()));
+    assert_eq!((again.ran, again.resumed), (0, 4));
+
+    // A different run into the same folder is refused rather than mixed in.
+    let mut other = s.clone();
+    other.seed = 12;
+    let err = run_shard(
+        &other,
+        &RandomFactory,
+        Arc::new(HeuristicGuidance),
+        shard,
+        Some(dir.path()),
+        &|_, _| {},
+    );
+    assert!(
+        err.is_err(),
+        "a shard of another seed must not resume this file"
+    );
+}
+
+#[test]
+fn burgess_finishes_episodes_with_finite_actions() {
+    let mut s = spec(1);
+    s.env_config.episode.time_limit_s = 4.0;
+    let r = run_shard(
+        &s,
+        &BurgessFactory::default(),
+        Arc::new(HeuristicGuidance),
+        ShardSpec::default(),
+        None,
+        &|_, _| {},
+    )
+    .unwrap();
+    assert_eq!(r.file.trials.len(), 4);
+    for t in &r.file.trials {
+        println!(
+            "object {} → {} after {} steps (hod {:?})",
+            t.object, t.reason, t.length, t.hod_cm
+        );
+        assert!(!t.nan_action, "trial {}: non-finite action", t.trial);
+        assert_ne!(
+            t.reason, "diverged",
+            "trial {}: simulation diverged",
+            t.trial
+        );
+        // The base drives at up to 1.3 m/s: the object (2.0–2.4 m ahead) is reached after
+        // ≈ 2 s, so no episode ends before 20 policy steps.
+        assert!(
+            t.length >= 20,
+            "trial {} ended after {} steps ({})",
+            t.trial,
+            t.length,
+            t.reason
+        );
+    }
+}
