@@ -3,8 +3,9 @@
 //!
 //! Each slice first copies every env's MuJoCo state and records the controls the env sends at
 //! every MuJoCo step; the raw loop then replays exactly those controls on the copies with bare
-//! `mj_step` (same model, same substeps, same trajectory) and no env logic (no action decoding,
-//! rate limiting, contacts, observations, rewards or resets).
+//! `mj_step` (same model, same substeps, same trajectory, the same one-batch-per-policy-step
+//! structure) and no env logic (no action decoding, rate limiting, contacts, observations,
+//! rewards or resets).
 
 use std::time::{Duration, Instant};
 
@@ -45,6 +46,7 @@ pub fn bench(env: &mut VecFastGrasp, threads: usize, seconds: f64, seed: u64) ->
     let mut rng = seeded_rng(seed, SeedStream::Policy, 0);
     let cfg = env.envs()[0].config().clone();
     let mj_per_policy = cfg.control.decimation * cfg.control.substeps;
+    let nu = env.envs()[0].data().ctrl().len();
     let actions: Vec<Vec<f32>> = (0..64)
         .map(|_| {
             (0..n * ACT_DIM)
@@ -88,25 +90,24 @@ pub fn bench(env: &mut VecFastGrasp, threads: usize, seconds: f64, seed: u64) ->
             .iter_mut()
             .map(|e| e.record_ctrl(None).unwrap_or_default())
             .collect();
-        // Raw slice: bare mj_step replaying the recorded controls.
+        // Raw slice: bare mj_step replaying the recorded controls, one policy step at a time
+        // across all envs (the same batch structure as the env, without its logic).
         let t0 = Instant::now();
+        let per_step = nu * mj_per_policy as usize;
         env.install(|| {
-            raw.par_iter_mut()
-                .zip(records.par_iter())
-                .for_each(|(d, rec)| {
-                    let nu = d.ctrl().len();
-                    for c in rec.chunks_exact(nu) {
+            for k in 0..steps as usize {
+                raw.par_iter_mut().zip(records.par_iter()).for_each(|(d, rec)| {
+                    // An episode cut short (divergence) recorded fewer steps.
+                    let chunk = rec.get(k * per_step..(k + 1) * per_step).unwrap_or(&[]);
+                    for c in chunk.chunks_exact(nu) {
                         d.ctrl_mut().copy_from_slice(c);
                         d.step();
                     }
-                })
+                });
+            }
         });
         t_raw += t0.elapsed();
-        s_raw += records
-            .iter()
-            .map(|r| (r.len() / raw[0].ctrl().len()) as u64)
-            .sum::<u64>()
-            / mj_per_policy as u64;
+        s_raw += records.iter().map(|r| (r.len() / per_step) as u64).sum::<u64>();
     }
     let pe = s_env as f64 / t_env.as_secs_f64();
     let pr = s_raw as f64 / t_raw.as_secs_f64();
