@@ -19,7 +19,18 @@ pub fn wilson(k: u64, n: u64, z: f64) -> [f64; 2] {
     let denom = 1.0 + z2 / n_f;
     let centre = (p + z2 / (2.0 * n_f)) / denom;
     let half = z / denom * (p * (1.0 - p) / n_f + z2 / (4.0 * n_f * n_f)).sqrt();
-    [(centre - half).max(0.0), (centre + half).min(1.0)]
+    // Exact bounds at the ends (the formula gives 0 and 1 only up to rounding).
+    let lo = if k == 0 {
+        0.0
+    } else {
+        (centre - half).max(0.0)
+    };
+    let hi = if k >= n {
+        1.0
+    } else {
+        (centre + half).min(1.0)
+    };
+    [lo, hi]
 }
 
 /// Bootstrap parameters (resampling the objects with replacement).

@@ -29,6 +29,8 @@ enum Command {
     Ppo(cmd::ppo::Args),
     /// Object library: generate the set, import meshes, write point clouds.
     Objects(cmd::objects::Args),
+    /// Evaluation: trials × held-out objects → S.R. and HO.D. with intervals; `eval merge` for shards.
+    Eval(cmd::eval::Args),
 }
 
 fn main() {
@@ -41,6 +43,7 @@ fn main() {
         Command::Select(a) => cmd::grasp::run_select(a),
         Command::Ppo(a) => cmd::ppo::run(a),
         Command::Objects(a) => cmd::objects::run(a),
+        Command::Eval(a) => cmd::eval::run(a),
     };
     match result {
         Ok(out) => cmd::emit(&out),

@@ -84,7 +84,7 @@ impl Default for BurgessParams {
             grasp_offset: 0.045,
             pregrasp_switch: 0.25,
             close_distance: 0.08,
-            close_track_s: 0.3,
+            close_track_s: 0.7,
             lift_height: 0.15,
             close_posture: fastgrasp_env::hand_posture::POWER_GRASP,
             preshape: [0.0; 16],

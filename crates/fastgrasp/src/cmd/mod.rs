@@ -4,6 +4,7 @@ pub mod grasp;
 pub mod objects;
 pub mod ppo;
 pub mod demo;
+pub mod eval;
 pub mod sim;
 
 /// What a subcommand returns: a human summary (stderr) and the JSON object (last stdout line).

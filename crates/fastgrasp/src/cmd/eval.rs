@@ -1,0 +1,237 @@
+//! `fastgrasp eval`: N trials per held-out object with one controller → per-object and
+//! easy / hard / average S.R. and HO.D. with 95 % intervals (paper §V-A, Table I), as JSON,
+//! Markdown and CSV. `--shard i/N` runs a deterministic slice (resumable from its file in
+//! `--out`); `fastgrasp eval merge DIR...` combines the shards bit-identically to an
+//! unsharded run (docs/eval.md).
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::Context;
+use fastgrasp_env::HeuristicGuidance;
+use fastgrasp_eval::burgess::{BurgessFactory, BurgessParams};
+use fastgrasp_eval::simple::{RandomFactory, ZeroFactory};
+use fastgrasp_eval::tables::{per_object_csv, table1_csv, table1_markdown};
+use fastgrasp_eval::{
+    BootstrapConfig, ControllerFactory, EvalSpec, PointCloudKind, Report, ShardSpec, merge_dirs, report_of, run_shard,
+};
+use serde_json::json;
+
+use super::Output;
+
+#[derive(clap::Args, Debug)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct Args {
+    #[command(subcommand)]
+    pub command: Option<EvalCommand>,
+    #[command(flatten)]
+    pub run: RunArgs,
+}
+
+#[derive(clap::Subcommand, Debug)]
+pub enum EvalCommand {
+    /// Merge the shard files of one run (every shard-*.json in the folders) into its report.
+    Merge {
+        /// Folders (or files) holding shard-*.json.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Where to write report.json, table1.md, table1.csv, per_object.csv (default: the first folder).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(clap::Args, Debug)]
+pub struct RunArgs {
+    /// burgess (the reactive QP baseline) | zero | random.
+    #[arg(long, default_value = "burgess")]
+    pub controller: String,
+    /// Checkpoint folder of a learned policy (none is loadable yet: see docs/eval.md).
+    #[arg(long)]
+    pub ckpt: Option<PathBuf>,
+    /// test (60 easy + 36 hard held-out objects of the default library) | primitives | a set folder.
+    #[arg(long, default_value = "test")]
+    pub objects: String,
+    #[arg(long, default_value_t = 5)]
+    pub trials_per_object: u32,
+    /// Point cloud given to the method's perception: full | partial.
+    #[arg(long, default_value = "full")]
+    pub pc: String,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Run shard i of N (0-based), e.g. 3/10.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// Output folder: the shard file (resumed if present) and, for a whole run, the tables.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Env config TOML (default: built-in defaults = configs/env.toml).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Burgess parameters TOML (every key optional; default: BurgessParams::default()).
+    #[arg(long)]
+    pub burgess_config: Option<PathBuf>,
+    /// Override robot.max_forward_speed (m/s), e.g. 0.65 for the paper's reduced speed.
+    #[arg(long)]
+    pub max_forward_speed: Option<f64>,
+    /// Override robot.max_yaw_rate (rad/s).
+    #[arg(long)]
+    pub max_yaw_rate: Option<f64>,
+    /// Worker threads (0 = all cores).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Object library seed for `--objects test`.
+    #[arg(long, default_value_t = 0)]
+    pub library_seed: u64,
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(a: Args) -> anyhow::Result<Output> {
+    match a.command {
+        Some(EvalCommand::Merge { dirs, out, json }) => merge(&dirs, out, json),
+        None => run_eval(a.run),
+    }
+}
+
+fn factory(a: &RunArgs) -> anyhow::Result<Box<dyn ControllerFactory>> {
+    if let Some(c) = &a.ckpt {
+        anyhow::bail!(
+            "--ckpt {}: no learned-policy loader is registered yet; learned policies plug in by implementing fastgrasp_eval::Controller (docs/eval.md). Use --controller burgess|zero|random",
+            c.display()
+        );
+    }
+    Ok(match a.controller.as_str() {
+        "burgess" => {
+            let params = match &a.burgess_config {
+                Some(p) => {
+                    let s = std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
+                    BurgessParams::from_toml_str(&s).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?
+                }
+                None => BurgessParams::default(),
+            };
+            Box::new(BurgessFactory { params })
+        }
+        "zero" => Box::new(ZeroFactory),
+        "random" => Box::new(RandomFactory),
+        other => anyhow::bail!("unknown --controller `{other}`: use burgess, zero or random"),
+    })
+}
+
+fn write_tables(dir: &Path, r: &Report) -> anyhow::Result<Vec<PathBuf>> {
+    let files = [
+        ("report.json", serde_json::to_string_pretty(r)?),
+        ("table1.md", table1_markdown(&[r])),
+        ("table1.csv", table1_csv(&[r])),
+        ("per_object.csv", per_object_csv(r)),
+    ];
+    let mut out = Vec::new();
+    for (name, text) in files {
+        let p = dir.join(name);
+        fastgrasp_eval::shard_file::write_atomic(&p, text.as_bytes())?;
+        out.push(p);
+    }
+    Ok(out)
+}
+
+fn human(r: &Report) -> String {
+    let f = |g: &fastgrasp_eval::GroupResult| {
+        format!(
+            "S.R. {:.2} % [{:.2}, {:.2}]  HO.D. {}",
+            100.0 * g.sr,
+            100.0 * g.sr_ci[0],
+            100.0 * g.sr_ci[1],
+            g.hod_cm.map(|h| format!("{h:.2} cm")).unwrap_or_else(|| "-".into())
+        )
+    };
+    format!(
+        "{} on {} ({} trials, {} per object)\n  easy ({:>2}): {}\n  hard ({:>2}): {}\n  average  : {}\n  end reasons: {:?}",
+        r.controller,
+        r.objects_source,
+        r.trials,
+        r.trials_per_object,
+        r.easy.objects,
+        f(&r.easy),
+        r.hard.objects,
+        f(&r.hard),
+        f(&r.average),
+        r.average.reasons
+    )
+}
+
+fn run_eval(a: RunArgs) -> anyhow::Result<Output> {
+    let t0 = Instant::now();
+    let point_cloud = PointCloudKind::parse(&a.pc).map_err(anyhow::Error::msg)?;
+    let shard = match &a.shard {
+        Some(s) => ShardSpec::parse(s).map_err(anyhow::Error::msg)?,
+        None => ShardSpec::default(),
+    };
+    let mut env_config = super::sim::load_env_config(&a.config)?;
+    if let Some(v) = a.max_forward_speed {
+        env_config.robot.max_forward_speed = v;
+    }
+    if let Some(v) = a.max_yaw_rate {
+        env_config.robot.max_yaw_rate = v;
+    }
+    env_config.validate()?;
+    let factory = factory(&a)?;
+    eprintln!("loading objects `{}` ...", a.objects);
+    let objects = fastgrasp_eval::objects::load_objects(&a.objects, a.library_seed)?;
+    let spec = EvalSpec {
+        env_config,
+        objects,
+        objects_source: a.objects.clone(),
+        trials_per_object: a.trials_per_object,
+        seed: a.seed,
+        point_cloud,
+        bootstrap: BootstrapConfig::default(),
+        threads: a.threads,
+        checkpoint_every: 32,
+    };
+    let total = shard.trials(spec.objects.len() as u64 * spec.trials_per_object as u64).len();
+    let pb = super::progress(total as u64, &format!("trials (shard {shard})"));
+    let progress = |done: usize, _total: usize| pb.set_position(done as u64);
+    let res = run_shard(&spec, factory.as_ref(), Arc::new(HeuristicGuidance), shard, a.out.as_deref(), &progress)?;
+    pb.finish_and_clear();
+    if let Some(n) = &res.note {
+        eprintln!("{n}");
+    }
+    let report = report_of(&res.file.header, &res.file.trials);
+    let whole = shard.count == 1;
+    let mut written = Vec::new();
+    if let (Some(dir), true) = (&a.out, whole) {
+        written = write_tables(dir, &report)?;
+    }
+    let mut v = report.summary_json();
+    let o = v.as_object_mut().expect("summary is an object");
+    o.insert("shard".into(), json!(shard.to_string()));
+    o.insert("partial".into(), json!(!whole));
+    o.insert("max_forward_speed".into(), json!(spec.env_config.robot.max_forward_speed));
+    o.insert("max_yaw_rate".into(), json!(spec.env_config.robot.max_yaw_rate));
+    o.insert("resumed_trials".into(), json!(res.resumed));
+    o.insert("ran_trials".into(), json!(res.ran));
+    o.insert("wall_s".into(), json!(t0.elapsed().as_secs_f64()));
+    o.insert("shard_file".into(), json!(res.path));
+    o.insert("written".into(), json!(written));
+    let mut h = human(&report);
+    if !whole {
+        h += &format!("\n  (shard {shard} only: merge all shards with `fastgrasp eval merge DIR` for the run's figures)");
+    }
+    Ok(Output { json: a.json, human: h, value: v })
+}
+
+fn merge(dirs: &[PathBuf], out: Option<PathBuf>, json: bool) -> anyhow::Result<Output> {
+    let (header, report) = merge_dirs(dirs)?;
+    let out = out.unwrap_or_else(|| dirs[0].clone());
+    let out = if out.is_file() { out.parent().map(Path::to_path_buf).unwrap_or_default() } else { out };
+    let written = write_tables(&out, &report)?;
+    let mut v = report.summary_json();
+    let o = v.as_object_mut().expect("summary is an object");
+    o.insert("partial".into(), json!(false));
+    o.insert("written".into(), json!(written));
+    o.insert("max_forward_speed".into(), header.env_config["robot"]["max_forward_speed"].clone());
+    Ok(Output { json, human: human(&report), value: v })
+}
