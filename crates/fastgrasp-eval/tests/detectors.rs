@@ -1,10 +1,11 @@
 //! The env's success and HO.D. detectors (paper §V-A) on scripted episodes, as the harness
 //! reads them: the hand closes `POWER_GRASP` on an object held against the palm
 //! (`close_on_object`), the support is removed, and env steps run on with
-//! (a) the grasp kept: success after the 2 s hold, HO.D. under 2 cm (the physics sanity limit of a held object over 2 s);
+//! (a) the grasp kept: success after the 2 s hold, HO.D. under 4 cm (the held-object creep bound of
+//!     `fastgrasp-env/tests/physics_sanity.rs`: the grasp creeps 6–31 mm over 2 s);
 //! (b) the hand opened: the object drops, no success;
-//! (c) a force pulling the object ~3 cm along the palm: HO.D. equals that palm-frame slide
-//!     (within 1 cm, the settling before the pull) and is at least 2.5 cm.
+//! (c) a force ramp pulling the object 3 cm along the palm (it springs back to ≈ 2 cm): HO.D.
+//!     equals that palm-frame slide (within 1 cm, the settling before the pull), ≥ 1.5 cm.
 
 use std::sync::Arc;
 
@@ -16,8 +17,10 @@ use fastgrasp_sim::primitives::{box_object, cylinder_object};
 
 fn env_for(obj: ObjectModel) -> FastGraspEnv {
     let bank = Arc::new(ModelBank::new(vec![obj], Default::default()).unwrap());
-    let mut cfg = EnvConfig::default();
-    cfg.randomization = RandomizationConfig::none();
+    let cfg = EnvConfig {
+        randomization: RandomizationConfig::none(),
+        ..Default::default()
+    };
     let mut env = FastGraspEnv::new(
         Arc::new(cfg),
         bank,
@@ -83,7 +86,7 @@ fn scripted(
 }
 
 #[test]
-fn held_cube_and_cylinder_succeed_with_hod_under_2_cm() {
+fn held_cube_and_cylinder_succeed_with_hod_under_4_cm() {
     for obj in [
         box_object("cube5", [0.05; 3], 0.10),
         cylinder_object("cyl6", 0.06, 0.12, 0.20),
@@ -107,8 +110,8 @@ fn held_cube_and_cylinder_succeed_with_hod_under_2_cm() {
             o.summary.length
         );
         assert!(
-            hod < 2.0,
-            "{id}: HO.D. {hod:.2} cm of a held object, expected < 2 cm"
+            hod < 4.0,
+            "{id}: HO.D. {hod:.2} cm of a held object, expected < 4 cm (creep bound)"
         );
     }
 }
@@ -129,38 +132,45 @@ fn opened_hand_drops_the_cube_and_fails() {
 }
 
 #[test]
-fn object_pulled_3_cm_along_the_palm_gives_hod_of_that_slide() {
+fn object_slid_3_cm_along_the_palm_gives_hod_of_that_slide() {
     let obj = box_object("cube5", [0.05; 3], 0.10);
     let mut start: Option<nalgebra::Vector3<f64>> = None;
     let mut pulling = true;
     let o = scripted(obj, POWER_GRASP, |k, env| {
-        let body = env.layout().body_object;
         if k < PULL_FROM {
             return;
         }
+        let body = env.layout().body_object;
         let now = object_in_palm(env);
         let s = *start.get_or_insert(now);
-        if pulling && (now - s).norm() >= 0.03 {
+        if (now - s).norm() >= 0.03 {
             pulling = false;
         }
-        // Pull along the palm's finger axis (palm x) for the first 2 s at most.
+        // Pull along the palm's finger axis (palm x) with a force ramping up 2 N per step
+        // from 20 N until the object has slid 3 cm (stick–slip: it breaks free at some force;
+        // the fingers push it back ≈ 1 cm once the pull stops; pulling further tears it out).
         let (_, r) = palm_frame(env);
-        let f = if pulling && k < PULL_FROM + 30 {
-            r.column(0) * 60.0
+        let mag = if pulling {
+            (20.0 + 2.0 * (k - PULL_FROM) as f64).min(100.0)
         } else {
-            nalgebra::Vector3::zeros().column(0).into_owned()
+            0.0
         };
+        let f = r.column(0) * mag;
         env.data_mut().xfrc_applied_mut()[body] = [f[0], f[1], f[2], 0.0, 0.0, 0.0];
     });
     let hod = o.summary.hod_cm.expect("contact");
     let slide_cm = (o.end_in_palm - start.unwrap()).norm() * 100.0;
     println!(
-        "pulled: reason {:?}, HO.D. {hod:.2} cm, slide from the pull's start {slide_cm:.2} cm",
+        "slid: reason {:?}, HO.D. {hod:.2} cm, slide from the pull's start {slide_cm:.2} cm",
         o.summary.reason
     );
     assert!(
-        hod >= 2.5,
-        "HO.D. {hod:.2} cm after a ~3 cm slide, expected >= 2.5 cm"
+        (1.5..6.0).contains(&slide_cm),
+        "scenario: the pull (to 3 cm) should leave the cube 1.5-6 cm from where it sat, it slid {slide_cm:.2} cm"
+    );
+    assert!(
+        hod >= 1.5,
+        "HO.D. {hod:.2} cm after the slide, expected >= 1.5 cm (a held cube: 0.6 cm)"
     );
     // HO.D. also holds the settling before the pull (0.75 cm for the held cube above).
     assert!(

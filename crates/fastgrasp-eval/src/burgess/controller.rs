@@ -188,7 +188,27 @@ impl BurgessController {
             for (c, ac) in a.iter_mut().enumerate() {
                 *ac = -jac[2][c];
             }
-            ineq.push((a, p.table_damper_gain * (palm.z - z_min)));
+            ineq.push((
+                a,
+                (p.table_damper_gain * (palm.z - z_min)).max(-p.max_recovery_speed),
+            ));
+        }
+        // The lower fingertips (middle, ring) above the table too: the QP may pitch the hand
+        // (cheap orientation slack) to bring the grasp point lower for small objects.
+        if palm.y > table_edge_y - 0.1 {
+            for &site in &l.site_tips[1..3] {
+                let (tj, _) = d.jac_site(true, false, site);
+                let tz = d.site_xpos()[site][2];
+                let mut a = [0.0; NU];
+                a[0] = -(at(&tj, 2, l.base_qvel[0]) * yaw.cos()
+                    + at(&tj, 2, l.base_qvel[1]) * yaw.sin());
+                a[1] = -at(&tj, 2, l.base_qvel[2]);
+                for i in 0..NA {
+                    a[2 + i] = -at(&tj, 2, l.arm_qvel[i]);
+                }
+                let margin = tz - (s.table_top() + p.tip_table_clearance);
+                ineq.push((a, (p.table_damper_gain * margin).max(-p.max_recovery_speed)));
+            }
         }
         let mut w_slack = [p.w_slack_pos; NT];
         for w in w_slack.iter_mut().skip(3) {

@@ -39,6 +39,10 @@ pub struct BurgessParams {
     /// ≈ 6 cm below it in the level side grasp) and its damper gain (1/s).
     pub palm_table_clearance: f64,
     pub table_damper_gain: f64,
+    /// Lowest allowed middle/ring fingertip-site height above the table top (m).
+    pub tip_table_clearance: f64,
+    /// Largest upward speed a violated table damper may demand (m/s; keeps the QP feasible).
+    pub max_recovery_speed: f64,
     /// Pre-grasp stand-off: grasp point this far on the robot side (−y) of the object point (m).
     pub pregrasp_standoff: f64,
     /// Grasp offset: final grasp-point distance on the robot side of the object point (m).
@@ -67,7 +71,7 @@ impl Default for BurgessParams {
             max_ee_speed: 0.8,
             max_ee_rot_speed: 1.0,
             base_speed_fraction: 1.0,
-            base_min_fraction: 0.5,
+            base_min_fraction: 0.25,
             w_base_speed: 10.0,
             w_yaw: 10.0,
             w_joint: 0.05,
@@ -80,6 +84,8 @@ impl Default for BurgessParams {
             damper_gain: 1.0,
             palm_table_clearance: 0.105,
             table_damper_gain: 2.0,
+            tip_table_clearance: 0.03,
+            max_recovery_speed: 0.3,
             pregrasp_standoff: 0.12,
             grasp_offset: 0.045,
             pregrasp_switch: 0.25,

@@ -63,12 +63,12 @@ impl VelocityQp {
         let m = NT + 2 * NU + self.ineq.len();
         let (mut ri, mut ci, mut v) = (Vec::new(), Vec::new(), Vec::new());
         let mut b = vec![0.0; m];
-        for r in 0..NT {
-            for c in 0..NU {
-                if self.jac[r][c] != 0.0 {
+        for (r, row) in self.jac.iter().enumerate() {
+            for (c, &jrc) in row.iter().enumerate() {
+                if jrc != 0.0 {
                     ri.push(r);
                     ci.push(c);
-                    v.push(self.jac[r][c]);
+                    v.push(jrc);
                 }
             }
             ri.push(r);
@@ -86,11 +86,11 @@ impl VelocityQp {
         }
         for (k, (a, bk)) in self.ineq.iter().enumerate() {
             let r = NT + 2 * NU + k;
-            for c in 0..NU {
-                if a[c] != 0.0 {
+            for (c, &ac) in a.iter().enumerate() {
+                if ac != 0.0 {
                     ri.push(r);
                     ci.push(c);
-                    v.push(a[c]);
+                    v.push(ac);
                 }
             }
             b[r] = *bk;
