@@ -2,9 +2,8 @@
 //!
 //! Observation (5): `[cart x (m), cos θ, sin θ, cart ẋ (m/s), pole θ̇ (rad/s)]`, θ = 0 upright.
 //! Action (1): cart force in [-1, 1] × 10 N. Reward terms (summed): `upright` = (1 + cos θ)/2,
-//! `centered` = −w_x·x², `ang_vel` = −w_ω·θ̇², `action` = −w_a·a². Episodes fail when the
-//! cart reaches the end of the rail (|x| > `max_cart`, "off_rail"; the rail's joint limit is
-//! at 2.5 m) and time out after `max_steps` = 500 steps = 10 s. Balancing upright earns ≈ 1 per step; swinging up takes
+//! `centered` = −w_x·x², `ang_vel` = −w_ω·θ̇², `action` = −w_a·a². Episodes only time out
+//! (`max_steps` = 500 steps = 10 s). Balancing upright earns ≈ 1 per step; swinging up takes
 //! ≈ 1.5–3 s. Solved: mean return ≥ 350 (70 % of the per-step maximum), which needs the pole
 //! balanced for most of the episode — a spinning pole earns ≈ 0.5 per step minus the velocity
 //! penalty, a hanging one ≈ 0.
@@ -20,8 +19,6 @@ pub struct CartpoleSwingupParams {
     pub max_steps: u32,
     /// Half-width of the uniform initial noise on cart x (m), pole angle (rad) and both velocities.
     pub init_noise: f64,
-    /// Cart position beyond which the episode fails (m; the rail limit is 2.5 m).
-    pub max_cart: f64,
     /// Weight of the squared cart-position penalty (1/m²).
     pub centered_weight: f64,
     /// Weight of the squared pole-velocity penalty (s²/rad²).
@@ -37,7 +34,6 @@ impl Default for CartpoleSwingupParams {
         CartpoleSwingupParams {
             max_steps: 500,
             init_noise: 0.05,
-            max_cart: 2.4,
             centered_weight: 0.05,
             ang_vel_weight: 0.005,
             action_weight: 0.01,
@@ -102,7 +98,7 @@ impl Task for CartpoleSwingup {
         terms[2] = -p.ang_vel_weight * v[1] * v[1];
         terms[3] = -p.action_weight * (action[0] as f64).powi(2);
     }
-    fn failure(&self, data: &Data) -> Option<&'static str> {
-        (data.qpos()[0].abs() > self.params.max_cart).then_some("off_rail")
+    fn failure(&self, _data: &Data) -> Option<&'static str> {
+        None
     }
 }
