@@ -80,6 +80,9 @@ pub struct RunArgs {
     /// Override robot.max_yaw_rate (rad/s).
     #[arg(long)]
     pub max_yaw_rate: Option<f64>,
+    /// Override episode.time_limit_s (s); at 0.65 m/s the 6 s default leaves < 2 s to hold.
+    #[arg(long)]
+    pub time_limit_s: Option<f64>,
     /// Worker threads (0 = all cores).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
@@ -176,6 +179,9 @@ fn run_eval(a: RunArgs) -> anyhow::Result<Output> {
     if let Some(v) = a.max_yaw_rate {
         env_config.robot.max_yaw_rate = v;
     }
+    if let Some(v) = a.time_limit_s {
+        env_config.episode.time_limit_s = v;
+    }
     env_config.validate()?;
     let factory = factory(&a)?;
     eprintln!("loading objects `{}` ...", a.objects);
@@ -211,6 +217,7 @@ fn run_eval(a: RunArgs) -> anyhow::Result<Output> {
     o.insert("partial".into(), json!(!whole));
     o.insert("max_forward_speed".into(), json!(spec.env_config.robot.max_forward_speed));
     o.insert("max_yaw_rate".into(), json!(spec.env_config.robot.max_yaw_rate));
+    o.insert("time_limit_s".into(), json!(spec.env_config.episode.time_limit_s));
     o.insert("resumed_trials".into(), json!(res.resumed));
     o.insert("ran_trials".into(), json!(res.ran));
     o.insert("wall_s".into(), json!(t0.elapsed().as_secs_f64()));
