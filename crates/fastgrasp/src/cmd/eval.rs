@@ -14,7 +14,8 @@ use fastgrasp_eval::burgess::{BurgessFactory, BurgessParams};
 use fastgrasp_eval::simple::{RandomFactory, ZeroFactory};
 use fastgrasp_eval::tables::{per_object_csv, table1_csv, table1_markdown};
 use fastgrasp_eval::{
-    BootstrapConfig, ControllerFactory, EvalSpec, PointCloudKind, Report, ShardSpec, merge_dirs, report_of, run_shard,
+    BootstrapConfig, ControllerFactory, EvalSpec, PointCloudKind, Report, ShardSpec, merge_dirs,
+    report_of, run_shard,
 };
 use serde_json::json;
 
@@ -111,8 +112,10 @@ fn factory(a: &RunArgs) -> anyhow::Result<Box<dyn ControllerFactory>> {
         "burgess" => {
             let params = match &a.burgess_config {
                 Some(p) => {
-                    let s = std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
-                    BurgessParams::from_toml_str(&s).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?
+                    let s = std::fs::read_to_string(p)
+                        .with_context(|| format!("cannot read {}", p.display()))?;
+                    BurgessParams::from_toml_str(&s)
+                        .map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?
                 }
                 None => BurgessParams::default(),
             };
@@ -147,7 +150,9 @@ fn human(r: &Report) -> String {
             100.0 * g.sr,
             100.0 * g.sr_ci[0],
             100.0 * g.sr_ci[1],
-            g.hod_cm.map(|h| format!("{h:.2} cm")).unwrap_or_else(|| "-".into())
+            g.hod_cm
+                .map(|h| format!("{h:.2} cm"))
+                .unwrap_or_else(|| "-".into())
         )
     };
     format!(
@@ -197,10 +202,19 @@ fn run_eval(a: RunArgs) -> anyhow::Result<Output> {
         threads: a.threads,
         checkpoint_every: 32,
     };
-    let total = shard.trials(spec.objects.len() as u64 * spec.trials_per_object as u64).len();
+    let total = shard
+        .trials(spec.objects.len() as u64 * spec.trials_per_object as u64)
+        .len();
     let pb = super::progress(total as u64, &format!("trials (shard {shard})"));
     let progress = |done: usize, _total: usize| pb.set_position(done as u64);
-    let res = run_shard(&spec, factory.as_ref(), Arc::new(HeuristicGuidance), shard, a.out.as_deref(), &progress)?;
+    let res = run_shard(
+        &spec,
+        factory.as_ref(),
+        Arc::new(HeuristicGuidance),
+        shard,
+        a.out.as_deref(),
+        &progress,
+    )?;
     pb.finish_and_clear();
     if let Some(n) = &res.note {
         eprintln!("{n}");
@@ -215,9 +229,18 @@ fn run_eval(a: RunArgs) -> anyhow::Result<Output> {
     let o = v.as_object_mut().expect("summary is an object");
     o.insert("shard".into(), json!(shard.to_string()));
     o.insert("partial".into(), json!(!whole));
-    o.insert("max_forward_speed".into(), json!(spec.env_config.robot.max_forward_speed));
-    o.insert("max_yaw_rate".into(), json!(spec.env_config.robot.max_yaw_rate));
-    o.insert("time_limit_s".into(), json!(spec.env_config.episode.time_limit_s));
+    o.insert(
+        "max_forward_speed".into(),
+        json!(spec.env_config.robot.max_forward_speed),
+    );
+    o.insert(
+        "max_yaw_rate".into(),
+        json!(spec.env_config.robot.max_yaw_rate),
+    );
+    o.insert(
+        "time_limit_s".into(),
+        json!(spec.env_config.episode.time_limit_s),
+    );
     o.insert("resumed_trials".into(), json!(res.resumed));
     o.insert("ran_trials".into(), json!(res.ran));
     o.insert("wall_s".into(), json!(t0.elapsed().as_secs_f64()));
@@ -225,20 +248,37 @@ fn run_eval(a: RunArgs) -> anyhow::Result<Output> {
     o.insert("written".into(), json!(written));
     let mut h = human(&report);
     if !whole {
-        h += &format!("\n  (shard {shard} only: merge all shards with `fastgrasp eval merge DIR` for the run's figures)");
+        h += &format!(
+            "\n  (shard {shard} only: merge all shards with `fastgrasp eval merge DIR` for the run's figures)"
+        );
     }
-    Ok(Output { json: a.json, human: h, value: v })
+    Ok(Output {
+        json: a.json,
+        human: h,
+        value: v,
+    })
 }
 
 fn merge(dirs: &[PathBuf], out: Option<PathBuf>, json: bool) -> anyhow::Result<Output> {
     let (header, report) = merge_dirs(dirs)?;
     let out = out.unwrap_or_else(|| dirs[0].clone());
-    let out = if out.is_file() { out.parent().map(Path::to_path_buf).unwrap_or_default() } else { out };
+    let out = if out.is_file() {
+        out.parent().map(Path::to_path_buf).unwrap_or_default()
+    } else {
+        out
+    };
     let written = write_tables(&out, &report)?;
     let mut v = report.summary_json();
     let o = v.as_object_mut().expect("summary is an object");
     o.insert("partial".into(), json!(false));
     o.insert("written".into(), json!(written));
-    o.insert("max_forward_speed".into(), header.env_config["robot"]["max_forward_speed"].clone());
-    Ok(Output { json, human: human(&report), value: v })
+    o.insert(
+        "max_forward_speed".into(),
+        header.env_config["robot"]["max_forward_speed"].clone(),
+    );
+    Ok(Output {
+        json,
+        human: human(&report),
+        value: v,
+    })
 }
