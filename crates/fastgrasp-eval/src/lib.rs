@@ -11,6 +11,7 @@ pub mod shard;
 pub mod shard_file;
 pub mod simple;
 pub mod stats;
+pub mod table_runner;
 pub mod tables;
 pub mod trial;
 

@@ -31,6 +31,8 @@ enum Command {
     Objects(cmd::objects::Args),
     /// Evaluation: trials × held-out objects → S.R. and HO.D. with intervals; `eval merge` for shards.
     Eval(cmd::eval::Args),
+    /// Paper tables: run the listed variants and render them beside the paper's figures.
+    Tables(cmd::tables::Args),
 }
 
 fn main() {
@@ -44,6 +46,7 @@ fn main() {
         Command::Ppo(a) => cmd::ppo::run(a),
         Command::Objects(a) => cmd::objects::run(a),
         Command::Eval(a) => cmd::eval::run(a),
+        Command::Tables(a) => cmd::tables::run(a),
     };
     match result {
         Ok(out) => cmd::emit(&out),

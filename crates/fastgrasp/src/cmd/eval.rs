@@ -108,9 +108,17 @@ fn factory(a: &RunArgs) -> anyhow::Result<Box<dyn ControllerFactory>> {
             c.display()
         );
     }
-    Ok(match a.controller.as_str() {
+    factory_by_name(&a.controller, a.burgess_config.as_deref())
+}
+
+/// The controller factory named `controller` (`burgess` reads `burgess_config` if given).
+pub fn factory_by_name(
+    controller: &str,
+    burgess_config: Option<&Path>,
+) -> anyhow::Result<Box<dyn ControllerFactory>> {
+    Ok(match controller {
         "burgess" => {
-            let params = match &a.burgess_config {
+            let params = match burgess_config {
                 Some(p) => {
                     let s = std::fs::read_to_string(p)
                         .with_context(|| format!("cannot read {}", p.display()))?;
@@ -123,11 +131,11 @@ fn factory(a: &RunArgs) -> anyhow::Result<Box<dyn ControllerFactory>> {
         }
         "zero" => Box::new(ZeroFactory),
         "random" => Box::new(RandomFactory),
-        other => anyhow::bail!("unknown --controller `{other}`: use burgess, zero or random"),
+        other => anyhow::bail!("unknown controller `{other}`: use burgess, zero or random"),
     })
 }
 
-fn write_tables(dir: &Path, r: &Report) -> anyhow::Result<Vec<PathBuf>> {
+pub fn write_tables(dir: &Path, r: &Report) -> anyhow::Result<Vec<PathBuf>> {
     let files = [
         ("report.json", serde_json::to_string_pretty(r)?),
         ("table1.md", table1_markdown(&[r])),

@@ -6,6 +6,7 @@ pub mod ppo;
 pub mod demo;
 pub mod eval;
 pub mod sim;
+pub mod tables;
 
 /// What a subcommand returns: a human summary (stderr) and the JSON object (last stdout line).
 pub struct Output {

@@ -1,0 +1,200 @@
+//! Table runners: the variants of a paper table, each a preset naming a controller (and its
+//! settings), run through the harness and rendered beside the paper's figures — labelled as
+//! different simulators (paper: Isaac Sim; here: MuJoCo 3.17).
+
+use serde::{Deserialize, Serialize};
+
+use crate::report::{GroupResult, Report};
+
+/// `configs/tables.toml`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct TablesConfig {
+    pub table1: Table1Config,
+}
+
+impl TablesConfig {
+    /// Parse TOML (every key optional).
+    pub fn from_toml_str(s: &str) -> Result<Self, String> {
+        toml::from_str(s).map_err(|e| e.to_string())
+    }
+}
+
+/// Table I: methods × {full, partial} point cloud × {easy, hard, average}.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Table1Config {
+    /// `--objects` of every run.
+    pub objects: String,
+    pub trials_per_object: u32,
+    pub seed: u64,
+    /// Overrides of the env config (m/s, rad/s, s); `None` keeps the default.
+    pub max_forward_speed: Option<f64>,
+    pub max_yaw_rate: Option<f64>,
+    pub time_limit_s: Option<f64>,
+    /// The rows, in order.
+    pub rows: Vec<Table1Row>,
+}
+
+impl Default for Table1Config {
+    fn default() -> Self {
+        Table1Config {
+            objects: "test".into(),
+            trials_per_object: 5,
+            seed: 0,
+            max_forward_speed: None,
+            max_yaw_rate: None,
+            time_limit_s: None,
+            rows: vec![Table1Row {
+                method: "Burgess et al.".into(),
+                controller: "burgess".into(),
+                paper: Some("burgess".into()),
+            }],
+        }
+    }
+}
+
+/// One method of Table I.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Table1Row {
+    /// Row label.
+    pub method: String,
+    /// `--controller` of the runs.
+    pub controller: String,
+    /// Key of the paper's row to print beside it (`burgess`, `os`, `ts_fs`, `ours`).
+    pub paper: Option<String>,
+}
+
+/// The paper's Table I: (key, label, full [easy, hard, avg] (S.R. %, HO.D. cm), partial [...]);
+/// `None` HO.D. is the paper's "-".
+pub type PaperCell = (f64, Option<f64>);
+pub const PAPER_TABLE1: [(&str, &str, [PaperCell; 3], [PaperCell; 3]); 4] = [
+    (
+        "burgess",
+        "Burgess et al.",
+        [(10.11, Some(7.58)), (5.33, Some(8.11)), (8.31, Some(7.78))],
+        [(10.11, Some(7.58)), (5.33, Some(8.11)), (8.31, Some(7.78))],
+    ),
+    (
+        "os",
+        "One-Stage (OS)",
+        [(3.13, Some(7.38)), (2.87, Some(7.72)), (3.03, Some(7.51))],
+        [(0.0, None), (0.0, None), (0.0, None)],
+    ),
+    (
+        "ts_fs",
+        "TS + FS",
+        [
+            (52.43, Some(1.95)),
+            (24.60, Some(3.11)),
+            (41.99, Some(2.39)),
+        ],
+        [(0.0, None), (0.0, None), (0.0, None)],
+    ),
+    (
+        "ours",
+        "Ours (TS + ES)",
+        [
+            (59.50, Some(1.62)),
+            (34.42, Some(1.73)),
+            (50.09, Some(1.668)),
+        ],
+        [
+            (47.17, Some(2.67)),
+            (24.09, Some(3.97)),
+            (38.51, Some(3.21)),
+        ],
+    ),
+];
+
+fn ours(g: &GroupResult) -> String {
+    let hod = g
+        .hod_cm
+        .map(|h| format!("{h:.2}"))
+        .unwrap_or_else(|| "-".into());
+    format!("{:.2} ({hod})", 100.0 * g.sr)
+}
+
+fn paper(c: &PaperCell) -> String {
+    let hod = c.1.map(|h| format!("{h}")).unwrap_or_else(|| "-".into());
+    format!("{} ({hod})", c.0)
+}
+
+/// Render Table I: for each row, our figures (full, partial) and, under them, the paper's.
+/// `runs[i] = (row, full-cloud report, partial-cloud report)`.
+pub fn table1_with_paper(runs: &[(Table1Row, Report, Report)]) -> String {
+    let mut s = String::from(
+        "S.R. (%) and, in parentheses, HO.D. (cm) of held-out objects. **ours** = this project (MuJoCo 3.17, \
+         procedural objects); **paper** = FastGrasp Table I (Isaac Sim, 10 × 500 trials per object). \
+         Different simulators and object sets: compare trends, not digits.\n\n",
+    );
+    s += "| Method | source | Full: Easy | Full: Hard | Full: Average | Partial: Easy | Partial: Hard | Partial: Average | trials/object |\n";
+    s += "|---|---|---|---|---|---|---|---|---|\n";
+    for (row, full, part) in runs {
+        s += &format!(
+            "| {} | ours | {} | {} | {} | {} | {} | {} | {} |\n",
+            row.method,
+            ours(&full.easy),
+            ours(&full.hard),
+            ours(&full.average),
+            ours(&part.easy),
+            ours(&part.hard),
+            ours(&part.average),
+            full.trials_per_object
+        );
+        s += &format!(
+            "| | 95 % S.R. | [{:.2}, {:.2}] | [{:.2}, {:.2}] | [{:.2}, {:.2}] | [{:.2}, {:.2}] | [{:.2}, {:.2}] | [{:.2}, {:.2}] | |\n",
+            100.0 * full.easy.sr_ci[0],
+            100.0 * full.easy.sr_ci[1],
+            100.0 * full.hard.sr_ci[0],
+            100.0 * full.hard.sr_ci[1],
+            100.0 * full.average.sr_ci[0],
+            100.0 * full.average.sr_ci[1],
+            100.0 * part.easy.sr_ci[0],
+            100.0 * part.easy.sr_ci[1],
+            100.0 * part.hard.sr_ci[0],
+            100.0 * part.hard.sr_ci[1],
+            100.0 * part.average.sr_ci[0],
+            100.0 * part.average.sr_ci[1],
+        );
+        if let Some(p) = row
+            .paper
+            .as_deref()
+            .and_then(|k| PAPER_TABLE1.iter().find(|r| r.0 == k))
+        {
+            s += &format!(
+                "| | paper | {} | {} | {} | {} | {} | {} | 5000 |\n",
+                paper(&p.2[0]),
+                paper(&p.2[1]),
+                paper(&p.2[2]),
+                paper(&p.3[0]),
+                paper(&p.3[1]),
+                paper(&p.3[2])
+            );
+        }
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_config_round_trips_through_toml_and_paper_rows_are_complete() {
+        let c = TablesConfig::default();
+        let t = toml::to_string(&c).unwrap();
+        let back: TablesConfig = toml::from_str(&t).unwrap();
+        assert_eq!(c, back);
+        // The paper's averages are the object-weighted (60/36) means of easy and hard S.R.
+        for (k, _, full, _) in PAPER_TABLE1 {
+            let avg = (60.0 * full[0].0 + 36.0 * full[1].0) / 96.0;
+            assert!(
+                (avg - full[2].0).abs() < 0.8,
+                "{k}: (60·easy + 36·hard)/96 = {avg:.2}, paper {}",
+                full[2].0
+            );
+        }
+    }
+}

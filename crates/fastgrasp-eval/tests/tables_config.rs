@@ -1,0 +1,29 @@
+//! The shipped `configs/tables.toml` parses into the table runner's config and names only
+//! controllers and paper rows that exist.
+
+use fastgrasp_eval::table_runner::{PAPER_TABLE1, TablesConfig};
+
+#[test]
+fn shipped_tables_config_parses_and_names_known_rows() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/tables.toml");
+    let text = std::fs::read_to_string(path).expect("configs/tables.toml");
+    let cfg = TablesConfig::from_toml_str(&text).expect("valid tables config");
+    assert_eq!(cfg.table1.objects, "test");
+    assert!(
+        !cfg.table1.rows.is_empty(),
+        "Table I lists at least one method"
+    );
+    for r in &cfg.table1.rows {
+        assert!(
+            ["burgess", "zero", "random"].contains(&r.controller.as_str()),
+            "unknown controller {}",
+            r.controller
+        );
+        if let Some(k) = &r.paper {
+            assert!(
+                PAPER_TABLE1.iter().any(|p| p.0 == k),
+                "unknown paper row {k}"
+            );
+        }
+    }
+}

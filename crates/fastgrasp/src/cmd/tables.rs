@@ -1,0 +1,115 @@
+//! `fastgrasp tables table1|table2 --config configs/tables.toml`: run every variant of a paper
+//! table through the evaluation harness (resumable in `--out`) and render the paper-shaped
+//! table with our figures beside the paper's, labelled as different simulators.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::Context;
+use fastgrasp_env::HeuristicGuidance;
+use fastgrasp_eval::table_runner::{TablesConfig, table1_with_paper};
+use fastgrasp_eval::{BootstrapConfig, EvalSpec, PointCloudKind, ShardSpec, report_of, run_shard};
+use serde_json::json;
+
+use super::Output;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// table1 (methods × full/partial cloud) | table2 (ablations).
+    pub table: String,
+    /// Tables TOML (default: built-in = configs/tables.toml).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Output folder: one run folder per variant, table1.md.
+    #[arg(long, default_value = "out/tables")]
+    pub out: PathBuf,
+    /// Worker threads (0 = all cores).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(a: Args) -> anyhow::Result<Output> {
+    let cfg: TablesConfig = match &a.config {
+        Some(p) => {
+            let s = std::fs::read_to_string(p)
+                .with_context(|| format!("cannot read {}", p.display()))?;
+            TablesConfig::from_toml_str(&s)
+                .map_err(|e| anyhow::anyhow!("tables config {}: {e}", p.display()))?
+        }
+        None => TablesConfig::default(),
+    };
+    match a.table.as_str() {
+        "table1" => table1(&cfg, &a),
+        "table2" => anyhow::bail!(
+            "table2 (ablations) needs one trained policy checkpoint per ablation; no learned-policy loader is registered in `fastgrasp eval` yet (docs/eval.md)"
+        ),
+        other => anyhow::bail!("unknown table `{other}`: use table1 or table2"),
+    }
+}
+
+fn table1(cfg: &TablesConfig, a: &Args) -> anyhow::Result<Output> {
+    let t0 = Instant::now();
+    let c = &cfg.table1;
+    let mut env_config = fastgrasp_env::EnvConfig::default();
+    if let Some(v) = c.max_forward_speed {
+        env_config.robot.max_forward_speed = v;
+    }
+    if let Some(v) = c.max_yaw_rate {
+        env_config.robot.max_yaw_rate = v;
+    }
+    if let Some(v) = c.time_limit_s {
+        env_config.episode.time_limit_s = v;
+    }
+    env_config.validate()?;
+    let objects = fastgrasp_eval::objects::load_objects(&c.objects, 0)?;
+    let mut runs = Vec::new();
+    let mut rows_json = Vec::new();
+    for row in &c.rows {
+        let factory = super::eval::factory_by_name(&row.controller, None)?;
+        let mut reports = Vec::new();
+        for pc in [PointCloudKind::Full, PointCloudKind::Partial] {
+            let spec = EvalSpec {
+                env_config: env_config.clone(),
+                objects: objects.clone(),
+                objects_source: c.objects.clone(),
+                trials_per_object: c.trials_per_object,
+                seed: c.seed,
+                point_cloud: pc,
+                bootstrap: BootstrapConfig::default(),
+                threads: a.threads,
+                checkpoint_every: 32,
+            };
+            let dir = a.out.join(format!("{}-{}", row.controller, pc.as_str()));
+            let total = objects.len() as u64 * c.trials_per_object as u64;
+            let pb = super::progress(total, &format!("{} ({})", row.method, pc.as_str()));
+            let res = run_shard(
+                &spec,
+                factory.as_ref(),
+                Arc::new(HeuristicGuidance),
+                ShardSpec::default(),
+                Some(&dir),
+                &|d, _| pb.set_position(d as u64),
+            )?;
+            pb.finish_and_clear();
+            let rep = report_of(&res.file.header, &res.file.trials);
+            super::eval::write_tables(&dir, &rep)?;
+            reports.push(rep);
+        }
+        let part = reports.pop().expect("two reports");
+        let full = reports.pop().expect("two reports");
+        rows_json.push(json!({"method": row.method, "full": full.summary_json(), "partial": part.summary_json()}));
+        runs.push((row.clone(), full, part));
+    }
+    let md = table1_with_paper(&runs);
+    let path = a.out.join("table1.md");
+    fastgrasp_eval::shard_file::write_atomic(&path, md.as_bytes())?;
+    let v = json!({"table": "table1", "rows": rows_json, "markdown": path, "wall_s": t0.elapsed().as_secs_f64()});
+    Ok(Output {
+        json: a.json,
+        human: md,
+        value: v,
+    })
+}
