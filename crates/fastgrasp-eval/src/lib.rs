@@ -5,6 +5,7 @@
 pub mod burgess;
 pub mod controller;
 pub mod harness;
+pub mod keyframes;
 pub mod objects;
 pub mod report;
 pub mod shard;

@@ -54,6 +54,16 @@ impl TrialRunner<'_> {
 
     /// Run global trial `trial` to the end of its episode.
     pub fn run(&self, trial: u64) -> fastgrasp_core::Result<TrialRecord> {
+        self.run_observed(trial, &mut |_, _, _| {})
+    }
+
+    /// [`TrialRunner::run`], calling `observe(step, ended, env)` after every env step (for
+    /// keyframes and recordings; the episode is the same as without an observer).
+    pub fn run_observed(
+        &self,
+        trial: u64,
+        observe: &mut dyn FnMut(u32, bool, &mut FastGraspEnv),
+    ) -> fastgrasp_core::Result<TrialRecord> {
         let per = self.trials_per_object.max(1) as u64;
         let object = (trial / per) as usize;
         let k = (trial % per) as u32;
@@ -85,10 +95,12 @@ impl TrialRunner<'_> {
             .ceil() as u32
             + 2;
         let mut nan_action = false;
-        for _ in 0..max_steps {
+        for step in 0..max_steps {
             let a = ctl.act(&obs, &StateView::new(&env));
             nan_action |= a.iter().any(|v| !v.is_finite());
-            if env.step(&a, &mut obs).end.is_some() {
+            let ended = env.step(&a, &mut obs).end.is_some();
+            observe(step, ended, &mut env);
+            if ended {
                 let s = env.last_summary().expect("an ended episode has a summary");
                 return Ok(TrialRecord {
                     trial,

@@ -198,3 +198,37 @@ fn burgess_finishes_episodes_with_finite_actions() {
         );
     }
 }
+
+#[test]
+fn an_observed_replay_is_the_scored_trial() {
+    // Keyframes and recordings replay a trial through `run_observed`: same record as the run.
+    let s = spec(1);
+    let r = run_shard(
+        &s,
+        &BurgessFactory::default(),
+        Arc::new(HeuristicGuidance),
+        ShardSpec::default(),
+        None,
+        &|_, _| {},
+    )
+    .unwrap();
+    let bank =
+        Arc::new(fastgrasp_env::ModelBank::new(s.objects.clone(), Default::default()).unwrap());
+    let f = BurgessFactory::default();
+    let runner = fastgrasp_eval::trial::TrialRunner {
+        env_config: Arc::new(s.env_config.clone()),
+        bank,
+        guidance: Arc::new(HeuristicGuidance),
+        factory: &f,
+        point_cloud: PointCloudKind::Full,
+        seed: s.seed,
+        trials_per_object: 1,
+    };
+    let mut steps = 0;
+    let rec = runner.run_observed(2, &mut |_, _, _| steps += 1).unwrap();
+    assert_eq!(
+        rec, r.file.trials[2],
+        "replayed trial 2 differs from the scored one"
+    );
+    assert_eq!(steps, rec.length, "the observer sees every policy step");
+}

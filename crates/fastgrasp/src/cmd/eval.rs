@@ -32,6 +32,18 @@ pub struct Args {
 
 #[derive(clap::Subcommand, Debug)]
 pub enum EvalCommand {
+    /// Replay one trial of a run (same flags as the run) and render keyframe PNGs (approach,
+    /// first contact, lift or end) into --out (default out/keyframes).
+    Keyframes {
+        /// Global trial id (object index × trials per object + k), as in the shard files.
+        #[arg(long)]
+        trial: u64,
+        /// Pixels per view (two views per picture).
+        #[arg(long, default_value_t = 480)]
+        size: u32,
+        #[command(flatten)]
+        run: RunArgs,
+    },
     /// Merge the shard files of one run (every shard-*.json in the folders) into its report.
     Merge {
         /// Folders (or files) holding shard-*.json.
@@ -97,6 +109,7 @@ pub struct RunArgs {
 pub fn run(a: Args) -> anyhow::Result<Output> {
     match a.command {
         Some(EvalCommand::Merge { dirs, out, json }) => merge(&dirs, out, json),
+        Some(EvalCommand::Keyframes { trial, size, run }) => keyframes(trial, size, run),
         None => run_eval(a.run),
     }
 }
@@ -287,6 +300,61 @@ fn merge(dirs: &[PathBuf], out: Option<PathBuf>, json: bool) -> anyhow::Result<O
     Ok(Output {
         json,
         human: human(&report),
+        value: v,
+    })
+}
+
+fn keyframes(trial: u64, size: u32, a: RunArgs) -> anyhow::Result<Output> {
+    let point_cloud = PointCloudKind::parse(&a.pc).map_err(anyhow::Error::msg)?;
+    let mut env_config = super::sim::load_env_config(&a.config)?;
+    if let Some(v) = a.max_forward_speed {
+        env_config.robot.max_forward_speed = v;
+    }
+    if let Some(v) = a.max_yaw_rate {
+        env_config.robot.max_yaw_rate = v;
+    }
+    if let Some(v) = a.time_limit_s {
+        env_config.episode.time_limit_s = v;
+    }
+    env_config.validate()?;
+    let factory = factory(&a)?;
+    let objects = fastgrasp_eval::objects::load_objects(&a.objects, a.library_seed)?;
+    let total = objects.len() as u64 * a.trials_per_object as u64;
+    if trial >= total {
+        anyhow::bail!("--trial {trial}: the run has {total} trials (0..{total})");
+    }
+    let bank = Arc::new(fastgrasp_env::ModelBank::new(objects, Default::default())?);
+    let runner = fastgrasp_eval::trial::TrialRunner {
+        env_config: Arc::new(env_config),
+        bank: bank.clone(),
+        guidance: Arc::new(HeuristicGuidance),
+        factory: factory.as_ref(),
+        point_cloud,
+        seed: a.seed,
+        trials_per_object: a.trials_per_object,
+    };
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out/keyframes"));
+    let (rec, frames) = fastgrasp_eval::keyframes::trial_keyframes(&runner, trial, &out, size)?;
+    let object = bank.object(rec.object).id.clone();
+    let human = format!(
+        "trial {trial} ({object}, k = {}): {} after {} steps, HO.D. {:?} cm; keyframes: {}",
+        rec.k,
+        rec.reason,
+        rec.length,
+        rec.hod_cm,
+        frames
+            .iter()
+            .map(|f| format!("{} (step {}) {}", f.name, f.step, f.png.display()))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let v = json!({"trial": trial, "object": object, "record": rec, "keyframes": frames});
+    Ok(Output {
+        json: a.json,
+        human,
         value: v,
     })
 }
