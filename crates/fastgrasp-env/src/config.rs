@@ -121,6 +121,9 @@ pub struct EpisodeConfig {
     pub lift_height: f64,
     /// Object below `table_top - drop_margin` counts as dropped (m).
     pub drop_margin: f64,
+    /// An object faster than this (m/s) was ejected by a contact instability: the episode
+    /// ends as `diverged` (counted), never as a silent time-out.
+    pub max_object_speed: f64,
     /// Touch-sensor normal-force threshold for a binary contact (N).
     pub touch_threshold_n: f64,
     /// Minimum number of active touch sensors for "held in the hand".
@@ -132,10 +135,11 @@ pub struct EpisodeConfig {
 impl Default for EpisodeConfig {
     fn default() -> Self {
         EpisodeConfig {
-            time_limit_s: 6.0,
+            time_limit_s: 8.0,
             hold_s: 2.0,
             lift_height: 0.03,
             drop_margin: 0.05,
+            max_object_speed: 20.0,
             touch_threshold_n: 0.2,
             min_hold_contacts: 2,
             end_on_success: true,
@@ -218,6 +222,7 @@ impl EnvConfig {
         pos("episode.time_limit_s", self.episode.time_limit_s)?;
         pos("episode.hold_s", self.episode.hold_s)?;
         pos("episode.touch_threshold_n", self.episode.touch_threshold_n)?;
+        pos("episode.max_object_speed", self.episode.max_object_speed)?;
         for (k, r) in [
             ("scene.object_x", self.scene.object_x),
             ("scene.object_y", self.scene.object_y),

@@ -428,6 +428,14 @@ impl FastGraspEnv {
                 break 'outer;
             }
         }
+        if end.is_none() {
+            let v = &data.qvel()[layout.object_qvel..layout.object_qvel + 3];
+            if (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt() > cfg.episode.max_object_speed {
+                self.last_detail = "object ejected".into();
+                end = Some(EndReason::Diverged);
+                self.diverged_total += 1;
+            }
+        }
         if end.is_none() && Self::non_finite(data) {
             end = Some(EndReason::Diverged);
             self.diverged_total += 1;

@@ -20,7 +20,7 @@ fn every_registered_env_steps_without_nan() {
         let mut out = StepOut::new(n, env.obs_dim(), 0);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
         let mut episodes = 0;
-        for k in 0..100 {
+        for k in 0..130 {
             let actions: Vec<f32> = if k % 2 == 0 {
                 vec![0.0; n * env.act_dim()]
             } else {
@@ -41,10 +41,10 @@ fn every_registered_env_steps_without_nan() {
             );
             episodes += out.episodes.len();
         }
-        // 100 steps at 15 Hz exceed the 6 s time limit: every env finished an episode.
+        // 130 steps at 15 Hz exceed the 8 s time limit: every env finished an episode.
         assert!(
             episodes >= n,
-            "{}: only {episodes} episodes ended in 100 steps",
+            "{}: only {episodes} episodes ended in 130 steps",
             spec.name
         );
     }
