@@ -4,10 +4,10 @@
      docs/robot.md and docs/decisions.md. The hand blocks come from leap_right_hand.xml
      (spliced in at the @hand markers by fastgrasp_sim::robot_mjcf); the scene (table, object)
      is spliced in at @scene. Units: m, kg, rad, s.
-     Timestep 1/240 s: 4 MuJoCo substeps per 60 Hz physics step, 16 per 15 Hz policy step. -->
+     Timestep 1/480 s: 8 MuJoCo substeps per 60 Hz physics step, 32 per 15 Hz policy step. -->
 <mujoco model="fastgrasp_robot">
   <compiler angle="radian" autolimits="true" eulerseq="XYZ"/>
-  <option timestep="0.00416666666667" integrator="implicitfast" cone="elliptic" impratio="1"
+  <option timestep="0.00208333333333" integrator="implicitfast" cone="elliptic" impratio="1"
           iterations="20" ls_iterations="10">
     <flag warmstart="enable"/>
   </option>

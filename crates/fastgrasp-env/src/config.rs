@@ -27,7 +27,7 @@ impl Default for ControlConfig {
         ControlConfig {
             physics_hz: 60.0,
             decimation: 4,
-            substeps: 4,
+            substeps: 8,
         }
     }
 }
