@@ -13,6 +13,8 @@ struct Cli {
     command: Command,
 }
 
+/// Parsed once per process: the size difference between variants does not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Subcommand)]
 enum Command {
     /// The main job on shipped defaults: objects, evaluation episodes, report (minutes).

@@ -30,6 +30,7 @@ pub struct Args {
     pub run: RunArgs,
 }
 
+#[allow(clippy::large_enum_variant)]
 #[derive(clap::Subcommand, Debug)]
 pub enum EvalCommand {
     /// Replay one trial of a run (same flags as the run) and render keyframe PNGs (approach,
