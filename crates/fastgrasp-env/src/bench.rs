@@ -96,18 +96,23 @@ pub fn bench(env: &mut VecFastGrasp, threads: usize, seconds: f64, seed: u64) ->
         let per_step = nu * mj_per_policy as usize;
         env.install(|| {
             for k in 0..steps as usize {
-                raw.par_iter_mut().zip(records.par_iter()).for_each(|(d, rec)| {
-                    // An episode cut short (divergence) recorded fewer steps.
-                    let chunk = rec.get(k * per_step..(k + 1) * per_step).unwrap_or(&[]);
-                    for c in chunk.chunks_exact(nu) {
-                        d.ctrl_mut().copy_from_slice(c);
-                        d.step();
-                    }
-                });
+                raw.par_iter_mut()
+                    .zip(records.par_iter())
+                    .for_each(|(d, rec)| {
+                        // An episode cut short (divergence) recorded fewer steps.
+                        let chunk = rec.get(k * per_step..(k + 1) * per_step).unwrap_or(&[]);
+                        for c in chunk.chunks_exact(nu) {
+                            d.ctrl_mut().copy_from_slice(c);
+                            d.step();
+                        }
+                    });
             }
         });
         t_raw += t0.elapsed();
-        s_raw += records.iter().map(|r| (r.len() / per_step) as u64).sum::<u64>();
+        s_raw += records
+            .iter()
+            .map(|r| (r.len() / per_step) as u64)
+            .sum::<u64>();
     }
     let pe = s_env as f64 / t_env.as_secs_f64();
     let pr = s_raw as f64 / t_raw.as_secs_f64();

@@ -7,7 +7,11 @@ mod cmd;
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
-#[command(name = "fastgrasp", version, about = "Fast dexterous grasping with a mobile manipulator (MuJoCo, CPU)")]
+#[command(
+    name = "fastgrasp",
+    version,
+    about = "Fast dexterous grasping with a mobile manipulator (MuJoCo, CPU)"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -55,7 +59,10 @@ fn main() {
         Err(e) => {
             eprintln!("error: {e:#}");
             if std::env::args().any(|a| a == "--json") {
-                println!("{}", serde_json::json!({"ok": false, "error": format!("{e:#}")}));
+                println!(
+                    "{}",
+                    serde_json::json!({"ok": false, "error": format!("{e:#}")})
+                );
             }
             std::process::exit(1);
         }

@@ -48,32 +48,49 @@ pub struct Args {
 
 pub fn run(a: Args) -> anyhow::Result<Output> {
     let t0 = Instant::now();
-    std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create {}", a.out.display()))?;
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| format!("cannot create {}", a.out.display()))?;
     // 1. Objects: reuse out/demo/objects when it holds a set, else generate the default set.
     let obj_dir = a.out.join("objects");
     let objects = if obj_dir.join("manifest.json").is_file() {
         eprintln!("[1/4] reusing the object set in {}", obj_dir.display());
-        fastgrasp_objects::load_set(&obj_dir).map_err(|e| anyhow::anyhow!("{}: {e}", obj_dir.display()))?
+        fastgrasp_objects::load_set(&obj_dir)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", obj_dir.display()))?
     } else {
-        eprintln!("[1/4] generating the default object set (418 objects) into {}", obj_dir.display());
-        let objs = fastgrasp_objects::default_set(0).map_err(|e| anyhow::anyhow!("object library: {e}"))?;
+        eprintln!(
+            "[1/4] generating the default object set (418 objects) into {}",
+            obj_dir.display()
+        );
+        let objs = fastgrasp_objects::default_set(0)
+            .map_err(|e| anyhow::anyhow!("object library: {e}"))?;
         fastgrasp_objects::write_set(&obj_dir, &objs, json!({"library": "default", "seed": 0}))
             .map_err(|e| anyhow::anyhow!("{}: {e}", obj_dir.display()))?;
         objs
     };
     let pick = |d: Difficulty, n: usize| {
-        objects.iter().filter(|o| o.split == Split::Test && o.difficulty == d).take(n).cloned().collect::<Vec<_>>()
+        objects
+            .iter()
+            .filter(|o| o.split == Split::Test && o.difficulty == d)
+            .take(n)
+            .cloned()
+            .collect::<Vec<_>>()
     };
     let mut chosen = pick(Difficulty::Easy, a.easy);
     chosen.extend(pick(Difficulty::Hard, a.hard));
     if chosen.is_empty() {
-        anyhow::bail!("no held-out objects in {}: delete the folder to regenerate the default set", obj_dir.display());
+        anyhow::bail!(
+            "no held-out objects in {}: delete the folder to regenerate the default set",
+            obj_dir.display()
+        );
     }
     // 2. Evaluation episodes at the paper's speed.
     let spec = EvalSpec {
         env_config: EnvConfig::default(),
         objects: chosen.clone(),
-        objects_source: format!("demo: first {} easy + {} hard test objects of the default set", a.easy, a.hard),
+        objects_source: format!(
+            "demo: first {} easy + {} hard test objects of the default set",
+            a.easy, a.hard
+        ),
         trials_per_object: a.trials_per_object,
         seed: a.seed,
         point_cloud: PointCloudKind::Full,
@@ -83,12 +100,22 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
     };
     let factory = BurgessFactory::default();
     let total = chosen.len() as u64 * a.trials_per_object as u64;
-    eprintln!("[2/4] {} trials: {} objects × {} (Burgess QP baseline, heuristic guidance)", total, chosen.len(), a.trials_per_object);
+    eprintln!(
+        "[2/4] {} trials: {} objects × {} (Burgess QP baseline, heuristic guidance)",
+        total,
+        chosen.len(),
+        a.trials_per_object
+    );
     let pb = super::progress(total, "trials");
     let eval_dir = a.out.join("eval");
-    let run = run_shard(&spec, &factory, Arc::new(HeuristicGuidance), ShardSpec::default(), Some(&eval_dir), &|done, _| {
-        pb.set_position(done as u64)
-    })?;
+    let run = run_shard(
+        &spec,
+        &factory,
+        Arc::new(HeuristicGuidance),
+        ShardSpec::default(),
+        Some(&eval_dir),
+        &|done, _| pb.set_position(done as u64),
+    )?;
     pb.finish_and_clear();
     let report = report_of(&run.file.header, &run.file.trials);
     // 3. Report files.
@@ -105,13 +132,23 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
         t0.elapsed().as_secs_f64()
     );
     std::fs::write(a.out.join("report.md"), md).context("report.md")?;
-    std::fs::write(a.out.join("per_object.csv"), fastgrasp_eval::tables::per_object_csv(&report)).context("per_object.csv")?;
+    std::fs::write(
+        a.out.join("per_object.csv"),
+        fastgrasp_eval::tables::per_object_csv(&report),
+    )
+    .context("per_object.csv")?;
     // 4. Pictures.
     let mut pictures = Vec::new();
     if !a.no_pictures {
         eprintln!("[4/4] rendering pictures");
         let bank = Arc::new(ModelBank::new(vec![chosen[0].clone()], Default::default())?);
-        match fastgrasp_env::snapshot::scene_and_grasp_pictures(EnvConfig::default(), bank, &a.out.join("scene.png"), 480, a.seed) {
+        match fastgrasp_env::snapshot::scene_and_grasp_pictures(
+            EnvConfig::default(),
+            bank,
+            &a.out.join("scene.png"),
+            480,
+            a.seed,
+        ) {
             Ok((p1, p2)) => pictures.extend([p1, p2]),
             Err(e) => eprintln!("warning: pictures skipped: {e}"),
         }
@@ -125,5 +162,9 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
         o.insert("seconds".into(), json!(t0.elapsed().as_secs_f64()));
     }
     let human = format!("{table}\nwrote {}", a.out.join("report.md").display());
-    Ok(Output { json: a.json, human, value: v })
+    Ok(Output {
+        json: a.json,
+        human,
+        value: v,
+    })
 }

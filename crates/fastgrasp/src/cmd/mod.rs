@@ -1,10 +1,10 @@
 //! Subcommand modules: each has `Args` (clap) and `run(Args) -> anyhow::Result<Output>`.
 
+pub mod demo;
+pub mod eval;
 pub mod grasp;
 pub mod objects;
 pub mod ppo;
-pub mod demo;
-pub mod eval;
 pub mod sim;
 pub mod tables;
 
@@ -31,9 +31,11 @@ pub fn emit(out: &Output) {
 pub fn progress(len: u64, what: &str) -> indicatif::ProgressBar {
     let pb = indicatif::ProgressBar::new(len);
     pb.set_style(
-        indicatif::ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} {msg} (ETA {eta})")
-            .expect("static template")
-            .progress_chars("=> "),
+        indicatif::ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} {msg} (ETA {eta})",
+        )
+        .expect("static template")
+        .progress_chars("=> "),
     );
     pb.set_message(what.to_string());
     pb

@@ -80,7 +80,9 @@ pub enum SimCommand {
 
 pub fn load_env_config(path: &Option<PathBuf>) -> anyhow::Result<EnvConfig> {
     Ok(match path {
-        Some(p) => EnvConfig::from_toml_file(p).with_context(|| format!("env config {}", p.display()))?,
+        Some(p) => {
+            EnvConfig::from_toml_file(p).with_context(|| format!("env config {}", p.display()))?
+        }
         None => EnvConfig::default(),
     })
 }
@@ -93,8 +95,19 @@ fn object_bank(opts: &EnvOpts) -> anyhow::Result<Arc<ModelBank>> {
 
 pub fn run(args: Args) -> anyhow::Result<Output> {
     match args.command {
-        SimCommand::Rollout { envs, episodes, policy, threads, opts } => rollout(envs, episodes, &policy, threads, &opts),
-        SimCommand::Bench { envs, threads, seconds, opts } => bench(envs, threads, seconds, &opts),
+        SimCommand::Rollout {
+            envs,
+            episodes,
+            policy,
+            threads,
+            opts,
+        } => rollout(envs, episodes, &policy, threads, &opts),
+        SimCommand::Bench {
+            envs,
+            threads,
+            seconds,
+            opts,
+        } => bench(envs, threads, seconds, &opts),
         SimCommand::Snapshot { out, size, opts } => snapshot(&out, size, &opts),
         SimCommand::Info { opts } => {
             let bank = object_bank(&opts)?;
@@ -105,12 +118,22 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
                 "timestep_s": f.opt.timestep, "obs_dim": OBS_DIM, "act_dim": ACT_DIM,
                 "policy_hz": 1.0 / cfg.control.policy_dt(), "physics_hz": cfg.control.physics_hz,
                 "substeps": cfg.control.substeps});
-            Ok(Output { json: opts.json, human: format!("{v:#}"), value: v })
+            Ok(Output {
+                json: opts.json,
+                human: format!("{v:#}"),
+                value: v,
+            })
         }
     }
 }
 
-fn rollout(envs: usize, episodes: usize, policy: &str, threads: usize, opts: &EnvOpts) -> anyhow::Result<Output> {
+fn rollout(
+    envs: usize,
+    episodes: usize,
+    policy: &str,
+    threads: usize,
+    opts: &EnvOpts,
+) -> anyhow::Result<Output> {
     if !["random", "zero", "forward"].contains(&policy) {
         anyhow::bail!("unknown --policy `{policy}`: use random, zero or forward");
     }
@@ -127,7 +150,9 @@ fn rollout(envs: usize, episodes: usize, policy: &str, threads: usize, opts: &En
     let mut records = Vec::new();
     while records.len() < episodes {
         match policy {
-            "random" => actions.iter_mut().for_each(|a| *a = rng.random_range(-1.0..=1.0)),
+            "random" => actions
+                .iter_mut()
+                .for_each(|a| *a = rng.random_range(-1.0..=1.0)),
             "forward" => {
                 actions.iter_mut().for_each(|a| *a = 0.0);
                 for i in 0..n {
@@ -160,13 +185,23 @@ fn rollout(envs: usize, episodes: usize, policy: &str, threads: usize, opts: &En
         })
         .collect();
     let successes = records.iter().filter(|e| e.success).count();
-    let mut human = format!("{:<4} {:<18} {:>6} {:<11} {:>7} {:>8}\n", "env", "object", "steps", "reason", "success", "return");
+    let mut human = format!(
+        "{:<4} {:<18} {:>6} {:<11} {:>7} {:>8}\n",
+        "env", "object", "steps", "reason", "success", "return"
+    );
     for e in &records {
-        human += &format!("{:<4} {:<18} {:>6} {:<11} {:>7} {:>8.2}\n", e.env, e.object, e.length, e.reason, e.success, e.ret);
+        human += &format!(
+            "{:<4} {:<18} {:>6} {:<11} {:>7} {:>8.2}\n",
+            e.env, e.object, e.length, e.reason, e.success, e.ret
+        );
     }
     let v = json!({"policy": policy, "guidance": "heuristic", "envs": n, "seed": opts.seed,
         "episodes": eps, "successes": successes, "diverged": env.diverged_total()});
-    Ok(Output { json: opts.json, human, value: v })
+    Ok(Output {
+        json: opts.json,
+        human,
+        value: v,
+    })
 }
 
 /// Fraction in [0, 1] of LEAP joint `k`'s range at which q = 0 lies (Menagerie ranges).
@@ -175,7 +210,11 @@ fn hand_zero_fraction(k: usize) -> f64 {
     const HI: [f64; 4] = [2.23, 1.047, 1.885, 2.042];
     const TLO: [f64; 4] = [-0.349, -0.349, -0.47, -1.34];
     const THI: [f64; 4] = [2.094, 2.094, 2.443, 1.88];
-    let (lo, hi) = if k < 12 { (LO[k % 4], HI[k % 4]) } else { (TLO[k - 12], THI[k - 12]) };
+    let (lo, hi) = if k < 12 {
+        (LO[k % 4], HI[k % 4])
+    } else {
+        (TLO[k - 12], THI[k - 12])
+    };
     -lo / (hi - lo)
 }
 
@@ -184,19 +223,40 @@ fn bench(envs: usize, threads: usize, seconds: f64, opts: &EnvOpts) -> anyhow::R
         anyhow::bail!("--seconds must be > 0");
     }
     let cfg = load_env_config(&opts.config)?;
-    let mut env = VecFastGrasp::new(cfg, object_bank(opts)?, Arc::new(HeuristicGuidance), envs, threads, opts.seed)?;
+    let mut env = VecFastGrasp::new(
+        cfg,
+        object_bank(opts)?,
+        Arc::new(HeuristicGuidance),
+        envs,
+        threads,
+        opts.seed,
+    )?;
     eprintln!("benchmarking {envs} envs on {threads} threads for {seconds} s ...");
     let r = fastgrasp_env::bench::bench(&mut env, threads, seconds, opts.seed);
     let human = format!(
         "env: {:.0} policy steps/s, raw mj_step: {:.0} policy steps/s, ratio {:.3} ({} MuJoCo steps per policy step)",
         r.policy_steps_per_s, r.raw_policy_steps_per_s, r.ratio, r.mj_steps_per_policy_step
     );
-    Ok(Output { json: opts.json, human, value: serde_json::to_value(&r)? })
+    Ok(Output {
+        json: opts.json,
+        human,
+        value: serde_json::to_value(&r)?,
+    })
 }
 
 fn snapshot(out: &std::path::Path, size: u32, opts: &EnvOpts) -> anyhow::Result<Output> {
     let cfg = load_env_config(&opts.config)?;
-    let paths = fastgrasp_env::snapshot::scene_and_grasp_pictures(cfg, object_bank(opts)?, out, size, opts.seed)?;
+    let paths = fastgrasp_env::snapshot::scene_and_grasp_pictures(
+        cfg,
+        object_bank(opts)?,
+        out,
+        size,
+        opts.seed,
+    )?;
     let v = json!({"scene_png": paths.0, "grasp_png": paths.1});
-    Ok(Output { json: opts.json, human: format!("wrote {} and {}", paths.0.display(), paths.1.display()), value: v })
+    Ok(Output {
+        json: opts.json,
+        human: format!("wrote {} and {}", paths.0.display(), paths.1.display()),
+        value: v,
+    })
 }
