@@ -7,7 +7,7 @@
      Timestep 1/480 s: 8 MuJoCo substeps per 60 Hz physics step, 32 per 15 Hz policy step. -->
 <mujoco model="fastgrasp_robot">
   <compiler angle="radian" autolimits="true" eulerseq="XYZ"/>
-  <option timestep="0.00208333333333" integrator="implicitfast" cone="elliptic" impratio="1"
+  <option timestep="0.00208333333333" integrator="implicit" cone="elliptic" impratio="1"
           iterations="20" ls_iterations="10">
     <flag warmstart="enable"/>
   </option>

@@ -10,7 +10,7 @@
      if(mcp,rot,pip,dip), mf(...), rf(...), th(cmc,axl,mcp,ipl). -->
 <mujoco model="leap_right_hand">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.002083333333" integrator="implicitfast" cone="elliptic" impratio="10"/>
+  <option timestep="0.002083333333" integrator="implicit" cone="elliptic" impratio="1"/>
   <default>
     <!-- @hand-defaults-begin -->
     <default class="leap">

@@ -2,7 +2,7 @@
 //! `objects pointcloud --mode partial` demo) and a camera placed to look at the object.
 //!
 //! The physics options copy the robot model's (`assets/robot/fastgrasp_robot.xml`): 480 Hz
-//! steps, `implicitfast`, elliptic friction cones, `impratio` 10.
+//! steps, `implicit`, elliptic friction cones, `impratio` 1.
 
 use fastgrasp_core::ObjectModel;
 use mujoco_rs::prelude::*;
@@ -143,7 +143,7 @@ pub fn table_scene(
     };
     let xml = format!(
         r#"<mujoco model="fastgrasp_objects_table">
-  <option timestep="0.00208333333333" integrator="implicitfast" cone="elliptic" impratio="10">{flag}</option>
+  <option timestep="0.00208333333333" integrator="implicit" cone="elliptic" impratio="1">{flag}</option>
   <size memory="{memory}M"/>
   <asset>
 {assets}  </asset>
