@@ -2,6 +2,7 @@
 //! assembly, the robot layout (ids), and low-level helpers. Task logic lives in fastgrasp-env.
 
 pub mod layout;
+pub mod mj_log;
 pub mod primitives;
 pub mod robot_mjcf;
 #[cfg(feature = "render")]

@@ -42,6 +42,7 @@ enum Command {
 }
 
 fn main() {
+    fastgrasp_sim::mj_log::route_mujoco_log();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Demo(a) => cmd::demo::run(a),
