@@ -146,6 +146,7 @@ fn rollout(
     let mut out = StepOut::new(n, OBS_DIM, 0);
     let mut rng = seeded_rng(opts.seed, SeedStream::Policy, 0);
     let mut actions = vec![0f32; n * ACT_DIM];
+    let hand_range = env.envs()[0].layout().hand_range;
     let pb = super::progress(episodes as u64, "episodes");
     let mut records = Vec::new();
     while records.len() < episodes {
@@ -157,9 +158,9 @@ fn rollout(
                 actions.iter_mut().for_each(|a| *a = 0.0);
                 for i in 0..n {
                     actions[i * ACT_DIM] = 1.0;
-                    for k in 0..16 {
-                        // hand fully open: map q = 0 into [-1, 1]
-                        actions[i * ACT_DIM + 7 + k] = -1.0 + 2.0 * hand_zero_fraction(k) as f32;
+                    for (k, r) in hand_range.iter().enumerate() {
+                        // hand fully open: the action that maps to q = 0
+                        actions[i * ACT_DIM + 7 + k] = (-1.0 - 2.0 * r[0] / (r[1] - r[0])) as f32;
                     }
                 }
             }
@@ -202,20 +203,6 @@ fn rollout(
         human,
         value: v,
     })
-}
-
-/// Fraction in [0, 1] of LEAP joint `k`'s range at which q = 0 lies (Menagerie ranges).
-fn hand_zero_fraction(k: usize) -> f64 {
-    const LO: [f64; 4] = [-0.314, -1.047, -0.506, -0.366];
-    const HI: [f64; 4] = [2.23, 1.047, 1.885, 2.042];
-    const TLO: [f64; 4] = [-0.349, -0.349, -0.47, -1.34];
-    const THI: [f64; 4] = [2.094, 2.094, 2.443, 1.88];
-    let (lo, hi) = if k < 12 {
-        (LO[k % 4], HI[k % 4])
-    } else {
-        (TLO[k - 12], THI[k - 12])
-    };
-    -lo / (hi - lo)
 }
 
 fn bench(envs: usize, threads: usize, seconds: f64, opts: &EnvOpts) -> anyhow::Result<Output> {
