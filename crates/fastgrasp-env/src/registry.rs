@@ -18,22 +18,29 @@ pub struct EnvSpec {
     pub make: fn(usize, usize, u64) -> fastgrasp_core::Result<Box<dyn VecEnv>>,
 }
 
-fn primitives_bank() -> fastgrasp_core::Result<Arc<ModelBank>> {
-    Ok(Arc::new(ModelBank::new(
+/// A vectorized env over the primitives with the heuristic guidance and `cfg`.
+fn make_with(
+    cfg: EnvConfig,
+    n: usize,
+    threads: usize,
+    seed: u64,
+) -> fastgrasp_core::Result<Box<dyn VecEnv>> {
+    let bank = Arc::new(ModelBank::new(
         fastgrasp_sim::primitives::default_primitives(),
         Default::default(),
-    )?))
-}
-
-fn make_default(n: usize, threads: usize, seed: u64) -> fastgrasp_core::Result<Box<dyn VecEnv>> {
+    )?);
     Ok(Box::new(VecFastGrasp::new(
-        EnvConfig::default(),
-        primitives_bank()?,
+        cfg,
+        bank,
         Arc::new(HeuristicGuidance),
         n,
         threads,
         seed,
     )?))
+}
+
+fn make_default(n: usize, threads: usize, seed: u64) -> fastgrasp_core::Result<Box<dyn VecEnv>> {
+    make_with(EnvConfig::default(), n, threads, seed)
 }
 
 fn make_nodr(n: usize, threads: usize, seed: u64) -> fastgrasp_core::Result<Box<dyn VecEnv>> {
@@ -41,28 +48,14 @@ fn make_nodr(n: usize, threads: usize, seed: u64) -> fastgrasp_core::Result<Box<
         randomization: RandomizationConfig::none(),
         ..Default::default()
     };
-    Ok(Box::new(VecFastGrasp::new(
-        cfg,
-        primitives_bank()?,
-        Arc::new(HeuristicGuidance),
-        n,
-        threads,
-        seed,
-    )?))
+    make_with(cfg, n, threads, seed)
 }
 
 fn make_half_speed(n: usize, threads: usize, seed: u64) -> fastgrasp_core::Result<Box<dyn VecEnv>> {
     let mut cfg = EnvConfig::default();
     cfg.robot.max_forward_speed = 0.65;
     cfg.robot.max_yaw_rate = 0.5;
-    Ok(Box::new(VecFastGrasp::new(
-        cfg,
-        primitives_bank()?,
-        Arc::new(HeuristicGuidance),
-        n,
-        threads,
-        seed,
-    )?))
+    make_with(cfg, n, threads, seed)
 }
 
 /// Every registered env.

@@ -19,8 +19,6 @@ pub struct VecFastGrasp {
     envs: Vec<FastGraspEnv>,
     pool: rayon::ThreadPool,
     seed: u64,
-    /// Summaries of every finished episode, in completion order (drained by the caller).
-    pub finished: Vec<EpisodeSummary>,
     dt: f64,
 }
 
@@ -62,7 +60,6 @@ impl VecFastGrasp {
             envs,
             pool,
             seed,
-            finished: Vec::new(),
             dt,
         })
     }
@@ -185,7 +182,6 @@ impl VecEnv for VecFastGrasp {
                 && let Some(s) = e.last_summary()
             {
                 out.episodes.push(info_from(i, s));
-                self.finished.push(s.clone());
             }
         }
     }

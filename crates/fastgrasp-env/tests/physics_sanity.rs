@@ -18,8 +18,10 @@ use fastgrasp_sim::primitives::{box_object, cylinder_object};
 
 fn env_for(obj: ObjectModel) -> FastGraspEnv {
     let bank = Arc::new(ModelBank::new(vec![obj], Default::default()).unwrap());
-    let mut cfg = EnvConfig::default();
-    cfg.randomization = RandomizationConfig::none();
+    let cfg = EnvConfig {
+        randomization: RandomizationConfig::none(),
+        ..Default::default()
+    };
     let mut env = FastGraspEnv::new(
         Arc::new(cfg),
         bank,

@@ -89,7 +89,7 @@ fn a_diverging_env_is_reset_and_counted() {
         env.data_mut().qvel_mut()[adr] = f64::NAN;
     }
     let mut out = StepOut::new(2, OBS_DIM, 0);
-    v.step(&vec![0.0; 2 * ACT_DIM], &mut out);
+    v.step(&[0.0; 2 * ACT_DIM], &mut out);
     assert!(out.terminated[1], "the diverged env must end its episode");
     assert_eq!(out.episodes.len(), 1);
     assert_eq!(out.episodes[0].reason, "diverged");
@@ -99,6 +99,6 @@ fn a_diverging_env_is_reset_and_counted() {
         "after the reset the observation is finite again"
     );
     // And it keeps stepping.
-    v.step(&vec![0.0; 2 * ACT_DIM], &mut out);
+    v.step(&[0.0; 2 * ACT_DIM], &mut out);
     assert!(out.reward.iter().all(|r| r.is_finite()));
 }
