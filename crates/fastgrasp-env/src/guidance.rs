@@ -51,25 +51,87 @@ impl GuidanceProvider for HeuristicGuidance {
         "heuristic"
     }
     fn guidance(&self, req: &GuidanceRequest<'_>) -> Guidance {
-        let n = Vector3::from(req.toward_robot).normalize();
-        // Palm frame axes in world: x = fingers = +x_world projected ⟂ n; z = −(palm normal) = n.
-        let z = n;
-        let mut x = Vector3::x() - z * z.dot(&Vector3::x());
-        if x.norm() < 1e-6 {
-            x = Vector3::z() - z * z.dot(&Vector3::z());
+        heuristic_at(req.object_pos, req.object.dims_m, req.toward_robot)
+    }
+}
+
+/// The heuristic rule for an object centred at `centre` (world, m) with axis-aligned extent
+/// `dims` (m), seen from `toward_robot` (world unit vector).
+pub fn heuristic_at(centre: [f64; 3], dims: [f64; 3], toward_robot: [f64; 3]) -> Guidance {
+    let n = Vector3::from(toward_robot).normalize();
+    // Palm frame axes in world: x = fingers = +x_world projected ⟂ n; z = −(palm normal) = n.
+    let z = n;
+    let mut x = Vector3::x() - z * z.dot(&Vector3::x());
+    if x.norm() < 1e-6 {
+        x = Vector3::z() - z * z.dot(&Vector3::z());
+    }
+    let x = x.normalize();
+    let y = z.cross(&x);
+    let r = Matrix3::from_columns(&[x, y, z]);
+    let rot = fastgrasp_core::euler_from_matrix(&r);
+    // Put the palm centre 2 cm outside the object's surface on the robot side.
+    let half_depth = 0.5 * dims[0].min(dims[1]);
+    let c = Vector3::from(centre) + n * (half_depth + 0.02);
+    let pos = c - matrix_from_euler(rot) * Vector3::from(PALM_CENTER_IN_PALM);
+    Guidance {
+        pos: [pos.x, pos.y, pos.z],
+        rot,
+        qpos: [0.0; 16],
+    }
+}
+
+/// Guidance computed from a point cloud alone (the real robot has no object model): the
+/// deployment loop calls this once at episode start with the captured cloud.
+pub trait CloudGuidance: Send {
+    /// Short name for logs and reports.
+    fn name(&self) -> &str;
+    /// The guidance for an object seen as `cloud_world` (N×3, world frame, m, z up), with
+    /// `toward_robot` the unit vector (world) from the object towards the robot's driving line.
+    /// Errors (empty cloud, non-finite points) are messages naming the input.
+    fn guidance_from_cloud(
+        &mut self,
+        cloud_world: &[[f64; 3]],
+        toward_robot: [f64; 3],
+    ) -> Result<Guidance, String>;
+}
+
+/// Check a cloud before any pipeline uses it: non-empty and finite.
+pub fn check_cloud(cloud: &[[f64; 3]]) -> Result<(), String> {
+    if cloud.is_empty() {
+        return Err("the object point cloud is empty; check the camera/cropping".into());
+    }
+    if let Some(i) = cloud.iter().position(|p| p.iter().any(|v| !v.is_finite())) {
+        return Err(format!("point {i} of the object point cloud is not finite"));
+    }
+    Ok(())
+}
+
+impl CloudGuidance for HeuristicGuidance {
+    fn name(&self) -> &str {
+        "heuristic"
+    }
+    /// The same rule as [`GuidanceProvider::guidance`], with the object's centre and depth taken
+    /// from the cloud's axis-aligned bounds.
+    fn guidance_from_cloud(
+        &mut self,
+        cloud_world: &[[f64; 3]],
+        toward_robot: [f64; 3],
+    ) -> Result<Guidance, String> {
+        check_cloud(cloud_world)?;
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for p in cloud_world {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
         }
-        let x = x.normalize();
-        let y = z.cross(&x);
-        let r = Matrix3::from_columns(&[x, y, z]);
-        let rot = fastgrasp_core::euler_from_matrix(&r);
-        // Put the palm centre 2 cm outside the object's surface on the robot side.
-        let half_depth = 0.5 * req.object.dims_m[0].min(req.object.dims_m[1]);
-        let centre = Vector3::from(req.object_pos) + n * (half_depth + 0.02);
-        let pos = centre - matrix_from_euler(rot) * Vector3::from(PALM_CENTER_IN_PALM);
-        Guidance {
-            pos: [pos.x, pos.y, pos.z],
-            rot,
-            qpos: [0.0; 16],
-        }
+        let centre = [
+            0.5 * (lo[0] + hi[0]),
+            0.5 * (lo[1] + hi[1]),
+            0.5 * (lo[2] + hi[2]),
+        ];
+        let dims = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
+        Ok(heuristic_at(centre, dims, toward_robot))
     }
 }

@@ -21,7 +21,9 @@ pub mod vec_env;
 pub use actions::ACT_DIM;
 pub use config::EnvConfig;
 pub use env::{EndReason, EpisodeSummary, FastGraspEnv, ObjectSchedule, StepResult};
-pub use guidance::{Guidance, GuidanceProvider, GuidanceRequest, HeuristicGuidance};
+pub use guidance::{
+    CloudGuidance, Guidance, GuidanceProvider, GuidanceRequest, HeuristicGuidance, check_cloud,
+};
 pub use model_bank::ModelBank;
 pub use observation::OBS_DIM;
 pub use vec_env::VecFastGrasp;
