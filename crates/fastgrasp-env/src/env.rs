@@ -309,6 +309,9 @@ impl FastGraspEnv {
             object_pos: [ox, oy, self.obj_rest_z],
             object_rot,
             toward_robot: [0.0, -1.0, 0.0],
+            camera_pos: data.cam_xpos()[layout.camera_wrist],
+            camera_xmat: data.cam_xmat()[layout.camera_wrist],
+            episode: self.episode,
         };
         self.guidance = self.provider.guidance(&req);
         self.steps = 0;

@@ -27,6 +27,14 @@ pub struct GuidanceRequest<'a> {
     pub object_rot: Matrix3<f64>,
     /// Unit vector (world) from the object towards the robot's driving line.
     pub toward_robot: [f64; 3],
+    /// Wrist camera (`wrist_cam`) pose at reset: position (world, m) and its frame as a
+    /// row-major rotation matrix (MuJoCo `cam_xmat`; the camera looks along its −z axis).
+    /// Partial-cloud pipelines render the object from here.
+    pub camera_pos: [f64; 3],
+    pub camera_xmat: [f64; 9],
+    /// Episode counter of this env (1 for the first episode): with `env_index` it makes a
+    /// provider's per-episode randomness deterministic.
+    pub episode: u64,
 }
 
 /// The one interface through which guidance enters an episode.
