@@ -95,6 +95,49 @@ pub fn scene_xml(object: &ObjectModel, table: &TableGeometry) -> Result<String> 
     splice(&xml, "scene-bodies", &bodies)
 }
 
+/// The `<option>…</option>` element of the robot template: the FastGrasp env's physics settings
+/// (timestep 1/480 s, implicit integrator, elliptic cones, impratio 1, 20 iterations).
+fn robot_option_xml() -> Result<&'static str> {
+    let s = ROBOT_TEMPLATE_XML
+        .find("<option")
+        .ok_or_else(|| Error::Other("fastgrasp_robot.xml lacks <option>".into()))?;
+    let e = ROBOT_TEMPLATE_XML[s..]
+        .find("</option>")
+        .ok_or_else(|| Error::Other("fastgrasp_robot.xml lacks </option>".into()))?;
+    Ok(&ROBOT_TEMPLATE_XML[s..s + e + "</option>".len()])
+}
+
+/// A "fixed hand + free object" scene for grasp validation (DexGraspNet / DexGraspBench style):
+/// the LEAP hand blocks of `leap_right_hand.xml` with the `palm` body welded at the world origin
+/// (palm frame = world frame, no base joints), the object as a free body `object` (free joint
+/// `object_free`) at the origin, and the env's `<option>` with gravity set to zero (the test
+/// loads are applied as external forces on the object; the env's hand is gravity compensated).
+pub fn fixed_hand_scene_xml(object: &ObjectModel) -> Result<String> {
+    validate_object(object)?;
+    let option = robot_option_xml()?.replacen("<option", r#"<option gravity="0 0 0""#, 1);
+    Ok(format!(
+        r#"<mujoco model="fixed_hand_{id}">
+  <compiler angle="radian" autolimits="true" eulerseq="XYZ"/>
+  {option}
+  <default>{defaults}</default>
+  <asset>{assets}</asset>
+  <worldbody>{hand}
+    <body name="object">
+      <freejoint name="object_free"/>
+      {geoms}
+    </body>
+  </worldbody>
+  <actuator>{actuators}</actuator>
+</mujoco>"#,
+        id = object.id,
+        defaults = hand_block("hand-defaults")?,
+        assets = object.asset_xml,
+        hand = hand_block("hand-body")?,
+        geoms = object.geoms_xml,
+        actuators = hand_block("hand-actuators")?,
+    ))
+}
+
 /// Reject objects that would make MuJoCo abort or misbehave (names, mass, sizes).
 pub fn validate_object(object: &ObjectModel) -> Result<()> {
     let bad = |msg: &str| {

@@ -1,0 +1,348 @@
+//! The synthesis configuration (`configs/synth.toml` = [`SynthConfig::default`]): initialisation,
+//! energy weights, optimiser, validation, diversity and dataset sizes, each with units and the
+//! reference it follows (DexGraspNet = Wang et al., ICRA 2023; BODex = Chen et al., ICRA 2025
+//! (arXiv 2024); DexGraspBench = Chen et al. 2025).
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::SynthError;
+use crate::validation::ValidationParams;
+
+/// How a proposal starts (DexGraspNet §IV-B "initialization": palm facing the object from
+/// outside, jittered distance, orientation and joints).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct InitParams {
+    /// Distance of the palm face (`palm_center` site) from the surface point it faces,
+    /// uniform in `[lo, hi]` (m).
+    pub distance_m: [f64; 2],
+    /// Largest angle between the palm normal and the inward surface normal (rad), uniform cone.
+    pub normal_jitter_rad: f64,
+    /// Open pre-shape the joints start from (rad, LEAP order), jittered by `joint_jitter_rad`.
+    pub preshape: [f64; 16],
+    /// Uniform joint jitter half-width around `preshape` (rad).
+    pub joint_jitter_rad: f64,
+}
+
+impl Default for InitParams {
+    fn default() -> Self {
+        InitParams {
+            distance_m: [0.015, 0.045],
+            normal_jitter_rad: 0.3,
+            preshape: [
+                0.5, 0.0, 0.4, 0.3, 0.5, 0.0, 0.4, 0.3, 0.5, 0.0, 0.4, 0.3, 1.4, 0.3, 0.4, 0.3,
+            ],
+            joint_jitter_rad: 0.2,
+        }
+    }
+}
+
+/// Weights of the energy terms (dimensionless multipliers of terms in SI units).
+///
+/// `E = w_dist·E_dist + w_fc·E_fc + w_pen·E_pen + w_spen·E_spen + w_joints·E_joints`
+/// (DexGraspNet eq. 6; BODex keeps the same contact / penetration structure with a
+/// wrench-space objective).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EnergyWeights {
+    /// Contact distance `Σ|d(x_i)|` of the 4 fingertip pads to the surface (m⁻¹); DexGraspNet `E_dis`.
+    pub dist: f64,
+    /// Force-closure residual `‖G·c‖` with unit inward normals (dimensionless); DexGraspNet `E_fc`
+    /// (relaxed form of Dai et al.), the wrench term BODex replaces by a QP.
+    pub fc: f64,
+    /// Hand–object penetration: object points inside hand boxes + hand points inside the
+    /// object, summed depths (m⁻¹); DexGraspNet `E_pen`.
+    pub pen: f64,
+    /// Hand self-penetration: overlap of sphere proxies on different fingers and of distal
+    /// links with the palm (m⁻¹); DexGraspNet `E_spen`.
+    pub spen: f64,
+    /// Joint-limit violation `Σ relu(q − q_hi) + relu(q_lo − q)` (rad⁻¹); DexGraspNet `E_joints`.
+    pub joints: f64,
+}
+
+impl Default for EnergyWeights {
+    fn default() -> Self {
+        EnergyWeights {
+            dist: 100.0,
+            fc: 1.0,
+            pen: 300.0,
+            spen: 300.0,
+            joints: 10.0,
+        }
+    }
+}
+
+/// Surface model of the object for the energy (sampled from its mesh).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SurfaceParams {
+    /// Area-weighted surface samples with face normals for signed distance (count).
+    pub samples: usize,
+    /// Object surface points tested against the hand boxes in `E_pen` (count).
+    pub pen_points: usize,
+    /// Bucket size of the nearest-sample grid (m).
+    pub cell_m: f64,
+}
+
+impl Default for SurfaceParams {
+    fn default() -> Self {
+        SurfaceParams {
+            samples: 4096,
+            pen_points: 256,
+            cell_m: 0.01,
+        }
+    }
+}
+
+/// The optimiser: RMSProp-normalised gradient descent on (position, rotation, joints) with a
+/// geometric step decay, the gradient by forward finite differences (joints through MuJoCo FK),
+/// the best iterate kept (DexGraspNet uses the same RMSProp step normalisation inside its
+/// annealed MALA; we keep only the descent part).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct OptimizerParams {
+    /// Iterations per proposal.
+    pub iterations: usize,
+    /// Initial step of the palm position (m).
+    pub step_pos_m: f64,
+    /// Initial step of the palm rotation (rad, axis-angle in the object frame).
+    pub step_rot_rad: f64,
+    /// Initial step of each joint (rad).
+    pub step_joint_rad: f64,
+    /// Step multiplier per iteration (steps decay to `decay^iterations` of the initial).
+    pub decay: f64,
+    /// RMSProp smoothing of the squared gradient.
+    pub rmsprop_beta: f64,
+    /// Finite-difference step for position (m), rotation (rad) and joints (rad).
+    pub fd_eps: f64,
+}
+
+impl Default for OptimizerParams {
+    fn default() -> Self {
+        OptimizerParams {
+            iterations: 200,
+            step_pos_m: 0.002,
+            step_rot_rad: 0.02,
+            step_joint_rad: 0.04,
+            decay: 0.99,
+            rmsprop_beta: 0.9,
+            fd_eps: 1e-5,
+        }
+    }
+}
+
+/// Near-duplicate test of the diversity filter: two grasps are duplicates when their palm
+/// positions, rotations and joints are all within these thresholds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DiversityParams {
+    /// Palm-origin distance (m).
+    pub pos_m: f64,
+    /// Relative rotation angle (rad).
+    pub rot_rad: f64,
+    /// Euclidean joint distance over the 16 joints (rad).
+    pub joints_rad: f64,
+}
+
+impl Default for DiversityParams {
+    fn default() -> Self {
+        DiversityParams {
+            pos_m: 0.01,
+            rot_rad: 0.26,
+            joints_rad: 0.3,
+        }
+    }
+}
+
+/// Dataset sizes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DatasetParams {
+    /// Kept (valid, diverse) grasps wanted per object (paper §V-A: 100).
+    pub grasps_per_object: usize,
+    /// Proposals per round; rounds repeat until `grasps_per_object` are kept or
+    /// `max_rounds` are done.
+    pub proposals_per_round: usize,
+    /// Most rounds per object.
+    pub max_rounds: usize,
+    /// Points of the full surface cloud stored per shard (farthest-point sampled).
+    pub cloud_points: usize,
+}
+
+impl Default for DatasetParams {
+    fn default() -> Self {
+        DatasetParams {
+            grasps_per_object: 100,
+            proposals_per_round: 100,
+            max_rounds: 3,
+            cloud_points: 2048,
+        }
+    }
+}
+
+/// Everything `fastgrasp synth` needs; `configs/synth.toml` holds exactly these defaults.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SynthConfig {
+    /// Seed of every random draw (`fastgrasp_core::seeded_rng(seed, Misc, ·)`).
+    pub seed: u64,
+    pub init: InitParams,
+    pub energy: EnergyWeights,
+    pub surface: SurfaceParams,
+    pub optimizer: OptimizerParams,
+    pub validation: ValidationParams,
+    pub diversity: DiversityParams,
+    pub dataset: DatasetParams,
+}
+
+impl Default for SynthConfig {
+    fn default() -> Self {
+        SynthConfig {
+            seed: 0,
+            init: InitParams::default(),
+            energy: EnergyWeights::default(),
+            surface: SurfaceParams::default(),
+            optimizer: OptimizerParams::default(),
+            validation: ValidationParams::default(),
+            diversity: DiversityParams::default(),
+            dataset: DatasetParams::default(),
+        }
+    }
+}
+
+fn check(ok: bool, key: &str, msg: &str) -> Result<(), SynthError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(SynthError::config(key, msg))
+    }
+}
+
+fn pos(v: f64) -> bool {
+    v.is_finite() && v > 0.0
+}
+
+impl SynthConfig {
+    /// Read a TOML file (missing keys take their defaults, unknown keys are errors) and check it.
+    pub fn from_toml_file(path: &Path) -> Result<Self, SynthError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| SynthError::io(path, format!("cannot read the synth config: {e}")))?;
+        let cfg: SynthConfig = toml::from_str(&text).map_err(|e| {
+            SynthError::io(
+                path,
+                format!("not a valid synth config ({e}); compare with configs/synth.toml"),
+            )
+        })?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// Reject values that would make the optimiser or MuJoCo misbehave.
+    pub fn validate(&self) -> Result<(), SynthError> {
+        let i = &self.init;
+        check(
+            i.distance_m.iter().all(|d| d.is_finite() && *d >= 0.0)
+                && i.distance_m[0] <= i.distance_m[1],
+            "init.distance_m",
+            "must be finite, >= 0 and [lo, hi] with lo <= hi (m)",
+        )?;
+        check(
+            i.normal_jitter_rad.is_finite() && (0.0..=1.6).contains(&i.normal_jitter_rad),
+            "init.normal_jitter_rad",
+            "must be in [0, 1.6] rad",
+        )?;
+        check(
+            i.preshape.iter().all(|q| q.is_finite()),
+            "init.preshape",
+            "every joint must be a finite angle (rad)",
+        )?;
+        check(
+            i.joint_jitter_rad.is_finite() && i.joint_jitter_rad >= 0.0,
+            "init.joint_jitter_rad",
+            "must be finite and >= 0 (rad)",
+        )?;
+        let e = &self.energy;
+        for (k, v) in [
+            ("energy.dist", e.dist),
+            ("energy.fc", e.fc),
+            ("energy.pen", e.pen),
+            ("energy.spen", e.spen),
+            ("energy.joints", e.joints),
+        ] {
+            check(v.is_finite() && v >= 0.0, k, "weights must be finite and >= 0")?;
+        }
+        let s = &self.surface;
+        check(
+            (64..=200_000).contains(&s.samples),
+            "surface.samples",
+            "must be in 64..=200000",
+        )?;
+        check(
+            (1..=20_000).contains(&s.pen_points),
+            "surface.pen_points",
+            "must be in 1..=20000",
+        )?;
+        check(
+            pos(s.cell_m) && s.cell_m >= 0.002,
+            "surface.cell_m",
+            "must be >= 0.002 m",
+        )?;
+        let o = &self.optimizer;
+        check(
+            o.iterations <= 100_000,
+            "optimizer.iterations",
+            "must be <= 100000",
+        )?;
+        for (k, v) in [
+            ("optimizer.step_pos_m", o.step_pos_m),
+            ("optimizer.step_rot_rad", o.step_rot_rad),
+            ("optimizer.step_joint_rad", o.step_joint_rad),
+            ("optimizer.fd_eps", o.fd_eps),
+        ] {
+            check(pos(v), k, "must be finite and > 0")?;
+        }
+        check(
+            pos(o.decay) && o.decay <= 1.0,
+            "optimizer.decay",
+            "must be in (0, 1]",
+        )?;
+        check(
+            o.rmsprop_beta.is_finite() && (0.0..1.0).contains(&o.rmsprop_beta),
+            "optimizer.rmsprop_beta",
+            "must be in [0, 1)",
+        )?;
+        self.validation.validate()?;
+        let d = &self.diversity;
+        for (k, v) in [
+            ("diversity.pos_m", d.pos_m),
+            ("diversity.rot_rad", d.rot_rad),
+            ("diversity.joints_rad", d.joints_rad),
+        ] {
+            check(v.is_finite() && v >= 0.0, k, "must be finite and >= 0")?;
+        }
+        let ds = &self.dataset;
+        check(
+            (1..=100_000).contains(&ds.grasps_per_object),
+            "dataset.grasps_per_object",
+            "must be in 1..=100000",
+        )?;
+        check(
+            (1..=100_000).contains(&ds.proposals_per_round),
+            "dataset.proposals_per_round",
+            "must be in 1..=100000",
+        )?;
+        check(
+            (1..=1000).contains(&ds.max_rounds),
+            "dataset.max_rounds",
+            "must be in 1..=1000",
+        )?;
+        check(
+            (16..=100_000).contains(&ds.cloud_points),
+            "dataset.cloud_points",
+            "must be in 16..=100000",
+        )?;
+        Ok(())
+    }
+}

@@ -1,0 +1,116 @@
+//! The grasp energy (DexGraspNet, Wang et al. ICRA 2023, eq. 6 and §IV-A; BODex, Chen et al.
+//! 2024, keeps the contact / penetration structure): contact distance, force-closure residual,
+//! hand–object penetration, self-penetration and joint limits, each in SI units, weighted by
+//! [`EnergyWeights`].
+
+use fastgrasp_grasp::HAND_DOF;
+use nalgebra::{Matrix3, Vector3};
+
+use crate::config::EnergyWeights;
+use crate::hand::{HandModel, HandShape};
+use crate::surface::ObjectSurface;
+
+/// Energy term names in column order of the dataset's `energy` array.
+pub const ENERGY_TERMS: [&str; 5] = ["dist", "fc", "pen", "spen", "joints"];
+
+/// The five unweighted terms.
+///
+/// `dist` (m) = Σ over the 4 fingertip pads of |d(x_i)|; `fc` (dimensionless) = ‖G·c‖ with
+/// c_i the unit inward surface normals at the pads and G = [I; [x_i/ρ]×] (ρ = half the object's
+/// largest extent); `pen` (m) = Σ depth of object surface points inside hand boxes + Σ depth of
+/// hand box points inside the object; `spen` (m) = Σ sphere-proxy overlaps across fingers and of
+/// curling links with the palm; `joints` (rad) = Σ limit violations.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EnergyTerms {
+    pub dist: f64,
+    pub fc: f64,
+    pub pen: f64,
+    pub spen: f64,
+    pub joints: f64,
+}
+
+impl EnergyTerms {
+    /// The weighted sum.
+    pub fn total(&self, w: &EnergyWeights) -> f64 {
+        w.dist * self.dist
+            + w.fc * self.fc
+            + w.pen * self.pen
+            + w.spen * self.spen
+            + w.joints * self.joints
+    }
+
+    /// Terms in [`ENERGY_TERMS`] order.
+    pub fn to_array(&self) -> [f64; 5] {
+        [self.dist, self.fc, self.pen, self.spen, self.joints]
+    }
+}
+
+/// What the energy needs about the object: its surface and the points tested against the hand.
+pub struct EnergyObject<'a> {
+    /// Signed-distance surface (object frame).
+    pub surface: &'a ObjectSurface,
+    /// Object surface points tested against hand boxes (object frame, m).
+    pub pen_points: &'a [Vector3<f64>],
+}
+
+/// Scratch buffers reused between evaluations.
+#[derive(Default)]
+pub struct Scratch {
+    hand_points: Vec<Vector3<f64>>,
+}
+
+/// Evaluate every term for the hand with box shape `shape` (joints `q`) at palm pose (`r`, `t`)
+/// in the object frame.
+pub fn evaluate(
+    hand: &HandModel,
+    shape: &HandShape,
+    q: &[f64; HAND_DOF],
+    r: &Matrix3<f64>,
+    t: &Vector3<f64>,
+    obj: &EnergyObject,
+    scratch: &mut Scratch,
+) -> EnergyTerms {
+    let surf = obj.surface;
+    let mut e = EnergyTerms::default();
+    // Contacts and force closure.
+    let mut force = Vector3::zeros();
+    let mut torque = Vector3::zeros();
+    let rho = surf.radius.max(1e-3);
+    for (p, _) in hand.pad_points(shape) {
+        let x = r * p + t;
+        let hit = surf.nearest(&x);
+        e.dist += hit.dist.abs();
+        let c = -surf.normals[hit.index];
+        force += c;
+        torque += (x / rho).cross(&c);
+    }
+    e.fc = (force.norm_squared() + torque.norm_squared()).sqrt();
+    // Object points inside hand boxes (palm frame).
+    let rt = r.transpose();
+    for po in obj.pen_points {
+        let p = rt * (po - t);
+        for b in &shape.boxes {
+            if (p - b.center).norm_squared() > b.half.norm_squared() {
+                continue;
+            }
+            let d = b.sdf(&p);
+            if d < 0.0 {
+                e.pen -= d;
+            }
+        }
+    }
+    // Hand points inside the object.
+    hand.sample_points(shape, &mut scratch.hand_points);
+    for h in &scratch.hand_points {
+        let x = r * h + t;
+        let d = surf.nearest(&x).dist;
+        if d < 0.0 {
+            e.pen -= d;
+        }
+    }
+    e.spen = hand.self_penetration(shape).0;
+    for (v, l) in q.iter().zip(&hand.limits) {
+        e.joints += (v - l[1]).max(0.0) + (l[0] - v).max(0.0);
+    }
+    e
+}
