@@ -24,6 +24,9 @@ pub struct HistoryPoint {
     pub mean_return: Option<f64>,
     /// Mean per-episode sum of each reward term, aligned with the env's term names.
     pub terms: Vec<f64>,
+    /// Fraction of the recent episodes that ended in task success (None before the first).
+    #[serde(default)]
+    pub success_rate: Option<f64>,
 }
 
 /// Everything but the tensors.
@@ -50,6 +53,9 @@ pub struct RunnerState {
     pub ep_returns: VecDeque<f64>,
     pub ep_lengths: VecDeque<f64>,
     pub ep_terms: VecDeque<Vec<f64>>,
+    /// Success (1) or not (0) of the recent episodes.
+    #[serde(default)]
+    pub ep_success: VecDeque<f64>,
     pub history: Vec<HistoryPoint>,
     /// Training wall time so far (s).
     pub elapsed_s: f64,

@@ -41,6 +41,8 @@ pub struct IterationLog {
     pub update_s: f64,
     pub mean_return: Option<f64>,
     pub mean_length: Option<f64>,
+    /// Fraction of the recent episodes that succeeded.
+    pub success_rate: Option<f64>,
     /// Mean per-episode sum of each reward term over the recent episodes.
     pub terms: Vec<f64>,
     pub stats: UpdateStats,
@@ -55,6 +57,8 @@ pub struct TrainSummary {
     /// Mean return / length of the last `stats_window` training episodes.
     pub final_mean_return: Option<f64>,
     pub final_mean_length: Option<f64>,
+    /// Success rate of the last `stats_window` training episodes.
+    pub final_success_rate: Option<f64>,
     /// Wall time of this call (s) and its split.
     pub wall_s: f64,
     pub rollout_s: f64,
@@ -157,6 +161,7 @@ impl Runner {
             ep_returns: VecDeque::new(),
             ep_lengths: VecDeque::new(),
             ep_terms: VecDeque::new(),
+            ep_success: VecDeque::new(),
             history: Vec::new(),
             elapsed_s: 0.0,
         };
@@ -289,6 +294,7 @@ impl Runner {
             "time/update_s",
             "charts/episodic_return",
             "charts/episodic_length",
+            "charts/success_rate",
         ]
         .iter()
         .map(|s| s.to_string())
@@ -348,9 +354,12 @@ impl Runner {
             env_s += log.env_s;
             update_s += log.update_s;
             bar.set_message(format!(
-                "return {}  SPS {:.0}",
+                "return {}  success {}  SPS {:.0}",
                 log.mean_return
                     .map(|r| format!("{r:.1}"))
+                    .unwrap_or_else(|| "-".into()),
+                log.success_rate
+                    .map(|r| format!("{:.1}%", 100.0 * r))
                     .unwrap_or_else(|| "-".into()),
                 log.sps
             ));
@@ -374,6 +383,7 @@ impl Runner {
             env_steps: self.state.env_steps,
             final_mean_return: ret,
             final_mean_length: len,
+            final_success_rate: mean(&self.state.ep_success),
             wall_s: wall,
             rollout_s,
             env_s,
@@ -397,8 +407,6 @@ impl Runner {
     }
 
     fn recent_means(&self) -> (Option<f64>, Option<f64>) {
-        let mean =
-            |v: &VecDeque<f64>| (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64);
         (mean(&self.state.ep_returns), mean(&self.state.ep_lengths))
     }
 
@@ -528,6 +536,7 @@ impl Runner {
             for e in &out.episodes {
                 push_window(&mut self.state.ep_returns, e.ret, w);
                 push_window(&mut self.state.ep_lengths, e.length as f64, w);
+                push_window(&mut self.state.ep_success, e.success as u8 as f64, w);
                 self.state.ep_terms.push_back(e.term_sums.clone());
                 while self.state.ep_terms.len() > w {
                     self.state.ep_terms.pop_front();
@@ -570,6 +579,7 @@ impl Runner {
         let total = rollout_s + update_s;
         self.state.elapsed_s += total;
         let (mean_return, mean_length) = self.recent_means();
+        let success_rate = mean(&self.state.ep_success);
         let nt = self.state.term_names.len();
         let terms: Vec<f64> = if self.state.ep_terms.is_empty() {
             vec![f64::NAN; nt]
@@ -594,6 +604,7 @@ impl Runner {
             update_s,
             mean_return,
             mean_length,
+            success_rate,
             terms: terms.clone(),
             stats,
         };
@@ -606,6 +617,7 @@ impl Runner {
             } else {
                 Vec::new()
             },
+            success_rate,
         });
         let mut row = vec![
             log.iteration as f64,
@@ -617,6 +629,7 @@ impl Runner {
             update_s,
             mean_return.unwrap_or(f64::NAN),
             mean_length.unwrap_or(f64::NAN),
+            success_rate.unwrap_or(f64::NAN),
         ];
         row.extend(log.stats.pairs().iter().map(|(_, v)| *v));
         row.extend(log.terms.iter().copied());
@@ -629,6 +642,11 @@ fn adam(cfg: &TrainConfig) -> ModuleOptimizer {
     AdamConfig::new()
         .with_epsilon(cfg.algorithm.adam_eps as f32)
         .init()
+}
+
+/// Mean of a window (None when empty).
+fn mean(v: &VecDeque<f64>) -> Option<f64> {
+    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
 }
 
 fn push_window(v: &mut VecDeque<f64>, x: f64, w: usize) {

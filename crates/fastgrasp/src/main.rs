@@ -39,6 +39,8 @@ enum Command {
     Eval(cmd::eval::Args),
     /// Paper tables: run the listed variants and render them beside the paper's figures.
     Tables(cmd::tables::Args),
+    /// Train the whole-body policy from a preset (configs/fastgrasp.toml, configs/train/*.toml).
+    Train(cmd::train::Args),
 }
 
 fn main() {
@@ -54,6 +56,7 @@ fn main() {
         Command::Objects(a) => cmd::objects::run(a),
         Command::Eval(a) => cmd::eval::run(a),
         Command::Tables(a) => cmd::tables::run(a),
+        Command::Train(a) => cmd::train::run(a),
     };
     match result {
         Ok(out) => cmd::emit(&out),

@@ -9,7 +9,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::Context;
-use fastgrasp_env::HeuristicGuidance;
+use fastgrasp_env::{GuidanceProvider, HeuristicGuidance};
 use fastgrasp_eval::burgess::{BurgessFactory, BurgessParams};
 use fastgrasp_eval::simple::{RandomFactory, ZeroFactory};
 use fastgrasp_eval::tables::{per_object_csv, table1_csv, table1_markdown};
@@ -17,6 +17,7 @@ use fastgrasp_eval::{
     BootstrapConfig, ControllerFactory, EvalSpec, PointCloudKind, Report, ShardSpec, merge_dirs,
     report_of, run_shard,
 };
+use fastgrasp_pipeline::{CloudKind, PolicyFactory, TrainPreset};
 use serde_json::json;
 
 use super::Output;
@@ -63,9 +64,13 @@ pub struct RunArgs {
     /// burgess (the reactive QP baseline) | zero | random.
     #[arg(long, default_value = "burgess")]
     pub controller: String,
-    /// Checkpoint folder of a learned policy (none is loadable yet: see docs/eval.md).
+    /// Checkpoint (or run) folder of a learned policy (`fastgrasp train`); replaces
+    /// --controller. Its run's `preset.toml` gives the env config and the grasp pipeline.
     #[arg(long)]
     pub ckpt: Option<PathBuf>,
+    /// Training preset of --ckpt (default: the `preset.toml` of its run folder).
+    #[arg(long)]
+    pub preset: Option<PathBuf>,
     /// test (60 easy + 36 hard held-out objects of the default library) | primitives | a set folder.
     #[arg(long, default_value = "test")]
     pub objects: String,
@@ -115,14 +120,62 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
     }
 }
 
-fn factory(a: &RunArgs) -> anyhow::Result<Box<dyn ControllerFactory>> {
+/// The preset a checkpoint was trained with: `--preset`, else `preset.toml` in the checkpoint
+/// folder or up to two folders above it (run/checkpoints/iter_N → run).
+pub fn preset_of(ckpt: &Path, preset: Option<&Path>) -> anyhow::Result<TrainPreset> {
+    let path = match preset {
+        Some(p) => p.to_path_buf(),
+        None => ckpt
+            .ancestors()
+            .take(3)
+            .map(|d| d.join("preset.toml"))
+            .find(|p| p.is_file())
+            .with_context(|| {
+                format!(
+                    "--ckpt {}: no preset.toml in its run folder; pass --preset with the training preset",
+                    ckpt.display()
+                )
+            })?,
+    };
+    TrainPreset::load(&path).map_err(anyhow::Error::msg)
+}
+
+/// Controller, guidance provider and (for learned policies) the training env config.
+type Setup = (
+    Box<dyn ControllerFactory>,
+    Arc<dyn GuidanceProvider>,
+    Option<fastgrasp_env::EnvConfig>,
+);
+
+fn factory(a: &RunArgs, point_cloud: PointCloudKind) -> anyhow::Result<Setup> {
     if let Some(c) = &a.ckpt {
-        anyhow::bail!(
-            "--ckpt {}: no learned-policy loader is registered yet; learned policies plug in by implementing fastgrasp_eval::Controller (docs/eval.md). Use --controller burgess|zero|random",
-            c.display()
-        );
+        let mut preset = preset_of(c, a.preset.as_deref())?;
+        preset.pipeline.select.cloud = match point_cloud {
+            PointCloudKind::Full => CloudKind::Full,
+            PointCloudKind::Partial => CloudKind::Partial,
+        };
+        let f = PolicyFactory::load(c).map_err(anyhow::Error::msg)?;
+        let threads = if a.threads == 0 {
+            rayon_threads()
+        } else {
+            a.threads
+        };
+        let (g, _) = fastgrasp_pipeline::train::guidance_provider(&preset, threads)
+            .map_err(anyhow::Error::msg)?;
+        return Ok((Box::new(f), g, Some(preset.env)));
     }
-    factory_by_name(&a.controller, a.burgess_config.as_deref())
+    Ok((
+        factory_by_name(&a.controller, a.burgess_config.as_deref())?,
+        Arc::new(HeuristicGuidance),
+        None,
+    ))
+}
+
+/// Worker threads of rayon's default pool.
+fn rayon_threads() -> usize {
+    std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1)
 }
 
 /// The controller factory named `controller` (`burgess` reads `burgess_config` if given).
@@ -199,7 +252,11 @@ fn run_eval(a: RunArgs) -> anyhow::Result<Output> {
         Some(s) => ShardSpec::parse(s).map_err(anyhow::Error::msg)?,
         None => ShardSpec::default(),
     };
-    let mut env_config = super::sim::load_env_config(&a.config)?;
+    let (factory, guidance, trained_env) = factory(&a, point_cloud)?;
+    let mut env_config = match (&a.config, trained_env) {
+        (None, Some(e)) => e,
+        _ => super::sim::load_env_config(&a.config)?,
+    };
     if let Some(v) = a.max_forward_speed {
         env_config.robot.max_forward_speed = v;
     }
@@ -210,7 +267,6 @@ fn run_eval(a: RunArgs) -> anyhow::Result<Output> {
         env_config.episode.time_limit_s = v;
     }
     env_config.validate()?;
-    let factory = factory(&a)?;
     eprintln!("loading objects `{}` ...", a.objects);
     let objects = fastgrasp_eval::objects::load_objects(&a.objects, a.library_seed)?;
     let spec = EvalSpec {
@@ -232,7 +288,7 @@ fn run_eval(a: RunArgs) -> anyhow::Result<Output> {
     let res = run_shard(
         &spec,
         factory.as_ref(),
-        Arc::new(HeuristicGuidance),
+        guidance,
         shard,
         a.out.as_deref(),
         &progress,
@@ -307,7 +363,11 @@ fn merge(dirs: &[PathBuf], out: Option<PathBuf>, json: bool) -> anyhow::Result<O
 
 fn keyframes(trial: u64, size: u32, a: RunArgs) -> anyhow::Result<Output> {
     let point_cloud = PointCloudKind::parse(&a.pc).map_err(anyhow::Error::msg)?;
-    let mut env_config = super::sim::load_env_config(&a.config)?;
+    let (factory, guidance, trained_env) = factory(&a, point_cloud)?;
+    let mut env_config = match (&a.config, trained_env) {
+        (None, Some(e)) => e,
+        _ => super::sim::load_env_config(&a.config)?,
+    };
     if let Some(v) = a.max_forward_speed {
         env_config.robot.max_forward_speed = v;
     }
@@ -318,7 +378,6 @@ fn keyframes(trial: u64, size: u32, a: RunArgs) -> anyhow::Result<Output> {
         env_config.episode.time_limit_s = v;
     }
     env_config.validate()?;
-    let factory = factory(&a)?;
     let objects = fastgrasp_eval::objects::load_objects(&a.objects, a.library_seed)?;
     let total = objects.len() as u64 * a.trials_per_object as u64;
     if trial >= total {
@@ -328,7 +387,7 @@ fn keyframes(trial: u64, size: u32, a: RunArgs) -> anyhow::Result<Output> {
     let runner = fastgrasp_eval::trial::TrialRunner {
         env_config: Arc::new(env_config),
         bank: bank.clone(),
-        guidance: Arc::new(HeuristicGuidance),
+        guidance,
         factory: factory.as_ref(),
         point_cloud,
         seed: a.seed,

@@ -7,6 +7,7 @@ pub mod objects;
 pub mod ppo;
 pub mod sim;
 pub mod tables;
+pub mod train;
 
 /// What a subcommand returns: a human summary (stderr) and the JSON object (last stdout line).
 pub struct Output {

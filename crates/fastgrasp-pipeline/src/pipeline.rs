@@ -1,0 +1,308 @@
+//! The grasp pipeline of one episode (paper §IV-B → §IV-C → §IV-D): point cloud → K candidates
+//! → executability + collision filters → score (ES / FS / GDC / GWC) or random pick → the
+//! guidance g (palm pose + 16 joints, world frame) the policy observes and is rewarded on.
+//!
+//! One [`GraspPipeline`] serves every env of a run: it is a [`GuidanceProvider`] (training and
+//! evaluation, where the object's mesh gives the cloud) and a [`CloudGuidance`] (deployment,
+//! where the camera gives it). Each episode's randomness comes from (seed, env, episode), so a
+//! run is the same whatever the thread count.
+
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+
+use fastgrasp_core::{ObjectModel, SeedStream, seeded_rng};
+use fastgrasp_env::guidance::heuristic_at;
+use fastgrasp_env::{CloudGuidance, Guidance, GuidanceProvider, GuidanceRequest, check_cloud};
+use fastgrasp_grasp::{Grasp, SelectionMode, SelectionParams, Selector, WorldFrame};
+use nalgebra::Vector3;
+use rand::RngExt;
+
+use crate::cloud::{self, CloudConfig, CloudKind};
+use crate::sampler::{CandidateSampler, SampleRequest};
+
+/// Parameters of the pipeline (the `[pipeline]` table of a training preset, minus the source).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SelectionConfig {
+    /// Candidates per episode (paper: 150 latent samples).
+    pub candidates: usize,
+    /// `es` (ours), `fs` (TS+FS), `gdc` (w/o GWC), `gwc` (w/o GDC), `random`.
+    pub selection: String,
+    /// Full or partial cloud (Table I).
+    pub cloud: CloudKind,
+    /// Cloud construction.
+    pub cloud_params: CloudConfig,
+    /// Seed of the pipeline's per-episode randomness (cloud sampling, latents, random pick).
+    pub seed: u64,
+}
+
+impl Default for SelectionConfig {
+    fn default() -> Self {
+        SelectionConfig {
+            candidates: 150,
+            selection: "es".into(),
+            cloud: CloudKind::Full,
+            cloud_params: CloudConfig::default(),
+            seed: 0,
+        }
+    }
+}
+
+impl SelectionConfig {
+    /// The parsed selection mode; the error names the key and the accepted values.
+    pub fn mode(&self) -> Result<SelectionMode, String> {
+        SelectionMode::parse(&self.selection).ok_or_else(|| {
+            format!(
+                "pipeline.selection = `{}`: use es, fs, gdc, gwc or random",
+                self.selection
+            )
+        })
+    }
+
+    /// Check ranges; errors name the key.
+    pub fn validate(&self) -> Result<(), String> {
+        self.mode()?;
+        if self.candidates == 0 {
+            return Err("pipeline.candidates must be ≥ 1 (paper: 150)".into());
+        }
+        if self.cloud_params.points == 0 || self.cloud_params.dense_samples == 0 {
+            return Err("pipeline.cloud_params.points and dense_samples must be ≥ 1".into());
+        }
+        Ok(())
+    }
+}
+
+/// Counters of a pipeline's life (read them for logs).
+#[derive(Debug, Default, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct PipelineStats {
+    /// Episodes served.
+    pub episodes: u64,
+    /// Episodes where no candidate passed the filters (the best unfiltered one was used).
+    pub fell_back: u64,
+    /// Episodes where the pipeline failed (cloud, sampler or selection error) and the
+    /// heuristic guidance stood in. Should stay 0; a non-zero count is logged.
+    pub errors: u64,
+    /// Mean number of candidates that passed both filters (over served episodes).
+    pub mean_passed: f64,
+}
+
+/// The one pipeline object of a run.
+pub struct GraspPipeline {
+    cfg: SelectionConfig,
+    mode: SelectionMode,
+    sampler: Arc<dyn CandidateSampler>,
+    selectors: Vec<Mutex<Selector>>,
+    dense: Mutex<HashMap<String, Arc<(Vec<[f64; 3]>, f64)>>>,
+    episodes: AtomicU64,
+    fell_back: AtomicU64,
+    errors: AtomicU64,
+    passed_sum: AtomicU64,
+    deploy_episode: AtomicU64,
+    last_error: Mutex<Option<String>>,
+    name: String,
+}
+
+/// Mix (seed, env, episode) into one 64-bit seed.
+fn episode_seed(seed: u64, env: usize, episode: u64) -> u64 {
+    let mut r = seeded_rng(seed ^ episode.rotate_left(32), SeedStream::Misc, env as u64);
+    r.random()
+}
+
+/// A stable 64-bit hash of an object id (FNV-1a), for its dense-cloud seed.
+fn id_hash(id: &str) -> u64 {
+    id.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+        (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+impl GraspPipeline {
+    /// A pipeline over `sampler` with `slots` selectors (one per worker thread is enough).
+    pub fn new(
+        cfg: SelectionConfig,
+        sampler: Arc<dyn CandidateSampler>,
+        slots: usize,
+    ) -> Result<Self, String> {
+        cfg.validate()?;
+        let mode = cfg.mode()?;
+        let selectors = (0..slots.max(1))
+            .map(|_| {
+                Selector::new(SelectionParams::default())
+                    .map(Mutex::new)
+                    .map_err(|e| format!("grasp selector: {e}"))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let name = format!("{}+{}/{}", sampler.name(), mode.name(), cfg.cloud.name());
+        Ok(GraspPipeline {
+            cfg,
+            mode,
+            sampler,
+            selectors,
+            dense: Mutex::new(HashMap::new()),
+            episodes: AtomicU64::new(0),
+            fell_back: AtomicU64::new(0),
+            errors: AtomicU64::new(0),
+            passed_sum: AtomicU64::new(0),
+            deploy_episode: AtomicU64::new(0),
+            last_error: Mutex::new(None),
+            name,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &SelectionConfig {
+        &self.cfg
+    }
+
+    /// Counters so far.
+    pub fn stats(&self) -> PipelineStats {
+        let episodes = self.episodes.load(Ordering::Relaxed);
+        PipelineStats {
+            episodes,
+            fell_back: self.fell_back.load(Ordering::Relaxed),
+            errors: self.errors.load(Ordering::Relaxed),
+            mean_passed: if episodes > 0 {
+                self.passed_sum.load(Ordering::Relaxed) as f64 / episodes as f64
+            } else {
+                0.0
+            },
+        }
+    }
+
+    /// The last pipeline error (when `stats().errors > 0`).
+    pub fn last_error(&self) -> Option<String> {
+        self.last_error.lock().ok().and_then(|e| e.clone())
+    }
+
+    /// The dense object-frame surface sample of `object` and its area (cached per id; its
+    /// seed depends on the id alone).
+    fn dense_of(&self, object: &ObjectModel) -> Result<Arc<(Vec<[f64; 3]>, f64)>, String> {
+        if let Some(d) = self
+            .dense
+            .lock()
+            .map_err(|e| e.to_string())?
+            .get(&object.id)
+        {
+            return Ok(d.clone());
+        }
+        let mut rng = seeded_rng(id_hash(&object.id), SeedStream::Objects, 0);
+        let pts = cloud::dense_surface(object, self.cfg.cloud_params.dense_samples, &mut rng)?;
+        let d = Arc::new((pts, cloud::surface_area(object)));
+        self.dense
+            .lock()
+            .map_err(|e| e.to_string())?
+            .insert(object.id.clone(), d.clone());
+        Ok(d)
+    }
+
+    /// Candidates and the chosen guidance for a cloud (world frame), `slot` picking the
+    /// selector. Returns the guidance, the candidates and the chosen index.
+    pub fn select_for_cloud(
+        &self,
+        slot: usize,
+        cloud_world: &[[f64; 3]],
+        toward_robot: [f64; 3],
+        seed: u64,
+    ) -> Result<(Guidance, Vec<Grasp<WorldFrame>>, usize), String> {
+        check_cloud(cloud_world)?;
+        let cands = self.sampler.sample(&SampleRequest {
+            cloud_world,
+            n: self.cfg.candidates,
+            seed,
+        })?;
+        if cands.is_empty() {
+            return Err(format!("{} returned no candidates", self.sampler.name()));
+        }
+        let robot_dir = Vector3::from(toward_robot);
+        let (chosen, passed, fell_back) = if self.mode == SelectionMode::Random {
+            let mut rng = seeded_rng(seed, SeedStream::Policy, 1);
+            (rng.random_range(0..cands.len()), 0, false)
+        } else {
+            let mut sel = self.selectors[slot % self.selectors.len()]
+                .lock()
+                .map_err(|e| format!("selector lock: {e}"))?;
+            let s = sel
+                .select(cloud_world, &cands, self.mode, robot_dir)
+                .map_err(|e| format!("grasp selection: {e}"))?;
+            let c = s
+                .chosen
+                .ok_or_else(|| "no candidate could be scored".to_string())?;
+            (c, s.n_passed, s.fell_back)
+        };
+        self.passed_sum.fetch_add(passed as u64, Ordering::Relaxed);
+        if fell_back {
+            self.fell_back.fetch_add(1, Ordering::Relaxed);
+        }
+        let g = &cands[chosen];
+        let guidance = Guidance {
+            pos: [g.pos.x, g.pos.y, g.pos.z],
+            rot: g.rot,
+            qpos: g.qpos,
+        };
+        Ok((guidance, cands, chosen))
+    }
+
+    /// The episode cloud of a guidance request (world frame).
+    pub fn cloud_for(&self, req: &GuidanceRequest<'_>, seed: u64) -> Result<Vec<[f64; 3]>, String> {
+        let d = self.dense_of(req.object)?;
+        let mut rng = seeded_rng(seed, SeedStream::Misc, 2);
+        cloud::episode_cloud(
+            &d.0,
+            d.1,
+            req.object_pos,
+            &req.object_rot,
+            self.cfg.cloud,
+            req.camera_pos,
+            &self.cfg.cloud_params,
+            &mut rng,
+        )
+    }
+
+    fn record_error(&self, e: String) {
+        self.errors.fetch_add(1, Ordering::Relaxed);
+        if let Ok(mut l) = self.last_error.lock() {
+            *l = Some(e);
+        }
+    }
+}
+
+impl GuidanceProvider for GraspPipeline {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// §IV-B/C for a training or evaluation episode. A failure (which the tests keep at zero)
+    /// is counted in [`PipelineStats::errors`] and the heuristic guidance stands in, so a long
+    /// training run is never killed by one bad episode.
+    fn guidance(&self, req: &GuidanceRequest<'_>) -> Guidance {
+        self.episodes.fetch_add(1, Ordering::Relaxed);
+        let seed = episode_seed(self.cfg.seed, req.env_index, req.episode);
+        let r = self
+            .cloud_for(req, seed)
+            .and_then(|c| self.select_for_cloud(req.env_index, &c, req.toward_robot, seed));
+        match r {
+            Ok((g, _, _)) => g,
+            Err(e) => {
+                self.record_error(format!("object `{}`: {e}", req.object.id));
+                heuristic_at(req.object_pos, req.object.dims_m, req.toward_robot)
+            }
+        }
+    }
+}
+
+impl CloudGuidance for GraspPipeline {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn guidance_from_cloud(
+        &mut self,
+        cloud_world: &[[f64; 3]],
+        toward_robot: [f64; 3],
+    ) -> Result<Guidance, String> {
+        self.episodes.fetch_add(1, Ordering::Relaxed);
+        let ep = self.deploy_episode.fetch_add(1, Ordering::Relaxed) + 1;
+        let seed = episode_seed(self.cfg.seed, 0, ep);
+        self.select_for_cloud(0, cloud_world, toward_robot, seed)
+            .map(|r| r.0)
+    }
+}

@@ -1,0 +1,85 @@
+//! A trained policy as a controller of the evaluation harness (paper §V-A): it acts on the
+//! observation alone (never on the privileged [`StateView`]), deterministically (the Gaussian
+//! mean), exactly as in deployment.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use fastgrasp_env::actions::ACT_DIM;
+use fastgrasp_eval::{Controller, ControllerFactory, EpisodeContext, StateView};
+use fastgrasp_rl::Policy;
+
+/// Makes controllers that share one loaded policy.
+pub struct PolicyFactory {
+    policy: Arc<Policy>,
+    name: String,
+    path: String,
+}
+
+impl PolicyFactory {
+    /// Load the checkpoint at `path` (a checkpoint folder or a run folder: its latest);
+    /// the error names the path and the fix. Checks the policy's sizes against the env's.
+    pub fn load(path: &Path) -> Result<Self, String> {
+        let policy = Policy::load(path).map_err(|e| {
+            format!(
+                "cannot load a policy from {}: {e} (train one with `fastgrasp train`)",
+                path.display()
+            )
+        })?;
+        if policy.obs_dim() != fastgrasp_env::OBS_DIM || policy.act_dim() != ACT_DIM {
+            return Err(format!(
+                "{}: policy sizes obs {} / act {} do not match the FastGrasp env ({} / {})",
+                path.display(),
+                policy.obs_dim(),
+                policy.act_dim(),
+                fastgrasp_env::OBS_DIM,
+                ACT_DIM
+            ));
+        }
+        let name = path
+            .file_name()
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or_else(|| "policy".into());
+        Ok(PolicyFactory {
+            policy: Arc::new(policy),
+            name: format!("policy:{name}"),
+            path: path.display().to_string(),
+        })
+    }
+
+    /// The shared policy.
+    pub fn policy(&self) -> &Arc<Policy> {
+        &self.policy
+    }
+}
+
+/// One env's controller.
+struct PolicyController {
+    policy: Arc<Policy>,
+}
+
+impl Controller for PolicyController {
+    fn reset(&mut self, _ctx: &EpisodeContext<'_>) {}
+    fn act(&mut self, obs: &[f32], _state: &StateView<'_>) -> [f32; ACT_DIM] {
+        match self.policy.act(obs) {
+            Ok(a) if a.len() == ACT_DIM => std::array::from_fn(|i| a[i]),
+            // Sizes were checked at load; a failure here means a non-finite observation:
+            // the zero action (base stops, arm/hand hold) is the safe answer.
+            _ => [0.0; ACT_DIM],
+        }
+    }
+}
+
+impl ControllerFactory for PolicyFactory {
+    fn name(&self) -> String {
+        self.name.clone()
+    }
+    fn params(&self) -> serde_json::Value {
+        serde_json::json!({ "checkpoint": self.path })
+    }
+    fn make(&self) -> Box<dyn Controller> {
+        Box::new(PolicyController {
+            policy: self.policy.clone(),
+        })
+    }
+}

@@ -1,0 +1,290 @@
+//! Training presets: one TOML file per variant of the paper's tables (§V-B, Tables I–II), each
+//! holding every hyperparameter — the pipeline (guidance source, cloud, selection), the
+//! objects, the env (rewards, observation switches, limits) and PPO. A preset may start with
+//! `extends = "other.toml"` (relative to its own folder): the base is read first and the
+//! preset's tables are merged over it key by key, so an ablation states only what it changes.
+
+use std::path::{Path, PathBuf};
+
+use fastgrasp_env::EnvConfig;
+use fastgrasp_rl::TrainConfig;
+
+use crate::pipeline::SelectionConfig;
+
+/// Where an episode's guidance comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum GuidanceSource {
+    /// The paper's two-stage pipeline: CVAE candidates → filters → selection (§IV-B/C).
+    #[default]
+    Cvae,
+    /// The documented stand-in of `fastgrasp_env::HeuristicGuidance` (tests, smoke runs).
+    Heuristic,
+    /// One-stage (Table I row 2): no guidance; the observation's guidance slots are zero
+    /// (set `env.observation.guidance = false` with it).
+    None,
+}
+
+/// The `[pipeline]` table.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PipelineConfig {
+    /// Guidance source.
+    pub guidance: GuidanceSource,
+    /// CVAE checkpoint folder (relative paths: to the working directory).
+    pub cvae: PathBuf,
+    /// Candidates, selection mode, cloud kind.
+    pub select: SelectionConfig,
+}
+
+impl Default for PipelineConfig {
+    fn default() -> Self {
+        PipelineConfig {
+            guidance: GuidanceSource::Cvae,
+            cvae: PathBuf::from("models/cvae-default"),
+            select: SelectionConfig::default(),
+        }
+    }
+}
+
+/// The `[objects]` table: the training objects.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ObjectsConfig {
+    /// `train` (the default library's training split), `primitives`, or a set folder
+    /// (`fastgrasp objects generate|import`; its train split, or all objects without one).
+    pub source: String,
+    /// Seed of the default library.
+    pub library_seed: u64,
+    /// Use only the first `limit` objects (0 = all).
+    pub limit: usize,
+}
+
+impl Default for ObjectsConfig {
+    fn default() -> Self {
+        ObjectsConfig {
+            source: "train".into(),
+            library_seed: 0,
+            limit: 0,
+        }
+    }
+}
+
+/// The `[run]` table: how the run uses the machine and what it writes besides PPO's logs.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RunConfig {
+    /// Env worker threads (0 = all cores).
+    pub threads: usize,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        RunConfig { threads: 2 }
+    }
+}
+
+/// A whole training preset.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainPreset {
+    /// Short name (reports, run folders).
+    pub name: String,
+    /// What the variant is (the table row it reproduces).
+    pub description: String,
+    pub pipeline: PipelineConfig,
+    pub objects: ObjectsConfig,
+    pub env: EnvConfig,
+    pub ppo: TrainConfig,
+    pub run: RunConfig,
+}
+
+impl Default for TrainPreset {
+    fn default() -> Self {
+        TrainPreset {
+            name: "ours-full".into(),
+            description: "Ours (TS+ES), full point cloud".into(),
+            pipeline: PipelineConfig::default(),
+            objects: ObjectsConfig::default(),
+            env: EnvConfig::default(),
+            ppo: fastgrasp_ppo(),
+            run: RunConfig::default(),
+        }
+    }
+}
+
+/// The text of configs/fastgrasp.toml: a header, then the default preset with every key.
+pub fn default_preset_file() -> String {
+    format!(
+        "# FastGrasp main training preset: Ours (TS+ES), full point cloud (paper §IV-D, §V-B).\n\
+         # Every hyperparameter is written out; it equals TrainPreset::default() (a test checks).\n\
+         # Ablations in configs/train/ extend this file and state only what they change.\n\
+         # Units: crates/fastgrasp-env/src/config.rs, rewards.rs, randomization.rs;\n\
+         # PPO keys: crates/fastgrasp-rl/src/config.rs; pipeline keys: crates/fastgrasp-pipeline.\n\n{}",
+        TrainPreset::default().to_toml_string()
+    )
+}
+
+/// FastGrasp's PPO settings (docs/decisions.md, "Policy training"): the paper's 48 envs;
+/// 32 steps per env (1536 transitions per update, a quarter of an 8 s episode); a
+/// 256-128-64 ELU actor and critic (a quarter of rsl_rl's 512-256-128 cost on 2 CPU cores);
+/// value clipping off (returns reach the hundreds; clipping V to ±0.2 per update stalled the
+/// critic on cartpole-swingup, docs/ppo.md); the adaptive learning rate capped at 1e-3; a long
+/// horizon of iterations, run across sessions with `--resume`.
+pub fn fastgrasp_ppo() -> TrainConfig {
+    let mut c = TrainConfig::default();
+    c.runner.num_envs = 48;
+    c.runner.num_steps_per_env = 32;
+    c.runner.max_iterations = 20_000;
+    c.runner.save_interval = 25;
+    c.runner.plot_interval = 25;
+    c.runner.seed = 1;
+    c.algorithm.learning_rate = 3e-4;
+    c.algorithm.max_lr = 1e-3;
+    c.algorithm.use_clipped_value_loss = false;
+    c.algorithm.entropy_coef = 0.005;
+    c.policy.actor_hidden_dims = vec![256, 128, 64];
+    c.policy.critic_hidden_dims = vec![256, 128, 64];
+    c
+}
+
+/// Merge `over` into `base`, table by table (values of `over` win).
+fn merge(base: &mut toml::Table, over: toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
+}
+
+/// Read `path` as a TOML table with its `extends` chain resolved (at most 8 deep).
+fn resolved_table(path: &Path, depth: usize) -> Result<toml::Table, String> {
+    if depth > 8 {
+        return Err(format!(
+            "{}: `extends` chain deeper than 8 (a cycle?)",
+            path.display()
+        ));
+    }
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read preset {}: {e}", path.display()))?;
+    let mut t: toml::Table = text
+        .parse()
+        .map_err(|e| format!("{}: not valid TOML: {e}", path.display()))?;
+    match t.remove("extends") {
+        None => Ok(t),
+        Some(toml::Value::String(rel)) => {
+            let base_path = path.parent().unwrap_or(Path::new(".")).join(&rel);
+            let mut base = resolved_table(&base_path, depth + 1)
+                .map_err(|e| format!("{} extends `{rel}`: {e}", path.display()))?;
+            merge(&mut base, t);
+            Ok(base)
+        }
+        Some(other) => Err(format!(
+            "{}: `extends` must be a file name string, got {other}",
+            path.display()
+        )),
+    }
+}
+
+impl TrainPreset {
+    /// Load a preset file (resolving `extends`) and validate it; errors name the file and key.
+    pub fn load(path: &Path) -> Result<Self, String> {
+        let t = resolved_table(path, 0)?;
+        let p: TrainPreset = toml::Value::Table(t)
+            .try_into()
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        p.validate()
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok(p)
+    }
+
+    /// Parse preset text without `extends` (tests, embedded presets).
+    pub fn from_toml_str(text: &str) -> Result<Self, String> {
+        let p: TrainPreset = toml::from_str(text).map_err(|e| e.to_string())?;
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// The fully resolved preset as TOML (written next to every run).
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string(self).expect("preset serialises")
+    }
+
+    /// Check every part; errors name the key.
+    pub fn validate(&self) -> Result<(), String> {
+        self.pipeline.select.validate()?;
+        self.env.validate().map_err(|e| format!("env: {e}"))?;
+        self.ppo.validate().map_err(|e| format!("ppo: {e}"))?;
+        if self.pipeline.guidance == GuidanceSource::None && self.env.observation.guidance {
+            return Err(
+                "pipeline.guidance = \"none\" needs env.observation.guidance = false (one-stage)"
+                    .into(),
+            );
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// configs/fastgrasp.toml is the default preset (every hyperparameter written out).
+    #[test]
+    fn the_shipped_main_preset_is_the_default() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/fastgrasp.toml");
+        if std::env::var_os("FASTGRASP_WRITE_PRESET").is_some() {
+            std::fs::write(&path, default_preset_file()).unwrap();
+        }
+        let p = TrainPreset::load(&path).unwrap();
+        assert_eq!(
+            p,
+            TrainPreset::default(),
+            "regenerate configs/fastgrasp.toml"
+        );
+    }
+
+    #[test]
+    fn an_ablation_states_only_what_it_changes() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(
+            dir.path().join("base.toml"),
+            "name = \"base\"\n[env.rewards.weights]\ntactile = 0.3\nstable = 1.0\n[ppo.runner]\nnum_envs = 8\n",
+        )
+        .unwrap();
+        std::fs::write(
+            dir.path().join("abl.toml"),
+            "extends = \"base.toml\"\nname = \"wo-tactile-reward\"\n[env.rewards.weights]\ntactile = 0.0\n",
+        )
+        .unwrap();
+        let p = TrainPreset::load(&dir.path().join("abl.toml")).unwrap();
+        assert_eq!(p.name, "wo-tactile-reward");
+        assert_eq!(p.env.rewards.weights.tactile, 0.0);
+        assert_eq!(p.env.rewards.weights.stable, 1.0);
+        assert_eq!(p.ppo.runner.num_envs, 8);
+    }
+
+    #[test]
+    fn bad_presets_name_the_problem() {
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join("bad.toml");
+        std::fs::write(&f, "[pipeline.select]\nselection = \"best\"\n").unwrap();
+        let e = TrainPreset::load(&f).unwrap_err();
+        assert!(
+            e.contains("pipeline.selection") && e.contains("bad.toml"),
+            "{e}"
+        );
+        std::fs::write(&f, "extends = \"missing.toml\"\n").unwrap();
+        let e = TrainPreset::load(&f).unwrap_err();
+        assert!(e.contains("missing.toml"), "{e}");
+        std::fs::write(&f, "[pipeline]\nguidanse = \"cvae\"\n").unwrap();
+        let e = TrainPreset::load(&f).unwrap_err();
+        assert!(e.contains("guidanse"), "{e}");
+        std::fs::write(&f, "extends = \"bad.toml\"\n").unwrap();
+        let e = TrainPreset::load(&f).unwrap_err();
+        assert!(e.contains("deeper"), "{e}");
+    }
+}

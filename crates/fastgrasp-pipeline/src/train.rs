@@ -1,0 +1,179 @@
+//! One training run of a preset (paper §IV-D, §V-B): the training objects → compiled scenes →
+//! the grasp pipeline (guidance per episode) → N parallel envs → PPO with checkpoints, per-term
+//! reward logs and the reward-curve PNG (Fig. 3 analogue). A run folder holds everything:
+//! `preset.toml` (the resolved preset), `metrics.csv`, `reward_curve.png`, `checkpoints/`,
+//! `summary.json`. Runs resume across sessions from their latest checkpoint.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use fastgrasp_core::{ObjectModel, Split};
+use fastgrasp_env::{GuidanceProvider, HeuristicGuidance, ModelBank, VecFastGrasp};
+use fastgrasp_rl::{Runner, TrainSummary};
+
+use crate::pipeline::{GraspPipeline, PipelineStats};
+use crate::preset::{GuidanceSource, ObjectsConfig, TrainPreset};
+use crate::sampler::CandidateSampler;
+
+/// The training objects of `cfg`: `train` (the default library's training split),
+/// `primitives`, or a set folder (its train split; every object when it has no split).
+pub fn training_objects(cfg: &ObjectsConfig) -> Result<Vec<ObjectModel>, String> {
+    let mut objs = match cfg.source.as_str() {
+        "train" | "primitives" => {
+            fastgrasp_eval::objects::load_objects(&cfg.source, cfg.library_seed)
+                .map_err(|e| format!("objects.source = `{}`: {e}", cfg.source))?
+        }
+        dir => {
+            let p = Path::new(dir);
+            if !p.is_dir() {
+                return Err(format!(
+                    "objects.source = `{dir}`: neither `train`, `primitives` nor a set folder (write one with `fastgrasp objects generate --out DIR`)"
+                ));
+            }
+            let all = fastgrasp_objects::load_set(p).map_err(|e| format!("{dir}: {e}"))?;
+            let train: Vec<ObjectModel> = all
+                .iter()
+                .filter(|o| o.split == Split::Train)
+                .cloned()
+                .collect();
+            if train.is_empty() { all } else { train }
+        }
+    };
+    if cfg.limit > 0 {
+        objs.truncate(cfg.limit);
+    }
+    if objs.is_empty() {
+        return Err(format!("objects.source = `{}` gave no objects", cfg.source));
+    }
+    Ok(objs)
+}
+
+/// The candidate sampler of a preset's guidance source.
+pub fn candidate_sampler(preset: &TrainPreset) -> Result<Arc<dyn CandidateSampler>, String> {
+    match preset.pipeline.guidance {
+        GuidanceSource::Cvae => Err(format!(
+            "{}: the CVAE sampler is not linked in yet",
+            preset.pipeline.cvae.display()
+        )),
+        other => Err(format!(
+            "guidance source {other:?} has no candidate sampler"
+        )),
+    }
+}
+
+/// The guidance provider of a preset (`slots` selectors: one per worker thread), and the
+/// pipeline itself when there is one (its counters go into the run summary).
+pub fn guidance_provider(
+    preset: &TrainPreset,
+    slots: usize,
+) -> Result<(Arc<dyn GuidanceProvider>, Option<Arc<GraspPipeline>>), String> {
+    match preset.pipeline.guidance {
+        GuidanceSource::Heuristic | GuidanceSource::None => Ok((Arc::new(HeuristicGuidance), None)),
+        GuidanceSource::Cvae => {
+            let sampler = candidate_sampler(preset)?;
+            let p = Arc::new(GraspPipeline::new(
+                preset.pipeline.select.clone(),
+                sampler,
+                slots,
+            )?);
+            Ok((p.clone(), Some(p)))
+        }
+    }
+}
+
+/// Options of one training call.
+#[derive(Debug, Clone, Default)]
+pub struct TrainOptions {
+    /// Run folder.
+    pub out: PathBuf,
+    /// Iterations to run now (default: up to the preset's `ppo.runner.max_iterations` in total).
+    pub iterations: Option<usize>,
+    /// Continue the run in `out` from its latest checkpoint.
+    pub resume: bool,
+}
+
+/// What a training call did.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct TrainOutcome {
+    pub preset: String,
+    pub out: PathBuf,
+    pub objects: usize,
+    pub guidance: String,
+    pub resumed_from: Option<PathBuf>,
+    pub summary: TrainSummary,
+    pub pipeline: Option<PipelineStats>,
+    pub pipeline_last_error: Option<String>,
+}
+
+/// Whether `out` already holds checkpoints of a run.
+pub fn has_checkpoints(out: &Path) -> bool {
+    std::fs::read_dir(out.join("checkpoints"))
+        .map(|mut d| d.next().is_some())
+        .unwrap_or(false)
+}
+
+/// Train `preset` into `opts.out`. Refuses to start over an existing run unless
+/// `opts.resume` (nothing finished is ever overwritten).
+pub fn train(preset: &TrainPreset, opts: &TrainOptions) -> anyhow::Result<TrainOutcome> {
+    preset.validate().map_err(anyhow::Error::msg)?;
+    let exists = has_checkpoints(&opts.out);
+    if exists && !opts.resume {
+        anyhow::bail!(
+            "{} already holds a training run; pass --resume to continue it or choose another --out",
+            opts.out.display()
+        );
+    }
+    if opts.resume && !exists {
+        anyhow::bail!(
+            "--resume: {} has no checkpoints to continue from (drop --resume to start a run)",
+            opts.out.display()
+        );
+    }
+    std::fs::create_dir_all(&opts.out)?;
+    let objects = training_objects(&preset.objects).map_err(anyhow::Error::msg)?;
+    let n_objects = objects.len();
+    let threads = preset.run.threads;
+    let bank = Arc::new(ModelBank::new(objects, Default::default())?);
+    let (provider, pipeline) =
+        guidance_provider(preset, threads.max(1)).map_err(anyhow::Error::msg)?;
+    let guidance = provider.name().to_string();
+    let env = VecFastGrasp::new(
+        preset.env.clone(),
+        bank,
+        provider,
+        preset.ppo.runner.num_envs,
+        threads,
+        preset.ppo.runner.seed,
+    )?;
+    let mut runner = Runner::new(Box::new(env), preset.ppo.clone(), &opts.out)?;
+    runner.set_title(format!("{} — {}", preset.name, preset.description));
+    let resumed_from = if opts.resume {
+        Some(runner.resume_from(&opts.out)?)
+    } else {
+        None
+    };
+    fastgrasp_eval::shard_file::write_atomic(
+        &opts.out.join("preset.toml"),
+        preset.to_toml_string().as_bytes(),
+    )?;
+    let done = runner.iteration();
+    let iters = opts
+        .iterations
+        .unwrap_or_else(|| preset.ppo.runner.max_iterations.saturating_sub(done));
+    let summary = runner.train(iters)?;
+    let outcome = TrainOutcome {
+        preset: preset.name.clone(),
+        out: opts.out.clone(),
+        objects: n_objects,
+        guidance,
+        resumed_from,
+        summary,
+        pipeline: pipeline.as_ref().map(|p| p.stats()),
+        pipeline_last_error: pipeline.as_ref().and_then(|p| p.last_error()),
+    };
+    fastgrasp_eval::shard_file::write_atomic(
+        &opts.out.join("summary.json"),
+        serde_json::to_string_pretty(&outcome)?.as_bytes(),
+    )?;
+    Ok(outcome)
+}

@@ -1,0 +1,132 @@
+//! `fastgrasp train`: train the FastGrasp whole-body policy from a preset (paper §IV-D, §V-B).
+//!
+//! `--config` names a preset (default `configs/fastgrasp.toml`; ablations in `configs/train/`);
+//! the run folder gets `preset.toml`, `metrics.csv` (per-term rewards, success rate, SPS),
+//! `reward_curve.png`, `checkpoints/` and `summary.json`. `--resume` continues the run in
+//! `--out` from its latest checkpoint (across sessions). The JSON last line carries `preset`,
+//! `out`, `iterations`, `env_steps`, `steps_per_s`, `wall_s`, `final_mean_return`,
+//! `final_success_rate`, `guidance`, `pipeline_errors`, `last_checkpoint`.
+
+use super::Output;
+use fastgrasp_pipeline::TrainPreset;
+use fastgrasp_pipeline::train::{TrainOptions, train};
+use serde_json::json;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Training preset (TOML; `extends` chains allowed).
+    #[arg(long, default_value = "configs/fastgrasp.toml")]
+    pub config: PathBuf,
+    /// Run folder (default: runs/<preset name>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Iterations to run now (default: up to the preset's ppo.runner.max_iterations in total).
+    #[arg(long)]
+    pub iterations: Option<usize>,
+    /// Continue the run in --out from its latest checkpoint.
+    #[arg(long)]
+    pub resume: bool,
+    /// Seed (overrides ppo.runner.seed; not allowed with --resume).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Env worker threads (overrides run.threads).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Print the resolved preset (TOML) and exit.
+    #[arg(long)]
+    pub print_preset: bool,
+    /// Hide the progress bar.
+    #[arg(long)]
+    pub no_progress: bool,
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(a: Args) -> anyhow::Result<Output> {
+    let mut preset = TrainPreset::load(&a.config).map_err(anyhow::Error::msg)?;
+    if let Some(s) = a.seed {
+        if a.resume {
+            anyhow::bail!("--seed with --resume: a resumed run keeps its seed; drop --seed");
+        }
+        preset.ppo.runner.seed = s;
+    }
+    if let Some(t) = a.threads {
+        preset.run.threads = t;
+    }
+    if a.no_progress {
+        preset.ppo.runner.progress = false;
+    }
+    if a.print_preset {
+        let text = preset.to_toml_string();
+        return Ok(Output {
+            json: a.json,
+            human: text.clone(),
+            value: json!({ "preset": preset.name, "toml": text }),
+        });
+    }
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("runs").join(&preset.name));
+    eprintln!(
+        "training `{}` ({}) into {} ...",
+        preset.name,
+        preset.description,
+        out.display()
+    );
+    let o = train(
+        &preset,
+        &TrainOptions {
+            out: out.clone(),
+            iterations: a.iterations,
+            resume: a.resume,
+        },
+    )?;
+    let s = &o.summary;
+    let pct = |x: Option<f64>| {
+        x.map(|v| format!("{:.1} %", 100.0 * v))
+            .unwrap_or_else(|| "-".into())
+    };
+    let human = format!(
+        "{}: {} iterations, {} env steps ({:.0} steps/s over {:.0} s); mean return {}, success {}; guidance {}{}\n  run folder: {}",
+        o.preset,
+        s.iterations,
+        s.env_steps,
+        s.steps_per_s,
+        s.wall_s,
+        s.final_mean_return
+            .map(|r| format!("{r:.1}"))
+            .unwrap_or_else(|| "-".into()),
+        pct(s.final_success_rate),
+        o.guidance,
+        match (&o.pipeline, &o.pipeline_last_error) {
+            (Some(p), Some(e)) if p.errors > 0 =>
+                format!("\n  warning: {} pipeline errors, last: {e}", p.errors),
+            _ => String::new(),
+        },
+        out.display()
+    );
+    Ok(Output {
+        json: a.json,
+        human,
+        value: json!({
+            "preset": o.preset,
+            "out": out,
+            "objects": o.objects,
+            "guidance": o.guidance,
+            "resumed_from": o.resumed_from,
+            "iterations": s.iterations,
+            "env_steps": s.env_steps,
+            "steps_per_s": s.steps_per_s,
+            "rollout_steps_per_s": s.rollout_steps_per_s,
+            "wall_s": s.wall_s,
+            "final_mean_return": s.final_mean_return,
+            "final_mean_length": s.final_mean_length,
+            "final_success_rate": s.final_success_rate,
+            "pipeline": o.pipeline,
+            "pipeline_errors": o.pipeline.map(|p| p.errors).unwrap_or(0),
+            "last_checkpoint": s.last_checkpoint,
+        }),
+    })
+}
