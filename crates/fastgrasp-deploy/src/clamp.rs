@@ -14,6 +14,10 @@ impl<S: CommandSink<N>, const N: usize> Clamp<S, N> {
     pub fn inner_mut(&mut self) -> &mut S {
         &mut self.inner
     }
+    /// The wrapped sink (read only).
+    pub fn inner(&self) -> &S {
+        &self.inner
+    }
 
     pub fn new(inner: S, lo: [f64; N], hi: [f64; N]) -> Self {
         Clamp { inner, lo, hi }

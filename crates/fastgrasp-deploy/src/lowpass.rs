@@ -32,6 +32,10 @@ impl<S: CommandSink<N>, const N: usize> LowPass<S, N> {
     pub fn inner(&self) -> &S {
         &self.inner
     }
+    /// Forget the filter state: the next command passes unfiltered (episode start).
+    pub fn reset(&mut self) {
+        self.state = None;
+    }
 }
 
 impl<S: CommandSink<N>, const N: usize> CommandSink<N> for LowPass<S, N> {

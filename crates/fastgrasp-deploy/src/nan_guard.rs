@@ -11,12 +11,21 @@ pub struct NanGuard<S, const N: usize> {
 }
 
 impl<S: CommandSink<N>, const N: usize> NanGuard<S, N> {
-    /// `fallback`: what to hold before the first finite command (e.g. zero velocity).
     /// The wrapped sink.
     pub fn inner_mut(&mut self) -> &mut S {
         &mut self.inner
     }
+    /// The wrapped sink (read only).
+    pub fn inner(&self) -> &S {
+        &self.inner
+    }
 
+    /// Replace the held command (episode start).
+    pub fn set_fallback(&mut self, cmd: [f64; N]) {
+        self.last_good = cmd;
+    }
+
+    /// `fallback`: what to hold before the first finite command (e.g. zero velocity).
     pub fn new(inner: S, fallback: [f64; N]) -> Self {
         NanGuard {
             inner,

@@ -15,6 +15,15 @@ impl<S: CommandSink<N>, const N: usize> RateLimit<S, N> {
     pub fn inner_mut(&mut self) -> &mut S {
         &mut self.inner
     }
+    /// The wrapped sink (read only).
+    pub fn inner(&self) -> &S {
+        &self.inner
+    }
+
+    /// Forget the last command: the next one passes unlimited (episode start).
+    pub fn reset(&mut self) {
+        self.last = None;
+    }
 
     pub fn new(inner: S, max_rate: [f64; N]) -> Self {
         RateLimit {

@@ -29,6 +29,10 @@ impl<S: CommandSink<N>, const N: usize> Watchdog<S, N> {
     pub fn inner_mut(&mut self) -> &mut S {
         &mut self.inner
     }
+    /// The wrapped sink (read only).
+    pub fn inner(&self) -> &S {
+        &self.inner
+    }
 
     pub fn new(inner: S, deadline: f64, safe: SafeAction<N>) -> Self {
         Watchdog {
@@ -41,9 +45,23 @@ impl<S: CommandSink<N>, const N: usize> Watchdog<S, N> {
             tripped: false,
         }
     }
+    /// Start with `cmd` as the last command sent, so a trip before the first send holds it
+    /// (arm at home, hand open) instead of passing the first command.
+    pub fn holding(mut self, cmd: [f64; N]) -> Self {
+        self.last_out = Some(cmd);
+        self
+    }
+    /// Set the command a trip holds until the next send (episode start).
+    pub fn set_hold(&mut self, cmd: [f64; N]) {
+        self.last_out = Some(cmd);
+    }
     /// Report that a sensor sample stamped `t` (s) arrived.
     pub fn feed(&mut self, t: f64) {
         self.last_sensor = Some(self.last_sensor.map_or(t, |s| s.max(t)));
+    }
+    /// Newest sensor time fed (s).
+    pub fn last_sensor(&self) -> Option<f64> {
+        self.last_sensor
     }
     pub fn is_tripped(&self) -> bool {
         self.tripped

@@ -4,7 +4,7 @@
 
 use std::sync::Arc;
 
-use fastgrasp_core::{SeedStream, euler_from_matrix, matrix_from_euler, seeded_rng};
+use fastgrasp_core::{SeedStream, euler_from_matrix, seeded_rng};
 use fastgrasp_sim::mujoco_rs::prelude::*;
 use fastgrasp_sim::{Part, RobotLayout};
 use nalgebra::{Matrix3, Rotation3, Vector3};
@@ -13,10 +13,10 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::actions::{ACT_DIM, CommandFilter, Commands, decode_action};
 use crate::config::EnvConfig;
-use crate::contacts::{ContactSummary, summarize, touch_bits};
+use crate::contacts::{ContactSummary, summarize};
 use crate::guidance::{Guidance, GuidanceProvider, GuidanceRequest};
 use crate::model_bank::{CompiledScene, ModelBank};
-use crate::observation::{OBS_DIM, ObsParts, assemble_observation};
+use crate::observation::{OBS_DIM, ObsNoise, assemble_observation, measure, observation_parts};
 use crate::randomization::{ModelScales, gaussian};
 use crate::rewards::{RewardInputs, term_names};
 
@@ -538,45 +538,22 @@ impl FastGraspEnv {
         }
     }
 
-    /// Assemble O_t from the current state (with observation noise).
+    /// Assemble O_t from the current state (with observation noise), through the functions
+    /// the deployment runtime uses (`observation::{measure, observation_parts}`).
     fn observe(&mut self, obs: &mut [f32]) {
         let layout = &self.scene.as_ref().unwrap().layout;
         let data = self.data.as_ref().unwrap();
         let cfg = &self.cfg;
         let dr = &cfg.randomization;
         let rng = &mut self.rng_noise;
-        let mut noise = |s: f64| if s > 0.0 { s * gaussian(rng) } else { 0.0 };
-        let q = data.qpos();
-        let qv = data.qvel();
-        let mut p = ObsParts::default();
-        for i in 0..5 {
-            p.q_arm[i] = q[layout.arm_qpos[i]] + noise(dr.obs_noise_joint);
-        }
-        for i in 0..16 {
-            p.q_hand[i] = q[layout.hand_qpos[i]] + noise(dr.obs_noise_joint);
-        }
-        let yaw = q[layout.base_qpos[2]];
-        p.v_f = qv[layout.base_qvel[0]] * yaw.cos() + qv[layout.base_qvel[1]] * yaw.sin();
-        p.v_y = qv[layout.base_qvel[2]];
-        let obj = Vector3::from(data.xipos()[layout.body_object]);
-        let cam_p = Vector3::from(data.cam_xpos()[layout.camera_wrist]);
-        let cam_r = mat_from_mj(&data.cam_xmat()[layout.camera_wrist]);
-        let oc = cam_r.transpose() * (obj - cam_p);
-        for i in 0..3 {
-            p.obj_cam[i] = oc[i] + noise(dr.obs_noise_object);
-        }
-        let pc = Vector3::from(data.site_xpos()[layout.site_palm_center]);
-        p.obj_palm_dist = (obj - pc).norm();
-        let touch = touch_bits(data.sensordata(), layout, cfg.episode.touch_threshold_n);
-        self.last_touch = touch;
-        p.contacts = touch;
-        // Guidance in the current robot base frame (docs/decisions.md: guidance frame).
-        let base = Vector3::new(q[layout.base_qpos[0]], q[layout.base_qpos[1]], 0.0);
-        let rb = Rotation3::from_axis_angle(&Vector3::z_axis(), yaw).into_inner();
-        let gp = rb.transpose() * (Vector3::from(self.guidance.pos) - base);
-        p.g_pos = gp.into();
-        p.g_rot = euler_from_matrix(&(rb.transpose() * matrix_from_euler(self.guidance.rot)));
-        p.g_qpos = self.guidance.qpos;
+        let noise = |s: f64| if s > 0.0 { s * gaussian(rng) } else { 0.0 };
+        let m = measure(data, layout, cfg.episode.touch_threshold_n);
+        self.last_touch = m.contacts;
+        let sigma = ObsNoise {
+            joint: dr.obs_noise_joint,
+            object: dr.obs_noise_object,
+        };
+        let p = observation_parts(&m, &self.guidance, sigma, noise);
         assemble_observation(&p, cfg.observation.tactile, cfg.observation.guidance, obs);
     }
 

@@ -1,4 +1,17 @@
-//! The policy observation O_t = (q_t, v_t, o_t, c_t, g) of paper §IV-D "Observation".
+//! The policy observation O_t = (q_t, v_t, o_t, c_t, g) of paper §IV-D "Observation": what is
+//! measured ([`Measurements`], read from MuJoCo by [`measure`] or from a robot), the pure step
+//! from measurements + guidance to [`ObsParts`] ([`observation_parts`]) and the concatenation
+//! ([`assemble_observation`]). The simulator env and the deployment runtime call the same three
+//! functions, so there is no train/deploy skew.
+
+use fastgrasp_core::{euler_from_matrix, matrix_from_euler};
+use fastgrasp_sim::RobotLayout;
+use fastgrasp_sim::mujoco_rs::prelude::*;
+use fastgrasp_sim::mujoco_rs::wrappers::mj_model::traits::ModelType;
+use nalgebra::{Matrix3, Rotation3, Vector3};
+
+use crate::contacts::touch_bits;
+use crate::guidance::Guidance;
 
 /// Observation size: q_arm 5 + q_hand 16 + (v_f, v_y) 2 + object position in the wrist-camera
 /// frame 3 + object–palm distance 1 + contacts 9 + guidance (pos 3 + Euler rot 3 + qpos 16) 22.
@@ -33,6 +46,105 @@ pub struct ObsParts {
     pub g_pos: [f64; 3],
     pub g_rot: [f64; 3],
     pub g_qpos: [f64; 16],
+}
+
+/// What the robot measures at one control step, before any observation noise (paper §IV-D
+/// Observation). On the simulator [`measure`] fills it from MuJoCo; on a robot it comes from
+/// the joint-state, base-velocity, object-tracker, tactile and odometry streams.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Measurements {
+    /// Arm joint positions (rad), j1 j2 j3 j5 j6.
+    pub q_arm: [f64; 5],
+    /// Hand joint positions (rad), LEAP order.
+    pub q_hand: [f64; 16],
+    /// Measured base forward velocity (m/s) and yaw rate (rad/s).
+    pub v_f: f64,
+    pub v_y: f64,
+    /// Object position in the wrist-camera frame (m).
+    pub obj_cam: [f64; 3],
+    /// Distance object – palm centre (m).
+    pub obj_palm_dist: f64,
+    /// The 9 binary touch bits (palm first).
+    pub contacts: [bool; 9],
+    /// Base pose in the frame the guidance is expressed in (world / odometry at episode start):
+    /// x, y (m), yaw (rad).
+    pub base_pose: [f64; 3],
+}
+
+/// Read [`Measurements`] from the simulator state (kinematics up to date): joint positions,
+/// base velocity in the heading direction, the object's centre (`xipos`) in the wrist camera
+/// frame and its distance to the palm centre site, touch bits over `touch_threshold_n` (N), and
+/// the base pose from its planar joints.
+pub fn measure<M: ModelType>(
+    data: &MjData<M>,
+    layout: &RobotLayout,
+    touch_threshold_n: f64,
+) -> Measurements {
+    let q = data.qpos();
+    let qv = data.qvel();
+    let mut m = Measurements::default();
+    for i in 0..5 {
+        m.q_arm[i] = q[layout.arm_qpos[i]];
+    }
+    for i in 0..16 {
+        m.q_hand[i] = q[layout.hand_qpos[i]];
+    }
+    let yaw = q[layout.base_qpos[2]];
+    m.v_f = qv[layout.base_qvel[0]] * yaw.cos() + qv[layout.base_qvel[1]] * yaw.sin();
+    m.v_y = qv[layout.base_qvel[2]];
+    let obj = Vector3::from(data.xipos()[layout.body_object]);
+    let cam_p = Vector3::from(data.cam_xpos()[layout.camera_wrist]);
+    let cam_r = Matrix3::from_row_slice(&data.cam_xmat()[layout.camera_wrist]);
+    m.obj_cam = (cam_r.transpose() * (obj - cam_p)).into();
+    let pc = Vector3::from(data.site_xpos()[layout.site_palm_center]);
+    m.obj_palm_dist = (obj - pc).norm();
+    m.contacts = touch_bits(data.sensordata(), layout, touch_threshold_n);
+    m.base_pose = [q[layout.base_qpos[0]], q[layout.base_qpos[1]], yaw];
+    m
+}
+
+/// Observation noise (domain randomization, paper §V-A); zero on the robot.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ObsNoise {
+    /// Joint position noise σ (rad).
+    pub joint: f64,
+    /// Object position noise σ (m).
+    pub object: f64,
+}
+
+/// From measurements and the episode's guidance (world / odometry frame) to the observation
+/// parts (paper §IV-D Observation): noise `noise(σ)` is added to the joints (5 + 16 draws, in
+/// that order) and to the object position (3 draws); the guidance pose is expressed in the
+/// current robot base frame (docs/decisions.md: guidance frame). `noise` returns a sample of
+/// N(0, σ²) (the env draws from its noise stream; the robot passes `|_| 0.0`).
+pub fn observation_parts(
+    m: &Measurements,
+    guidance: &Guidance,
+    sigma: ObsNoise,
+    mut noise: impl FnMut(f64) -> f64,
+) -> ObsParts {
+    let mut p = ObsParts::default();
+    for i in 0..5 {
+        p.q_arm[i] = m.q_arm[i] + noise(sigma.joint);
+    }
+    for i in 0..16 {
+        p.q_hand[i] = m.q_hand[i] + noise(sigma.joint);
+    }
+    p.v_f = m.v_f;
+    p.v_y = m.v_y;
+    for i in 0..3 {
+        p.obj_cam[i] = m.obj_cam[i] + noise(sigma.object);
+    }
+    p.obj_palm_dist = m.obj_palm_dist;
+    p.contacts = m.contacts;
+    let [bx, by, yaw] = m.base_pose;
+    let base = Vector3::new(bx, by, 0.0);
+    let rb = Rotation3::from_axis_angle(&Vector3::z_axis(), yaw).into_inner();
+    let gp = rb.transpose() * (Vector3::from(guidance.pos) - base);
+    p.g_pos = gp.into();
+    p.g_rot = euler_from_matrix(&(rb.transpose() * matrix_from_euler(guidance.rot)));
+    p.g_qpos = guidance.qpos;
+    p
 }
 
 /// Assemble O_t (paper §IV-D Observation) into `out` (length [`OBS_DIM`]). `tactile = false`

@@ -1,0 +1,2 @@
+//! Placeholder: the step benchmark is added below.
+fn main() {}

@@ -1,0 +1,2 @@
+//! Placeholder: the ROS 2 simulator bridge is added below.
+fn main() {}

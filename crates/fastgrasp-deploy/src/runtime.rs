@@ -1,0 +1,304 @@
+//! The 15 Hz deployment loop (paper §III Real-world Setup, §V-D): at episode start capture the
+//! wrist cloud and compute the guidance through [`CloudGuidance`]; then every period read the
+//! sensors, assemble O_t with the simulator env's own functions
+//! (`fastgrasp_env::observation::{observation_parts, assemble_observation}`, no train/deploy
+//! skew), run the controller, decode the action as the env does, tighten touching fingers
+//! (§V-D iv), and send through the safety stacks. Deadline misses and jitter are counted.
+
+use std::time::Instant;
+
+use fastgrasp_env::actions::decode_action;
+use fastgrasp_env::observation::{Measurements, ObsNoise, assemble_observation, observation_parts};
+use fastgrasp_env::{ACT_DIM, CloudGuidance, Guidance, OBS_DIM};
+use serde::Serialize;
+
+use crate::RobotIo;
+use crate::config::DeployConfig;
+use crate::controller::Controller;
+use crate::model::RobotModel;
+use crate::sensors::Sensors;
+use crate::stack::{SafetyStacks, Sent};
+use crate::tactile::tighten;
+use crate::timing::{LoopTiming, percentile};
+
+/// One episode as the loop saw it.
+#[derive(Debug, Clone, Serialize)]
+pub struct EpisodeResult {
+    pub id: u64,
+    pub success: bool,
+    /// End reason reported by the robot side (`success`, `drop`, ...) or `loop_timeout`.
+    pub reason: String,
+    /// Control ticks run in the episode.
+    pub ticks: u64,
+    /// Points of the cloud the guidance was computed from.
+    pub cloud_points: usize,
+    /// The guidance (world / odometry frame).
+    pub guidance: Guidance,
+}
+
+/// What a run reports (the `fastgrasp deploy --json` object).
+#[derive(Debug, Clone, Serialize)]
+pub struct LoopReport {
+    pub controller: String,
+    pub guidance: String,
+    pub rate_hz: f64,
+    pub episodes: usize,
+    pub successes: usize,
+    /// Ticks whose compute took longer than the period or that started over a period late.
+    pub deadline_misses: u64,
+    /// Transitions of the watchdog into its tripped state.
+    pub watchdog_trips: u64,
+    /// Non-finite commands replaced by the NaN guards.
+    pub nan_rejections: u64,
+    /// Fingers tightened by tactile adaptation, summed over ticks.
+    pub tactile_tightenings: u64,
+    /// Control ticks (with an active episode).
+    pub ticks: u64,
+    /// Compute time per tick: sensors → observation → policy → filters → publish (ms).
+    pub p50_step_ms: f64,
+    pub p99_step_ms: f64,
+    pub max_step_ms: f64,
+    /// Tick start jitter against the schedule (ms, loop clock; 0 on simulated time).
+    pub jitter_p50_ms: f64,
+    pub jitter_p99_ms: f64,
+    pub jitter_max_ms: f64,
+    pub results: Vec<EpisodeResult>,
+    /// Observations of every control tick (when recording).
+    #[serde(skip)]
+    pub obs_log: Vec<Vec<f32>>,
+    /// (time, commands that reached the robot) of every tick (when recording).
+    #[serde(skip)]
+    pub sent_log: Vec<(f64, Sent)>,
+}
+
+/// The loop's inputs besides the robot.
+pub struct DeployLoop<'a> {
+    pub cfg: &'a DeployConfig,
+    pub model: &'a RobotModel,
+    pub controller: &'a mut dyn Controller,
+    pub guidance: &'a mut dyn CloudGuidance,
+    /// Keep the per-tick observations and sent commands in the report.
+    pub record: bool,
+}
+
+struct Active {
+    id: u64,
+    guidance: Guidance,
+    start_t: f64,
+    ticks: u64,
+    cloud_points: usize,
+}
+
+/// The newest sample of every required stream, and the oldest arrival time among them.
+fn read_measurements(s: &mut dyn Sensors) -> Option<(Measurements, f64)> {
+    let j = s.joint_positions()?;
+    let v = s.base_velocity()?;
+    let c = s.tactile()?;
+    let o = s.object()?;
+    let p = s.base_pose()?;
+    let oldest = j.t.min(v.t).min(c.t).min(o.t).min(p.t);
+    Some((
+        Measurements {
+            q_arm: j.value.arm,
+            q_hand: j.value.hand,
+            v_f: v.value[0],
+            v_y: v.value[1],
+            obj_cam: o.value.in_camera,
+            obj_palm_dist: o.value.palm_distance,
+            contacts: c.value,
+            base_pose: p.value,
+        },
+        oldest,
+    ))
+}
+
+impl DeployLoop<'_> {
+    /// Run `cfg.loop.episodes` episodes on `io`. Errors (no episode starting, a guidance or
+    /// controller failure) stop the robot first and name the cause.
+    pub fn run(&mut self, io: RobotIo) -> Result<LoopReport, String> {
+        let cfg = self.cfg;
+        let model = self.model;
+        let RobotIo { sinks, mut sensors } = io;
+        let mut stacks = SafetyStacks::new(cfg, model, sinks);
+        let period = cfg.control.period();
+        let (arm0, hand0) = model.initial_targets();
+        let n = cfg.control.toward_robot;
+        let nn = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        let toward = [n[0] / nn, n[1] / nn, n[2] / nn];
+        let mut report = LoopReport {
+            controller: self.controller.name().to_string(),
+            guidance: self.guidance.name().to_string(),
+            rate_hz: cfg.control.rate_hz,
+            episodes: 0,
+            successes: 0,
+            deadline_misses: 0,
+            watchdog_trips: 0,
+            nan_rejections: 0,
+            tactile_tightenings: 0,
+            ticks: 0,
+            p50_step_ms: 0.0,
+            p99_step_ms: 0.0,
+            max_step_ms: 0.0,
+            jitter_p50_ms: 0.0,
+            jitter_p99_ms: 0.0,
+            jitter_max_ms: 0.0,
+            results: Vec::new(),
+            obs_log: Vec::new(),
+            sent_log: Vec::new(),
+        };
+        let mut timing = LoopTiming::default();
+        let mut obs = [0f32; OBS_DIM];
+        let mut action = [0f32; ACT_DIM];
+        let mut last = ([0.0; 2], arm0, hand0);
+        let mut active: Option<Active> = None;
+        let mut last_finished: Option<u64> = None;
+        let mut idle_since = sensors.now();
+        let mut next = sensors.now();
+        let mut cloud_error = String::new();
+        let result: Result<(), String> = loop {
+            sensors.wait_until(next);
+            let t = sensors.now();
+            let late = t - next;
+            let w0 = Instant::now();
+            stacks.set_estop(sensors.estop());
+            let status = sensors.episode();
+            // Episode bookkeeping: an end, or a new episode to start.
+            if let (Some(a), Some(s)) = (active.as_ref(), status.as_ref()) {
+                let timed_out = t - a.start_t > cfg.control.episode_timeout_s;
+                if s.id != a.id || s.done || timed_out {
+                    let (success, reason) = if s.id == a.id && s.done {
+                        (s.success, s.reason.clone())
+                    } else if timed_out {
+                        (false, "loop_timeout".to_string())
+                    } else {
+                        (false, "ended_unseen".to_string())
+                    };
+                    report.successes += success as usize;
+                    report.results.push(EpisodeResult {
+                        id: a.id,
+                        success,
+                        reason,
+                        ticks: a.ticks,
+                        cloud_points: a.cloud_points,
+                        guidance: a.guidance,
+                    });
+                    last_finished = Some(a.id);
+                    active = None;
+                    idle_since = t;
+                    if report.results.len() >= cfg.control.episodes as usize {
+                        break Ok(());
+                    }
+                }
+            }
+            if active.is_none() {
+                if let Some(s) = status
+                    .as_ref()
+                    .filter(|s| !s.done && Some(s.id) != last_finished)
+                {
+                    match sensors.capture_cloud() {
+                        Ok(cloud) => {
+                            let g = match self.guidance.guidance_from_cloud(&cloud, toward) {
+                                Ok(g) => g,
+                                Err(e) => {
+                                    break Err(format!("guidance ({}): {e}", report.guidance));
+                                }
+                            };
+                            self.controller.reset();
+                            stacks.reset(model);
+                            last = ([0.0; 2], arm0, hand0);
+                            active = Some(Active {
+                                id: s.id,
+                                guidance: g,
+                                start_t: t,
+                                ticks: 0,
+                                cloud_points: cloud.len(),
+                            });
+                        }
+                        Err(e) => cloud_error = e,
+                    }
+                }
+                if active.is_none() && t - idle_since > cfg.control.start_timeout_s {
+                    let why = if cloud_error.is_empty() {
+                        "no episode signal; is the robot/bridge running and publishing?".into()
+                    } else {
+                        format!("the last cloud capture failed: {cloud_error}")
+                    };
+                    break Err(format!(
+                        "no episode started within loop.start_timeout_s = {} s: {why}",
+                        cfg.control.start_timeout_s
+                    ));
+                }
+            }
+            // Control.
+            let sent = match active.as_mut() {
+                Some(a) => {
+                    let cmd = match read_measurements(sensors.as_mut()) {
+                        Some((m, oldest)) => {
+                            stacks.feed(oldest);
+                            let p =
+                                observation_parts(&m, &a.guidance, ObsNoise::default(), |_| 0.0);
+                            assemble_observation(
+                                &p,
+                                model.observation.tactile,
+                                model.observation.guidance,
+                                &mut obs,
+                            );
+                            if let Err(e) = self.controller.act(&obs, &mut action) {
+                                break Err(format!("controller {}: {e}", report.controller));
+                            }
+                            let c = decode_action(&action, &model.robot, &model.layout);
+                            let mut hand = c.hand;
+                            report.tactile_tightenings +=
+                                tighten(&cfg.tactile, &mut hand, &m.contacts, &model.hand_range())
+                                    as u64;
+                            if self.record {
+                                report.obs_log.push(obs.to_vec());
+                            }
+                            ([c.v_f, c.v_y], c.arm, hand)
+                        }
+                        // A stream never arrived: nothing fed, so the watchdog holds/stops.
+                        None => last,
+                    };
+                    a.ticks += 1;
+                    report.ticks += 1;
+                    let sent = stacks.send(t, cmd.0, cmd.1, cmd.2);
+                    last = cmd;
+                    timing.record(w0.elapsed().as_secs_f64(), late, period);
+                    sent
+                }
+                None => {
+                    // Between episodes: base still, arm and hand hold.
+                    if let Some((_, oldest)) = read_measurements(sensors.as_mut()) {
+                        stacks.feed(oldest);
+                    }
+                    stacks.send(t, [0.0; 2], last.1, last.2)
+                }
+            };
+            if self.record {
+                report.sent_log.push((t, sent));
+            }
+            next += period;
+            if sensors.now() > next + period {
+                // Fell more than a period behind: skip the missed ticks.
+                next = sensors.now();
+            }
+        };
+        // Leave the robot still: zero base, hold arm and hand.
+        let t = sensors.now();
+        stacks.set_estop(true);
+        stacks.send(t, [0.0; 2], last.1, last.2);
+        result?;
+        report.episodes = report.results.len();
+        report.deadline_misses = timing.deadline_misses;
+        report.watchdog_trips = stacks.base_watchdog_trips();
+        report.nan_rejections = stacks.nan_rejections();
+        let ms = |v: f64| v * 1e3;
+        report.p50_step_ms = ms(percentile(&timing.step_s, 0.5));
+        report.p99_step_ms = ms(percentile(&timing.step_s, 0.99));
+        report.max_step_ms = ms(percentile(&timing.step_s, 1.0));
+        report.jitter_p50_ms = ms(percentile(&timing.jitter_s, 0.5));
+        report.jitter_p99_ms = ms(percentile(&timing.jitter_s, 0.99));
+        report.jitter_max_ms = ms(percentile(&timing.jitter_s, 1.0));
+        Ok(report)
+    }
+}
