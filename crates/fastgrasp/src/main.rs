@@ -35,6 +35,8 @@ enum Command {
     Ppo(cmd::ppo::Args),
     /// Object library: generate the set, import meshes, write point clouds.
     Objects(cmd::objects::Args),
+    /// Deployment runtime: the 15 Hz loop with LPF, limits and watchdog on the simulator or ROS 2.
+    Deploy(cmd::deploy::Args),
     /// Evaluation: trials × held-out objects → S.R. and HO.D. with intervals; `eval merge` for shards.
     Eval(cmd::eval::Args),
     /// Paper tables: run the listed variants and render them beside the paper's figures.
@@ -54,6 +56,7 @@ fn main() {
         Command::Select(a) => cmd::grasp::run_select(a),
         Command::Ppo(a) => cmd::ppo::run(a),
         Command::Objects(a) => cmd::objects::run(a),
+        Command::Deploy(a) => cmd::deploy::run(a),
         Command::Eval(a) => cmd::eval::run(a),
         Command::Tables(a) => cmd::tables::run(a),
         Command::Train(a) => cmd::train::run(a),

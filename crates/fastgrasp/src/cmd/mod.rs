@@ -1,6 +1,7 @@
 //! Subcommand modules: each has `Args` (clap) and `run(Args) -> anyhow::Result<Output>`.
 
 pub mod demo;
+pub mod deploy;
 pub mod eval;
 pub mod grasp;
 pub mod objects;

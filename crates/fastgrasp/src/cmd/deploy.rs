@@ -1,0 +1,141 @@
+//! `fastgrasp deploy`: the 15 Hz deployment loop (paper §III Real-world Setup, §V-D) on the
+//! in-process simulator (`--transport sim`, lock step) or over ROS 2 (`--transport ros2`, real
+//! time; needs the `ros2` cargo feature and a robot or `fastgrasp-bridge` on the topics of
+//! `configs/deploy.toml`). Controller: `--ckpt DIR`, else the shipped policy at
+//! `models/policy-default/` when present, else the scripted baseline (docs/deploy.md).
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, anyhow, bail};
+use fastgrasp_deploy::{
+    Controller, DeployConfig, DeployLoop, RobotModel, ScriptedBaseline, SimRobot,
+};
+use fastgrasp_env::{HeuristicGuidance, OBS_DIM};
+use serde_json::json;
+
+use super::Output;
+
+/// Where the shipped policy lives (relative to the working directory).
+pub const DEFAULT_POLICY_DIR: &str = "models/policy-default";
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Transport {
+    /// The simulator in this process, stepped in lock step with the loop.
+    Sim,
+    /// ROS 2 over DDS (feature `ros2`): a robot or `fastgrasp-bridge`.
+    Ros2,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Robot transport.
+    #[arg(long, value_enum, default_value = "sim")]
+    pub transport: Transport,
+    /// Policy checkpoint directory (`fastgrasp_rl::Policy::load`).
+    #[arg(long)]
+    pub ckpt: Option<PathBuf>,
+    /// Deployment config (TOML, configs/deploy.toml format); default: built-in defaults.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Override `loop.episodes`.
+    #[arg(long)]
+    pub episodes: Option<u32>,
+    /// Use the scripted baseline even if a shipped policy exists.
+    #[arg(long)]
+    pub scripted: bool,
+    /// Print one JSON object as the last stdout line.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn load_policy(dir: &Path) -> anyhow::Result<Box<dyn Controller>> {
+    let policy = fastgrasp_rl::Policy::load(dir)
+        .map_err(|e| anyhow!("{e}"))
+        .with_context(|| format!("--ckpt {}: cannot load the policy", dir.display()))?;
+    if policy.obs_dim() != OBS_DIM || policy.act_dim() != fastgrasp_env::ACT_DIM {
+        bail!(
+            "--ckpt {}: the policy maps {} → {} values, the FastGrasp task needs {} → {}; pass a FastGrasp policy checkpoint",
+            dir.display(),
+            policy.obs_dim(),
+            policy.act_dim(),
+            OBS_DIM,
+            fastgrasp_env::ACT_DIM
+        );
+    }
+    let name = format!("policy:{}", dir.display());
+    Ok(Box::new((name, move |obs: &[f32], act: &mut [f32]| {
+        let a = policy.act(obs).map_err(|e| e.to_string())?;
+        act.copy_from_slice(&a);
+        Ok(())
+    })))
+}
+
+pub fn run(a: Args) -> anyhow::Result<Output> {
+    let mut cfg = match &a.config {
+        Some(p) => DeployConfig::from_toml_file(p).map_err(|e| anyhow!("--config: {e}"))?,
+        None => DeployConfig::default(),
+    };
+    if let Some(n) = a.episodes {
+        cfg.control.episodes = n;
+    }
+    cfg.validate().map_err(|e| anyhow!("--episodes: {e}"))?;
+    let env_cfg = cfg.env_config().map_err(|e| anyhow!("{e}"))?;
+    let model = RobotModel::from_env_config(&env_cfg).map_err(|e| anyhow!("{e}"))?;
+    let mut controller: Box<dyn Controller> = match (&a.ckpt, a.scripted) {
+        (Some(dir), _) => load_policy(dir)?,
+        (None, false) if Path::new(DEFAULT_POLICY_DIR).is_dir() => {
+            load_policy(Path::new(DEFAULT_POLICY_DIR))?
+        }
+        _ => Box::new(ScriptedBaseline::new(&model, Default::default())),
+    };
+    let mut guidance = HeuristicGuidance;
+    let io = match a.transport {
+        Transport::Sim => SimRobot::new(&cfg).map_err(|e| anyhow!("{e}"))?.io(),
+        Transport::Ros2 => ros2_io(&cfg)?,
+    };
+    let report = DeployLoop {
+        cfg: &cfg,
+        model: &model,
+        controller: controller.as_mut(),
+        guidance: &mut guidance,
+        record: false,
+    }
+    .run(io)
+    .map_err(|e| anyhow!("deploy: {e}"))?;
+    let transport = match a.transport {
+        Transport::Sim => "sim",
+        Transport::Ros2 => "ros2",
+    };
+    let mut value = serde_json::to_value(&report)?;
+    value["transport"] = json!(transport);
+    value["ok"] = json!(true);
+    let human = format!(
+        "deploy ({transport}, {}): {}/{} successes, {} deadline misses, {} watchdog trips, step p50 {:.3} ms p99 {:.3} ms",
+        report.controller,
+        report.successes,
+        report.episodes,
+        report.deadline_misses,
+        report.watchdog_trips,
+        report.p50_step_ms,
+        report.p99_step_ms
+    );
+    Ok(Output {
+        json: a.json,
+        human,
+        value,
+    })
+}
+
+#[cfg(feature = "ros2")]
+fn ros2_io(cfg: &DeployConfig) -> anyhow::Result<fastgrasp_deploy::RobotIo> {
+    fastgrasp_deploy::ros2::Ros2Robot::connect(&cfg.topics)
+        .map(|r| r.io())
+        .map_err(|e| anyhow!("ros2: {e}"))
+}
+
+#[cfg(not(feature = "ros2"))]
+fn ros2_io(_cfg: &DeployConfig) -> anyhow::Result<fastgrasp_deploy::RobotIo> {
+    bail!(
+        "--transport ros2: this binary was built without ROS 2 support; rebuild with `cargo build --release -p fastgrasp --features ros2` (or use --transport sim)"
+    )
+}
