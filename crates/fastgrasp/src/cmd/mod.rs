@@ -1,5 +1,6 @@
 //! Subcommand modules: each has `Args` (clap) and `run(Args) -> anyhow::Result<Output>`.
 
+pub mod cvae;
 pub mod demo;
 pub mod deploy;
 pub mod eval;
@@ -7,6 +8,7 @@ pub mod grasp;
 pub mod objects;
 pub mod ppo;
 pub mod sim;
+pub mod synth;
 pub mod tables;
 pub mod train;
 

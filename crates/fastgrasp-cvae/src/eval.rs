@@ -1,0 +1,290 @@
+//! Evaluation of the generator (issue 6 / §IV-B): on held-out objects, sample candidates from
+//! the object's cloud, validate them with the synthesis 6-direction MuJoCo test
+//! (`fastgrasp_synth::Validator`), measure penetration and diversity, then run the §IV-C
+//! selection (filters + ES ranking) and validate the top-1 choice, the grasp the policy gets.
+//!
+//! Per object: trial 0 validates every one of the `n` samples (raw rate, the rate among
+//! candidates passing the filters, penetration, diversity, coverage of the object's dataset
+//! grasps); each of the `trials` trials (trial 0 included) draws `n` samples with its own seed,
+//! sets the robot direction to `−y` rotated by `2π·t/trials` about z (the object seen from
+//! every side) and validates the ES top-1.
+
+use crate::augment::partial_view;
+use crate::config::CloudMode;
+use crate::dataset::GraspDataset;
+use crate::diversity::{coverage, mean_pairwise};
+use crate::error::{CvaeError, Result};
+use crate::sampler::CvaeSampler;
+use fastgrasp_core::ObjectModel;
+use fastgrasp_core::{SeedStream, seeded_rng};
+use fastgrasp_grasp::{Grasp, ObjectFrame, SelectionMode, SelectionParams, Selector};
+use fastgrasp_synth::{ValidationParams, Validator};
+use nalgebra::Vector3;
+use serde::Serialize;
+use std::time::Instant;
+
+/// Evaluation settings.
+#[derive(Debug, Clone)]
+pub struct EvalParams {
+    /// Candidates per cloud (the paper's 150).
+    pub n: usize,
+    /// Selection trials per object (robot directions around the object).
+    pub trials: usize,
+    /// Seed of the samples.
+    pub seed: u64,
+    /// Which cloud the sampler sees (`Partial`: the single-view approximation of `augment.rs`).
+    pub cloud: CloudMode,
+    pub validation: ValidationParams,
+    pub selection: SelectionParams,
+}
+
+impl Default for EvalParams {
+    fn default() -> Self {
+        EvalParams {
+            n: 150,
+            trials: 4,
+            seed: 0,
+            cloud: CloudMode::Full,
+            validation: ValidationParams::default(),
+            selection: SelectionParams::default(),
+        }
+    }
+}
+
+/// Per-object figures.
+#[derive(Debug, Clone, Serialize)]
+pub struct ObjectEval {
+    pub id: String,
+    pub difficulty: String,
+    pub raw_valid_rate: f64,
+    /// Valid fraction among trial-0 candidates that passed both filters (None: none passed).
+    pub filtered_valid_rate: Option<f64>,
+    pub filtered_count: usize,
+    pub top1_valid: usize,
+    pub top1_trials: usize,
+    pub fell_back: usize,
+    pub mean_penetration_mm: f64,
+    pub diversity_m: f64,
+    pub diversity_pos_m: f64,
+    pub diversity_rot_rad: f64,
+    pub coverage: f64,
+    pub dataset_grasps: usize,
+    /// Count per validation failure reason over the raw samples.
+    pub fail_reasons: Vec<(String, usize)>,
+}
+
+/// The aggregate (object-weighted means).
+#[derive(Debug, Clone, Serialize)]
+pub struct EvalReport {
+    pub objects: Vec<ObjectEval>,
+    pub raw_valid_rate: f64,
+    pub filtered_valid_rate: f64,
+    pub top1_valid_rate: f64,
+    pub mean_penetration_mm: f64,
+    pub diversity: f64,
+    pub diversity_pos_m: f64,
+    pub diversity_rot_rad: f64,
+    pub coverage: f64,
+    /// Same metrics of the held-out dataset grasps themselves (reference diversity).
+    pub dataset_diversity: f64,
+    pub n: usize,
+    pub trials: usize,
+    pub raw_grasps: usize,
+    pub elapsed_s: f64,
+}
+
+fn object_frame(o: &crate::dataset::ObjectGrasps) -> Vec<Grasp<ObjectFrame>> {
+    (0..o.len())
+        .map(|i| Grasp::from_rot6d(Vector3::from(o.pos[i]), o.rot6d[i], o.qpos[i]))
+        .collect()
+}
+
+/// Evaluate `sampler` on `ids` of `ds`, with `models` the object library (matched by id).
+pub fn evaluate(
+    sampler: &CvaeSampler,
+    ds: &GraspDataset,
+    ids: &[String],
+    models: &[ObjectModel],
+    p: &EvalParams,
+    mut progress: impl FnMut(usize, usize),
+) -> Result<EvalReport> {
+    let t0 = Instant::now();
+    if ids.is_empty() {
+        return Err(CvaeError::input("--objects", "no objects to evaluate"));
+    }
+    let mut sel = Selector::new(p.selection)
+        .map_err(|e| CvaeError::Other(format!("hand kinematics: {e}")))?;
+    let mut out = Vec::new();
+    let mut ds_div = 0.0;
+    for (k, id) in ids.iter().enumerate() {
+        let o = &ds.objects[ds.position(id).ok_or_else(|| {
+            CvaeError::input(
+                "--objects",
+                format!("object `{id}` is not in dataset {}", ds.dir.display()),
+            )
+        })?];
+        let model = models.iter().find(|m| &m.id == id).ok_or_else(|| {
+            CvaeError::input(
+                "--library-seed",
+                format!("object `{id}` is not in the object library; pass the library seed the dataset was made with"),
+            )
+        })?;
+        let mut validator = Validator::new(model, &p.validation)
+            .map_err(|e| CvaeError::Other(format!("validator for {id}: {e}")))?;
+        let reference = object_frame(o);
+        ds_div += mean_pairwise(&reference).0;
+        let mut raw_valid = 0usize;
+        let (mut filt_n, mut filt_valid) = (0usize, 0usize);
+        let (mut top1_valid, mut fell_back) = (0usize, 0usize);
+        let mut pen = (0.0, 0usize);
+        let mut reasons: std::collections::BTreeMap<String, usize> = Default::default();
+        let mut div = (0.0, 0.0, 0.0);
+        let mut cov = 0.0;
+        for t in 0..p.trials {
+            let seed = p.seed.wrapping_add(1_000 * k as u64 + t as u64);
+            let cloud = match p.cloud {
+                CloudMode::Full => o.cloud.clone(),
+                CloudMode::Partial => partial_view(
+                    &o.cloud,
+                    &sampler.config().augment,
+                    &mut seeded_rng(seed, SeedStream::Misc, 31),
+                ),
+            };
+            let cands = sampler.sample::<ObjectFrame>(&cloud, p.n, seed)?;
+            let yaw = std::f64::consts::TAU * t as f64 / p.trials as f64;
+            let robot_dir = Vector3::new(yaw.sin(), -yaw.cos(), 0.0);
+            let s = sel
+                .select(&cloud, &cands, SelectionMode::Es, robot_dir)
+                .map_err(|e| CvaeError::Other(format!("selection on {id}: {e}")))?;
+            let passed: Vec<bool> = s.candidates.iter().map(|c| c.passed).collect();
+            fell_back += s.fell_back as usize;
+            let chosen = s.chosen;
+            if t == 0 {
+                div = mean_pairwise(&cands);
+                cov = coverage(&cands, &reference);
+                for (i, g) in cands.iter().enumerate() {
+                    let r = validator.validate(g);
+                    raw_valid += r.valid as usize;
+                    if r.penetration_mm.is_finite() {
+                        pen.0 += r.penetration_mm;
+                        pen.1 += 1;
+                    }
+                    *reasons.entry(r.fail_reason.name().to_string()).or_default() += 1;
+                    if passed[i] {
+                        filt_n += 1;
+                        filt_valid += r.valid as usize;
+                    }
+                    if Some(i) == chosen {
+                        top1_valid += r.valid as usize;
+                    }
+                }
+            } else if let Some(c) = chosen {
+                top1_valid += validator.validate(&cands[c]).valid as usize;
+            }
+        }
+        out.push(ObjectEval {
+            id: id.clone(),
+            difficulty: o.difficulty.clone(),
+            raw_valid_rate: raw_valid as f64 / p.n as f64,
+            filtered_valid_rate: (filt_n > 0).then(|| filt_valid as f64 / filt_n as f64),
+            filtered_count: filt_n,
+            top1_valid,
+            top1_trials: p.trials,
+            fell_back,
+            mean_penetration_mm: if pen.1 > 0 {
+                pen.0 / pen.1 as f64
+            } else {
+                f64::NAN
+            },
+            diversity_m: div.0,
+            diversity_pos_m: div.1,
+            diversity_rot_rad: div.2,
+            coverage: cov,
+            dataset_grasps: reference.len(),
+            fail_reasons: reasons.into_iter().collect(),
+        });
+        progress(k + 1, ids.len());
+    }
+    let m = out.len() as f64;
+    let mean = |f: &dyn Fn(&ObjectEval) -> f64| out.iter().map(f).sum::<f64>() / m;
+    let (fv, fc) = out.iter().fold((0usize, 0usize), |a, o| {
+        let v = o
+            .filtered_valid_rate
+            .map(|r| (r * o.filtered_count as f64).round() as usize);
+        (a.0 + v.unwrap_or(0), a.1 + o.filtered_count)
+    });
+    let pens: Vec<f64> = out
+        .iter()
+        .map(|o| o.mean_penetration_mm)
+        .filter(|v| v.is_finite())
+        .collect();
+    Ok(EvalReport {
+        raw_valid_rate: mean(&|o| o.raw_valid_rate),
+        filtered_valid_rate: if fc > 0 { fv as f64 / fc as f64 } else { 0.0 },
+        top1_valid_rate: mean(&|o| o.top1_valid as f64 / o.top1_trials as f64),
+        mean_penetration_mm: pens.iter().sum::<f64>() / pens.len().max(1) as f64,
+        diversity: mean(&|o| o.diversity_m),
+        diversity_pos_m: mean(&|o| o.diversity_pos_m),
+        diversity_rot_rad: mean(&|o| o.diversity_rot_rad),
+        coverage: mean(&|o| o.coverage),
+        dataset_diversity: ds_div / m,
+        n: p.n,
+        trials: p.trials,
+        raw_grasps: out.len() * p.n,
+        elapsed_s: t0.elapsed().as_secs_f64(),
+        objects: out,
+    })
+}
+
+impl EvalReport {
+    /// The Markdown report.
+    pub fn markdown(&self, title: &str) -> String {
+        let mut s = format!(
+            "# CVAE generator evaluation: {title}\n\n\
+             {} held-out objects, {} samples each (z ~ N(0, I)), {} ES selections per object; \
+             validation = the synthesis 6-direction MuJoCo test.\n\n\
+             | metric | value |\n|---|---|\n\
+             | raw samples valid | {:.1} % |\n\
+             | valid among filter-passing samples | {:.1} % |\n\
+             | ES top-1 valid | {:.1} % |\n\
+             | mean penetration | {:.2} mm |\n\
+             | diversity (mean pairwise ‖Δp‖ + 0.1 m·θ) | {:.3} m (position {:.3} m, rotation {:.2} rad) |\n\
+             | dataset grasps' own diversity | {:.3} m |\n\
+             | coverage of dataset grasps (2 cm, 30°) | {:.1} % |\n\
+             | wall time | {:.1} s |\n\n\
+             | object | difficulty | raw valid | filtered valid (n) | top-1 valid | penetration mm | diversity m | coverage |\n\
+             |---|---|---|---|---|---|---|---|\n",
+            self.objects.len(),
+            self.n,
+            self.trials,
+            100.0 * self.raw_valid_rate,
+            100.0 * self.filtered_valid_rate,
+            100.0 * self.top1_valid_rate,
+            self.mean_penetration_mm,
+            self.diversity,
+            self.diversity_pos_m,
+            self.diversity_rot_rad,
+            self.dataset_diversity,
+            100.0 * self.coverage,
+            self.elapsed_s,
+        );
+        for o in &self.objects {
+            s.push_str(&format!(
+                "| {} | {} | {:.1} % | {} ({}) | {}/{} | {:.2} | {:.3} | {:.1} % |\n",
+                o.id,
+                o.difficulty,
+                100.0 * o.raw_valid_rate,
+                o.filtered_valid_rate
+                    .map(|r| format!("{:.1} %", 100.0 * r))
+                    .unwrap_or_else(|| "–".into()),
+                o.filtered_count,
+                o.top1_valid,
+                o.top1_trials,
+                o.mean_penetration_mm,
+                o.diversity_m,
+                100.0 * o.coverage
+            ));
+        }
+        s
+    }
+}

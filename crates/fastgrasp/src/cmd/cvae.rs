@@ -1,0 +1,313 @@
+//! `fastgrasp cvae ...`: train the grasp generator (§IV-B, eq. 1) on a synthesized dataset,
+//! sample candidates for a point cloud, and evaluate a checkpoint in MuJoCo on held-out objects.
+//!
+//! `cvae train --dataset DIR --out CKPT --epochs E --json` → `epochs`, `train_loss`,
+//! `val_loss`, per-term losses, `checkpoint`; `cvae sample --ckpt CKPT --points pc.npy -n 150
+//! --out cands.npz --json` → the `fastgrasp select` candidate file (cloud frame, Euler `rot`
+//! + `rot6d`); `cvae eval --ckpt CKPT --json` → `raw_valid_rate`, `top1_valid_rate`,
+//! `mean_penetration_mm`, `diversity`, ... (docs/cvae.md).
+
+use super::Output;
+use anyhow::{Context, bail};
+use fastgrasp_cvae::eval::{EvalParams, evaluate};
+use fastgrasp_cvae::{CloudMode, CvaeConfig, CvaeSampler, GraspDataset, TrainOptions, train};
+use fastgrasp_grasp::{ObjectFrame, read_points, write_candidates};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// The shipped default config (`configs/cvae.toml`).
+pub const SHIPPED_CONFIG: &str = include_str!("../../../../configs/cvae.toml");
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[command(subcommand)]
+    pub command: CvaeCommand,
+}
+
+#[derive(clap::Subcommand, Debug)]
+pub enum CvaeCommand {
+    /// Train the CVAE on a `fastgrasp synth` dataset (split by object; resumable).
+    Train {
+        /// Dataset directory (manifest.json + shards/).
+        #[arg(long, default_value = "data/grasps/default")]
+        dataset: PathBuf,
+        /// Output directory (checkpoints/, metrics.csv, loss_curve.png, summary.md).
+        #[arg(long)]
+        out: PathBuf,
+        /// Total epochs (default: the config's `train.epochs`).
+        #[arg(long)]
+        epochs: Option<usize>,
+        /// TOML config (default: configs/cvae.toml, embedded).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Seed (overrides `train.seed`).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Train on single-view partial clouds instead of full ones (`augment.cloud`).
+        #[arg(long)]
+        partial: bool,
+        /// Continue the run in --out from its latest checkpoint.
+        #[arg(long)]
+        resume: bool,
+        /// Hide the progress bar.
+        #[arg(long)]
+        no_progress: bool,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Sample grasp candidates for a point cloud (.npy, N×3, z up) into a candidate .npz.
+    Sample {
+        /// Checkpoint directory or training run directory.
+        #[arg(long, default_value = "models/cvae-default")]
+        ckpt: PathBuf,
+        /// Point cloud .npy (N, 3) float64/float32, m.
+        #[arg(long)]
+        points: PathBuf,
+        /// Number of candidates.
+        #[arg(short = 'n', long = "num", default_value_t = 150)]
+        n: usize,
+        /// Output .npz (pos, rot, qpos, rot6d), in the cloud's frame.
+        #[arg(long)]
+        out: PathBuf,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Replace an existing --out file.
+        #[arg(long)]
+        force: bool,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Evaluate a checkpoint: MuJoCo validity of raw samples and of the ES top-1 on held-out objects.
+    Eval {
+        #[arg(long, default_value = "models/cvae-default")]
+        ckpt: PathBuf,
+        /// Dataset directory (default: the one the checkpoint was trained on).
+        #[arg(long)]
+        dataset: Option<PathBuf>,
+        /// `val` (the checkpoint's held-out objects) or comma-separated object ids.
+        #[arg(long, default_value = "val")]
+        objects: String,
+        /// Candidates per cloud.
+        #[arg(short = 'n', long = "num", default_value_t = 150)]
+        n: usize,
+        /// ES selections per object (robot directions around it).
+        #[arg(long, default_value_t = 4)]
+        trials: usize,
+        /// Evaluate at most this many objects (0: all).
+        #[arg(long, default_value_t = 0)]
+        limit: usize,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// full | partial (the single-view approximation).
+        #[arg(long, default_value = "full")]
+        cloud: String,
+        /// Seed of the object library the dataset was made from.
+        #[arg(long, default_value_t = 0)]
+        library_seed: u64,
+        /// Write the Markdown report here (refuses to replace a file without --force).
+        #[arg(long)]
+        report: Option<PathBuf>,
+        #[arg(long)]
+        force: bool,
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn refuse_existing(path: &std::path::Path, force: bool, flag: &str) -> anyhow::Result<()> {
+    if path.exists() && !force {
+        bail!(
+            "{flag} {} already exists; pass --force to replace it or choose another path",
+            path.display()
+        );
+    }
+    Ok(())
+}
+
+/// Run `fastgrasp cvae ...`.
+pub fn run(args: Args) -> anyhow::Result<Output> {
+    match args.command {
+        CvaeCommand::Train {
+            dataset,
+            out,
+            epochs,
+            config,
+            seed,
+            partial,
+            resume,
+            no_progress,
+            json,
+        } => {
+            let mut cfg = match &config {
+                Some(p) => CvaeConfig::load(p)?,
+                None => CvaeConfig::from_toml_str(SHIPPED_CONFIG, "configs/cvae.toml")?,
+            };
+            if let Some(s) = seed {
+                cfg.train.seed = s;
+            }
+            if partial {
+                cfg.augment.cloud = CloudMode::Partial;
+            }
+            let epochs = epochs.unwrap_or(cfg.train.epochs);
+            let ds = GraspDataset::load(&dataset).with_context(|| "--dataset".to_string())?;
+            eprintln!(
+                "dataset {}: {} objects, {} kept grasps ({} skipped without grasps)",
+                dataset.display(),
+                ds.objects.len(),
+                ds.num_grasps(),
+                ds.skipped.len()
+            );
+            let s = train(
+                &ds,
+                &cfg,
+                &out,
+                &TrainOptions {
+                    epochs,
+                    resume,
+                    progress: !no_progress,
+                },
+            )?;
+            let v = |l: &fastgrasp_cvae::checkpoint::LossLog| serde_json::json!({"total": l.total, "pos": l.pos, "rot": l.rot, "joint": l.joint, "kl": l.kl});
+            let value = serde_json::json!({
+                "ok": true, "epochs": s.epochs, "epochs_this_call": s.epochs_this_call,
+                "resumed_from_epoch": s.resumed_from_epoch,
+                "train_objects": s.train_objects, "val_objects": s.val_objects,
+                "train_grasps": s.train_grasps, "val_grasps": s.val_grasps,
+                "first_train_loss": s.first_train_loss,
+                "train_loss": s.final_train.total, "val_loss": s.final_val.map(|l| l.total),
+                "train": v(&s.final_train), "val": s.final_val.as_ref().map(v),
+                "elapsed_s": s.elapsed_s, "checkpoint": s.checkpoint.display().to_string(),
+                "out": out.display().to_string(),
+            });
+            let human = format!(
+                "trained {} epochs ({:.1} s): train loss {:.4} -> {:.4}, val {}; checkpoint {}",
+                s.epochs,
+                s.elapsed_s,
+                s.first_train_loss,
+                s.final_train.total,
+                s.final_val
+                    .map(|l| format!("{:.4}", l.total))
+                    .unwrap_or_else(|| "-".into()),
+                s.checkpoint.display()
+            );
+            Ok(Output { json, human, value })
+        }
+        CvaeCommand::Sample {
+            ckpt,
+            points,
+            n,
+            out,
+            seed,
+            force,
+            json,
+        } => {
+            refuse_existing(&out, force, "--out")?;
+            let sampler = CvaeSampler::load(&ckpt)?;
+            let cloud = read_points(&points).with_context(|| "--points".to_string())?;
+            let t = Instant::now();
+            let grasps = sampler
+                .sample::<ObjectFrame>(&cloud, n, seed)
+                .map_err(|e| {
+                    anyhow::anyhow!("{e}").context(format!("--points {}, -n {n}", points.display()))
+                })?;
+            let ms = t.elapsed().as_secs_f64() * 1e3;
+            let tmp = out.with_extension("tmp.npz");
+            write_candidates(&tmp, &grasps).with_context(|| "--out".to_string())?;
+            std::fs::rename(&tmp, &out).with_context(|| format!("--out {}", out.display()))?;
+            let first: Vec<serde_json::Value> = grasps
+                .iter()
+                .take(3)
+                .map(|g| serde_json::json!({"pos": g.pos.as_slice(), "rot": g.rot, "qpos": g.qpos}))
+                .collect();
+            let value = serde_json::json!({
+                "ok": true, "n": grasps.len(), "out": out.display().to_string(),
+                "frame": "the cloud's", "rotation": "rot = fixed-axis XYZ Euler (roll, pitch, yaw), rad; rot6d",
+                "points_in": cloud.len(), "points_used": sampler.points_per_cloud(),
+                "seed": seed, "sample_ms": ms, "first": first,
+            });
+            let human = format!(
+                "{} candidates in {:.2} ms -> {} (fastgrasp select --points {} --candidates {})",
+                grasps.len(),
+                ms,
+                out.display(),
+                points.display(),
+                out.display()
+            );
+            Ok(Output { json, human, value })
+        }
+        CvaeCommand::Eval {
+            ckpt,
+            dataset,
+            objects,
+            n,
+            trials,
+            limit,
+            seed,
+            cloud,
+            library_seed,
+            report,
+            force,
+            json,
+        } => {
+            if let Some(r) = &report {
+                refuse_existing(r, force, "--report")?;
+            }
+            let cloud = match cloud.as_str() {
+                "full" => CloudMode::Full,
+                "partial" => CloudMode::Partial,
+                other => bail!("--cloud {other}: expected full or partial"),
+            };
+            if n == 0 || trials == 0 {
+                bail!("-n and --trials must be at least 1");
+            }
+            let sampler = CvaeSampler::load(&ckpt)?;
+            let st = sampler
+                .train_state()
+                .context("checkpoint has no training state")?;
+            let dataset = dataset.unwrap_or_else(|| PathBuf::from(&st.dataset));
+            let ds = GraspDataset::load(&dataset)
+                .with_context(|| format!("--dataset (default: the checkpoint's {})", st.dataset))?;
+            let mut ids: Vec<String> = if objects == "val" {
+                st.split.val.clone()
+            } else {
+                objects.split(',').map(|s| s.trim().to_string()).collect()
+            };
+            if limit > 0 {
+                ids.truncate(limit);
+            }
+            if ids.is_empty() {
+                bail!("--objects: the checkpoint has no validation objects; name object ids");
+            }
+            eprintln!("loading the object library (seed {library_seed}) ...");
+            let models = fastgrasp_objects::default_set(library_seed)
+                .map_err(|e| anyhow::anyhow!("object library: {e}"))?;
+            let pb = super::progress(ids.len() as u64, "objects");
+            let p = EvalParams {
+                n,
+                trials,
+                seed,
+                cloud,
+                ..Default::default()
+            };
+            let r = evaluate(&sampler, &ds, &ids, &models, &p, |k, _| {
+                pb.set_position(k as u64)
+            })?;
+            pb.finish_and_clear();
+            let md = r.markdown(&ckpt.display().to_string());
+            if let Some(path) = &report {
+                std::fs::write(path, &md)
+                    .with_context(|| format!("--report {}", path.display()))?;
+            }
+            let mut value = serde_json::to_value(&r)?;
+            value["ok"] = serde_json::json!(true);
+            value["checkpoint"] = serde_json::json!(ckpt.display().to_string());
+            value["dataset"] = serde_json::json!(dataset.display().to_string());
+            value["cloud"] = serde_json::json!(format!("{cloud:?}").to_lowercase());
+            Ok(Output {
+                json,
+                human: md,
+                value,
+            })
+        }
+    }
+}
