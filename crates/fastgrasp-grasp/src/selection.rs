@@ -72,7 +72,8 @@ pub struct SelectionParams {
     pub force_closure: ForceClosureParams,
     /// Score candidates that failed a filter too (for reports). Default false (faster).
     pub score_rejected: bool,
-    /// When nothing passes the filters, pick the best of all candidates. Default true.
+    /// When nothing passes the filters, pick the best executable (forward) candidate, or the
+    /// best of all when none is executable. Default true.
     pub fallback_unfiltered: bool,
     /// Seed of the random mode (the k-th call uses stream index k). Default 0.
     pub seed: u64,
@@ -281,7 +282,10 @@ impl Selector {
                             self.results[index] = r;
                         }
                     }
-                    (argmax(&self.results, false), true)
+                    // Prefer a forward (executable) grasp that only failed the collision
+                    // filter over one the arm cannot reach at all.
+                    let forward = argmax_where(&self.results, |r| r.executability.pass);
+                    (forward.or(argmax(&self.results, false)), true)
                 }
                 None => (None, false),
             }
@@ -316,9 +320,17 @@ impl Selector {
 /// Index of the highest score (first on ties) among candidates that passed (or all, when
 /// `passed_only` is false) and were scored.
 fn argmax(results: &[CandidateResult], passed_only: bool) -> Option<usize> {
+    argmax_where(results, |r| !passed_only || r.passed)
+}
+
+/// Index of the highest score (first on ties) among scored candidates that satisfy `keep`.
+fn argmax_where(
+    results: &[CandidateResult],
+    keep: impl Fn(&CandidateResult) -> bool,
+) -> Option<usize> {
     let mut best: Option<(usize, f64)> = None;
     for (i, r) in results.iter().enumerate() {
-        if passed_only && !r.passed {
+        if !keep(r) {
             continue;
         }
         if let Some(s) = r.score
@@ -460,6 +472,24 @@ mod tests {
             )
             .unwrap();
         assert!(s.fell_back && s.chosen == Some(0) && s.n_passed == 0);
+        // Nothing passes, but a forward grasp that only fails the collision filter (its hand
+        // 1 m below the table) is preferred over the rear one with a better score.
+        let low_forward = grasp_at(
+            palm(Vector3::y(), Vector3::z()),
+            Vector3::new(0.0, 0.47, -1.0),
+            closed(),
+        );
+        let s = sel
+            .select(
+                &bottle(),
+                &[rear, low_forward],
+                SelectionMode::Es,
+                Vector3::new(0.0, -1.0, 0.0),
+            )
+            .unwrap();
+        assert!(s.fell_back && s.n_passed == 0);
+        assert!(s.candidates[1].executability.pass && !s.candidates[1].passed);
+        assert_eq!(s.chosen, Some(1));
         sel.params.fallback_unfiltered = false;
         let s = sel
             .select(

@@ -5,6 +5,7 @@
 //! controller of the evaluation harness.
 
 pub mod cloud;
+pub mod cvae_sampler;
 pub mod pipeline;
 pub mod policy_controller;
 pub mod preset;

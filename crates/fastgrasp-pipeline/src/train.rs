@@ -51,10 +51,7 @@ pub fn training_objects(cfg: &ObjectsConfig) -> Result<Vec<ObjectModel>, String>
 /// The candidate sampler of a preset's guidance source.
 pub fn candidate_sampler(preset: &TrainPreset) -> Result<Arc<dyn CandidateSampler>, String> {
     match preset.pipeline.guidance {
-        GuidanceSource::Cvae => Err(format!(
-            "{}: the CVAE sampler is not linked in yet",
-            preset.pipeline.cvae.display()
-        )),
+        GuidanceSource::Cvae => crate::cvae_sampler::load(&preset.pipeline.cvae),
         other => Err(format!(
             "guidance source {other:?} has no candidate sampler"
         )),
