@@ -4,9 +4,11 @@
 //! short report: a Table I-shaped Markdown table, per-object CSV, and pictures of the scene and
 //! of the hand closed on an object.
 //!
-//! Controller: no trained whole-body policy or CVAE is shipped yet, so the demo runs the
-//! Burgess et al. reactive QP baseline (paper Table I row 1) with the heuristic guidance, and
-//! says so in the report.
+//! Controller: the shipped whole-body policy (`models/policy-default`, trained with
+//! `fastgrasp train`) guided by the shipped CVAE (`models/cvae-default`) through the grasp
+//! pipeline of its training preset; the report adds its reward curve and keyframes of one
+//! episode. Without a shipped policy (or with `--baseline`) the demo runs the Burgess et al.
+//! reactive QP baseline (paper Table I row 1) with the heuristic guidance and says so.
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -14,9 +16,11 @@ use std::time::Instant;
 
 use anyhow::Context;
 use fastgrasp_core::{Difficulty, Split};
-use fastgrasp_env::{EnvConfig, HeuristicGuidance, ModelBank};
+use fastgrasp_env::{EnvConfig, GuidanceProvider, HeuristicGuidance, ModelBank};
+use fastgrasp_eval::ControllerFactory;
 use fastgrasp_eval::burgess::controller::BurgessFactory;
 use fastgrasp_eval::{BootstrapConfig, EvalSpec, PointCloudKind, ShardSpec, report_of, run_shard};
+use fastgrasp_pipeline::PolicyFactory;
 use serde_json::json;
 
 use super::Output;
@@ -39,6 +43,12 @@ pub struct Args {
     /// Worker threads (0 = all cores).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
+    /// Learned policy (checkpoint or run folder with its preset.toml).
+    #[arg(long, default_value = "models/policy-default")]
+    pub policy: PathBuf,
+    /// Run the Burgess QP baseline instead of the learned policy.
+    #[arg(long)]
+    pub baseline: bool,
     /// Skip the pictures (e.g. on a machine without EGL/Mesa).
     #[arg(long)]
     pub no_pictures: bool,
@@ -83,9 +93,45 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
             obj_dir.display()
         );
     }
-    // 2. Evaluation episodes at the paper's speed.
+    // 2. The controller: the shipped policy with its pipeline, or the baseline.
+    let learned = !a.baseline && a.policy.exists();
+    let (factory, guidance, env_config, what): (
+        Box<dyn ControllerFactory>,
+        Arc<dyn GuidanceProvider>,
+        EnvConfig,
+        String,
+    ) = if learned {
+        let mut preset = super::eval::preset_of(&a.policy, None)?;
+        // The paper's evaluation speed, whatever a curriculum trained at.
+        preset.env.robot.max_forward_speed = 1.3;
+        preset.env.robot.max_yaw_rate = 1.0;
+        let f = PolicyFactory::load(&a.policy).map_err(anyhow::Error::msg)?;
+        let (g, _) =
+            fastgrasp_pipeline::train::guidance_provider(&preset, 2).map_err(anyhow::Error::msg)?;
+        let what = format!(
+            "the shipped whole-body policy `{}` (preset `{}`), guidance {}",
+            a.policy.display(),
+            preset.name,
+            g.name()
+        );
+        (Box::new(f), g, preset.env, what)
+    } else {
+        if !a.baseline {
+            eprintln!(
+                "note: no shipped policy at {} — running the Burgess QP baseline",
+                a.policy.display()
+            );
+        }
+        (
+            Box::new(BurgessFactory::default()),
+            Arc::new(HeuristicGuidance),
+            EnvConfig::default(),
+            "the Burgess et al. reactive QP baseline with the heuristic forward-grasp guidance (no learned policy used)".to_string(),
+        )
+    };
+    // 3. Evaluation episodes at the paper's speed.
     let spec = EvalSpec {
-        env_config: EnvConfig::default(),
+        env_config: env_config.clone(),
         objects: chosen.clone(),
         objects_source: format!(
             "demo: first {} easy + {} hard test objects of the default set",
@@ -98,10 +144,9 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
         threads: a.threads,
         checkpoint_every: 8,
     };
-    let factory = BurgessFactory::default();
     let total = chosen.len() as u64 * a.trials_per_object as u64;
     eprintln!(
-        "[2/4] {} trials: {} objects × {} (Burgess QP baseline, heuristic guidance)",
+        "[2/4] {} trials: {} objects × {} ({what})",
         total,
         chosen.len(),
         a.trials_per_object
@@ -110,8 +155,8 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
     let eval_dir = a.out.join("eval");
     let run = run_shard(
         &spec,
-        &factory,
-        Arc::new(HeuristicGuidance),
+        factory.as_ref(),
+        guidance.clone(),
         ShardSpec::default(),
         Some(&eval_dir),
         &|done, _| pb.set_position(done as u64),
@@ -121,13 +166,70 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
     // 3. Report files.
     eprintln!("[3/4] writing the report");
     let table = fastgrasp_eval::tables::table1_markdown(&[&report]);
+    // The learned policy's reward curve and keyframes of its first successful trial.
+    let mut extras = String::new();
+    if learned {
+        let curve = a
+            .policy
+            .ancestors()
+            .take(3)
+            .map(|d| d.join("reward_curve.png"))
+            .find(|p| p.is_file());
+        if let Some(c) = curve {
+            std::fs::copy(&c, a.out.join("reward_curve.png")).context("reward_curve.png")?;
+            extras += "Training reward curve (total and each term, like the paper's Fig. 3): `reward_curve.png`.\n";
+        }
+        if !a.no_pictures {
+            let trial = run
+                .file
+                .trials
+                .iter()
+                .find(|t| t.success)
+                .or(run.file.trials.first())
+                .map(|t| t.trial)
+                .unwrap_or(0);
+            let runner = fastgrasp_eval::trial::TrialRunner {
+                env_config: Arc::new(env_config.clone()),
+                bank: Arc::new(ModelBank::new(chosen.clone(), Default::default())?),
+                guidance: guidance.clone(),
+                factory: factory.as_ref(),
+                point_cloud: PointCloudKind::Full,
+                seed: a.seed,
+                trials_per_object: a.trials_per_object,
+            };
+            match fastgrasp_eval::keyframes::trial_keyframes(
+                &runner,
+                trial,
+                &a.out.join("keyframes"),
+                360,
+            ) {
+                Ok((rec, frames)) => {
+                    extras += &format!(
+                        "Keyframes of trial {trial} ({}, {}): {}.\n",
+                        chosen[rec.object].id,
+                        rec.reason,
+                        frames
+                            .iter()
+                            .map(|f| format!(
+                                "`keyframes/{}` ({}, step {})",
+                                f.png.file_name().unwrap_or_default().to_string_lossy(),
+                                f.name,
+                                f.step
+                            ))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    );
+                }
+                Err(e) => eprintln!("warning: keyframes skipped: {e}"),
+            }
+        }
+    }
     let md = format!(
         "# FastGrasp demo\n\nHeld-out objects of the default procedural set, {} trials each, at 1.3 m/s and 1.0 rad/s.\n\
-         Controller: **Burgess et al. reactive QP baseline** (no trained whole-body policy or CVAE is shipped yet;\n\
-         guidance: the heuristic forward grasp). Our simulator is MuJoCo with our own models, so the paper's\n\
+         Controller: {what}. Our simulator is MuJoCo with our own models, so the paper's\n\
          numbers (Isaac Sim) are a reference, not a comparison of like with like.\n\n{table}\n\n\
          Per-object results: `per_object.csv`. Pictures: `scene.png` (robot, table, object) and\n\
-         `scene_grasp.png` (the LEAP hand closed on a 5 cm cube).\n\nWall time: {:.1} s.\n",
+         `scene_grasp.png` (the LEAP hand closed on a 5 cm cube).\n{extras}\nWall time: {:.1} s.\n",
         a.trials_per_object,
         t0.elapsed().as_secs_f64()
     );
@@ -158,7 +260,15 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
         o.insert("out".into(), json!(a.out));
         o.insert("report_md".into(), json!(a.out.join("report.md")));
         o.insert("pictures".into(), json!(pictures));
-        o.insert("controller".into(), json!("burgess"));
+        o.insert(
+            "controller".into(),
+            json!(if learned {
+                factory.name()
+            } else {
+                "burgess".into()
+            }),
+        );
+        o.insert("learned_policy".into(), json!(learned));
         o.insert("seconds".into(), json!(t0.elapsed().as_secs_f64()));
     }
     let human = format!("{table}\nwrote {}", a.out.join("report.md").display());
