@@ -69,6 +69,10 @@ pub struct LoopReport {
     /// (time, commands that reached the robot) of every tick (when recording).
     #[serde(skip)]
     pub sent_log: Vec<(f64, Sent)>,
+    /// (tick time, arrival time of the oldest required stream) of every control tick (when
+    /// recording; NaN when a stream never arrived).
+    #[serde(skip)]
+    pub stamp_log: Vec<(f64, f64)>,
 }
 
 /// The loop's inputs besides the robot.
@@ -145,6 +149,7 @@ impl DeployLoop<'_> {
             results: Vec::new(),
             obs_log: Vec::new(),
             sent_log: Vec::new(),
+            stamp_log: Vec::new(),
         };
         let mut timing = LoopTiming::default();
         let mut obs = [0f32; OBS_DIM];
@@ -191,10 +196,12 @@ impl DeployLoop<'_> {
                 }
             }
             if active.is_none() {
-                if let Some(s) = status
+                // Start only once every required stream has arrived (else the watchdog would
+                // trip on streams that were never there).
+                let ready = status
                     .as_ref()
-                    .filter(|s| !s.done && Some(s.id) != last_finished)
-                {
+                    .filter(|s| !s.done && Some(s.id) != last_finished);
+                if let Some(s) = ready.filter(|_| read_measurements(sensors.as_mut()).is_some()) {
                     match sensors.capture_cloud() {
                         Ok(cloud) => {
                             let g = match self.guidance.guidance_from_cloud(&cloud, toward) {
@@ -235,6 +242,9 @@ impl DeployLoop<'_> {
                     let cmd = match read_measurements(sensors.as_mut()) {
                         Some((m, oldest)) => {
                             stacks.feed(oldest);
+                            if self.record {
+                                report.stamp_log.push((t, oldest));
+                            }
                             let p =
                                 observation_parts(&m, &a.guidance, ObsNoise::default(), |_| 0.0);
                             assemble_observation(
@@ -257,7 +267,12 @@ impl DeployLoop<'_> {
                             ([c.v_f, c.v_y], c.arm, hand)
                         }
                         // A stream never arrived: nothing fed, so the watchdog holds/stops.
-                        None => last,
+                        None => {
+                            if self.record {
+                                report.stamp_log.push((t, f64::NAN));
+                            }
+                            last
+                        }
                     };
                     a.ticks += 1;
                     report.ticks += 1;
@@ -267,11 +282,19 @@ impl DeployLoop<'_> {
                     sent
                 }
                 None => {
-                    // Between episodes: base still, arm and hand hold.
-                    if let Some((_, oldest)) = read_measurements(sensors.as_mut()) {
-                        stacks.feed(oldest);
+                    // Between episodes: base still, arm and hand hold, once the sensors are
+                    // there (before that nothing is sent: the robot has no command yet).
+                    match read_measurements(sensors.as_mut()) {
+                        Some((_, oldest)) => {
+                            stacks.feed(oldest);
+                            stacks.send(t, [0.0; 2], last.1, last.2)
+                        }
+                        None => Sent {
+                            base: [0.0; 2],
+                            arm: last.1,
+                            hand: last.2,
+                        },
                     }
-                    stacks.send(t, [0.0; 2], last.1, last.2)
                 }
             };
             if self.record {
