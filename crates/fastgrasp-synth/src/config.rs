@@ -80,18 +80,19 @@ impl Default for EnergyWeights {
 pub struct SurfaceParams {
     /// Area-weighted surface samples with face normals for signed distance (count).
     pub samples: usize,
-    /// Object surface points tested against the hand boxes in `E_pen` (count).
-    pub pen_points: usize,
     /// Bucket size of the nearest-sample grid (m).
     pub cell_m: f64,
+    /// Clearance the penetration term keeps: hand and object closer than this count as
+    /// penetrating (m), so optimised grasps stay clear of MuJoCo's contact depth bound.
+    pub clearance_m: f64,
 }
 
 impl Default for SurfaceParams {
     fn default() -> Self {
         SurfaceParams {
             samples: 4096,
-            pen_points: 256,
             cell_m: 0.01,
+            clearance_m: 0.001,
         }
     }
 }
@@ -280,14 +281,14 @@ impl SynthConfig {
             "must be in 64..=200000",
         )?;
         check(
-            (1..=20_000).contains(&s.pen_points),
-            "surface.pen_points",
-            "must be in 1..=20000",
-        )?;
-        check(
             pos(s.cell_m) && s.cell_m >= 0.002,
             "surface.cell_m",
             "must be >= 0.002 m",
+        )?;
+        check(
+            s.clearance_m.is_finite() && (0.0..=0.01).contains(&s.clearance_m),
+            "surface.clearance_m",
+            "must be in [0, 0.01] m",
         )?;
         let o = &self.optimizer;
         check(

@@ -15,10 +15,11 @@ pub const ENERGY_TERMS: [&str; 5] = ["dist", "fc", "pen", "spen", "joints"];
 
 /// The five unweighted terms.
 ///
-/// `dist` (m) = Σ over the 4 fingertip pads of |d(x_i)|; `fc` (dimensionless) = ‖G·c‖ with
-/// c_i the unit inward surface normals at the pads and G = [I; [x_i/ρ]×] (ρ = half the object's
-/// largest extent); `pen` (m) = Σ depth of object surface points inside hand boxes + Σ depth of
-/// hand box points inside the object; `spen` (m) = Σ sphere-proxy overlaps across fingers and of
+/// `dist` (m) = Σ over the 4 fingertip pads and the palm contact point (the paper's "full
+/// hand–object contact", §V-A) of |d(x_i)|; `fc` (dimensionless) = ‖G·c‖ with
+/// c_i the unit inward surface normals at those 5 contacts and G = [I; [x_i/ρ]×] (ρ = half the object's
+/// largest extent); `pen` (m) = Σ depth of object surface samples inside hand boxes (per cm² of surface)
+/// + Σ depth of hand box corners and face centres inside the object; `spen` (m) = Σ sphere-proxy overlaps across fingers and of
 /// curling links with the palm; `joints` (rad) = Σ limit violations.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct EnergyTerms {
@@ -49,8 +50,11 @@ impl EnergyTerms {
 pub struct EnergyObject<'a> {
     /// Signed-distance surface (object frame).
     pub surface: &'a ObjectSurface,
-    /// Object surface points tested against hand boxes (object frame, m).
-    pub pen_points: &'a [Vector3<f64>],
+    /// Weight of one surface sample inside a hand box, so that the term does not scale with
+    /// the sample count: `1 / (samples per cm²)`, i.e. depths summed per cm² of surface.
+    pub sample_weight: f64,
+    /// Clearance counted as penetration (m).
+    pub clearance: f64,
 }
 
 /// Scratch buffers reused between evaluations.
@@ -76,7 +80,8 @@ pub fn evaluate(
     let mut force = Vector3::zeros();
     let mut torque = Vector3::zeros();
     let rho = surf.radius.max(1e-3);
-    for (p, _) in hand.pad_points(shape) {
+    let palm = Vector3::from(crate::init::GRASP_CENTER_IN_PALM);
+    for p in hand.pad_points(shape).map(|(p, _)| p).iter().chain(std::iter::once(&palm)) {
         let x = r * p + t;
         let hit = surf.nearest(&x);
         e.dist += hit.dist.abs();
@@ -85,25 +90,30 @@ pub fn evaluate(
         torque += (x / rho).cross(&c);
     }
     e.fc = (force.norm_squared() + torque.norm_squared()).sqrt();
-    // Object points inside hand boxes (palm frame).
+    // Object surface samples inside hand boxes (box-local signed distance).
     let rt = r.transpose();
-    for po in obj.pen_points {
-        let p = rt * (po - t);
-        for b in &shape.boxes {
-            if (p - b.center).norm_squared() > b.half.norm_squared() {
-                continue;
-            }
-            let d = b.sdf(&p);
-            if d < 0.0 {
-                e.pen -= d;
-            }
+    for b in &shape.boxes {
+        let c = r * b.center + t;
+        let rad = b.half.norm() + obj.clearance;
+        if !surf.in_aabb(&c, rad) {
+            continue;
         }
+        surf.for_each_near(&c, rad, |i| {
+            let p = rt * (surf.points[i] - t);
+            let d = b.sdf(&p) - obj.clearance;
+            if d < 0.0 {
+                e.pen -= d * obj.sample_weight;
+            }
+        });
     }
-    // Hand points inside the object.
+    // Hand box points inside the object (only points inside the object's bounding box can be).
     hand.sample_points(shape, &mut scratch.hand_points);
     for h in &scratch.hand_points {
         let x = r * h + t;
-        let d = surf.nearest(&x).dist;
+        if !surf.in_aabb(&x, obj.clearance) {
+            continue;
+        }
+        let d = surf.nearest(&x).dist - obj.clearance;
         if d < 0.0 {
             e.pen -= d;
         }

@@ -4,15 +4,18 @@
 //! `fastgrasp-grasps/1` dataset (docs/synth.md).
 
 pub mod config;
+pub mod dataset;
 pub mod diversity;
 pub mod energy;
 pub mod error;
 pub mod hand;
 pub mod init;
 pub mod optimize;
+pub mod render;
 pub mod shard;
 pub mod squeeze;
 pub mod surface;
+pub mod synth_object;
 pub mod validation;
 
 pub use config::SynthConfig;

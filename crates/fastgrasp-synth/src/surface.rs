@@ -27,6 +27,10 @@ pub struct ObjectSurface {
     pub normals: Vec<Vector3<f64>>,
     /// Half the largest object extent (m): the torque scale of the force-closure term.
     pub radius: f64,
+    /// Total surface area (m²; 0 when built from bare samples).
+    pub area: f64,
+    /// Bounding box of the samples (m).
+    pub aabb: [Vector3<f64>; 2],
     lo: Vector3<f64>,
     cell: f64,
     dims: [usize; 3],
@@ -126,7 +130,9 @@ impl ObjectSurface {
             });
         }
         let radius = object.dims_m.iter().cloned().fold(0.0, f64::max) / 2.0;
-        Ok(Self::from_samples(points, normals, radius, cell))
+        let mut s = Self::from_samples(points, normals, radius, cell);
+        s.area = total;
+        Ok(s)
     }
 
     /// Build the grid over given samples (m) and normals.
@@ -142,6 +148,7 @@ impl ObjectSurface {
             lo = lo.inf(p);
             hi = hi.sup(p);
         }
+        let aabb = [lo, hi];
         lo -= Vector3::repeat(cell);
         hi += Vector3::repeat(cell);
         let dims = [0, 1, 2].map(|k| (((hi[k] - lo[k]) / cell).ceil() as usize).clamp(1, 256));
@@ -150,6 +157,8 @@ impl ObjectSurface {
             points,
             normals,
             radius,
+            area: 0.0,
+            aabb,
             lo,
             cell,
             dims,
@@ -185,6 +194,33 @@ impl ObjectSurface {
 
     fn key(&self, c: &[usize; 3]) -> usize {
         (c[0] * self.dims[1] + c[1]) * self.dims[2] + c[2]
+    }
+
+    /// Surface area per sample (cm²): the weight of one sample in area-summed terms.
+    pub fn sample_area_cm2(&self) -> f64 {
+        self.area / self.points.len().max(1) as f64 * 1e4
+    }
+
+    /// Whether `x` lies inside the samples' bounding box grown by `pad` (m).
+    pub fn in_aabb(&self, x: &Vector3<f64>, pad: f64) -> bool {
+        (0..3).all(|k| x[k] >= self.aabb[0][k] - pad && x[k] <= self.aabb[1][k] + pad)
+    }
+
+    /// Call `f(index)` for every sample in the buckets overlapping the cube of half-width `r`
+    /// around `c` (a superset of the samples within `r`).
+    pub fn for_each_near(&self, c: &Vector3<f64>, r: f64, mut f: impl FnMut(usize)) {
+        let lo = self.cell_of(&(c - Vector3::repeat(r)));
+        let hi = self.cell_of(&(c + Vector3::repeat(r)));
+        for i in lo[0]..=hi[0] {
+            for j in lo[1]..=hi[1] {
+                for k in lo[2]..=hi[2] {
+                    let key = self.key(&[i, j, k]);
+                    for &pi in &self.order[self.starts[key] as usize..self.starts[key + 1] as usize] {
+                        f(pi as usize);
+                    }
+                }
+            }
+        }
     }
 
     /// Nearest sample to `x` (exact, by expanding rings of buckets).

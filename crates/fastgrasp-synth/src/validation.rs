@@ -169,6 +169,9 @@ pub struct ValidationResult {
     pub penetration_mm: f64,
     /// Largest end-of-test displacement over the tests run (mm); NaN when none ran.
     pub max_displacement_mm: f64,
+    /// Largest displacement at the end of the settling phase over the tests run (mm):
+    /// how far the squeeze alone moved the object (diagnostic).
+    pub settle_displacement_mm: f64,
     /// Deepest self-penetration of the sphere proxies (mm).
     pub self_penetration_mm: f64,
     /// The squeeze targets used (rad).
@@ -306,6 +309,26 @@ impl Validator {
         pen
     }
 
+    /// Hand–object contacts at grasp `g` (joints as given): `(hand geom id, depth m)`, for
+    /// diagnostics.
+    pub fn contacts_at(&mut self, g: &Grasp<ObjectFrame>) -> Vec<(String, f64)> {
+        self.set_state(g, &g.qpos);
+        let m = self.data.model().clone();
+        self.data
+            .contact()
+            .iter()
+            .filter_map(|c| {
+                let (a, b) = (c.geom1 as usize, c.geom2 as usize);
+                let h = if self.object_geoms[a] { b } else { a };
+                let name = m
+                    .id_to_name(MjtObjBase::mjOBJ_GEOM, h)
+                    .unwrap_or("?")
+                    .to_string();
+                (self.object_geoms[a] || self.object_geoms[b]).then_some((name, -c.dist))
+            })
+            .collect()
+    }
+
     /// Run one directional test from the initial state; returns the end displacement (m) or
     /// `None` when the state diverged.
     fn shake(
@@ -313,8 +336,9 @@ impl Validator {
         g: &Grasp<ObjectFrame>,
         ctrl: &[f64; HAND_DOF],
         dir_world: &Vector3<f64>,
-    ) -> Option<f64> {
+    ) -> Option<(f64, f64)> {
         self.set_state(g, ctrl);
+        let mut settled = 0.0;
         let start = Vector3::from(self.data.xpos()[self.object_body]);
         let dt = self.data.model().opt().timestep;
         let settle = (self.params.settle_s / dt).round() as usize;
@@ -322,6 +346,7 @@ impl Validator {
         let f = dir_world * (self.mass * self.params.accel_m_s2);
         for k in 0..settle + hold {
             if k == settle {
+                settled = (Vector3::from(self.data.xpos()[self.object_body]) - start).norm();
                 self.data.xfrc_applied_mut()[self.object_body] = [f.x, f.y, f.z, 0.0, 0.0, 0.0];
             }
             self.data.step();
@@ -334,7 +359,7 @@ impl Validator {
         }
         let end = Vector3::from(self.data.xpos()[self.object_body]);
         let d = (end - start).norm();
-        d.is_finite().then_some(d)
+        d.is_finite().then_some((d, settled))
     }
 
     /// Validate grasp `g` (palm pose in the object frame + joints).
@@ -344,6 +369,7 @@ impl Validator {
             fail_reason: FailReason::InvalidInput,
             penetration_mm: f64::NAN,
             max_displacement_mm: f64::NAN,
+            settle_displacement_mm: f64::NAN,
             self_penetration_mm: f64::NAN,
             squeeze: g.qpos,
         };
@@ -383,8 +409,10 @@ impl Validator {
                     res.max_displacement_mm = if max_d > 0.0 { max_d * 1e3 } else { f64::NAN };
                     return res;
                 }
-                Some(disp) => {
+                Some((disp, settled)) => {
                     max_d = max_d.max(disp);
+                    res.settle_displacement_mm =
+                        (settled * 1e3).max(res.settle_displacement_mm.max(0.0));
                     if disp > self.params.max_displacement_m {
                         res.fail_reason = FailReason::Slip(d);
                         res.max_displacement_mm = max_d * 1e3;

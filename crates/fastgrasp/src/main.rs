@@ -33,6 +33,8 @@ enum Command {
     Select(cmd::grasp::SelectArgs),
     /// CVAE grasp generator: train on a synthesized dataset, sample candidates, evaluate.
     Cvae(cmd::cvae::Args),
+    /// Grasp synthesis: optimised, MuJoCo-validated LEAP grasps per object → npz dataset.
+    Synth(cmd::synth::Args),
     /// PPO: train on a known-answer task, evaluate a checkpoint, list tasks.
     Ppo(cmd::ppo::Args),
     /// Object library: generate the set, import meshes, write point clouds.
@@ -57,6 +59,7 @@ fn main() {
         Command::Quality(a) => cmd::grasp::run_quality(a),
         Command::Select(a) => cmd::grasp::run_select(a),
         Command::Cvae(a) => cmd::cvae::run(a),
+        Command::Synth(a) => cmd::synth::run_synth(a),
         Command::Ppo(a) => cmd::ppo::run(a),
         Command::Objects(a) => cmd::objects::run(a),
         Command::Deploy(a) => cmd::deploy::run(a),

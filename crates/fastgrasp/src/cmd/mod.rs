@@ -8,6 +8,7 @@ pub mod grasp;
 pub mod objects;
 pub mod ppo;
 pub mod sim;
+pub mod synth;
 pub mod tables;
 pub mod train;
 

@@ -1,0 +1,90 @@
+//! Synthesis for one object: the surface model, proposals (optimise → validate) in rounds until
+//! K diverse valid grasps are kept or the rounds run out, and the object's shard arrays.
+//! Deterministic by seed: proposal `j` of object `index` draws from
+//! `seeded_rng(seed, Misc, 1<<48 | index<<24 | j)`, independent of threads and of resumes.
+
+use fastgrasp_core::{ObjectModel, SeedStream, seeded_rng};
+use fastgrasp_objects::{FullCloudConfig, full_cloud};
+
+use crate::config::SynthConfig;
+use crate::diversity::select_diverse;
+use crate::energy::EnergyObject;
+use crate::error::SynthError;
+use crate::hand::HandModel;
+use crate::optimize::optimize;
+use crate::shard::ShardData;
+use crate::surface::{ObjectSurface, check_mesh};
+use crate::validation::Validator;
+
+/// RNG stream index of proposal `j` of object `index` (`j = 0xFF_FFFF` is the object's own
+/// stream: surface samples and cloud).
+pub fn stream(index: usize, j: usize) -> u64 {
+    (1u64 << 48) | ((index as u64 & 0xFF_FFFF) << 24) | (j as u64 & 0xFF_FFFF)
+}
+
+/// Run the whole per-object pipeline; `on_proposal` is called after each validated proposal.
+pub fn synth_object(
+    object: &ObjectModel,
+    index: usize,
+    cfg: &SynthConfig,
+    on_proposal: &(dyn Fn() + Sync),
+) -> Result<ShardData, SynthError> {
+    check_mesh(object)?;
+    fastgrasp_sim::robot_mjcf::validate_object(object)
+        .map_err(|e| SynthError::object(&object.id, e.to_string()))?;
+    let mut rng = seeded_rng(cfg.seed, SeedStream::Misc, stream(index, 0xFF_FFFF));
+    let surface = ObjectSurface::new(object, cfg.surface.samples, cfg.surface.cell_m, &mut rng)?;
+    let cloud = full_cloud(
+        object,
+        &FullCloudConfig {
+            points: cfg.dataset.cloud_points,
+            oversample: 8,
+        },
+        &mut rng,
+    )
+    .map_err(|e| SynthError::object(&object.id, e.to_string()))?;
+    let mut validator = Validator::new(object, &cfg.validation)?;
+    let mut hand = HandModel::new()?;
+    let eobj = EnergyObject {
+        surface: &surface,
+        sample_weight: surface.sample_area_cm2(),
+        clearance: cfg.surface.clearance_m,
+    };
+    let k = cfg.dataset.grasps_per_object;
+    let mut d = ShardData {
+        cloud,
+        ..Default::default()
+    };
+    let mut cands = Vec::new();
+    let mut kept = Vec::new();
+    let mut j = 0usize;
+    for _round in 0..cfg.dataset.max_rounds {
+        for _ in 0..cfg.dataset.proposals_per_round {
+            let mut prng = seeded_rng(cfg.seed, SeedStream::Misc, stream(index, j));
+            j += 1;
+            let p = optimize(&mut hand, &eobj, cfg, &mut prng);
+            let v = validator.validate(&p.grasp);
+            d.object_index.push(index as i64);
+            d.pos.push([p.grasp.pos.x, p.grasp.pos.y, p.grasp.pos.z]);
+            d.rot.push(p.grasp.rot);
+            d.rot6d.push(p.grasp.rot6d());
+            d.qpos.push(p.grasp.qpos);
+            d.energy.push(p.terms.to_array());
+            d.valid.push(u8::from(v.valid));
+            d.fail_reason.push(v.fail_reason.code());
+            d.penetration_mm.push(v.penetration_mm);
+            d.max_displacement_mm.push(v.max_displacement_mm);
+            cands.push((p.grasp, p.energy, v.valid));
+            on_proposal();
+        }
+        kept = select_diverse(&cands, k, &cfg.diversity);
+        if kept.len() >= k {
+            break;
+        }
+    }
+    d.kept = vec![0; d.pos.len()];
+    for i in kept {
+        d.kept[i] = 1;
+    }
+    Ok(d)
+}
