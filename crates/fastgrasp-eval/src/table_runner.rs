@@ -11,6 +11,7 @@ use crate::report::{GroupResult, Report};
 #[serde(default, deny_unknown_fields)]
 pub struct TablesConfig {
     pub table1: Table1Config,
+    pub table2: Table2Config,
 }
 
 impl TablesConfig {
@@ -48,6 +49,7 @@ impl Default for Table1Config {
             rows: vec![Table1Row {
                 method: "Burgess et al.".into(),
                 controller: "burgess".into(),
+                ckpt: None,
                 paper: Some("burgess".into()),
             }],
         }
@@ -60,8 +62,13 @@ impl Default for Table1Config {
 pub struct Table1Row {
     /// Row label.
     pub method: String,
-    /// `--controller` of the runs.
+    /// `--controller` of the runs (ignored when `ckpt` is given).
+    #[serde(default)]
     pub controller: String,
+    /// A learned policy's checkpoint or run folder (`fastgrasp train`); its preset gives the
+    /// env config and the grasp pipeline. A missing folder skips the row ("not trained").
+    #[serde(default)]
+    pub ckpt: Option<std::path::PathBuf>,
     /// Key of the paper's row to print beside it (`burgess`, `os`, `ts_fs`, `ours`).
     pub paper: Option<String>,
 }
@@ -177,6 +184,193 @@ pub fn table1_with_paper(runs: &[(Table1Row, Report, Report)]) -> String {
     s
 }
 
+/// Table II: ablations of the learned policy (full cloud), easy / hard / average.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Table2Config {
+    /// `--objects` of every run.
+    pub objects: String,
+    pub trials_per_object: u32,
+    pub seed: u64,
+    /// The rows, in order (paper order: nine reward terms, R_tactile, Tactile_obs, GDC+GWC,
+    /// GDC, GWC, Ours).
+    pub rows: Vec<Table2Row>,
+}
+
+impl Default for Table2Config {
+    fn default() -> Self {
+        Table2Config {
+            objects: "test".into(),
+            trials_per_object: 5,
+            seed: 0,
+            rows: Vec::new(),
+        }
+    }
+}
+
+/// One ablation of Table II.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Table2Row {
+    /// Row label (`w/o R_radius`, ...).
+    pub label: String,
+    /// The ablation's checkpoint or run folder; a missing folder is reported as not trained.
+    pub ckpt: std::path::PathBuf,
+    /// Key of the paper's column ([`PAPER_TABLE2`]).
+    pub paper: Option<String>,
+}
+
+/// The paper's Table II: (key, label, [easy, hard, average] (S.R. %, HO.D. cm)).
+pub const PAPER_TABLE2: [(&str, &str, [PaperCell; 3]); 15] = [
+    (
+        "radius",
+        "w/o R_radius",
+        [(0.0, None), (0.0, None), (0.0, None)],
+    ),
+    (
+        "move",
+        "w/o R_move",
+        [(0.0, None), (0.0, None), (0.0, None)],
+    ),
+    ("ori", "w/o R_ori", [(0.0, None), (0.0, None), (0.0, None)]),
+    (
+        "height",
+        "w/o R_height",
+        [
+            (32.11, Some(2.86)),
+            (22.67, Some(2.49)),
+            (28.57, Some(2.72)),
+        ],
+    ),
+    (
+        "pregrasp",
+        "w/o R_pre-grasp",
+        [(0.0, None), (0.0, None), (0.0, None)],
+    ),
+    (
+        "hand",
+        "w/o R_hand",
+        [(0.0, None), (0.0, None), (0.0, None)],
+    ),
+    (
+        "reach",
+        "w/o R_reach",
+        [(0.0, None), (0.0, None), (0.0, None)],
+    ),
+    (
+        "stable",
+        "w/o R_stable",
+        [
+            (43.51, Some(2.57)),
+            (18.51, Some(2.35)),
+            (34.13, Some(2.49)),
+        ],
+    ),
+    (
+        "action",
+        "w/o R_action",
+        [
+            (60.83, Some(1.72)),
+            (28.81, Some(1.28)),
+            (48.82, Some(1.56)),
+        ],
+    ),
+    (
+        "tactile",
+        "w/o R_tactile",
+        [
+            (47.80, Some(1.64)),
+            (23.08, Some(1.76)),
+            (38.53, Some(1.69)),
+        ],
+    ),
+    (
+        "tactile_obs",
+        "w/o Tactile_obs",
+        [
+            (43.33, Some(2.62)),
+            (19.64, Some(2.61)),
+            (34.44, Some(2.62)),
+        ],
+    ),
+    (
+        "gdc_gwc",
+        "w/o GDC+GWC",
+        [(0.0, None), (0.0, None), (0.0, None)],
+    ),
+    (
+        "gdc",
+        "w/o GDC",
+        [
+            (43.52, Some(1.67)),
+            (19.64, Some(2.61)),
+            (34.57, Some(2.02)),
+        ],
+    ),
+    (
+        "gwc",
+        "w/o GWC",
+        [(18.90, Some(4.99)), (7.04, Some(3.76)), (14.45, Some(4.53))],
+    ),
+    (
+        "ours",
+        "Ours",
+        [
+            (59.50, Some(1.62)),
+            (34.42, Some(1.73)),
+            (50.09, Some(1.668)),
+        ],
+    ),
+];
+
+/// Render Table II: per row our figures with Wilson intervals (or "not trained") and, under
+/// them, the paper's. `runs[i] = (row, report if the ablation's checkpoint exists)`.
+pub fn table2_with_paper(runs: &[(Table2Row, Option<Report>)]) -> String {
+    let mut s = String::from(
+        "Ablations: S.R. (%) and, in parentheses, HO.D. (cm) on held-out objects, full cloud. \
+         **ours** = this project (MuJoCo 3.17, procedural objects); **paper** = FastGrasp Table II \
+         (Isaac Sim, 10 × 500 trials per object). Different simulators: compare trends, not digits.\n\n",
+    );
+    s += "| w/o | source | Easy | Hard | Average | 95 % S.R. (average) | trials/object |\n";
+    s += "|---|---|---|---|---|---|---|\n";
+    for (row, rep) in runs {
+        match rep {
+            Some(r) => {
+                s += &format!(
+                    "| {} | ours | {} | {} | {} | [{:.2}, {:.2}] | {} |\n",
+                    row.label,
+                    ours(&r.easy),
+                    ours(&r.hard),
+                    ours(&r.average),
+                    100.0 * r.average.sr_ci[0],
+                    100.0 * r.average.sr_ci[1],
+                    r.trials_per_object
+                );
+            }
+            None => {
+                s += &format!(
+                    "| {} | ours | not trained (`{}` missing) | | | | |\n",
+                    row.label,
+                    row.ckpt.display()
+                );
+            }
+        }
+        if let Some(p) = row
+            .paper
+            .as_deref()
+            .and_then(|k| PAPER_TABLE2.iter().find(|r| r.0 == k))
+        {
+            s += &format!(
+                "| | paper | {} | {} | {} | | 5000 |\n",
+                paper(&p.2[0]),
+                paper(&p.2[1]),
+                paper(&p.2[2])
+            );
+        }
+    }
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -196,5 +390,40 @@ mod tests {
                 full[2].0
             );
         }
+    }
+
+    #[test]
+    fn the_shipped_tables_config_parses_and_names_every_paper_column() {
+        let text = include_str!("../../../configs/tables.toml");
+        let c = TablesConfig::from_toml_str(text).unwrap();
+        assert_eq!(c.table1.rows.len(), 4);
+        let keys: Vec<&str> = c
+            .table2
+            .rows
+            .iter()
+            .filter_map(|r| r.paper.as_deref())
+            .collect();
+        for (k, _, _) in PAPER_TABLE2 {
+            assert!(keys.contains(&k), "table2 has no row for the paper's `{k}`");
+        }
+    }
+
+    #[test]
+    fn table2_paper_columns_are_complete_and_missing_runs_say_so() {
+        assert_eq!(PAPER_TABLE2.len(), 15);
+        let keys: std::collections::BTreeSet<&str> = PAPER_TABLE2.iter().map(|r| r.0).collect();
+        assert_eq!(keys.len(), 15, "duplicate keys");
+        // The paper's average of the w/o R_tactile column: (60·47.80 + 36·23.08)/96 = 38.53.
+        let t = PAPER_TABLE2.iter().find(|r| r.0 == "tactile").unwrap();
+        let avg = (60.0 * t.2[0].0 + 36.0 * t.2[1].0) / 96.0;
+        assert!((avg - t.2[2].0).abs() < 0.01, "{avg}");
+        let row = Table2Row {
+            label: "w/o Tactile_obs".into(),
+            ckpt: "runs/none".into(),
+            paper: Some("tactile_obs".into()),
+        };
+        let md = table2_with_paper(&[(row, None)]);
+        assert!(md.contains("not trained (`runs/none` missing)"), "{md}");
+        assert!(md.contains("43.33 (2.62)"), "{md}");
     }
 }

@@ -141,28 +141,39 @@ pub fn preset_of(ckpt: &Path, preset: Option<&Path>) -> anyhow::Result<TrainPres
 }
 
 /// Controller, guidance provider and (for learned policies) the training env config.
-type Setup = (
+pub type Setup = (
     Box<dyn ControllerFactory>,
     Arc<dyn GuidanceProvider>,
     Option<fastgrasp_env::EnvConfig>,
 );
 
+/// The controller, guidance and env config of a learned policy at `ckpt` (its preset from
+/// `preset` or its run folder), with the preset's cloud replaced by `point_cloud`.
+pub fn learned_setup(
+    ckpt: &Path,
+    preset: Option<&Path>,
+    point_cloud: PointCloudKind,
+    threads: usize,
+) -> anyhow::Result<Setup> {
+    let mut preset = preset_of(ckpt, preset)?;
+    preset.pipeline.select.cloud = match point_cloud {
+        PointCloudKind::Full => CloudKind::Full,
+        PointCloudKind::Partial => CloudKind::Partial,
+    };
+    let f = PolicyFactory::load(ckpt).map_err(anyhow::Error::msg)?;
+    let threads = if threads == 0 {
+        rayon_threads()
+    } else {
+        threads
+    };
+    let (g, _) = fastgrasp_pipeline::train::guidance_provider(&preset, threads)
+        .map_err(anyhow::Error::msg)?;
+    Ok((Box::new(f), g, Some(preset.env)))
+}
+
 fn factory(a: &RunArgs, point_cloud: PointCloudKind) -> anyhow::Result<Setup> {
     if let Some(c) = &a.ckpt {
-        let mut preset = preset_of(c, a.preset.as_deref())?;
-        preset.pipeline.select.cloud = match point_cloud {
-            PointCloudKind::Full => CloudKind::Full,
-            PointCloudKind::Partial => CloudKind::Partial,
-        };
-        let f = PolicyFactory::load(c).map_err(anyhow::Error::msg)?;
-        let threads = if a.threads == 0 {
-            rayon_threads()
-        } else {
-            a.threads
-        };
-        let (g, _) = fastgrasp_pipeline::train::guidance_provider(&preset, threads)
-            .map_err(anyhow::Error::msg)?;
-        return Ok((Box::new(f), g, Some(preset.env)));
+        return learned_setup(c, a.preset.as_deref(), point_cloud, a.threads);
     }
     Ok((
         factory_by_name(&a.controller, a.burgess_config.as_deref())?,
