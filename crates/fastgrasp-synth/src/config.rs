@@ -29,7 +29,7 @@ pub struct InitParams {
 impl Default for InitParams {
     fn default() -> Self {
         InitParams {
-            distance_m: [0.015, 0.045],
+            distance_m: [0.005, 0.025],
             normal_jitter_rad: 0.3,
             preshape: [
                 0.5, 0.0, 0.4, 0.3, 0.5, 0.0, 0.4, 0.3, 0.5, 0.0, 0.4, 0.3, 1.4, 0.3, 0.4, 0.3,
@@ -184,7 +184,7 @@ impl Default for DatasetParams {
 }
 
 /// Everything `fastgrasp synth` needs; `configs/synth.toml` holds exactly these defaults.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(default, deny_unknown_fields)]
 pub struct SynthConfig {
     /// Seed of every random draw (`fastgrasp_core::seeded_rng(seed, Misc, ·)`).
@@ -196,21 +196,6 @@ pub struct SynthConfig {
     pub validation: ValidationParams,
     pub diversity: DiversityParams,
     pub dataset: DatasetParams,
-}
-
-impl Default for SynthConfig {
-    fn default() -> Self {
-        SynthConfig {
-            seed: 0,
-            init: InitParams::default(),
-            energy: EnergyWeights::default(),
-            surface: SurfaceParams::default(),
-            optimizer: OptimizerParams::default(),
-            validation: ValidationParams::default(),
-            diversity: DiversityParams::default(),
-            dataset: DatasetParams::default(),
-        }
-    }
 }
 
 fn check(ok: bool, key: &str, msg: &str) -> Result<(), SynthError> {
@@ -272,7 +257,11 @@ impl SynthConfig {
             ("energy.spen", e.spen),
             ("energy.joints", e.joints),
         ] {
-            check(v.is_finite() && v >= 0.0, k, "weights must be finite and >= 0")?;
+            check(
+                v.is_finite() && v >= 0.0,
+                k,
+                "weights must be finite and >= 0",
+            )?;
         }
         let s = &self.surface;
         check(

@@ -75,7 +75,9 @@ pub struct Totals {
 /// first call in a process takes effect.
 pub fn set_threads(n: usize) {
     if n > 0 {
-        let _ = rayon::ThreadPoolBuilder::new().num_threads(n).build_global();
+        let _ = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global();
     }
 }
 
@@ -120,7 +122,10 @@ fn check_out_dir(out: &Path, cfg: &SynthConfig, objects: &[RunObject]) -> Result
         }
         let text = std::fs::read_to_string(&p).map_err(|e| SynthError::io(&p, e))?;
         let v: Value = serde_json::from_str(&text).map_err(|e| {
-            SynthError::io(&p, format!("not JSON ({e}); remove it or choose another --out"))
+            SynthError::io(
+                &p,
+                format!("not JSON ({e}); remove it or choose another --out"),
+            )
         })?;
         let same = if name == "run.json" {
             v == mine
@@ -310,7 +315,11 @@ fn write_manifest_with(
     } else {
         0.0
     };
-    t.mean_penetration_mm = if pen_n > 0 { pen_sum / pen_n as f64 } else { 0.0 };
+    t.mean_penetration_mm = if pen_n > 0 {
+        pen_sum / pen_n as f64
+    } else {
+        0.0
+    };
     t.mean_penetration_valid_mm = if t.valid > 0 {
         pen_v_sum / t.valid as f64
     } else {

@@ -32,9 +32,7 @@ pub fn select_diverse(
     k: usize,
     p: &DiversityParams,
 ) -> Vec<usize> {
-    let mut order: Vec<usize> = (0..candidates.len())
-        .filter(|&i| candidates[i].2)
-        .collect();
+    let mut order: Vec<usize> = (0..candidates.len()).filter(|&i| candidates[i].2).collect();
     order.sort_by(|&a, &b| candidates[a].1.total_cmp(&candidates[b].1).then(a.cmp(&b)));
     let mut kept: Vec<usize> = Vec::new();
     for i in order {
@@ -62,9 +60,18 @@ mod tests {
         let p = DiversityParams::default();
         let g = |x: f64| Grasp::<ObjectFrame>::new(Vector3::new(x, 0.0, 0.0), [0.0; 3], [0.0; 16]);
         // 0 and 1 are 2 mm apart (duplicates), 2 is 5 cm away.
-        let c = vec![(g(0.0), 1.0, true), (g(0.002), 0.5, true), (g(0.05), 2.0, true), (g(0.1), 0.1, false)];
+        let c = vec![
+            (g(0.0), 1.0, true),
+            (g(0.002), 0.5, true),
+            (g(0.05), 2.0, true),
+            (g(0.1), 0.1, false),
+        ];
         let kept = select_diverse(&c, 10, &p);
-        assert_eq!(kept, vec![1, 2], "keeps the lower-energy duplicate and the distinct grasp, never the invalid one");
+        assert_eq!(
+            kept,
+            vec![1, 2],
+            "keeps the lower-energy duplicate and the distinct grasp, never the invalid one"
+        );
         assert_eq!(select_diverse(&c, 1, &p), vec![1]);
     }
 }

@@ -15,12 +15,14 @@ pub const ENERGY_TERMS: [&str; 5] = ["dist", "fc", "pen", "spen", "joints"];
 
 /// The five unweighted terms.
 ///
-/// `dist` (m) = Σ over the 4 fingertip pads and the palm contact point (the paper's "full
-/// hand–object contact", §V-A) of |d(x_i)|; `fc` (dimensionless) = ‖G·c‖ with
-/// c_i the unit inward surface normals at those 5 contacts and G = [I; [x_i/ρ]×] (ρ = half the object's
-/// largest extent); `pen` (m) = Σ depth of object surface samples inside hand boxes (per cm² of surface)
-/// + Σ depth of hand box corners and face centres inside the object; `spen` (m) = Σ sphere-proxy overlaps across fingers and of
-/// curling links with the palm; `joints` (rad) = Σ limit violations.
+/// - `dist` (m): Σ over the 4 fingertip pads and the palm contact point (the paper's "full
+///   hand–object contact", §V-A) of |d(x_i)|;
+/// - `fc` (dimensionless): ‖G·c‖ with c_i the unit inward surface normals at those 5 contacts
+///   and G = [I; [x_i/ρ]×] (ρ = half the object's largest extent);
+/// - `pen`: Σ depth of object surface samples inside hand boxes (m·cm², per cm² of surface)
+///   plus Σ depth of hand box corners and face centres inside the object (m);
+/// - `spen` (m): Σ sphere-proxy overlaps across fingers and of curling links with the palm;
+/// - `joints` (rad): Σ limit violations.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct EnergyTerms {
     pub dist: f64,
@@ -81,7 +83,12 @@ pub fn evaluate(
     let mut torque = Vector3::zeros();
     let rho = surf.radius.max(1e-3);
     let palm = Vector3::from(crate::init::GRASP_CENTER_IN_PALM);
-    for p in hand.pad_points(shape).map(|(p, _)| p).iter().chain(std::iter::once(&palm)) {
+    for p in hand
+        .pad_points(shape)
+        .map(|(p, _)| p)
+        .iter()
+        .chain(std::iter::once(&palm))
+    {
         let x = r * p + t;
         let hit = surf.nearest(&x);
         e.dist += hit.dist.abs();

@@ -373,7 +373,10 @@ mod tests {
         // At q = 0 the finger pads face the palm normal (palm −z).
         let pads = h.pad_points(&s);
         for (f, (_, n)) in pads.iter().take(3).enumerate() {
-            assert!(n.z < -0.9, "finger {f} pad normal {n:?} should be ≈ (0,0,−1)");
+            assert!(
+                n.z < -0.9,
+                "finger {f} pad normal {n:?} should be ≈ (0,0,−1)"
+            );
         }
     }
 

@@ -36,8 +36,8 @@ pub fn initial_pose<R: Rng>(
     let roll: f64 = rng.random::<f64>() * std::f64::consts::TAU;
     let align = Rotation3::rotation_between(&Vector3::z(), &out)
         .unwrap_or_else(|| Rotation3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI));
-    let r = (align * Rotation3::from_axis_angle(&Unit::new_normalize(Vector3::z()), roll))
-        .into_inner();
+    let r =
+        (align * Rotation3::from_axis_angle(&Unit::new_normalize(Vector3::z()), roll)).into_inner();
     let d = rng.random_range(p.distance_m[0]..=p.distance_m[1]);
     let centre = s + out * d;
     let t = centre - r * Vector3::from(GRASP_CENTER_IN_PALM);

@@ -58,8 +58,7 @@ pub fn optimize<R: Rng>(
             let mut wk = Vector3::zeros();
             wk[k] = eps;
             let rk = rotate(&r, &wk);
-            g[3 + k] =
-                (evaluate(hand, &shape, &q, &rk, &t, obj, &mut scratch).total(w) - e) / eps;
+            g[3 + k] = (evaluate(hand, &shape, &q, &rk, &t, obj, &mut scratch).total(w) - e) / eps;
         }
         for j in 0..HAND_DOF {
             let mut qj = q;
@@ -76,7 +75,11 @@ pub fn optimize<R: Rng>(
                 _ => o.step_joint_rad,
             };
             let s = -scale * base * g[k] / (v[k].sqrt() + 1e-12);
-            step[k] = if s.is_finite() { s.clamp(-base, base) } else { 0.0 };
+            step[k] = if s.is_finite() {
+                s.clamp(-base, base)
+            } else {
+                0.0
+            };
         }
         t += Vector3::new(step[0], step[1], step[2]);
         r = rotate(&r, &Vector3::new(step[3], step[4], step[5]));

@@ -89,7 +89,8 @@ pub fn write_shard(path: &Path, d: &ShardData) -> Result<(), SynthError> {
         w.add_array("energy", &a2(&d.energy)).map_err(e)?;
         w.add_array("valid", &Array1::from(d.valid.clone()))
             .map_err(e)?;
-        w.add_array("kept", &Array1::from(d.kept.clone())).map_err(e)?;
+        w.add_array("kept", &Array1::from(d.kept.clone()))
+            .map_err(e)?;
         w.add_array("fail_reason", &Array1::from(d.fail_reason.clone()))
             .map_err(e)?;
         w.add_array("penetration_mm", &Array1::from(d.penetration_mm.clone()))
@@ -196,9 +197,7 @@ pub fn read_shard(path: &Path) -> Result<ShardData, SynthError> {
     for i in 0..k {
         let v = d.valid[i] == 1;
         if (d.fail_reason[i] == 0) != v || (d.kept[i] == 1 && !v) {
-            return Err(bad(format!(
-                "row {i}: valid/kept/fail_reason disagree"
-            )));
+            return Err(bad(format!("row {i}: valid/kept/fail_reason disagree")));
         }
     }
     Ok(d)

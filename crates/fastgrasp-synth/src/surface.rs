@@ -215,7 +215,8 @@ impl ObjectSurface {
             for j in lo[1]..=hi[1] {
                 for k in lo[2]..=hi[2] {
                     let key = self.key(&[i, j, k]);
-                    for &pi in &self.order[self.starts[key] as usize..self.starts[key + 1] as usize] {
+                    for &pi in &self.order[self.starts[key] as usize..self.starts[key + 1] as usize]
+                    {
                         f(pi as usize);
                     }
                 }

@@ -48,7 +48,7 @@ impl Default for ValidationParams {
         ValidationParams {
             max_displacement_m: 0.02,
             max_penetration_m: 0.002,
-            squeeze_m: 0.02,
+            squeeze_m: 0.01,
             squeeze_damping_m: 0.01,
             settle_s: 0.2,
             hold_s: 0.8,

@@ -1,0 +1,112 @@
+//! A grasp that passes the synthesis validation (fixed hand, six 1 g loads) also holds in the
+//! FastGrasp env: the arm holds the palm still, the hand is set to the grasp, the object placed
+//! at the grasp's pose, the table removed, the LEAP targets set to the same squeeze posture;
+//! under real gravity (9.81 m/s², same physics settings) the object must move less than 2 cm in
+//! the palm frame over 2 s and stay above 2 cm below its start.
+
+use std::sync::Arc;
+
+use fastgrasp_core::{SeedStream, seeded_rng};
+use fastgrasp_env::actions::CommandFilter;
+use fastgrasp_env::hand_posture::{object_in_palm, palm_frame, run_physics};
+use fastgrasp_env::randomization::RandomizationConfig;
+use fastgrasp_env::*;
+use fastgrasp_synth::energy::EnergyObject;
+use fastgrasp_synth::hand::HandModel;
+use fastgrasp_synth::optimize::optimize;
+use fastgrasp_synth::surface::ObjectSurface;
+use fastgrasp_synth::{SynthConfig, Validator};
+use nalgebra::UnitQuaternion;
+
+#[test]
+fn a_validated_grasp_holds_in_the_fastgrasp_env() {
+    let obj = fastgrasp_sim::primitives::cylinder_object("cyl6", 0.06, 0.12, 0.20);
+    let cfg = SynthConfig::default();
+    let mut rng = seeded_rng(0, SeedStream::Misc, 77);
+    let surf = ObjectSurface::new(&obj, 4096, 0.01, &mut rng).unwrap();
+    let eo = EnergyObject {
+        surface: &surf,
+        sample_weight: surf.sample_area_cm2(),
+        clearance: cfg.surface.clearance_m,
+    };
+    let mut hand = HandModel::new().unwrap();
+    let mut validator = Validator::new(&obj, &cfg.validation).unwrap();
+    let mut found = None;
+    for k in 0..30 {
+        let mut prng = seeded_rng(1, SeedStream::Misc, k);
+        let p = optimize(&mut hand, &eo, &cfg, &mut prng);
+        let v = validator.validate(&p.grasp);
+        if v.valid {
+            found = Some((p.grasp, v));
+            break;
+        }
+    }
+    let (g, v) = found.expect("no validated grasp on a 6 cm cylinder in 30 proposals");
+    println!(
+        "validated: penetration {:.2} mm, max displacement {:.1} mm",
+        v.penetration_mm, v.max_displacement_mm
+    );
+
+    let bank = Arc::new(ModelBank::new(vec![obj], Default::default()).unwrap());
+    let ecfg = EnvConfig {
+        randomization: RandomizationConfig::none(),
+        ..Default::default()
+    };
+    let mut env = FastGraspEnv::new(
+        Arc::new(ecfg),
+        bank,
+        Arc::new(HeuristicGuidance),
+        0,
+        7,
+        ObjectSchedule::Fixed(0),
+    );
+    let mut obs = vec![0f32; OBS_DIM];
+    env.reset(&mut obs).unwrap();
+    let l = env.layout().clone();
+    env.data_mut().mocap_pos_mut()[l.mocap_table] = [2.2, 0.7, -5.0];
+    env.data_mut().forward();
+    let (pp, r) = palm_frame(&env);
+    // Object pose in the world: palm ∘ grasp⁻¹.
+    let r_obj = r * g.rotation_matrix().transpose();
+    let p_obj = pp - r_obj * g.pos;
+    let quat = UnitQuaternion::from_matrix(&r_obj);
+    {
+        let d = env.data_mut();
+        for (i, &a) in l.hand_qpos.iter().enumerate() {
+            d.qpos_mut()[a] = g.qpos[i];
+        }
+        for &a in &l.hand_qvel {
+            d.qvel_mut()[a] = 0.0;
+        }
+        let o = l.object_qpos;
+        d.qpos_mut()[o..o + 7]
+            .copy_from_slice(&[p_obj.x, p_obj.y, p_obj.z, quat.w, quat.i, quat.j, quat.k]);
+        d.qvel_mut()[l.object_qvel..l.object_qvel + 6]
+            .iter_mut()
+            .for_each(|x| *x = 0.0);
+        d.forward();
+    }
+    let mut filter = CommandFilter {
+        sent: *env.sent_commands(),
+    };
+    filter.sent.hand = g.qpos;
+    let mut desired = filter.sent;
+    desired.hand = v.squeeze;
+    let start = object_in_palm(&env);
+    let z0 = env.data().xipos()[l.body_object][2];
+    run_physics(&mut env, &mut filter, &desired, 2.0, None);
+    let end = object_in_palm(&env);
+    let z1 = env.data().xipos()[l.body_object][2];
+    let slip = (end - start).norm();
+    println!(
+        "env hold: {:.1} mm in the palm frame over 2 s, height change {:.1} mm",
+        slip * 1e3,
+        (z1 - z0) * 1e3
+    );
+    assert!(
+        slip < 0.02 && z1 > z0 - 0.02,
+        "validated grasp slipped {:.1} mm (height change {:.1} mm) in the env",
+        slip * 1e3,
+        (z1 - z0) * 1e3
+    );
+}
