@@ -38,7 +38,8 @@ pub struct DummySensors {
     pub episode: EpisodeStatus,
     pub estop: bool,
     pub silent: bool,
-    last_stamp: Cell<f64>,
+    /// Stamp of the last fresh read (s).
+    pub last_stamp: Cell<f64>,
 }
 
 impl DummySensors {
