@@ -10,7 +10,8 @@ use anyhow::{Context, anyhow, bail};
 use fastgrasp_deploy::{
     Controller, DeployConfig, DeployLoop, RobotModel, ScriptedBaseline, SimRobot,
 };
-use fastgrasp_env::{HeuristicGuidance, OBS_DIM};
+use fastgrasp_env::{CloudGuidance, HeuristicGuidance, OBS_DIM};
+use fastgrasp_pipeline::{GraspPipeline, GuidanceSource};
 use serde_json::json;
 
 use super::Output;
@@ -81,14 +82,38 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
     cfg.validate().map_err(|e| anyhow!("--episodes: {e}"))?;
     let env_cfg = cfg.env_config().map_err(|e| anyhow!("{e}"))?;
     let model = RobotModel::from_env_config(&env_cfg).map_err(|e| anyhow!("{e}"))?;
-    let mut controller: Box<dyn Controller> = match (&a.ckpt, a.scripted) {
-        (Some(dir), _) => load_policy(dir)?,
+    let policy_dir = match (&a.ckpt, a.scripted) {
+        (Some(dir), _) => Some(dir.clone()),
         (None, false) if Path::new(DEFAULT_POLICY_DIR).is_dir() => {
-            load_policy(Path::new(DEFAULT_POLICY_DIR))?
+            Some(PathBuf::from(DEFAULT_POLICY_DIR))
         }
-        _ => Box::new(ScriptedBaseline::new(&model, Default::default())),
+        _ => None,
     };
-    let mut guidance = HeuristicGuidance;
+    let mut controller: Box<dyn Controller> = match &policy_dir {
+        Some(dir) => load_policy(dir)?,
+        None => Box::new(ScriptedBaseline::new(&model, Default::default())),
+    };
+    // The guidance: a learned policy gets the grasp pipeline it was trained with (its run's
+    // preset.toml: CVAE candidates → filters → selection), the same functions as training.
+    let mut guidance: Box<dyn CloudGuidance> = match &policy_dir {
+        Some(dir) => match super::eval::preset_of(dir, None) {
+            Ok(preset) if preset.pipeline.guidance == GuidanceSource::Cvae => {
+                let sampler = fastgrasp_pipeline::train::candidate_sampler(&preset)
+                    .map_err(anyhow::Error::msg)?;
+                Box::new(
+                    GraspPipeline::new(preset.pipeline.select.clone(), sampler, 1)
+                        .map_err(anyhow::Error::msg)?,
+                )
+            }
+            Ok(_) => Box::new(HeuristicGuidance),
+            Err(e) => {
+                eprintln!("note: {e:#}; using the heuristic guidance");
+                Box::new(HeuristicGuidance)
+            }
+        },
+        None => Box::new(HeuristicGuidance),
+    };
+    let guidance_name = guidance.name().to_string();
     let io = match a.transport {
         Transport::Sim => SimRobot::new(&cfg).map_err(|e| anyhow!("{e}"))?.io(),
         Transport::Ros2 => ros2_io(&cfg)?,
@@ -97,7 +122,7 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
         cfg: &cfg,
         model: &model,
         controller: controller.as_mut(),
-        guidance: &mut guidance,
+        guidance: guidance.as_mut(),
         record: false,
     }
     .run(io)
@@ -108,6 +133,7 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
     };
     let mut value = serde_json::to_value(&report)?;
     value["transport"] = json!(transport);
+    value["guidance"] = json!(guidance_name);
     value["ok"] = json!(true);
     let human = format!(
         "deploy ({transport}, {}): {}/{} successes, {} deadline misses, {} watchdog trips, step p50 {:.3} ms p99 {:.3} ms",
