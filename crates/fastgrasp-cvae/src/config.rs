@@ -75,8 +75,8 @@ impl Default for BetaSchedule {
     fn default() -> Self {
         BetaSchedule {
             beta_start: 0.0,
-            beta_max: 0.05,
-            warmup_epochs: 20,
+            beta_max: 0.3,
+            warmup_epochs: 50,
         }
     }
 }
@@ -186,7 +186,7 @@ impl Default for TrainConfig {
             seed: 0,
             learning_rate: 1e-3,
             final_learning_rate: 1e-4,
-            epochs: 200,
+            epochs: 400,
             objects_per_batch: 16,
             grasps_per_object: 16,
             val_fraction: 0.2,
@@ -196,7 +196,29 @@ impl Default for TrainConfig {
     }
 }
 
-/// Everything: model, loss, augmentation and training.
+/// Inference-time settings of [`crate::CvaeSampler`] (see `standoff.rs`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SamplingConfig {
+    /// Translate each decoded grasp along its palm normal to the dataset's median standoff.
+    pub standoff_correction: bool,
+    /// Radius of the tube around the palm-normal line that finds the surface (m).
+    pub standoff_radius_m: f64,
+    /// Added to the dataset's median standoff (m; > 0 backs the hand off further).
+    pub standoff_offset_m: f64,
+}
+
+impl Default for SamplingConfig {
+    fn default() -> Self {
+        SamplingConfig {
+            standoff_correction: true,
+            standoff_radius_m: 0.015,
+            standoff_offset_m: 0.0,
+        }
+    }
+}
+
+/// Everything: model, loss, augmentation, training and sampling.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CvaeConfig {
@@ -204,6 +226,7 @@ pub struct CvaeConfig {
     pub loss: LossConfig,
     pub augment: AugmentConfig,
     pub train: TrainConfig,
+    pub sampling: SamplingConfig,
 }
 
 impl CvaeConfig {
@@ -284,6 +307,13 @@ impl CvaeConfig {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(CvaeError::config(k, "must be a finite number >= 0"));
             }
+        }
+        let r = self.sampling.standoff_radius_m;
+        if r.is_nan() || r <= 0.0 {
+            return Err(CvaeError::config(
+                "sampling.standoff_radius_m",
+                "must be > 0 m",
+            ));
         }
         if self.augment.partial_cell_m.is_nan() || self.augment.partial_cell_m <= 0.0 {
             return Err(CvaeError::config("augment.partial_cell_m", "must be > 0 m"));

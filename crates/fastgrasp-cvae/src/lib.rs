@@ -31,12 +31,13 @@ pub mod plot;
 pub mod pointnet;
 pub mod sampler;
 pub mod split;
+pub mod standoff;
 pub mod stats;
 pub mod train;
 
 pub use config::{
     AugmentConfig, BetaSchedule, CloudMode, CvaeConfig, LossConfig, ModelConfig, PointNetConfig,
-    TrainConfig,
+    SamplingConfig, TrainConfig,
 };
 pub use dataset::{GraspDataset, ObjectGrasps};
 pub use error::{CvaeError, Result};

@@ -38,6 +38,8 @@ pub struct CvaeSampler {
     state: Option<TrainState>,
     dir: Option<PathBuf>,
     device: Device,
+    /// Palm centre in the palm frame (m), for the standoff correction.
+    palm_center: Option<Vector3<f64>>,
     scratch: Mutex<Scratch>,
 }
 
@@ -69,6 +71,7 @@ impl CvaeSampler {
             state: None,
             dir: None,
             device,
+            palm_center: crate::standoff::palm_center_in_palm(),
             scratch: Mutex::new(Scratch::default()),
         }
     }
@@ -92,6 +95,23 @@ impl CvaeSampler {
     /// The training state of a loaded checkpoint (split, history).
     pub fn train_state(&self) -> Option<&TrainState> {
         self.state.as_ref()
+    }
+
+    /// Switch the standoff correction (`sampling.standoff_correction`, `standoff.rs`) on or off.
+    pub fn set_standoff_correction(&mut self, on: bool) {
+        self.config.sampling.standoff_correction = on;
+    }
+
+    /// Set `sampling.standoff_offset_m` (m).
+    pub fn set_standoff_offset(&mut self, offset_m: f64) {
+        self.config.sampling.standoff_offset_m = offset_m;
+    }
+
+    /// Whether samples are standoff-corrected (switched on and the checkpoint has a standoff).
+    pub fn standoff_correction(&self) -> bool {
+        self.config.sampling.standoff_correction
+            && self.stats.standoff_m.is_some()
+            && self.palm_center.is_some()
     }
 
     /// The checkpoint directory it was loaded from.
@@ -163,6 +183,17 @@ impl CvaeSampler {
             s.g.extend(row.iter().map(|&v| v as f64));
             self.stats.denormalise(&mut s.g);
             out.push(decode(&s.g, &cv));
+        }
+        if let (true, Some(target), Some(pc)) = (
+            self.standoff_correction(),
+            self.stats.standoff_m,
+            self.palm_center,
+        ) {
+            let r = self.config.sampling.standoff_radius_m;
+            let target = target + self.config.sampling.standoff_offset_m;
+            for g in out.iter_mut() {
+                crate::standoff::correct(g, &pc, &s.points, r, target);
+            }
         }
         Ok(())
     }

@@ -21,6 +21,9 @@ pub struct GraspStats {
     pub count: usize,
     /// Whether xy pairs were yaw-symmetrised.
     pub yaw_symmetric: bool,
+    /// Median standoff of the training grasps on their clouds (m, `standoff.rs`).
+    #[serde(default)]
+    pub standoff_m: Option<f64>,
 }
 
 impl GraspStats {
@@ -55,6 +58,7 @@ impl GraspStats {
             std,
             count: grasps.len(),
             yaw_symmetric,
+            standoff_m: None,
         }
     }
 

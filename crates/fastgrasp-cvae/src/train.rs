@@ -193,7 +193,27 @@ pub fn train(
                 })
             })
             .collect();
-        let stats = GraspStats::compute(&train_g, cfg.augment.random_yaw);
+        let mut stats = GraspStats::compute(&train_g, cfg.augment.random_yaw);
+        if let Some(pc) = crate::standoff::palm_center_in_palm() {
+            let r = cfg.sampling.standoff_radius_m;
+            let v: Vec<f64> = split
+                .train
+                .iter()
+                .flat_map(|id| {
+                    let o = &ds.objects[ds.position(id).expect("split of ds")];
+                    (0..o.len()).filter_map(move |i| {
+                        let g: fastgrasp_grasp::Grasp<fastgrasp_grasp::ObjectFrame> =
+                            fastgrasp_grasp::Grasp::from_rot6d(
+                                nalgebra::Vector3::from(o.pos[i]),
+                                o.rot6d[i],
+                                o.qpos[i],
+                            );
+                        crate::standoff::standoff(&g, &pc, &o.cloud, r)
+                    })
+                })
+                .collect();
+            stats.standoff_m = crate::standoff::median(v);
+        }
         let count = |ids: &[String]| -> usize {
             ids.iter()
                 .map(|id| ds.objects[ds.position(id).unwrap()].len())

@@ -71,6 +71,9 @@ pub enum CvaeCommand {
         out: PathBuf,
         #[arg(long, default_value_t = 0)]
         seed: u64,
+        /// Raw decoder output: skip the standoff correction (`sampling.standoff_correction`).
+        #[arg(long)]
+        no_standoff_correction: bool,
         /// Replace an existing --out file.
         #[arg(long)]
         force: bool,
@@ -104,6 +107,12 @@ pub enum CvaeCommand {
         /// Seed of the object library the dataset was made from.
         #[arg(long, default_value_t = 0)]
         library_seed: u64,
+        /// Raw decoder output: skip the standoff correction (`sampling.standoff_correction`).
+        #[arg(long)]
+        no_standoff_correction: bool,
+        /// Override `sampling.standoff_offset_m` (m).
+        #[arg(long)]
+        standoff_offset_m: Option<f64>,
         /// Write the Markdown report here (refuses to replace a file without --force).
         #[arg(long)]
         report: Option<PathBuf>,
@@ -198,11 +207,15 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             n,
             out,
             seed,
+            no_standoff_correction,
             force,
             json,
         } => {
             refuse_existing(&out, force, "--out")?;
-            let sampler = CvaeSampler::load(&ckpt)?;
+            let mut sampler = CvaeSampler::load(&ckpt)?;
+            if no_standoff_correction {
+                sampler.set_standoff_correction(false);
+            }
             let cloud = read_points(&points).with_context(|| "--points".to_string())?;
             let t = Instant::now();
             let grasps = sampler
@@ -224,6 +237,7 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
                 "frame": "the cloud's", "rotation": "rot = fixed-axis XYZ Euler (roll, pitch, yaw), rad; rot6d",
                 "points_in": cloud.len(), "points_used": sampler.points_per_cloud(),
                 "seed": seed, "sample_ms": ms, "first": first,
+                "standoff_correction": sampler.standoff_correction(),
             });
             let human = format!(
                 "{} candidates in {:.2} ms -> {} (fastgrasp select --points {} --candidates {})",
@@ -245,6 +259,8 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             seed,
             cloud,
             library_seed,
+            no_standoff_correction,
+            standoff_offset_m,
             report,
             force,
             json,
@@ -260,7 +276,13 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             if n == 0 || trials == 0 {
                 bail!("-n and --trials must be at least 1");
             }
-            let sampler = CvaeSampler::load(&ckpt)?;
+            let mut sampler = CvaeSampler::load(&ckpt)?;
+            if no_standoff_correction {
+                sampler.set_standoff_correction(false);
+            }
+            if let Some(o) = standoff_offset_m {
+                sampler.set_standoff_offset(o);
+            }
             let st = sampler
                 .train_state()
                 .context("checkpoint has no training state")?;
@@ -303,6 +325,7 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             value["checkpoint"] = serde_json::json!(ckpt.display().to_string());
             value["dataset"] = serde_json::json!(dataset.display().to_string());
             value["cloud"] = serde_json::json!(format!("{cloud:?}").to_lowercase());
+            value["standoff_correction"] = serde_json::json!(sampler.standoff_correction());
             Ok(Output {
                 json,
                 human: md,

@@ -1,0 +1,92 @@
+//! The evaluation path end to end on one real library object (box_000 of the default library):
+//! an untrained sampler's candidates go through the MuJoCo validator and the ES selection; the
+//! report's rates are fractions in [0, 1], penetration is finite, diversity positive, and the
+//! dataset's own (fixture) grasps give a coverage of 1 against themselves.
+
+use fastgrasp_core::{SeedStream, seeded_rng};
+use fastgrasp_cvae::dataset::{GraspDataset, ObjectGrasps};
+use fastgrasp_cvae::diversity::coverage;
+use fastgrasp_cvae::eval::{EvalParams, evaluate};
+use fastgrasp_cvae::{CvaeConfig, CvaeSampler, GRASP_DIM, GraspStats, model::Cvae};
+use fastgrasp_grasp::{Grasp, ObjectFrame};
+use fastgrasp_objects::{FullCloudConfig, LibraryConfig, full_cloud, library};
+use nalgebra::Vector3;
+
+#[test]
+fn eval_report_on_a_library_object() {
+    let cfg = LibraryConfig::default();
+    let entry = library::plan(&cfg)
+        .unwrap()
+        .into_iter()
+        .find(|e| e.id == "box_000")
+        .unwrap();
+    let model = library::build(&cfg, &entry).unwrap();
+    let mut rng = seeded_rng(0, SeedStream::Misc, 0);
+    let cloud: Vec<[f64; 3]> = full_cloud(&model, &FullCloudConfig::default(), &mut rng)
+        .unwrap()
+        .into_iter()
+        .map(|p| [p[0], p[1], p[2]])
+        .collect();
+    let grasps: Vec<Grasp<ObjectFrame>> = (0..4)
+        .map(|i| {
+            Grasp::new(
+                Vector3::new(0.1 * (i as f64 - 1.5), -0.1, 0.0),
+                [1.57, 0.0, 0.0],
+                [0.3; 16],
+            )
+        })
+        .collect();
+    let o = ObjectGrasps {
+        index: 0,
+        id: "box_000".into(),
+        difficulty: "easy".into(),
+        cloud: cloud.clone(),
+        pos: grasps.iter().map(|g| [g.pos.x, g.pos.y, g.pos.z]).collect(),
+        rot6d: grasps.iter().map(|g| g.rot6d()).collect(),
+        qpos: grasps.iter().map(|g| g.qpos).collect(),
+    };
+    let ds = GraspDataset {
+        dir: "fixture".into(),
+        objects: vec![o],
+        skipped: vec![],
+    };
+    assert_eq!(coverage(&grasps, &grasps), 1.0);
+    let mut c = CvaeConfig::default();
+    c.model.pointnet.points = 256;
+    let dev = burn::tensor::Device::flex();
+    let net = Cvae::new(&c.model, &mut seeded_rng(1, SeedStream::Policy, 1), &dev);
+    let gs: Vec<[f64; GRASP_DIM]> = (0..8)
+        .map(|i| std::array::from_fn(|k| 0.01 * ((i + 1) * (k + 1)) as f64))
+        .collect();
+    let sampler = CvaeSampler::from_parts(net, GraspStats::compute(&gs, true), c, dev);
+    let p = EvalParams {
+        n: 6,
+        trials: 2,
+        ..Default::default()
+    };
+    let mut calls = 0;
+    let r = evaluate(
+        &sampler,
+        &ds,
+        &["box_000".to_string()],
+        &[model],
+        &p,
+        |_, _| calls += 1,
+    )
+    .unwrap();
+    assert_eq!(calls, 1);
+    assert_eq!(r.raw_grasps, 6);
+    for v in [
+        r.raw_valid_rate,
+        r.top1_valid_rate,
+        r.filtered_valid_rate,
+        r.coverage,
+    ] {
+        assert!((0.0..=1.0).contains(&v), "{v}");
+    }
+    assert!(r.mean_penetration_mm.is_finite() && r.diversity > 0.0);
+    assert!(r.markdown("test").contains("box_000"));
+    // An object that is not in the library is a clear error.
+    let e = evaluate(&sampler, &ds, &["nope".to_string()], &[], &p, |_, _| {}).unwrap_err();
+    assert!(e.to_string().contains("nope"), "{e}");
+}

@@ -1,0 +1,23 @@
+//! The shipped checkpoint `models/cvae-default` loads, expects 1024-point clouds and samples 150
+//! finite candidates deterministically (skipped with a note when the folder is absent).
+
+use fastgrasp_core::{SeedStream, seeded_rng};
+use fastgrasp_cvae::{CvaeSampler, fixture};
+use fastgrasp_grasp::ObjectFrame;
+
+#[test]
+fn shipped_checkpoint_samples() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/cvae-default");
+    if !dir.exists() {
+        eprintln!("no {}: skipped", dir.display());
+        return;
+    }
+    let s = CvaeSampler::load(&dir).unwrap();
+    assert_eq!(s.points_per_cloud(), 1024);
+    assert!(s.stats().standoff_m.is_some() && s.standoff_correction());
+    let mut rng = seeded_rng(2, SeedStream::Misc, 2);
+    let cloud = fixture::box_surface([0.03, 0.04, 0.05], 1500, &mut rng);
+    let a = s.sample::<ObjectFrame>(&cloud, 150, 4).unwrap();
+    assert_eq!(a, s.sample::<ObjectFrame>(&cloud, 150, 4).unwrap());
+    assert!(a.iter().all(|g| g.validate().is_ok() && g.pos.norm() < 0.5));
+}
