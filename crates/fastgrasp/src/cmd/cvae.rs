@@ -1,11 +1,12 @@
 //! `fastgrasp cvae ...`: train the grasp generator (§IV-B, eq. 1) on a synthesized dataset,
 //! sample candidates for a point cloud, and evaluate a checkpoint in MuJoCo on held-out objects.
 //!
-//! `cvae train --dataset DIR --out CKPT --epochs E --json` → `epochs`, `train_loss`,
-//! `val_loss`, per-term losses, `checkpoint`; `cvae sample --ckpt CKPT --points pc.npy -n 150
-//! --out cands.npz --json` → the `fastgrasp select` candidate file (cloud frame, Euler `rot`
-//! + `rot6d`); `cvae eval --ckpt CKPT --json` → `raw_valid_rate`, `top1_valid_rate`,
-//! `mean_penetration_mm`, `diversity`, ... (docs/cvae.md).
+//! - `cvae train --dataset DIR --out CKPT --epochs E --json` → `epochs`, `train_loss`,
+//!   `val_loss`, per-term losses, `checkpoint`;
+//! - `cvae sample --ckpt CKPT --points pc.npy -n 150 --out cands.npz --json` → the
+//!   `fastgrasp select` candidate file (cloud frame, Euler `rot` and `rot6d`);
+//! - `cvae eval --ckpt CKPT --json` → `raw_valid_rate`, `top1_valid_rate`,
+//!   `mean_penetration_mm`, `diversity`, ... (docs/cvae.md).
 
 use super::Output;
 use anyhow::{Context, bail};
