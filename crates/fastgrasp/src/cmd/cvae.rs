@@ -335,3 +335,83 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample_args(
+        ckpt: &std::path::Path,
+        points: &std::path::Path,
+        out: &std::path::Path,
+    ) -> Args {
+        Args {
+            command: CvaeCommand::Sample {
+                ckpt: ckpt.into(),
+                points: points.into(),
+                n: 150,
+                out: out.into(),
+                seed: 0,
+                no_standoff_correction: false,
+                force: false,
+                json: true,
+            },
+        }
+    }
+
+    #[test]
+    fn cvae_train_then_sample_and_bad_inputs_are_errors() {
+        let tmp = tempfile::tempdir().unwrap();
+        let data = tmp.path().join("data");
+        let objs = fastgrasp_cvae::fixture::box_objects(5, 16, 1024, 2);
+        fastgrasp_cvae::dataset::write_dataset(&data, &objs).unwrap();
+        let run_dir = tmp.path().join("run");
+        let train_args = |resume| Args {
+            command: CvaeCommand::Train {
+                dataset: data.clone(),
+                out: run_dir.clone(),
+                epochs: Some(2),
+                config: None,
+                seed: None,
+                partial: false,
+                resume,
+                no_progress: true,
+                json: true,
+            },
+        };
+        let out = run(train_args(false)).unwrap();
+        assert_eq!(out.value["epochs"], 2);
+        assert!(out.value["train_loss"].as_f64().unwrap().is_finite());
+        // An existing run is not overwritten.
+        let e = run(train_args(false)).err().unwrap();
+        assert!(format!("{e:#}").contains("--resume"), "{e:#}");
+
+        let pc = tmp.path().join("pc.npy");
+        fastgrasp_grasp::write_points(&pc, &objs[0].cloud).unwrap();
+        let cands = tmp.path().join("c.npz");
+        let out = run(sample_args(&run_dir, &pc, &cands)).unwrap();
+        assert_eq!(out.value["n"], 150);
+        let back = fastgrasp_grasp::read_candidates::<ObjectFrame>(&cands).unwrap();
+        assert_eq!(back.len(), 150);
+        // The finished candidate file is not replaced without --force.
+        let e = run(sample_args(&run_dir, &pc, &cands)).err().unwrap();
+        assert!(format!("{e:#}").contains("--force"), "{e:#}");
+        // A missing checkpoint and a missing cloud name the input.
+        let e = run(sample_args(
+            &tmp.path().join("nope"),
+            &pc,
+            &tmp.path().join("d.npz"),
+        ))
+        .err()
+        .unwrap();
+        assert!(format!("{e:#}").contains("fastgrasp cvae train"), "{e:#}");
+        let e = run(sample_args(
+            &run_dir,
+            &tmp.path().join("no.npy"),
+            &tmp.path().join("d.npz"),
+        ))
+        .err()
+        .unwrap();
+        assert!(format!("{e:#}").contains("--points"), "{e:#}");
+    }
+}
