@@ -129,7 +129,9 @@ pub fn default_preset_file() -> String {
 /// 32 steps per env (1536 transitions per update, a quarter of an 8 s episode); a
 /// 256-128-64 ELU actor and critic (a quarter of rsl_rl's 512-256-128 cost on 2 CPU cores);
 /// value clipping off (returns reach the hundreds; clipping V to ±0.2 per update stalled the
-/// critic on cartpole-swingup, docs/ppo.md); the adaptive learning rate capped at 1e-3; a long
+/// critic on cartpole-swingup, docs/ppo.md); the adaptive learning rate capped at 1e-3;
+/// `log_std_scale` 20 (a first run's adaptive LR sat at its 1e-5 floor for 300 iterations and
+/// σ stayed at 1.0: Adam moved log σ by only 2e-4 per update); a long
 /// horizon of iterations, run across sessions with `--resume`.
 pub fn fastgrasp_ppo() -> TrainConfig {
     let mut c = TrainConfig::default();
@@ -145,6 +147,7 @@ pub fn fastgrasp_ppo() -> TrainConfig {
     c.algorithm.entropy_coef = 0.005;
     c.policy.actor_hidden_dims = vec![256, 128, 64];
     c.policy.critic_hidden_dims = vec![256, 128, 64];
+    c.policy.log_std_scale = 20.0;
     c
 }
 

@@ -87,8 +87,11 @@ fn linear(input: usize, output: usize, rng: &mut ChaCha8Rng, device: &Device) ->
 pub struct ActorCritic {
     pub actor: Mlp,
     pub critic: Mlp,
-    /// Log standard deviation per action dimension. # Shapes: [act_dim].
+    /// θ = log σ / `log_std_scale` per action dimension. # Shapes: [act_dim].
     pub log_std: Param<Tensor<1>>,
+    /// [`PolicyConfig::log_std_scale`] (from the config, not stored in the weights).
+    #[module(skip)]
+    pub log_std_scale: f32,
 }
 
 impl ActorCritic {
@@ -118,11 +121,13 @@ impl ActorCritic {
             rng,
             device,
         );
-        let log_std = vec![cfg.init_noise_std.ln() as f32; act_dim];
+        let scale = cfg.log_std_scale as f32;
+        let log_std = vec![cfg.init_noise_std.ln() as f32 / scale; act_dim];
         ActorCritic {
             actor,
             critic,
             log_std: Param::from_data(TensorData::new(log_std, [act_dim]), device),
+            log_std_scale: scale,
         }
     }
 
@@ -138,9 +143,13 @@ impl ActorCritic {
         v.reshape([b])
     }
 
-    /// Log-std vector. # Shapes: [act_dim].
+    /// Log-std vector log σ = θ · scale. # Shapes: [act_dim].
     pub fn log_std(&self) -> Tensor<1> {
-        self.log_std.val()
+        if self.log_std_scale == 1.0 {
+            self.log_std.val()
+        } else {
+            self.log_std.val() * self.log_std_scale
+        }
     }
 }
 
@@ -209,5 +218,32 @@ mod tests {
         assert_eq!(a.value(cobs).dims(), [2]);
         let ls = a.log_std().into_data().try_to_vec::<f32>().unwrap();
         assert_eq!(ls, vec![0.0, 0.0], "init_noise_std = 1 → log-std 0");
+    }
+
+    #[test]
+    fn a_scaled_log_std_starts_at_the_initial_noise_and_survives_valid() {
+        let dev = Device::flex();
+        let cfg = PolicyConfig {
+            actor_hidden_dims: vec![8],
+            critic_hidden_dims: vec![8],
+            init_noise_std: 0.5,
+            log_std_scale: 20.0,
+            ..Default::default()
+        };
+        let m = ActorCritic::new(
+            3,
+            3,
+            2,
+            &cfg,
+            &mut seeded_rng(1, SeedStream::Policy, 0),
+            &dev,
+        );
+        // The stored parameter is ln 0.5 / 20; the log-std it stands for is ln 0.5 = -0.693.
+        let raw = m.log_std.val().into_data().try_to_vec::<f32>().unwrap();
+        assert!((raw[0] - 0.5f32.ln() / 20.0).abs() < 1e-7, "{raw:?}");
+        for model in [m.log_std(), m.valid().log_std()] {
+            let ls = model.into_data().try_to_vec::<f32>().unwrap();
+            assert!((ls[0] - 0.5f32.ln()).abs() < 1e-6, "{ls:?}");
+        }
     }
 }

@@ -148,6 +148,11 @@ pub struct PolicyConfig {
     pub activation: Activation,
     /// Initial action standard deviation (actions are in [-1, 1] units).
     pub init_noise_std: f64,
+    /// The log-std parameter is stored as θ = log σ / scale, so Adam (whose steps are ≈ lr per
+    /// parameter whatever the gradient) moves log σ `scale` times faster than the network
+    /// weights. 1 = rsl_rl. Raise it when the adaptive learning rate settles so low that σ
+    /// cannot shrink (docs/decisions.md, "Policy training").
+    pub log_std_scale: f64,
 }
 
 impl Default for PolicyConfig {
@@ -157,6 +162,7 @@ impl Default for PolicyConfig {
             critic_hidden_dims: vec![512, 256, 128],
             activation: Activation::Elu,
             init_noise_std: 1.0,
+            log_std_scale: 1.0,
         }
     }
 }
@@ -227,6 +233,11 @@ impl TrainConfig {
             "need 0 < min_lr ≤ max_lr",
         )?;
         check(a.desired_kl > 0.0, "algorithm.desired_kl", "must be > 0")?;
+        check(
+            p.log_std_scale.is_finite() && p.log_std_scale > 0.0,
+            "policy.log_std_scale",
+            "must be a finite number > 0 (1 = rsl_rl)",
+        )?;
         check(
             a.num_learning_epochs >= 1,
             "algorithm.num_learning_epochs",
