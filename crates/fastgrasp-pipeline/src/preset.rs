@@ -131,7 +131,9 @@ pub fn default_preset_file() -> String {
 /// value clipping off (returns reach the hundreds; clipping V to ±0.2 per update stalled the
 /// critic on cartpole-swingup, docs/ppo.md); the adaptive learning rate capped at 1e-3;
 /// `log_std_scale` 20 (a first run's adaptive LR sat at its 1e-5 floor for 300 iterations and
-/// σ stayed at 1.0: Adam moved log σ by only 2e-4 per update); a long
+/// σ stayed at 1.0: Adam moved log σ by only 2e-4 per update); no entropy bonus (with the
+/// faster σ, rsl_rl's 0.005 grew σ from 1.0 to 1.16 in 300 iterations while the gated
+/// reaching terms stayed at zero); a long
 /// horizon of iterations, run across sessions with `--resume`.
 pub fn fastgrasp_ppo() -> TrainConfig {
     let mut c = TrainConfig::default();
@@ -144,7 +146,7 @@ pub fn fastgrasp_ppo() -> TrainConfig {
     c.algorithm.learning_rate = 3e-4;
     c.algorithm.max_lr = 1e-3;
     c.algorithm.use_clipped_value_loss = false;
-    c.algorithm.entropy_coef = 0.005;
+    c.algorithm.entropy_coef = 0.0;
     c.policy.actor_hidden_dims = vec![256, 128, 64];
     c.policy.critic_hidden_dims = vec![256, 128, 64];
     c.policy.log_std_scale = 20.0;
