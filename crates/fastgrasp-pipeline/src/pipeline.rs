@@ -87,13 +87,16 @@ pub struct PipelineStats {
     pub mean_passed: f64,
 }
 
+/// An object's dense object-frame surface sample (m) and its surface area (m²).
+type DenseSurface = Arc<(Vec<[f64; 3]>, f64)>;
+
 /// The one pipeline object of a run.
 pub struct GraspPipeline {
     cfg: SelectionConfig,
     mode: SelectionMode,
     sampler: Arc<dyn CandidateSampler>,
     selectors: Vec<Mutex<Selector>>,
-    dense: Mutex<HashMap<String, Arc<(Vec<[f64; 3]>, f64)>>>,
+    dense: Mutex<HashMap<String, DenseSurface>>,
     episodes: AtomicU64,
     fell_back: AtomicU64,
     errors: AtomicU64,
@@ -176,7 +179,7 @@ impl GraspPipeline {
 
     /// The dense object-frame surface sample of `object` and its area (cached per id; its
     /// seed depends on the id alone).
-    fn dense_of(&self, object: &ObjectModel) -> Result<Arc<(Vec<[f64; 3]>, f64)>, String> {
+    fn dense_of(&self, object: &ObjectModel) -> Result<DenseSurface, String> {
         if let Some(d) = self
             .dense
             .lock()

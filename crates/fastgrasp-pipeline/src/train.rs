@@ -58,12 +58,15 @@ pub fn candidate_sampler(preset: &TrainPreset) -> Result<Arc<dyn CandidateSample
     }
 }
 
+/// A run's guidance provider and, when it is the grasp pipeline, the pipeline itself.
+pub type Provider = (Arc<dyn GuidanceProvider>, Option<Arc<GraspPipeline>>);
+
 /// The guidance provider of a preset (`slots` selectors: one per worker thread), and the
 /// pipeline itself when there is one (its counters go into the run summary).
 pub fn guidance_provider(
     preset: &TrainPreset,
     slots: usize,
-) -> Result<(Arc<dyn GuidanceProvider>, Option<Arc<GraspPipeline>>), String> {
+) -> Result<Provider, String> {
     match preset.pipeline.guidance {
         GuidanceSource::Heuristic | GuidanceSource::None => Ok((Arc::new(HeuristicGuidance), None)),
         GuidanceSource::Cvae => {
