@@ -63,10 +63,7 @@ pub type Provider = (Arc<dyn GuidanceProvider>, Option<Arc<GraspPipeline>>);
 
 /// The guidance provider of a preset (`slots` selectors: one per worker thread), and the
 /// pipeline itself when there is one (its counters go into the run summary).
-pub fn guidance_provider(
-    preset: &TrainPreset,
-    slots: usize,
-) -> Result<Provider, String> {
+pub fn guidance_provider(preset: &TrainPreset, slots: usize) -> Result<Provider, String> {
     match preset.pipeline.guidance {
         GuidanceSource::Heuristic | GuidanceSource::None => Ok((Arc::new(HeuristicGuidance), None)),
         GuidanceSource::Cvae => {
