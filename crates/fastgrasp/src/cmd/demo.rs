@@ -175,6 +175,16 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
             .take(3)
             .map(|d| d.join("reward_curve.png"))
             .find(|p| p.is_file());
+        let summary = a
+            .policy
+            .ancestors()
+            .take(3)
+            .map(|d| d.join("summary.md"))
+            .find(|p| p.is_file());
+        if let Some(sm) = summary {
+            std::fs::copy(&sm, a.out.join("policy_summary.md")).context("policy_summary.md")?;
+            extras += "The shipped policy's training status, steps and full evaluation: `policy_summary.md`.\n";
+        }
         if let Some(c) = curve {
             std::fs::copy(&c, a.out.join("reward_curve.png")).context("reward_curve.png")?;
             extras += "Training reward curve (total and each term, like the paper's Fig. 3): `reward_curve.png`.\n";
