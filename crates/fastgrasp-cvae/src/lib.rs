@@ -22,7 +22,6 @@ pub mod diversity;
 pub mod error;
 pub mod eval;
 pub mod fixture;
-pub mod grad_clip;
 pub mod grasp_vec;
 pub mod loss;
 pub mod mlp;

@@ -9,7 +9,7 @@ use crate::cloud::CloudScratch;
 use crate::config::CvaeConfig;
 use crate::dataset::GraspDataset;
 use crate::error::{CvaeError, Result};
-use crate::grad_clip::clip_grad_norm;
+use fastgrasp_rl::grad_clip::clip_grad_norm;
 use crate::loss::{LossValues, cvae_loss, rot_std_tensor};
 use crate::model::Cvae;
 use crate::split::split_by_object;
