@@ -182,6 +182,29 @@ fn factory(a: &RunArgs, point_cloud: PointCloudKind) -> anyhow::Result<Setup> {
     ))
 }
 
+/// The env config of a run: `--config`, else the learned policy's training env, else the
+/// defaults; then the speed / time-limit overrides; validated.
+fn env_config_of(
+    a: &RunArgs,
+    trained_env: Option<fastgrasp_env::EnvConfig>,
+) -> anyhow::Result<fastgrasp_env::EnvConfig> {
+    let mut env_config = match (&a.config, trained_env) {
+        (None, Some(e)) => e,
+        _ => super::sim::load_env_config(&a.config)?,
+    };
+    if let Some(v) = a.max_forward_speed {
+        env_config.robot.max_forward_speed = v;
+    }
+    if let Some(v) = a.max_yaw_rate {
+        env_config.robot.max_yaw_rate = v;
+    }
+    if let Some(v) = a.time_limit_s {
+        env_config.episode.time_limit_s = v;
+    }
+    env_config.validate()?;
+    Ok(env_config)
+}
+
 /// Worker threads of rayon's default pool.
 fn rayon_threads() -> usize {
     std::thread::available_parallelism()
@@ -264,20 +287,7 @@ fn run_eval(a: RunArgs) -> anyhow::Result<Output> {
         None => ShardSpec::default(),
     };
     let (factory, guidance, trained_env) = factory(&a, point_cloud)?;
-    let mut env_config = match (&a.config, trained_env) {
-        (None, Some(e)) => e,
-        _ => super::sim::load_env_config(&a.config)?,
-    };
-    if let Some(v) = a.max_forward_speed {
-        env_config.robot.max_forward_speed = v;
-    }
-    if let Some(v) = a.max_yaw_rate {
-        env_config.robot.max_yaw_rate = v;
-    }
-    if let Some(v) = a.time_limit_s {
-        env_config.episode.time_limit_s = v;
-    }
-    env_config.validate()?;
+    let env_config = env_config_of(&a, trained_env)?;
     eprintln!("loading objects `{}` ...", a.objects);
     let objects = fastgrasp_eval::objects::load_objects(&a.objects, a.library_seed)?;
     let spec = EvalSpec {
@@ -375,20 +385,7 @@ fn merge(dirs: &[PathBuf], out: Option<PathBuf>, json: bool) -> anyhow::Result<O
 fn keyframes(trial: u64, size: u32, a: RunArgs) -> anyhow::Result<Output> {
     let point_cloud = PointCloudKind::parse(&a.pc).map_err(anyhow::Error::msg)?;
     let (factory, guidance, trained_env) = factory(&a, point_cloud)?;
-    let mut env_config = match (&a.config, trained_env) {
-        (None, Some(e)) => e,
-        _ => super::sim::load_env_config(&a.config)?,
-    };
-    if let Some(v) = a.max_forward_speed {
-        env_config.robot.max_forward_speed = v;
-    }
-    if let Some(v) = a.max_yaw_rate {
-        env_config.robot.max_yaw_rate = v;
-    }
-    if let Some(v) = a.time_limit_s {
-        env_config.episode.time_limit_s = v;
-    }
-    env_config.validate()?;
+    let env_config = env_config_of(&a, trained_env)?;
     let objects = fastgrasp_eval::objects::load_objects(&a.objects, a.library_seed)?;
     let total = objects.len() as u64 * a.trials_per_object as u64;
     if trial >= total {
