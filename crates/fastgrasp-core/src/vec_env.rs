@@ -81,6 +81,13 @@ pub trait VecEnv: Send {
     fn save_state(&self) -> Option<Vec<u8>> {
         None
     }
+    /// Current curriculum difficulty in [0, 1] (1 = the task's full setting), or `None` when
+    /// the env has no curriculum. The runner logs it (`charts/curriculum`) and checkpoints it.
+    fn curriculum(&self) -> Option<f64> {
+        None
+    }
+    /// Restore a difficulty reported by [`VecEnv::curriculum`] (resume); ignored without one.
+    fn set_curriculum(&mut self, _difficulty: f64) {}
     /// Restore a state written by [`VecEnv::save_state`] of an env built the same way.
     fn load_state(&mut self, _state: &[u8]) -> crate::Result<()> {
         Err(crate::Error::Other(

@@ -5,6 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::curriculum::CurriculumConfig;
 use crate::randomization::RandomizationConfig;
 use crate::rewards::RewardConfig;
 
@@ -177,6 +178,8 @@ pub struct EnvConfig {
     pub observation: ObservationConfig,
     pub rewards: RewardConfig,
     pub randomization: RandomizationConfig,
+    /// Training curriculum (off by default; evaluation always runs the paper's settings).
+    pub curriculum: CurriculumConfig,
 }
 
 impl EnvConfig {
@@ -249,6 +252,7 @@ impl EnvConfig {
         }
         self.rewards.validate()?;
         self.randomization.validate()?;
+        self.curriculum.validate()?;
         Ok(())
     }
 }

@@ -12,7 +12,7 @@ use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 
 use crate::actions::{ACT_DIM, CommandFilter, Commands, decode_action};
-use crate::config::EnvConfig;
+use crate::config::{EnvConfig, RobotConfig};
 use crate::contacts::{ContactSummary, summarize};
 use crate::guidance::{Guidance, GuidanceProvider, GuidanceRequest};
 use crate::model_bank::{CompiledScene, ModelBank};
@@ -118,6 +118,10 @@ pub struct FastGraspEnv {
     last_summary: Option<EpisodeSummary>,
     /// When set, every `ctrl` vector sent to MuJoCo is appended here (benchmark replay).
     ctrl_record: Option<Vec<f64>>,
+    /// Curriculum difficulty of the next episodes (1 = the paper's settings, the default).
+    difficulty: f64,
+    /// The robot limits of the current episode (`cfg.robot` at difficulty 1).
+    robot: RobotConfig,
 }
 
 fn mat_from_mj(x: &[f64; 9]) -> Matrix3<f64> {
@@ -135,7 +139,6 @@ impl FastGraspEnv {
         schedule: ObjectSchedule,
     ) -> Self {
         FastGraspEnv {
-            cfg,
             bank,
             provider,
             index,
@@ -168,6 +171,9 @@ impl FastGraspEnv {
             last_detail: String::new(),
             last_summary: None,
             ctrl_record: None,
+            difficulty: 1.0,
+            robot: cfg.robot.clone(),
+            cfg,
         }
     }
 
@@ -210,6 +216,19 @@ impl FastGraspEnv {
     pub fn record_ctrl(&mut self, buf: Option<Vec<f64>>) -> Option<Vec<f64>> {
         std::mem::replace(&mut self.ctrl_record, buf)
     }
+    /// Curriculum difficulty d ∈ [0, 1] for the episodes from the next reset on
+    /// ([`crate::curriculum`]); 1 (the default) is the paper's setting.
+    pub fn set_difficulty(&mut self, d: f64) {
+        self.difficulty = d.clamp(0.0, 1.0);
+    }
+    pub fn difficulty(&self) -> f64 {
+        self.difficulty
+    }
+    /// The robot limits in force this episode (the config's at difficulty 1).
+    pub fn robot_limits(&self) -> &RobotConfig {
+        &self.robot
+    }
+
     /// Force the object of the next reset (evaluation harness).
     pub fn set_schedule(&mut self, s: ObjectSchedule) {
         self.schedule = s;
@@ -252,8 +271,10 @@ impl FastGraspEnv {
                 0.5 * (r[0] + r[1])
             }
         };
+        let object_x = crate::curriculum::object_x_at(&cfg.curriculum, sc, self.difficulty);
+        self.robot = crate::curriculum::robot_at(&cfg.curriculum, &cfg.robot, self.difficulty);
         let table_top = uni(rng, sc.table_height, dr.table_height);
-        let ox = uni(rng, sc.object_x, dr.object_pose);
+        let ox = uni(rng, object_x, dr.object_pose);
         let oy = uni(rng, sc.object_y, dr.object_pose);
         let yaw = if dr.object_pose {
             rng.random_range(-sc.object_yaw..=sc.object_yaw)
@@ -271,7 +292,7 @@ impl FastGraspEnv {
         apply_model_scales(data, &scene, &scales);
         // Table: its top at the body origin (mocap), centred on the object region in x.
         let table = self.bank.table();
-        let tx = 0.5 * (sc.object_x[0] + sc.object_x[1]);
+        let tx = 0.5 * (object_x[0] + object_x[1]);
         let ty = sc.table_near_edge_y + table.half_y;
         data.mocap_pos_mut()[layout.mocap_table] = [tx, ty, table_top];
         // Robot initial state: base at the origin facing +x, arm at home, hand open.
@@ -380,14 +401,14 @@ impl FastGraspEnv {
             }
             a[i] = v;
         }
-        self.desired = decode_action(&a, &cfg.robot, layout);
+        self.desired = decode_action(&a, &self.robot, layout);
         let mj_dt = cfg.control.mj_dt();
         let phys_dt = 1.0 / cfg.control.physics_hz;
         let mut end: Option<EndReason> = None;
         let data = self.data.as_mut().unwrap();
         'outer: for _ in 0..cfg.control.decimation {
             for _ in 0..cfg.control.substeps {
-                self.filter.advance(&self.desired, &cfg.robot, mj_dt);
+                self.filter.advance(&self.desired, &self.robot, mj_dt);
                 self.filter.write_ctrl(data.ctrl_mut(), layout);
                 if let Some(rec) = self.ctrl_record.as_mut() {
                     rec.extend_from_slice(data.ctrl());

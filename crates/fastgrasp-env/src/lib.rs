@@ -1,11 +1,12 @@
 //! The FastGrasp task MDP (paper §III Simulation Setup, §IV-D Policy Learning) over MuJoCo:
 //! config, action mapping and rate limits, observation, the ten reward terms, contacts and
-//! terminations, domain randomization, guidance input, single and vectorized envs, registry.
+//! terminations, domain randomization, the training curriculum, guidance input, single and vectorized envs, registry.
 
 pub mod actions;
 pub mod bench;
 pub mod config;
 pub mod contacts;
+pub mod curriculum;
 pub mod env;
 pub mod guidance;
 pub mod hand_posture;
@@ -20,6 +21,7 @@ pub mod vec_env;
 
 pub use actions::ACT_DIM;
 pub use config::EnvConfig;
+pub use curriculum::{CurriculumConfig, CurriculumState};
 pub use env::{EndReason, EpisodeSummary, FastGraspEnv, ObjectSchedule, StepResult};
 pub use guidance::{
     CloudGuidance, Guidance, GuidanceProvider, GuidanceRequest, HeuristicGuidance, check_cloud,

@@ -9,6 +9,7 @@ use rayon::prelude::*;
 
 use crate::actions::ACT_DIM;
 use crate::config::EnvConfig;
+use crate::curriculum::CurriculumState;
 use crate::env::{EpisodeSummary, FastGraspEnv, ObjectSchedule};
 use crate::guidance::GuidanceProvider;
 use crate::model_bank::ModelBank;
@@ -20,6 +21,8 @@ pub struct VecFastGrasp {
     pool: rayon::ThreadPool,
     seed: u64,
     dt: f64,
+    /// The training curriculum's state when `cfg.curriculum.enabled`.
+    curriculum: Option<CurriculumState>,
 }
 
 impl VecFastGrasp {
@@ -56,12 +59,28 @@ impl VecFastGrasp {
             .num_threads(threads)
             .build()
             .map_err(|e| fastgrasp_core::Error::Other(format!("thread pool: {e}")))?;
-        Ok(VecFastGrasp {
+        let curriculum = cfg.curriculum.enabled.then(|| CurriculumState::new(0));
+        let mut v = VecFastGrasp {
             envs,
             pool,
             seed,
             dt,
-        })
+            curriculum,
+        };
+        v.apply_difficulty();
+        Ok(v)
+    }
+
+    /// Curriculum level (0-based) when the curriculum is on.
+    pub fn curriculum_level(&self) -> Option<u32> {
+        self.curriculum.as_ref().map(|c| c.level)
+    }
+
+    fn apply_difficulty(&mut self) {
+        if let Some(c) = &self.curriculum {
+            let d = self.envs[0].config().curriculum.difficulty(c.level);
+            self.envs.iter_mut().for_each(|e| e.set_difficulty(d));
+        }
     }
 
     pub fn envs(&self) -> &[FastGraspEnv] {
@@ -126,6 +145,7 @@ impl VecEnv for VecFastGrasp {
                 })
                 .collect();
             self.seed = seed;
+            self.apply_difficulty();
         }
         let envs = &mut self.envs;
         self.pool.install(|| {
@@ -183,6 +203,30 @@ impl VecEnv for VecFastGrasp {
             {
                 out.episodes.push(info_from(i, s));
             }
+        }
+        if let Some(c) = self.curriculum.as_mut() {
+            let cc = &self.envs[0].config().curriculum;
+            let mut promoted = false;
+            for ep in &out.episodes {
+                promoted |= c.record(cc, ep.success).is_some();
+            }
+            if promoted {
+                self.apply_difficulty();
+            }
+        }
+    }
+
+    fn curriculum(&self) -> Option<f64> {
+        let c = self.curriculum.as_ref()?;
+        Some(self.envs[0].config().curriculum.difficulty(c.level))
+    }
+
+    fn set_curriculum(&mut self, difficulty: f64) {
+        if let Some(c) = self.curriculum.as_mut() {
+            let levels = self.envs[0].config().curriculum.levels;
+            let k = (difficulty.clamp(0.0, 1.0) * (levels - 1) as f64).round() as u32;
+            *c = CurriculumState::new(k);
+            self.apply_difficulty();
         }
     }
 

@@ -102,3 +102,63 @@ fn a_diverging_env_is_reset_and_counted() {
     v.step(&[0.0; 2 * ACT_DIM], &mut out);
     assert!(out.reward.iter().all(|r| r.is_finite()));
 }
+
+/// The curriculum: training envs start at difficulty 0 (objects 0.7–0.9 m ahead, base limit
+/// 0.3 × 1.3 = 0.39 m/s), a restored difficulty applies to every env, and a single env (the
+/// evaluation harness's) runs the paper's setting (objects ≥ 2.0 m ahead, 1.3 m/s).
+#[test]
+fn curriculum_starts_easy_and_evaluation_stays_at_the_papers_setting() {
+    let bank = Arc::new(
+        ModelBank::new(
+            fastgrasp_sim::primitives::default_primitives(),
+            Default::default(),
+        )
+        .unwrap(),
+    );
+    let mut cfg = EnvConfig::default();
+    cfg.curriculum.enabled = true;
+    let mut v = VecFastGrasp::new(
+        cfg.clone(),
+        bank.clone(),
+        Arc::new(HeuristicGuidance),
+        3,
+        1,
+        0,
+    )
+    .unwrap();
+    let mut obs = vec![0f32; 3 * OBS_DIM];
+    v.reset(0, &mut obs, &mut []);
+    assert_eq!(v.curriculum(), Some(0.0));
+    let object_x = |e: &FastGraspEnv| e.data().qpos()[e.layout().object_qpos];
+    for e in v.envs() {
+        assert_eq!(e.difficulty(), 0.0);
+        assert!((e.robot_limits().max_forward_speed - 0.39).abs() < 1e-12);
+        let x = object_x(e);
+        assert!((0.7..=0.9).contains(&x), "object x {x} m outside 0.7–0.9 m");
+    }
+    v.set_curriculum(0.5);
+    v.reset(1, &mut obs, &mut []);
+    assert_eq!(v.curriculum(), Some(0.5));
+    for e in v.envs() {
+        // d = ½: objects 1.35–1.65 m ahead, 0.65 × 1.3 = 0.845 m/s.
+        assert!((e.robot_limits().max_forward_speed - 0.845).abs() < 1e-12);
+        let x = object_x(e);
+        assert!(
+            (1.35..=1.65).contains(&x),
+            "object x {x} m outside 1.35–1.65 m"
+        );
+    }
+    let mut single = FastGraspEnv::new(
+        Arc::new(cfg),
+        bank,
+        Arc::new(HeuristicGuidance),
+        0,
+        0,
+        ObjectSchedule::Fixed(0),
+    );
+    let mut o = vec![0f32; OBS_DIM];
+    single.reset(&mut o).unwrap();
+    assert_eq!(single.difficulty(), 1.0);
+    assert_eq!(single.robot_limits().max_forward_speed, 1.3);
+    assert!(object_x(&single) >= 2.0);
+}

@@ -106,11 +106,19 @@ impl Default for TrainPreset {
             description: "Ours (TS+ES), full point cloud".into(),
             pipeline: PipelineConfig::default(),
             objects: ObjectsConfig::default(),
-            env: EnvConfig::default(),
+            env: fastgrasp_env_config(),
             ppo: fastgrasp_ppo(),
             run: RunConfig::default(),
         }
     }
+}
+
+/// The env of FastGrasp training: the paper's settings with the training curriculum on
+/// (docs/decisions.md "curriculum"; evaluation always runs at the paper's settings).
+pub fn fastgrasp_env_config() -> EnvConfig {
+    let mut env = EnvConfig::default();
+    env.curriculum.enabled = true;
+    env
 }
 
 /// The text of configs/fastgrasp.toml: a header, then the default preset with every key.
@@ -143,6 +151,7 @@ pub fn fastgrasp_ppo() -> TrainConfig {
     c.runner.save_interval = 25;
     c.runner.plot_interval = 25;
     c.runner.seed = 1;
+    c.runner.obs_clip = 5.0;
     c.algorithm.learning_rate = 3e-4;
     c.algorithm.max_lr = 1e-3;
     c.algorithm.use_clipped_value_loss = false;

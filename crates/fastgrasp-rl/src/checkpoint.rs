@@ -59,6 +59,9 @@ pub struct RunnerState {
     pub history: Vec<HistoryPoint>,
     /// Training wall time so far (s).
     pub elapsed_s: f64,
+    /// The env's curriculum difficulty at this point ([`fastgrasp_core::VecEnv::curriculum`]).
+    #[serde(default)]
+    pub curriculum: Option<f64>,
 }
 
 /// Current format of [`RunnerState`].

@@ -31,6 +31,10 @@ pub struct RunnerConfig {
     pub save_interval: usize,
     /// Normalise observations with running mean/variance (rsl_rl `empirical_normalization`).
     pub empirical_normalization: bool,
+    /// Clip normalised observations to ±this (0: no clip). A feature that is almost always
+    /// constant (a touch bit) has std ≈ 0, so its rare non-zero value normalises to
+    /// 1/eps = 100; clipping (Isaac Gym's `clip_observations`) bounds it.
+    pub obs_clip: f64,
     /// Seed of env resets, weight init, action noise and minibatch shuffles.
     pub seed: u64,
     /// Number of most recent finished episodes averaged for the logged return (rsl_rl: 100).
@@ -49,6 +53,7 @@ impl Default for RunnerConfig {
             max_iterations: 1500,
             save_interval: 50,
             empirical_normalization: true,
+            obs_clip: 0.0,
             seed: 1,
             stats_window: 100,
             progress: true,

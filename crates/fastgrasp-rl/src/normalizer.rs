@@ -14,17 +14,47 @@ pub struct RunningNormalizer {
     pub count: u64,
     /// Added to the std before dividing (rsl_rl: 1e-2).
     pub eps: f64,
+    /// Normalised values are clipped to ±clip (infinite: no clip; checkpoints written before
+    /// the field existed load without a clip).
+    #[serde(default = "no_clip", with = "clip_serde")]
+    pub clip: f64,
+}
+
+fn no_clip() -> f64 {
+    f64::INFINITY
+}
+
+/// JSON has no infinity: an unclipped normaliser stores `null`.
+mod clip_serde {
+    use serde::{Deserialize, Deserializer, Serializer};
+    pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if v.is_finite() {
+            s.serialize_some(v)
+        } else {
+            s.serialize_none()
+        }
+    }
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
+    }
 }
 
 impl RunningNormalizer {
-    /// Identity statistics (mean 0, var 1) for `dim` features.
+    /// Identity statistics (mean 0, var 1) for `dim` features, no clip.
     pub fn new(dim: usize) -> Self {
         RunningNormalizer {
             mean: vec![0.0; dim],
             var: vec![1.0; dim],
             count: 0,
             eps: 1e-2,
+            clip: f64::INFINITY,
         }
+    }
+
+    /// The same with normalised values clipped to ±`clip` (`clip <= 0`: no clip).
+    pub fn with_clip(mut self, clip: f64) -> Self {
+        self.clip = if clip > 0.0 { clip } else { f64::INFINITY };
+        self
     }
 
     /// Feature count.
@@ -73,7 +103,8 @@ impl RunningNormalizer {
         let d = self.dim();
         for (row, orow) in x.chunks_exact(d).zip(out.chunks_exact_mut(d)) {
             for i in 0..d {
-                orow[i] = ((row[i] as f64 - self.mean[i]) / (self.var[i].sqrt() + self.eps)) as f32;
+                let z = (row[i] as f64 - self.mean[i]) / (self.var[i].sqrt() + self.eps);
+                orow[i] = z.clamp(-self.clip, self.clip) as f32;
             }
         }
     }
@@ -120,5 +151,28 @@ mod tests {
             (one[0] - 1.0).abs() < 1e-5,
             "x = mean + std + eps maps to 1"
         );
+    }
+
+    #[test]
+    fn clip_bounds_a_rare_touch_bit() {
+        // A bit that was 0 in 999 of 1000 samples: std ≈ 0.032, so a 1 normalises to
+        // (1 − 0.001)/(0.032 + 0.01) ≈ 24; with clip 5 it is 5, and the 0s are untouched.
+        let mut xs = vec![0f32; 1000];
+        xs[0] = 1.0;
+        let mut n = RunningNormalizer::new(1);
+        n.update(&xs);
+        let raw = n.normalize(&[1.0])[0];
+        assert!(raw > 20.0, "unclipped {raw}");
+        let c = n.clone().with_clip(5.0);
+        assert_eq!(c.normalize(&[1.0])[0], 5.0);
+        assert_eq!(c.normalize(&[0.0]), n.normalize(&[0.0]));
+        // The clip survives a checkpoint round trip; an unclipped one stores null.
+        let back: RunningNormalizer =
+            serde_json::from_str(&serde_json::to_string(&c).unwrap()).unwrap();
+        assert_eq!(back.clip, 5.0);
+        let j = serde_json::to_string(&n).unwrap();
+        assert!(j.contains("\"clip\":null"));
+        let back: RunningNormalizer = serde_json::from_str(&j).unwrap();
+        assert!(back.clip.is_infinite());
     }
 }

@@ -154,8 +154,9 @@ impl Runner {
             env_steps: 0,
             learning_rate: cfg.algorithm.learning_rate,
             rng: seeded_rng(seed, SeedStream::Policy, 0),
-            obs_norm: norm.then(|| RunningNormalizer::new(d)),
-            critic_norm: (norm && dc > 0).then(|| RunningNormalizer::new(dc)),
+            obs_norm: norm.then(|| RunningNormalizer::new(d).with_clip(cfg.runner.obs_clip)),
+            critic_norm: (norm && dc > 0)
+                .then(|| RunningNormalizer::new(dc).with_clip(cfg.runner.obs_clip)),
             obs,
             critic_obs,
             ep_returns: VecDeque::new(),
@@ -164,6 +165,7 @@ impl Runner {
             ep_success: VecDeque::new(),
             history: Vec::new(),
             elapsed_s: 0.0,
+            curriculum: env.curriculum(),
         };
         let storage = RolloutStorage::new(n, cfg.runner.num_steps_per_env, d, critic_in, dc > 0, a);
         Ok(Runner {
@@ -226,6 +228,9 @@ impl Runner {
             }
             None => {
                 // Not exact: start fresh episodes from a seed derived from the iteration.
+                if let Some(d) = st.curriculum {
+                    self.env.set_curriculum(d);
+                }
                 let seed = st.config.runner.seed
                     ^ (st.iteration as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
                 self.env.reset(seed, &mut st.obs, &mut st.critic_obs);
@@ -306,6 +311,9 @@ impl Runner {
                 .map(|(k, _)| k.to_string()),
         );
         c.extend(self.state.term_names.iter().map(|t| format!("reward/{t}")));
+        if self.env.curriculum().is_some() {
+            c.push("charts/curriculum".into());
+        }
         c
     }
 
@@ -633,6 +641,10 @@ impl Runner {
         ];
         row.extend(log.stats.pairs().iter().map(|(_, v)| *v));
         row.extend(log.terms.iter().copied());
+        self.state.curriculum = self.env.curriculum();
+        if let Some(d) = self.state.curriculum {
+            row.push(d);
+        }
         self.csv.as_mut().expect("csv open").append(&row)?;
         Ok(log)
     }
