@@ -8,6 +8,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::error::SynthError;
+use crate::resolve::ResolveParams;
 use crate::validation::ValidationParams;
 
 /// How a proposal starts (DexGraspNet §IV-B "initialization": palm facing the object from
@@ -123,11 +124,11 @@ pub struct OptimizerParams {
 impl Default for OptimizerParams {
     fn default() -> Self {
         OptimizerParams {
-            iterations: 200,
+            iterations: 300,
             step_pos_m: 0.002,
             step_rot_rad: 0.02,
             step_joint_rad: 0.04,
-            decay: 0.99,
+            decay: 0.993,
             rmsprop_beta: 0.9,
             fd_eps: 1e-5,
         }
@@ -193,6 +194,7 @@ pub struct SynthConfig {
     pub energy: EnergyWeights,
     pub surface: SurfaceParams,
     pub optimizer: OptimizerParams,
+    pub resolve: ResolveParams,
     pub validation: ValidationParams,
     pub diversity: DiversityParams,
     pub dataset: DatasetParams,
@@ -302,6 +304,24 @@ impl SynthConfig {
             o.rmsprop_beta.is_finite() && (0.0..1.0).contains(&o.rmsprop_beta),
             "optimizer.rmsprop_beta",
             "must be in [0, 1)",
+        )?;
+        let rs = &self.resolve;
+        for (k, v) in [
+            ("resolve.target_m", rs.target_m),
+            ("resolve.overshoot_m", rs.overshoot_m),
+            ("resolve.damping_m", rs.damping_m),
+            ("resolve.backoff_step_m", rs.backoff_step_m),
+        ] {
+            check(
+                v.is_finite() && (0.0..=0.05).contains(&v),
+                k,
+                "must be in [0, 0.05] m",
+            )?;
+        }
+        check(
+            rs.max_iters <= 10_000 && rs.backoff_steps <= 10_000,
+            "resolve.max_iters",
+            "max_iters and backoff_steps must be <= 10000",
         )?;
         self.validation.validate()?;
         let d = &self.diversity;

@@ -12,6 +12,7 @@ pub mod hand;
 pub mod init;
 pub mod optimize;
 pub mod render;
+pub mod resolve;
 pub mod shard;
 pub mod squeeze;
 pub mod surface;

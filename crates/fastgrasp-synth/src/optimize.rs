@@ -27,6 +27,25 @@ pub struct Proposal {
     pub energy: f64,
 }
 
+/// The unweighted energy terms of grasp `g` (e.g. after a later stage moved it).
+pub fn grasp_terms(
+    hand: &mut HandModel,
+    obj: &EnergyObject,
+    g: &Grasp<ObjectFrame>,
+) -> EnergyTerms {
+    let shape = hand.shape(&g.qpos);
+    let r = g.rotation_matrix();
+    evaluate(
+        hand,
+        &shape,
+        &g.qpos,
+        &r,
+        &g.pos,
+        obj,
+        &mut Scratch::default(),
+    )
+}
+
 fn rotate(r: &Matrix3<f64>, w: &Vector3<f64>) -> Matrix3<f64> {
     Rotation3::new(*w).into_inner() * r
 }

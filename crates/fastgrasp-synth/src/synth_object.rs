@@ -11,7 +11,8 @@ use crate::diversity::select_diverse;
 use crate::energy::EnergyObject;
 use crate::error::SynthError;
 use crate::hand::HandModel;
-use crate::optimize::optimize;
+use crate::optimize::{grasp_terms, optimize};
+use crate::resolve::resolve_penetration;
 use crate::shard::ShardData;
 use crate::surface::{ObjectSurface, check_mesh};
 use crate::validation::Validator;
@@ -62,7 +63,15 @@ pub fn synth_object(
         for _ in 0..cfg.dataset.proposals_per_round {
             let mut prng = seeded_rng(cfg.seed, SeedStream::Misc, stream(index, j));
             j += 1;
-            let p = optimize(&mut hand, &eobj, cfg, &mut prng);
+            let mut p = optimize(&mut hand, &eobj, cfg, &mut prng);
+            if cfg.resolve.enabled {
+                let res = resolve_penetration(&mut hand, &mut validator, &p.grasp, &cfg.resolve);
+                if res.passes > 0 {
+                    p.grasp = res.grasp;
+                    p.terms = grasp_terms(&mut hand, &eobj, &p.grasp);
+                    p.energy = p.terms.total(&cfg.energy);
+                }
+            }
             let v = validator.validate(&p.grasp);
             d.object_index.push(index as i64);
             d.pos.push([p.grasp.pos.x, p.grasp.pos.y, p.grasp.pos.z]);

@@ -19,7 +19,7 @@ use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::error::SynthError;
-use crate::hand::HandModel;
+use crate::hand::{HAND_GEOMS, HandModel};
 use crate::squeeze::squeeze_targets;
 use crate::surface::ObjectSurface;
 
@@ -178,6 +178,19 @@ pub struct ValidationResult {
     pub squeeze: [f64; HAND_DOF],
 }
 
+/// One hand–object contact of the validation scene at a grasp (palm frame = the scene's world).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HandContact {
+    /// Index of the hand geom in [`HAND_GEOMS`].
+    pub geom: usize,
+    /// Contact point (m, palm frame).
+    pub pos: Vector3<f64>,
+    /// Unit direction the hand geom must move to separate from the object (palm frame).
+    pub out: Vector3<f64>,
+    /// Penetration depth (m, > 0 when penetrating).
+    pub depth: f64,
+}
+
 /// A compiled fixed-hand scene for one object, reused for every grasp on it.
 pub struct Validator {
     params: ValidationParams,
@@ -191,6 +204,8 @@ pub struct Validator {
     object_qvel: usize,
     object_geoms: Vec<bool>,
     hand_geoms: Vec<bool>,
+    /// Model geom id → index in [`HAND_GEOMS`].
+    hand_geom_index: Vec<Option<usize>>,
     mass: f64,
 }
 
@@ -239,6 +254,12 @@ impl Validator {
         let hand_geoms: Vec<bool> = (0..ngeom)
             .map(|g| !object_geoms[g] && model.geom_contype()[g] != 0)
             .collect();
+        let hand_geom_index: Vec<Option<usize>> = (0..ngeom)
+            .map(|g| {
+                let name = model.id_to_name(MjtObjBase::mjOBJ_GEOM, g)?;
+                HAND_GEOMS.iter().position(|(n, _)| *n == name)
+            })
+            .collect();
         let mass = model.body_subtreemass()[object_body];
         if !(mass.is_finite() && mass > 0.0) {
             return Err(SynthError::object(
@@ -259,6 +280,7 @@ impl Validator {
             object_qvel,
             object_geoms,
             hand_geoms,
+            hand_geom_index,
             mass,
         })
     }
@@ -327,6 +349,36 @@ impl Validator {
                 (self.object_geoms[a] || self.object_geoms[b]).then_some((name, -c.dist))
             })
             .collect()
+    }
+
+    /// Hand–object contacts of the validation scene at grasp `g` (hand at `g.qpos`): the same
+    /// collision geometry and depths as the validation's penetration check, used by the
+    /// penetration-resolution stage ([`crate::resolve`]).
+    pub fn hand_contacts(&mut self, g: &Grasp<ObjectFrame>) -> Vec<HandContact> {
+        self.set_state(g, &g.qpos);
+        let mut out = Vec::new();
+        for c in self.data.contact() {
+            let (a, b) = (c.geom1 as usize, c.geom2 as usize);
+            // MuJoCo's contact normal points from geom1 to geom2.
+            let n = Vector3::new(c.frame[0], c.frame[1], c.frame[2]);
+            let (h, dir) = if self.object_geoms[a] && self.hand_geoms[b] {
+                (b, n)
+            } else if self.object_geoms[b] && self.hand_geoms[a] {
+                (a, -n)
+            } else {
+                continue;
+            };
+            let Some(geom) = self.hand_geom_index[h] else {
+                continue;
+            };
+            out.push(HandContact {
+                geom,
+                pos: Vector3::from(c.pos),
+                out: dir,
+                depth: -c.dist,
+            });
+        }
+        out
     }
 
     /// Run one directional test from the initial state; returns the end displacement (m) or
