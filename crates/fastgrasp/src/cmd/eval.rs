@@ -2,7 +2,8 @@
 //! easy / hard / average S.R. and HO.D. with 95 % intervals (paper §V-A, Table I), as JSON,
 //! Markdown and CSV. `--shard i/N` runs a deterministic slice (resumable from its file in
 //! `--out`); `fastgrasp eval merge DIR...` combines the shards bit-identically to an
-//! unsharded run (docs/eval.md).
+//! unsharded run; `eval keyframes` and `eval record` replay one trial as pictures or as a
+//! rerun recording (docs/eval.md).
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -17,7 +18,7 @@ use fastgrasp_eval::{
     BootstrapConfig, ControllerFactory, EvalSpec, PointCloudKind, Report, ShardSpec, merge_dirs,
     report_of, run_shard,
 };
-use fastgrasp_pipeline::{CloudKind, PolicyFactory, TrainPreset};
+use fastgrasp_pipeline::{CloudKind, GraspPipeline, PolicyFactory, TrainPreset};
 use serde_json::json;
 
 use super::Output;
@@ -43,6 +44,23 @@ pub enum EvalCommand {
         /// Pixels per view (two views per picture).
         #[arg(long, default_value_t = 480)]
         size: u32,
+        #[command(flatten)]
+        run: RunArgs,
+    },
+    /// Replay one trial of a run (same flags as the run) and write a rerun `.rrd` recording
+    /// of it: robot bodies, object, point cloud, the CVAE's candidates and the chosen guidance,
+    /// tactile bits and reward terms over sim time. Needs the `rerun` cargo feature.
+    Record {
+        /// Global trial id (object index × trials per object + k), as in the shard files.
+        #[arg(long)]
+        trial: u64,
+        /// CVAE checkpoint proposing the candidates shown when the run's guidance is not the
+        /// grasp pipeline (scripted controllers); a learned policy's run uses its own.
+        #[arg(long, default_value = "models/cvae-default")]
+        cvae: PathBuf,
+        /// Overwrite an existing --out file.
+        #[arg(long)]
+        force: bool,
         #[command(flatten)]
         run: RunArgs,
     },
@@ -84,7 +102,8 @@ pub struct RunArgs {
     /// Run shard i of N (0-based), e.g. 3/10.
     #[arg(long)]
     pub shard: Option<String>,
-    /// Output folder: the shard file (resumed if present) and, for a whole run, the tables.
+    /// Output folder: the shard file (resumed if present) and, for a whole run, the tables
+    /// (`eval keyframes`: the pictures' folder; `eval record`: the `.rrd` file).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Env config TOML (default: built-in defaults = configs/env.toml).
@@ -116,6 +135,12 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
     match a.command {
         Some(EvalCommand::Merge { dirs, out, json }) => merge(&dirs, out, json),
         Some(EvalCommand::Keyframes { trial, size, run }) => keyframes(trial, size, run),
+        Some(EvalCommand::Record {
+            trial,
+            cvae,
+            force,
+            run,
+        }) => super::record::record(trial, &cvae, force, run),
         None => run_eval(a.run),
     }
 }
@@ -155,6 +180,17 @@ pub fn learned_setup(
     point_cloud: PointCloudKind,
     threads: usize,
 ) -> anyhow::Result<Setup> {
+    learned_setup_with_pipeline(ckpt, preset, point_cloud, threads).map(|(s, _)| s)
+}
+
+/// [`learned_setup`], also returning the run's grasp pipeline when its guidance comes from one
+/// (`eval record` shows its cloud and candidates).
+pub fn learned_setup_with_pipeline(
+    ckpt: &Path,
+    preset: Option<&Path>,
+    point_cloud: PointCloudKind,
+    threads: usize,
+) -> anyhow::Result<(Setup, Option<Arc<GraspPipeline>>)> {
     let mut preset = preset_of(ckpt, preset)?;
     preset.pipeline.select.cloud = match point_cloud {
         PointCloudKind::Full => CloudKind::Full,
@@ -166,12 +202,12 @@ pub fn learned_setup(
     } else {
         threads
     };
-    let (g, _) = fastgrasp_pipeline::train::guidance_provider(&preset, threads)
+    let (g, pipeline) = fastgrasp_pipeline::train::guidance_provider(&preset, threads)
         .map_err(anyhow::Error::msg)?;
-    Ok((Box::new(f), g, Some(preset.env)))
+    Ok(((Box::new(f), g, Some(preset.env)), pipeline))
 }
 
-fn factory(a: &RunArgs, point_cloud: PointCloudKind) -> anyhow::Result<Setup> {
+pub(super) fn factory(a: &RunArgs, point_cloud: PointCloudKind) -> anyhow::Result<Setup> {
     if let Some(c) = &a.ckpt {
         return learned_setup(c, a.preset.as_deref(), point_cloud, a.threads);
     }
@@ -184,7 +220,7 @@ fn factory(a: &RunArgs, point_cloud: PointCloudKind) -> anyhow::Result<Setup> {
 
 /// The env config of a run: `--config`, else the learned policy's training env, else the
 /// defaults; then the speed / time-limit overrides; validated.
-fn env_config_of(
+pub(super) fn env_config_of(
     a: &RunArgs,
     trained_env: Option<fastgrasp_env::EnvConfig>,
 ) -> anyhow::Result<fastgrasp_env::EnvConfig> {
