@@ -77,7 +77,9 @@ pub struct RewardParams {
     pub hand_gate: f64,
     /// R_reach is active when ‖pos_g − pos_ee‖ ≤ this (m). Paper: 0.25.
     pub reach_gate: f64,
-    /// α_rot and α_pos of R_pre-grasp (paper: "> 0", values not given).
+    /// α_rot and α_pos of R_pre-grasp (paper: "> 0", values not given; docs/decisions.md
+    /// "pre-grasp weights": the term is ≤ 0 and only active inside the 0.1 m gate, so large
+    /// values make the gate a barrier the palm learns not to cross).
     pub alpha_rot: f64,
     pub alpha_pos: f64,
     /// Cap on v_ee inside exp(v_ee) (m/s), so a diverging step cannot blow up the reward.
@@ -91,8 +93,8 @@ impl Default for RewardParams {
             pregrasp_gate: 0.1,
             hand_gate: 0.2,
             reach_gate: 0.25,
-            alpha_rot: 0.5,
-            alpha_pos: 2.0,
+            alpha_rot: 0.1,
+            alpha_pos: 1.0,
             reach_speed_cap: 3.0,
         }
     }
@@ -365,7 +367,8 @@ mod tests {
         assert_eq!(r_reach(&x, &p), 0.0);
         x.pos_g = [0.05, 0.0, 0.9]; // 5 cm away
         assert_eq!(r_height(&x, &p), 0.0);
-        assert!((r_pregrasp(&x, &p) + 2.0 * 0.05).abs() < 1e-12);
+        // Orientation matched: only −α_pos·d = −1.0 × 0.05.
+        assert!((r_pregrasp(&x, &p) + p.alpha_pos * 0.05).abs() < 1e-12);
         x.v_ee = 1.0;
         assert!((r_reach(&x, &p) - 1.0f64.exp()).abs() < 1e-12);
     }
