@@ -81,7 +81,7 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
     }
     cfg.validate().map_err(|e| anyhow!("--episodes: {e}"))?;
     let env_cfg = cfg.env_config().map_err(|e| anyhow!("{e}"))?;
-    let model = RobotModel::from_env_config(&env_cfg).map_err(|e| anyhow!("{e}"))?;
+    let mut model = RobotModel::from_env_config(&env_cfg).map_err(|e| anyhow!("{e}"))?;
     let policy_dir = match (&a.ckpt, a.scripted) {
         (Some(dir), _) => Some(dir.clone()),
         (None, false) if Path::new(DEFAULT_POLICY_DIR).is_dir() => {
@@ -89,29 +89,38 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
         }
         _ => None,
     };
+    // A learned policy's run preset (when it has one) fixes what the policy was trained on:
+    // its observation switches (the w/o Tactile_obs ablation sees zeros) and its action
+    // mapping (arm home and ranges, speed limits); the deploy config's clamps still apply.
+    let preset = policy_dir
+        .as_ref()
+        .map(|dir| super::eval::preset_of(dir, None));
+    if let Some(Ok(p)) = &preset {
+        model.observation = p.env.observation.clone();
+        model.robot = p.env.robot.clone();
+    }
     let mut controller: Box<dyn Controller> = match &policy_dir {
         Some(dir) => load_policy(dir)?,
         None => Box::new(ScriptedBaseline::new(&model, Default::default())),
     };
     // The guidance: a learned policy gets the grasp pipeline it was trained with (its run's
     // preset.toml: CVAE candidates → filters → selection), the same functions as training.
-    let mut guidance: Box<dyn CloudGuidance> = match &policy_dir {
-        Some(dir) => match super::eval::preset_of(dir, None) {
-            Ok(preset) if preset.pipeline.guidance == GuidanceSource::Cvae => {
-                let sampler = fastgrasp_pipeline::train::candidate_sampler(&preset)
-                    .map_err(anyhow::Error::msg)?;
-                Box::new(
-                    GraspPipeline::new(preset.pipeline.select.clone(), sampler, 1)
-                        .map_err(anyhow::Error::msg)?,
-                )
-            }
-            Ok(_) => Box::new(HeuristicGuidance),
-            Err(e) => {
-                eprintln!("note: {e:#}; using the heuristic guidance");
-                Box::new(HeuristicGuidance)
-            }
-        },
-        None => Box::new(HeuristicGuidance),
+    let mut guidance: Box<dyn CloudGuidance> = match &preset {
+        Some(Ok(preset)) if preset.pipeline.guidance == GuidanceSource::Cvae => {
+            let sampler =
+                fastgrasp_pipeline::train::candidate_sampler(preset).map_err(anyhow::Error::msg)?;
+            Box::new(
+                GraspPipeline::new(preset.pipeline.select.clone(), sampler, 1)
+                    .map_err(anyhow::Error::msg)?,
+            )
+        }
+        Some(Ok(_)) | None => Box::new(HeuristicGuidance),
+        Some(Err(e)) => {
+            eprintln!(
+                "note: {e:#}; using the heuristic guidance and the deploy config's observation"
+            );
+            Box::new(HeuristicGuidance)
+        }
     };
     let guidance_name = guidance.name().to_string();
     let io = match a.transport {
