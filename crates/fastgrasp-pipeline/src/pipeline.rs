@@ -106,8 +106,9 @@ pub struct GraspPipeline {
     name: String,
 }
 
-/// Mix (seed, env, episode) into one 64-bit seed.
-fn episode_seed(seed: u64, env: usize, episode: u64) -> u64 {
+/// Mix (seed, env, episode) into one 64-bit seed: the seed of an episode's cloud, latents and
+/// random pick (public so that replays, e.g. `fastgrasp eval record`, redraw the same ones).
+pub fn episode_seed(seed: u64, env: usize, episode: u64) -> u64 {
     let mut r = seeded_rng(seed ^ episode.rotate_left(32), SeedStream::Misc, env as u64);
     r.random()
 }

@@ -3,24 +3,17 @@
 //! the one the selection chose, with the pipeline's own per-episode seed — so for a learned
 //! policy the chosen candidate is exactly the guidance the policy observed.
 
-use fastgrasp_core::{SeedStream, matrix_from_euler, seeded_rng};
+use fastgrasp_core::matrix_from_euler;
 use fastgrasp_env::guidance::PALM_CENTER_IN_PALM;
 use fastgrasp_env::{Guidance, GuidanceProvider, GuidanceRequest};
 use fastgrasp_grasp::{Grasp, WorldFrame};
 use fastgrasp_pipeline::GraspPipeline;
 use nalgebra::Vector3;
-use rand::RngExt;
 
 /// Candidates per episode in the paper (§IV-B: 150 latent samples).
 pub const CANDIDATES: usize = 150;
 
-/// The pipeline's per-episode seed for (pipeline seed, env, episode): the same mixing as
-/// `GraspPipeline`'s `GuidanceProvider` implementation (checked by the test
-/// `chosen_candidate_is_the_pipeline_guidance`).
-pub fn episode_seed(seed: u64, env: usize, episode: u64) -> u64 {
-    let mut r = seeded_rng(seed ^ episode.rotate_left(32), SeedStream::Misc, env as u64);
-    r.random()
-}
+pub use fastgrasp_pipeline::pipeline::episode_seed;
 
 /// A hand pose to draw: palm frame origin, palm centre and approach direction (world).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
