@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use fastgrasp_env::FastGraspEnv;
 use fastgrasp_sim::snapshot::{View, render_views};
 
-use crate::trial::{TrialRecord, TrialRunner};
+use crate::trial::{TrialEvent, TrialRecord, TrialRunner};
 
 /// Which moments were captured.
 #[derive(Debug, Clone, serde::Serialize)]
@@ -58,7 +58,11 @@ pub fn trial_keyframes(
     let mut z0: Option<f64> = None;
     let mut err: Option<fastgrasp_core::Error> = None;
     let have = |n: &str, f: &[Keyframe]| f.iter().any(|k| k.name == n);
-    let rec = runner.run_observed(trial, &mut |step, ended, env| {
+    let rec = runner.run_observed(trial, &mut |event, env| {
+        let TrialEvent::Step { step, result } = event else {
+            return;
+        };
+        let ended = result.end.is_some();
         if err.is_some() {
             return;
         }

@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use fastgrasp_core::{SeedStream, seeded_rng};
 use fastgrasp_env::{
-    EnvConfig, FastGraspEnv, GuidanceProvider, ModelBank, OBS_DIM, ObjectSchedule,
+    EnvConfig, FastGraspEnv, GuidanceProvider, ModelBank, OBS_DIM, ObjectSchedule, StepResult,
 };
 use rand::RngExt;
 
@@ -35,6 +35,15 @@ pub struct TrialRecord {
     pub nan_action: bool,
 }
 
+/// What an observer of [`TrialRunner::run_observed`] is told, with the env in its state then.
+#[derive(Debug, Clone, Copy)]
+pub enum TrialEvent<'a> {
+    /// After the env's and the controller's reset, before the first step.
+    Reset,
+    /// After policy step `step` (0-based); `result.end` is set on the last one.
+    Step { step: u32, result: &'a StepResult },
+}
+
 /// Everything a trial needs, shared by all trials of a run.
 pub struct TrialRunner<'a> {
     pub env_config: Arc<EnvConfig>,
@@ -54,15 +63,27 @@ impl TrialRunner<'_> {
 
     /// Run global trial `trial` to the end of its episode.
     pub fn run(&self, trial: u64) -> fastgrasp_core::Result<TrialRecord> {
-        self.run_observed(trial, &mut |_, _, _| {})
+        self.run_observed(trial, &mut |_, _| {})
     }
 
-    /// [`TrialRunner::run`], calling `observe(step, ended, env)` after every env step (for
-    /// keyframes and recordings; the episode is the same as without an observer).
+    /// [`TrialRunner::run`], calling `observe(event, env)` after the reset and after every env
+    /// step (keyframes and recordings; the episode is the same as without an observer).
     pub fn run_observed(
         &self,
         trial: u64,
-        observe: &mut dyn FnMut(u32, bool, &mut FastGraspEnv),
+        observe: &mut dyn FnMut(TrialEvent<'_>, &mut FastGraspEnv),
+    ) -> fastgrasp_core::Result<TrialRecord> {
+        self.run_observed_with(trial, self.guidance.clone(), observe)
+    }
+
+    /// [`TrialRunner::run_observed`] with the env asking `guidance` instead of the run's
+    /// provider (a recording wraps the run's provider to see the episode's request; it must
+    /// return the same guidance for the trial to be the scored one).
+    pub fn run_observed_with(
+        &self,
+        trial: u64,
+        guidance: Arc<dyn GuidanceProvider>,
+        observe: &mut dyn FnMut(TrialEvent<'_>, &mut FastGraspEnv),
     ) -> fastgrasp_core::Result<TrialRecord> {
         let per = self.trials_per_object.max(1) as u64;
         let object = (trial / per) as usize;
@@ -70,7 +91,7 @@ impl TrialRunner<'_> {
         let mut env = FastGraspEnv::new(
             self.env_config.clone(),
             self.bank.clone(),
-            self.guidance.clone(),
+            guidance,
             trial as usize,
             self.seed,
             ObjectSchedule::Fixed(object),
@@ -91,6 +112,7 @@ impl TrialRunner<'_> {
             };
             ctl.reset(&ctx);
         }
+        observe(TrialEvent::Reset, &mut env);
         let max_steps = (self.env_config.episode.time_limit_s / self.env_config.control.policy_dt())
             .ceil() as u32
             + 2;
@@ -98,9 +120,15 @@ impl TrialRunner<'_> {
         for step in 0..max_steps {
             let a = ctl.act(&obs, &StateView::new(&env));
             nan_action |= a.iter().any(|v| !v.is_finite());
-            let ended = env.step(&a, &mut obs).end.is_some();
-            observe(step, ended, &mut env);
-            if ended {
+            let result = env.step(&a, &mut obs);
+            observe(
+                TrialEvent::Step {
+                    step,
+                    result: &result,
+                },
+                &mut env,
+            );
+            if result.end.is_some() {
                 let s = env.last_summary().expect("an ended episode has a summary");
                 return Ok(TrialRecord {
                     trial,

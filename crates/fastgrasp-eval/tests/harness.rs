@@ -230,7 +230,11 @@ fn an_observed_replay_is_the_scored_trial() {
         trials_per_object: 1,
     };
     let mut steps = 0;
-    let rec = runner.run_observed(2, &mut |_, _, _| steps += 1).unwrap();
+    let rec = runner
+        .run_observed(2, &mut |e, _| {
+            steps += matches!(e, fastgrasp_eval::trial::TrialEvent::Step { .. }) as u32
+        })
+        .unwrap();
     assert_eq!(
         rec, r.file.trials[2],
         "replayed trial 2 differs from the scored one"

@@ -1,13 +1,11 @@
-//! Replay one evaluation trial and gather its [`Episode`]: the same env, seeds, controller and
-//! step loop as `fastgrasp_eval::trial::TrialRunner::run_observed` (the test
-//! `replay_scores_like_the_harness` checks the records are equal), plus each step's reward
-//! terms, which the harness's observer does not see.
+//! Replay one evaluation trial and gather its [`Episode`]: the harness's own trial loop
+//! (`fastgrasp_eval::trial::TrialRunner::run_observed_with`, so the record is the scored one;
+//! test `replay_scores_like_the_harness`), observed after the reset and after every step.
 
 use std::sync::Arc;
 
-use fastgrasp_env::{FastGraspEnv, OBS_DIM, ObjectSchedule, StepResult};
-use fastgrasp_eval::trial::{TrialRecord, TrialRunner};
-use fastgrasp_eval::{EpisodeContext, StateView};
+use fastgrasp_env::{FastGraspEnv, StepResult};
+use fastgrasp_eval::trial::{TrialEvent, TrialRunner};
 use fastgrasp_pipeline::GraspPipeline;
 
 use crate::bodies::SceneBodies;
@@ -54,35 +52,23 @@ pub fn record_trial(
         ));
     }
     let object = (trial / per) as usize;
-    let k = (trial % per) as u32;
-    let tap = Arc::new(RequestTap::new(runner.guidance.clone()));
-    let mut env = FastGraspEnv::new(
-        runner.env_config.clone(),
-        runner.bank.clone(),
-        tap.clone(),
-        trial as usize,
-        runner.seed,
-        ObjectSchedule::Fixed(object),
-    );
-    let mut obs = vec![0f32; OBS_DIM];
-    env.reset(&mut obs)?;
     let model = runner.bank.object(object);
-    let bodies = SceneBodies::new(env.data().model(), env.layout());
     let dt = runner.env_config.control.policy_dt();
-    let mut ctl = runner.factory.make();
-    let guidance = *env.guidance();
-    {
-        let ctx = EpisodeContext {
-            trial,
-            seed: runner.controller_seed(trial),
-            object: model,
-            env_config: &runner.env_config,
-            guidance: &guidance,
-            point_cloud: runner.point_cloud,
-            state: StateView::new(&env),
-        };
-        ctl.reset(&ctx);
-    }
+    let tap = Arc::new(RequestTap::new(runner.guidance.clone()));
+    let mut frames = Vec::new();
+    let mut at_reset: Option<(SceneBodies, fastgrasp_env::Guidance, f64)> = None;
+    let record = runner.run_observed_with(trial, tap.clone(), &mut |event, env| match event {
+        TrialEvent::Reset => {
+            let bodies = SceneBodies::new(env.data().model(), env.layout());
+            frames.push(frame(0, env, &bodies, &StepResult::default(), dt));
+            at_reset = Some((bodies, *env.guidance(), env.table_top()));
+        }
+        TrialEvent::Step { step, result } => {
+            let bodies = &at_reset.as_ref().expect("reset comes first").0;
+            frames.push(frame(step + 1, env, bodies, result, dt));
+        }
+    })?;
+    let (bodies, guidance, table_top) = at_reset.expect("the trial ran a reset");
     let (candidates, candidates_error) = match (pipeline, tap.take()) {
         (None, _) => (None, Some("no grasp pipeline given".to_string())),
         (Some(_), None) => (None, Some("the env asked for no guidance".to_string())),
@@ -94,36 +80,6 @@ pub fn record_trial(
     let guidance_is_chosen = candidates
         .as_ref()
         .is_some_and(|c| c.chosen_guidance == guidance);
-    let mut frames = vec![frame(0, &env, &bodies, &StepResult::default(), dt)];
-    let max_steps = (runner.env_config.episode.time_limit_s / dt).ceil() as u32 + 2;
-    let mut nan_action = false;
-    let mut record = None;
-    for step in 0..max_steps {
-        let a = ctl.act(&obs, &StateView::new(&env));
-        nan_action |= a.iter().any(|v| !v.is_finite());
-        let res = env.step(&a, &mut obs);
-        frames.push(frame(step + 1, &env, &bodies, &res, dt));
-        if res.end.is_some() {
-            let s = env.last_summary().expect("an ended episode has a summary");
-            record = Some(TrialRecord {
-                trial,
-                object,
-                k,
-                success: s.success,
-                reason: s.reason.as_str().to_string(),
-                detail: s.detail.clone(),
-                length: s.length,
-                hod_cm: s.hod_cm,
-                nan_action,
-            });
-            break;
-        }
-    }
-    let record = record.ok_or_else(|| {
-        fastgrasp_core::Error::Other(format!(
-            "trial {trial}: episode did not end within {max_steps} steps"
-        ))
-    })?;
     Ok(Episode {
         record,
         object_id: model.id.clone(),
@@ -140,7 +96,7 @@ pub fn record_trial(
         bodies,
         term_names: FastGraspEnv::reward_term_names(),
         policy_dt: dt,
-        table_top: env.table_top(),
+        table_top,
         frames,
     })
 }
