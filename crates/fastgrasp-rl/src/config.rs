@@ -107,6 +107,10 @@ pub struct PpoConfig {
     pub normalize_advantage: bool,
     /// Adam ε.
     pub adam_eps: f64,
+    /// First iterations that update only the critic (actor and σ frozen, learning rate not
+    /// adapted): a warm-started actor keeps its behaviour until V(s) has learnt its returns
+    /// (docs/decisions.md "warm start"). 0: none (rsl_rl).
+    pub critic_warmup_iterations: usize,
 }
 
 impl Default for PpoConfig {
@@ -128,6 +132,7 @@ impl Default for PpoConfig {
             max_grad_norm: 1.0,
             normalize_advantage: true,
             adam_eps: 1e-8,
+            critic_warmup_iterations: 0,
         }
     }
 }

@@ -15,6 +15,7 @@
 //! ```
 
 pub mod actor_critic;
+pub mod behaviour_cloning;
 pub mod checkpoint;
 pub mod config;
 pub mod csv_log;
@@ -29,6 +30,7 @@ pub mod runner;
 pub mod storage;
 
 pub use actor_critic::ActorCritic;
+pub use behaviour_cloning::{BcConfig, BcStats, Demonstrations};
 pub use config::{Activation, LrSchedule, PolicyConfig, PpoConfig, RunnerConfig, TrainConfig};
 pub use evaluate::{EvalResult, evaluate};
 pub use normalizer::RunningNormalizer;

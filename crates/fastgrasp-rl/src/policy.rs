@@ -69,6 +69,16 @@ impl Policy {
         })
     }
 
+    /// The Gaussian's σ per action dimension (training-time exploration; `act` ignores it).
+    pub fn action_std(&self) -> Vec<f32> {
+        self.model
+            .log_std()
+            .exp()
+            .into_data()
+            .try_to_vec::<f32>()
+            .expect("f32 log-std")
+    }
+
     /// Observation size the policy expects.
     pub fn obs_dim(&self) -> usize {
         self.obs_dim

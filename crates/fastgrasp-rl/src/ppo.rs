@@ -113,6 +113,9 @@ fn gather1(src: &[f32], idx: &[usize], device: &Device) -> Tensor<1> {
 /// Run `num_learning_epochs × num_mini_batches` gradient steps on `storage` (advantages and
 /// returns already computed). `device` is the autodiff training device; `lr` is updated in
 /// place by the adaptive schedule; `rng` shuffles the minibatches (reshuffled every epoch).
+/// With `train_actor` false only the value loss is minimised and `lr` stays as it is
+/// (critic warm-up).
+#[allow(clippy::too_many_arguments)]
 pub fn ppo_update(
     mut model: ActorCritic,
     optim: &mut ModuleOptimizer,
@@ -121,6 +124,7 @@ pub fn ppo_update(
     cfg: &PpoConfig,
     rng: &mut ChaCha8Rng,
     device: &Device,
+    train_actor: bool,
 ) -> (ActorCritic, UpdateStats) {
     let m = storage.len();
     let mb = m / cfg.num_mini_batches;
@@ -177,8 +181,12 @@ pub fn ppo_update(
                 cfg.use_clipped_value_loss,
             );
             let ent = entropy(log_std);
-            let loss = policy_loss.clone() + v_loss.clone().mul_scalar(cfg.value_loss_coef)
-                - ent.clone().mul_scalar(cfg.entropy_coef);
+            let loss = if train_actor {
+                policy_loss.clone() + v_loss.clone().mul_scalar(cfg.value_loss_coef)
+                    - ent.clone().mul_scalar(cfg.entropy_coef)
+            } else {
+                v_loss.clone().mul_scalar(cfg.value_loss_coef)
+            };
             let diag = Tensor::cat(
                 vec![
                     kl,
@@ -193,7 +201,7 @@ pub fn ppo_update(
             .into_data()
             .try_to_vec::<f32>()
             .expect("f32 diagnostics");
-            if cfg.schedule == LrSchedule::Adaptive {
+            if train_actor && cfg.schedule == LrSchedule::Adaptive {
                 *lr = adapt_learning_rate(*lr, diag[0] as f64, cfg);
             }
 

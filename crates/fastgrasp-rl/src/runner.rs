@@ -185,6 +185,39 @@ impl Runner {
         })
     }
 
+    /// Policy observation size.
+    pub fn obs_dim(&self) -> usize {
+        self.state.obs_dim
+    }
+    /// Critic observation size (0: the critic reads the policy observation).
+    pub fn critic_obs_dim(&self) -> usize {
+        self.state.critic_obs_dim
+    }
+    /// Action size.
+    pub fn act_dim(&self) -> usize {
+        self.state.act_dim
+    }
+    pub(crate) fn train_device(&self) -> &Device {
+        &self.train_device
+    }
+    pub(crate) fn take_model(&mut self) -> ActorCritic {
+        self.model.take().expect("model present")
+    }
+    pub(crate) fn put_model(&mut self, m: ActorCritic) {
+        self.model = Some(m);
+    }
+    /// Fold `obs` (N·obs_dim) into the policy normaliser (when empirical normalisation is on)
+    /// and return it normalised.
+    pub(crate) fn fit_normalizer(&mut self, obs: &[f32]) -> Vec<f32> {
+        match self.state.obs_norm.as_mut() {
+            Some(n) => {
+                n.update(obs);
+                n.normalize(obs)
+            }
+            None => obs.to_vec(),
+        }
+    }
+
     /// Name shown in the plot title and progress bar.
     pub fn set_title(&mut self, title: impl Into<String>) {
         self.title = title.into();
@@ -571,6 +604,7 @@ impl Runner {
 
         let t1 = Instant::now();
         let model = self.model.take().expect("model present");
+        let train_actor = self.state.iteration >= alg.critic_warmup_iterations;
         let (model, stats) = ppo_update(
             model,
             &mut self.optim,
@@ -579,6 +613,7 @@ impl Runner {
             &alg,
             &mut self.state.rng,
             &self.train_device,
+            train_actor,
         );
         self.model = Some(model);
         let update_s = t1.elapsed().as_secs_f64();
