@@ -522,6 +522,9 @@ impl FastGraspEnv {
         let palm = Vector3::from(data.xpos()[layout.body_palm]);
         let rot_ee = euler_from_matrix(&mat_from_mj(&data.xmat()[layout.body_palm]));
         let v_ee = (palm - self.last_palm_pos).norm() / cfg.control.policy_dt();
+        let g = Vector3::from(self.guidance.pos);
+        let v_close =
+            ((g - self.last_palm_pos).norm() - (g - palm).norm()) / cfg.control.policy_dt();
         self.last_palm_pos = palm;
         let shoulder = Vector3::from(data.xpos()[layout.body_shoulder]);
         let qv = data.qvel();
@@ -540,6 +543,7 @@ impl FastGraspEnv {
             pos_ee: palm.into(),
             rot_ee,
             v_ee,
+            v_close,
             r_arm: (palm - shoulder).norm(),
             v_f,
             v_y: qv[layout.base_qvel[2]],

@@ -14,6 +14,9 @@ pub struct RewardInputs {
     pub rot_ee: [f64; 3],
     /// End-effector linear speed (m/s).
     pub v_ee: f64,
+    /// Closing speed of the end-effector toward the guidance position over the last policy
+    /// step, −d‖pos_g − pos_ee‖/dt (m/s; negative when moving away).
+    pub v_close: f64,
     /// Arm operation radius: distance from the arm base (shoulder) to the end-effector (m).
     pub r_arm: f64,
     /// Measured base forward velocity (m/s) and yaw rate (rad/s).
@@ -84,6 +87,22 @@ pub struct RewardParams {
     pub alpha_pos: f64,
     /// Cap on v_ee inside exp(v_ee) (m/s), so a diverging step cannot blow up the reward.
     pub reach_speed_cap: f64,
+    /// Which velocity R_reach exponentiates: the palm's speed (literal) or its closing speed
+    /// toward the guidance (docs/decisions.md "R_reach velocity").
+    pub reach_velocity: ReachVelocity,
+}
+
+/// The v_ee of R_reach = e^{v_ee} (paper §IV-D (vii), "move rapidly toward the target").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ReachVelocity {
+    /// ‖v_ee‖: the palm's speed in any direction (the literal formula; also pays driving
+    /// past or waving the hand inside the gate).
+    #[default]
+    Speed,
+    /// −d‖pos_g − pos_ee‖/dt: the speed toward the guidance (e^0 = 1 when hovering, < 1 when
+    /// moving away).
+    Closing,
 }
 
 impl Default for RewardParams {
@@ -96,6 +115,7 @@ impl Default for RewardParams {
             alpha_rot: 0.1,
             alpha_pos: 1.0,
             reach_speed_cap: 3.0,
+            reach_velocity: ReachVelocity::Speed,
         }
     }
 }
@@ -176,10 +196,15 @@ pub fn r_hand(x: &RewardInputs, p: &RewardParams) -> f64 {
 }
 
 /// (vii) Rapid completion reward R_reach = e^{v_ee} when ‖pos_g − pos_ee‖ ≤ 0.25, else 0
-/// (paper §IV-D (vii)); v_ee is capped at `reach_speed_cap`.
+/// (paper §IV-D (vii)); v_ee is the palm speed or its closing speed toward the guidance
+/// ([`ReachVelocity`]), capped at `reach_speed_cap`.
 pub fn r_reach(x: &RewardInputs, p: &RewardParams) -> f64 {
     if x.guidance_distance() <= p.reach_gate {
-        x.v_ee.min(p.reach_speed_cap).exp()
+        let v = match p.reach_velocity {
+            ReachVelocity::Speed => x.v_ee,
+            ReachVelocity::Closing => x.v_close,
+        };
+        v.min(p.reach_speed_cap).exp()
     } else {
         0.0
     }
@@ -371,6 +396,25 @@ mod tests {
         assert!((r_pregrasp(&x, &p) + p.alpha_pos * 0.05).abs() < 1e-12);
         x.v_ee = 1.0;
         assert!((r_reach(&x, &p) - 1.0f64.exp()).abs() < 1e-12);
+    }
+
+    /// Closing reading: moving toward the guidance at 0.5 m/s pays e^0.5 = 1.65, moving away
+    /// at 0.5 m/s e^-0.5 = 0.61, whatever the palm's speed.
+    #[test]
+    fn closing_reach_pays_only_speed_toward_the_guidance() {
+        let p = RewardParams {
+            reach_velocity: ReachVelocity::Closing,
+            ..Default::default()
+        };
+        let mut x = base();
+        x.pos_g = [0.1, 0.0, 0.0];
+        x.v_ee = 1.3; // driving past
+        x.v_close = 0.5;
+        assert!((r_reach(&x, &p) - 0.5f64.exp()).abs() < 1e-12);
+        x.v_close = -0.5;
+        assert!((r_reach(&x, &p) - (-0.5f64).exp()).abs() < 1e-12);
+        x.pos_g = [0.3, 0.0, 0.0]; // outside the 0.25 m gate
+        assert_eq!(r_reach(&x, &p), 0.0);
     }
 
     #[test]
