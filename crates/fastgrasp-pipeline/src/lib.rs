@@ -11,6 +11,7 @@ pub mod policy_controller;
 pub mod preset;
 pub mod sampler;
 pub mod train;
+pub mod warm_start;
 
 pub use cloud::{CloudConfig, CloudKind};
 pub use pipeline::{GraspPipeline, PipelineStats};

@@ -97,6 +97,8 @@ pub struct TrainPreset {
     pub env: EnvConfig,
     pub ppo: TrainConfig,
     pub run: RunConfig,
+    /// Behaviour-cloning warm start before PPO (docs/decisions.md "warm start").
+    pub warm_start: crate::warm_start::WarmStartConfig,
 }
 
 impl Default for TrainPreset {
@@ -109,16 +111,42 @@ impl Default for TrainPreset {
             env: fastgrasp_env_config(),
             ppo: fastgrasp_ppo(),
             run: RunConfig::default(),
+            warm_start: fastgrasp_warm_start(),
         }
     }
 }
 
 /// The env of FastGrasp training: the paper's settings with the training curriculum on
-/// (docs/decisions.md "curriculum"; evaluation always runs at the paper's settings).
+/// (docs/decisions.md "curriculum"; evaluation always runs at the paper's settings), episodes
+/// that run to the time limit with the object held to the end ("success" as §V-A defines it;
+/// ending at 2 s of holding cut R_stable's growing payment short, docs/decisions.md "episode
+/// end"), and R_reach on the palm's closing speed (docs/decisions.md "R_reach velocity").
 pub fn fastgrasp_env_config() -> EnvConfig {
     let mut env = EnvConfig::default();
     env.curriculum.enabled = true;
+    env.episode.end_on_success = false;
+    env.rewards.params.reach_velocity = fastgrasp_env::rewards::ReachVelocity::Closing;
     env
+}
+
+/// The env a trained policy is evaluated in: its training env with evaluation's success
+/// criterion, the same for every controller — the first 2 s of holding ends the episode as a
+/// success (`end_on_success`; training runs episodes to the limit, docs/decisions.md "episode
+/// end in training"). Difficulty is a single env's default, 1 (the paper's setting).
+pub fn evaluation_env(mut env: EnvConfig) -> EnvConfig {
+    env.episode.end_on_success = true;
+    env
+}
+
+/// FastGrasp's warm start (docs/decisions.md "warm start"): 1 500 Burgess episodes spread
+/// over the five curriculum levels, the collision-free ones cloned (≈ 45 % of them, ≈ 60 k
+/// transitions), 30 epochs, then PPO from σ = 0.3.
+pub fn fastgrasp_warm_start() -> crate::warm_start::WarmStartConfig {
+    crate::warm_start::WarmStartConfig {
+        enabled: true,
+        episodes: 1500,
+        ..Default::default()
+    }
 }
 
 /// The text of configs/fastgrasp.toml: a header, then the default preset with every key.
@@ -159,6 +187,13 @@ pub fn fastgrasp_ppo() -> TrainConfig {
     c.policy.actor_hidden_dims = vec![256, 128, 64];
     c.policy.critic_hidden_dims = vec![256, 128, 64];
     c.policy.log_std_scale = 20.0;
+    // With the warm start (σ = 0.3): the critic learns the cloned policy's returns for 20
+    // iterations before the actor moves; the adaptive LR floor and KL target are raised
+    // because at σ = 0.3 the KL of even 1e-5 steps sat above 0.01 and pinned the LR (and
+    // the critic with it) at the 1e-5 floor (docs/decisions.md "warm start").
+    c.algorithm.critic_warmup_iterations = 20;
+    c.algorithm.desired_kl = 0.02;
+    c.algorithm.min_lr = 5e-5;
     c
 }
 
@@ -232,6 +267,7 @@ impl TrainPreset {
         self.pipeline.select.validate()?;
         self.env.validate().map_err(|e| format!("env: {e}"))?;
         self.ppo.validate().map_err(|e| format!("ppo: {e}"))?;
+        self.warm_start.validate()?;
         if self.pipeline.guidance == GuidanceSource::None && self.env.observation.guidance {
             return Err(
                 "pipeline.guidance = \"none\" needs env.observation.guidance = false (one-stage)"

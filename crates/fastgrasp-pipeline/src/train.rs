@@ -87,6 +87,8 @@ pub struct TrainOptions {
     pub iterations: Option<usize>,
     /// Continue the run in `out` from its latest checkpoint.
     pub resume: bool,
+    /// Show a progress bar while the warm start's demonstrations run.
+    pub progress: bool,
 }
 
 /// What a training call did.
@@ -100,6 +102,15 @@ pub struct TrainOutcome {
     pub summary: TrainSummary,
     pub pipeline: Option<PipelineStats>,
     pub pipeline_last_error: Option<String>,
+    /// The behaviour-cloning warm start of this call (fresh runs with `warm_start.enabled`).
+    pub warm_start: Option<WarmStartOutcome>,
+}
+
+/// Demonstrations and fit of a warm start (also written to `warm_start.json` in the run).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct WarmStartOutcome {
+    pub demonstrations: crate::warm_start::DemoStats,
+    pub fit: fastgrasp_rl::BcStats,
 }
 
 /// Whether `out` already holds checkpoints of a run.
@@ -134,6 +145,7 @@ pub fn train(preset: &TrainPreset, opts: &TrainOptions) -> anyhow::Result<TrainO
     let (provider, pipeline) =
         guidance_provider(preset, threads.max(1)).map_err(anyhow::Error::msg)?;
     let guidance = provider.name().to_string();
+    let (bank_for_demos, provider_for_demos) = (bank.clone(), provider.clone());
     let env = VecFastGrasp::new(
         preset.env.clone(),
         bank,
@@ -146,6 +158,17 @@ pub fn train(preset: &TrainPreset, opts: &TrainOptions) -> anyhow::Result<TrainO
     runner.set_title(format!("{} — {}", preset.name, preset.description));
     let resumed_from = if opts.resume {
         Some(runner.resume_from(&opts.out)?)
+    } else {
+        None
+    };
+    let warm_start = if preset.warm_start.enabled && !opts.resume {
+        Some(warm_start(
+            preset,
+            &mut runner,
+            bank_for_demos,
+            provider_for_demos,
+            opts,
+        )?)
     } else {
         None
     };
@@ -167,9 +190,65 @@ pub fn train(preset: &TrainPreset, opts: &TrainOptions) -> anyhow::Result<TrainO
         summary,
         pipeline: pipeline.as_ref().map(|p| p.stats()),
         pipeline_last_error: pipeline.as_ref().and_then(|p| p.last_error()),
+        warm_start,
     };
     fastgrasp_eval::shard_file::write_atomic(
         &opts.out.join("summary.json"),
+        serde_json::to_string_pretty(&outcome)?.as_bytes(),
+    )?;
+    Ok(outcome)
+}
+
+/// Collect the warm start's demonstrations, clone them into `runner` and write
+/// `warm_start.json` into the run folder.
+fn warm_start(
+    preset: &TrainPreset,
+    runner: &mut Runner,
+    bank: Arc<ModelBank>,
+    provider: Arc<dyn fastgrasp_env::GuidanceProvider>,
+    opts: &TrainOptions,
+) -> anyhow::Result<WarmStartOutcome> {
+    let ws = &preset.warm_start;
+    let bar = if opts.progress {
+        indicatif::ProgressBar::new(ws.episodes as u64)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "warm start: {bar:30} {pos}/{len} demonstration episodes {elapsed_precise} (eta {eta})",
+        )
+        .expect("static template"),
+    );
+    let (demos, stats) = crate::warm_start::collect_demonstrations(
+        &preset.env,
+        bank,
+        provider,
+        ws,
+        preset.ppo.algorithm.gamma,
+        preset.run.threads,
+        &|| bar.inc(1),
+    )
+    .map_err(anyhow::Error::msg)?;
+    bar.finish_and_clear();
+    if demos.is_empty() {
+        anyhow::bail!(
+            "warm start: the filter warm_start.keep kept none of the {} demonstration episodes \
+             ({:?}); raise warm_start.episodes or choose keep = \"no_collision\" or \"all\"",
+            stats.episodes,
+            stats.end_reasons
+        );
+    }
+    let fit = runner.behaviour_clone(&demos, &ws.bc)?;
+    // The cloned policy is a checkpoint of its own (iteration 0): it can be evaluated, and a
+    // run killed during PPO resumes without collecting the demonstrations again.
+    runner.save_checkpoint()?;
+    let outcome = WarmStartOutcome {
+        demonstrations: stats,
+        fit,
+    };
+    fastgrasp_eval::shard_file::write_atomic(
+        &opts.out.join("warm_start.json"),
         serde_json::to_string_pretty(&outcome)?.as_bytes(),
     )?;
     Ok(outcome)

@@ -114,7 +114,12 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
             preset.name,
             g.name()
         );
-        (Box::new(f), g, preset.env, what)
+        (
+            Box::new(f),
+            g,
+            fastgrasp_pipeline::preset::evaluation_env(preset.env),
+            what,
+        )
     } else {
         if !a.baseline {
             eprintln!(

@@ -204,7 +204,8 @@ pub fn learned_setup_with_pipeline(
     };
     let (g, pipeline) = fastgrasp_pipeline::train::guidance_provider(&preset, threads)
         .map_err(anyhow::Error::msg)?;
-    Ok(((Box::new(f), g, Some(preset.env)), pipeline))
+    let env = fastgrasp_pipeline::preset::evaluation_env(preset.env);
+    Ok(((Box::new(f), g, Some(env)), pipeline))
 }
 
 pub(super) fn factory(a: &RunArgs, point_cloud: PointCloudKind) -> anyhow::Result<Setup> {

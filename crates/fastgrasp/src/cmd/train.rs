@@ -81,6 +81,7 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
             out: out.clone(),
             iterations: a.iterations,
             resume: a.resume,
+            progress: preset.ppo.runner.progress,
         },
     )?;
     let s = &o.summary;
@@ -127,6 +128,7 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
             "pipeline": o.pipeline,
             "pipeline_errors": o.pipeline.map(|p| p.errors).unwrap_or(0),
             "last_checkpoint": s.last_checkpoint,
+            "warm_start": o.warm_start,
         }),
     })
 }

@@ -1,0 +1,42 @@
+//! How often the warm start's demonstrating controller (Burgess et al.) succeeds on the
+//! training objects at each curriculum difficulty of a preset's `[warm_start]`, and how many
+//! transitions it would give the behaviour-cloning fit.
+//!
+//! `cargo run --release -p fastgrasp-pipeline --example demonstrations -- PRESET.toml [EPISODES]`
+
+use std::path::Path;
+use std::sync::Arc;
+
+use fastgrasp_env::ModelBank;
+use fastgrasp_pipeline::preset::TrainPreset;
+use fastgrasp_pipeline::train::{guidance_provider, training_objects};
+use fastgrasp_pipeline::warm_start::collect_demonstrations;
+
+fn main() -> Result<(), String> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let path = args
+        .first()
+        .ok_or("usage: demonstrations PRESET.toml [EPISODES]")?;
+    let mut preset = TrainPreset::load(Path::new(path))?;
+    if let Some(n) = args.get(1) {
+        preset.warm_start.episodes = n.parse().map_err(|e| format!("EPISODES: {e}"))?;
+    }
+    let objects = training_objects(&preset.objects)?;
+    let bank = Arc::new(ModelBank::new(objects, Default::default()).map_err(|e| e.to_string())?);
+    let (provider, _) = guidance_provider(&preset, preset.run.threads)?;
+    let (demos, stats) = collect_demonstrations(
+        &preset.env,
+        bank,
+        provider,
+        &preset.warm_start,
+        preset.ppo.algorithm.gamma,
+        preset.run.threads,
+        &|| {},
+    )?;
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&stats).map_err(|e| e.to_string())?
+    );
+    println!("{} transitions kept", demos.len());
+    Ok(())
+}

@@ -1,0 +1,241 @@
+//! Demonstrations for the behaviour-cloning warm start (docs/decisions.md "warm start"): the
+//! Burgess et al. scripted controller (the Table I baseline, privileged state) drives training
+//! episodes at chosen curriculum difficulties; the policy observations it saw, the actions it
+//! sent and the rewards the env paid become a [`Demonstrations`] set that
+//! `fastgrasp_rl::Runner::behaviour_clone` fits before PPO starts.
+
+use std::sync::Arc;
+
+use fastgrasp_env::{FastGraspEnv, GuidanceProvider, ModelBank, ObjectSchedule};
+use fastgrasp_eval::burgess::BurgessFactory;
+use fastgrasp_eval::{ControllerFactory, EpisodeContext, PointCloudKind, StateView};
+use fastgrasp_rl::{BcConfig, Demonstrations};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// The `[warm_start]` table of a training preset.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct WarmStartConfig {
+    /// Clone the demonstrations before the first PPO iteration (never on `--resume`).
+    pub enabled: bool,
+    /// The demonstrating controller; `"burgess"` is the one there is.
+    pub controller: String,
+    /// Demonstration episodes (objects in turn from the training set).
+    pub episodes: usize,
+    /// Curriculum difficulties the episodes cycle through (0 = easiest level, 1 = paper).
+    pub difficulties: Vec<f64>,
+    /// Which demonstration episodes the fit sees.
+    pub keep: DemoFilter,
+    /// Seed of the demonstration episodes (object poses, randomisation).
+    pub seed: u64,
+    /// The supervised fit.
+    pub bc: BcConfig,
+}
+
+impl Default for WarmStartConfig {
+    fn default() -> Self {
+        WarmStartConfig {
+            enabled: false,
+            controller: "burgess".into(),
+            episodes: 480,
+            difficulties: vec![0.0, 0.25, 0.5, 0.75, 1.0],
+            keep: DemoFilter::NoCollision,
+            seed: 0,
+            bc: BcConfig::default(),
+        }
+    }
+}
+
+impl WarmStartConfig {
+    /// Errors name the key.
+    pub fn validate(&self) -> Result<(), String> {
+        if self.controller != "burgess" {
+            return Err(format!(
+                "warm_start.controller = \"{}\": only \"burgess\" can demonstrate",
+                self.controller
+            ));
+        }
+        if self.enabled && self.episodes == 0 {
+            return Err("warm_start.episodes must be ≥ 1 when warm_start.enabled".into());
+        }
+        if self.difficulties.is_empty()
+            || self
+                .difficulties
+                .iter()
+                .any(|d| !(d.is_finite() && (0.0..=1.0).contains(d)))
+        {
+            return Err("warm_start.difficulties: one or more values in [0, 1]".into());
+        }
+        self.bc.validate().map_err(|e| e.to_string())
+    }
+}
+
+/// Which demonstration episodes are cloned.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DemoFilter {
+    /// Only episodes that end in success (few: the controller succeeds in ≈ 2 % of training
+    /// episodes, docs/decisions.md "warm start").
+    Success,
+    /// Every episode except those ending in an unintended collision (approach, grasp
+    /// attempts, drops and successes; the collisions are behaviour PPO would have to unlearn).
+    NoCollision,
+    /// Every episode.
+    All,
+}
+
+impl DemoFilter {
+    /// Whether an episode that ended with `reason` is kept.
+    pub fn keeps(self, reason: &str) -> bool {
+        match self {
+            DemoFilter::Success => reason == "success",
+            DemoFilter::NoCollision => reason != "collision" && reason != "diverged",
+            DemoFilter::All => reason != "diverged",
+        }
+    }
+}
+
+/// Per-difficulty outcome of the demonstration episodes.
+#[derive(Debug, Clone, Serialize)]
+pub struct DemoLevel {
+    pub difficulty: f64,
+    pub episodes: usize,
+    pub successes: usize,
+}
+
+/// What the demonstrations held.
+#[derive(Debug, Clone, Serialize)]
+pub struct DemoStats {
+    pub episodes: usize,
+    pub successes: usize,
+    /// Episodes kept by the filter.
+    pub kept_episodes: usize,
+    pub transitions: usize,
+    pub per_difficulty: Vec<DemoLevel>,
+    /// End reasons over all episodes (reason → count).
+    pub end_reasons: std::collections::BTreeMap<String, usize>,
+    pub wall_s: f64,
+}
+
+struct Episode {
+    difficulty: usize,
+    success: bool,
+    reason: String,
+    obs: Vec<f32>,
+    actions: Vec<f32>,
+    rewards: Vec<f32>,
+}
+
+/// Run `cfg.episodes` Burgess episodes on `bank`'s objects with `env` settings (on `threads`
+/// workers; `tick` is called after each) and gather their transitions, discounted by `gamma`.
+pub fn collect_demonstrations(
+    env: &fastgrasp_env::EnvConfig,
+    bank: Arc<ModelBank>,
+    provider: Arc<dyn GuidanceProvider>,
+    cfg: &WarmStartConfig,
+    gamma: f64,
+    threads: usize,
+    tick: &(dyn Fn() + Sync),
+) -> Result<(Demonstrations, DemoStats), String> {
+    cfg.validate()?;
+    let t0 = std::time::Instant::now();
+    let env_cfg = Arc::new(env.clone());
+    let factory = BurgessFactory::default();
+    let n_obj = bank.len();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .build()
+        .map_err(|e| format!("warm-start thread pool: {e}"))?;
+    let run = |i: usize| -> Result<Episode, String> {
+        let level = i % cfg.difficulties.len();
+        let mut e = FastGraspEnv::new(
+            env_cfg.clone(),
+            bank.clone(),
+            provider.clone(),
+            // Env indices past any training env's, so guidance seeds differ from training's.
+            100_000 + i,
+            cfg.seed,
+            ObjectSchedule::Fixed(i % n_obj),
+        );
+        e.set_difficulty(cfg.difficulties[level]);
+        let mut obs = vec![0f32; FastGraspEnv::obs_dim()];
+        e.reset(&mut obs).map_err(|x| x.to_string())?;
+        let mut ctl = factory.make();
+        let guidance = *e.guidance();
+        ctl.reset(&EpisodeContext {
+            trial: i as u64,
+            seed: cfg.seed ^ i as u64,
+            object: bank.object(i % n_obj),
+            env_config: &env_cfg,
+            guidance: &guidance,
+            point_cloud: PointCloudKind::Full,
+            state: StateView::new(&e),
+        });
+        let mut ep = Episode {
+            difficulty: level,
+            success: false,
+            reason: String::new(),
+            obs: Vec::new(),
+            actions: Vec::new(),
+            rewards: Vec::new(),
+        };
+        let max_steps =
+            (env_cfg.episode.time_limit_s / env_cfg.control.policy_dt()).ceil() as usize + 2;
+        for _ in 0..max_steps {
+            let a = ctl.act(&obs, &StateView::new(&e));
+            ep.obs.extend_from_slice(&obs);
+            ep.actions.extend_from_slice(&a);
+            let r = e.step(&a, &mut obs);
+            ep.rewards.push(r.reward as f32);
+            if r.end.is_some() {
+                let s = e.last_summary().expect("an ended episode has a summary");
+                ep.success = s.success;
+                ep.reason = s.reason.as_str().to_string();
+                break;
+            }
+        }
+        tick();
+        Ok(ep)
+    };
+    let episodes: Vec<Episode> = pool.install(|| {
+        (0..cfg.episodes)
+            .into_par_iter()
+            .map(run)
+            .collect::<Result<Vec<_>, String>>()
+    })?;
+    let mut demos = Demonstrations::new(FastGraspEnv::obs_dim(), fastgrasp_env::ACT_DIM);
+    let mut per: Vec<DemoLevel> = cfg
+        .difficulties
+        .iter()
+        .map(|&d| DemoLevel {
+            difficulty: d,
+            episodes: 0,
+            successes: 0,
+        })
+        .collect();
+    let mut reasons = std::collections::BTreeMap::new();
+    let (mut successes, mut kept) = (0, 0);
+    for ep in &episodes {
+        per[ep.difficulty].episodes += 1;
+        *reasons.entry(ep.reason.clone()).or_insert(0) += 1;
+        if ep.success {
+            per[ep.difficulty].successes += 1;
+            successes += 1;
+        }
+        if cfg.keep.keeps(&ep.reason) {
+            kept += 1;
+            demos.push_episode(&ep.obs, &ep.actions, &ep.rewards, gamma);
+        }
+    }
+    let stats = DemoStats {
+        episodes: episodes.len(),
+        successes,
+        kept_episodes: kept,
+        transitions: demos.len(),
+        per_difficulty: per,
+        end_reasons: reasons,
+        wall_s: t0.elapsed().as_secs_f64(),
+    };
+    Ok((demos, stats))
+}

@@ -1,0 +1,98 @@
+//! The training pipeline end to end on the CI smoke preset (primitives, heuristic guidance,
+//! 4 envs): a fresh run clones the Burgess demonstrations first (warm_start.json, an
+//! iteration-0 checkpoint, a falling action MSE), then runs PPO; a second start over the run
+//! is refused; `--resume` continues without a new warm start. Every shipped preset in
+//! configs/train loads, and each ablation differs from the main preset only where its file says.
+
+use std::path::{Path, PathBuf};
+
+use fastgrasp_pipeline::TrainPreset;
+use fastgrasp_pipeline::train::{TrainOptions, train};
+
+fn configs() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs")
+}
+
+#[test]
+fn smoke_run_warm_starts_trains_and_resumes() {
+    let preset = TrainPreset::load(&configs().join("train/smoke.toml")).unwrap();
+    assert!(
+        preset.warm_start.enabled,
+        "the smoke preset exercises the warm start"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let opts = TrainOptions {
+        out: out.clone(),
+        iterations: None,
+        resume: false,
+        progress: false,
+    };
+    let o = train(&preset, &opts).unwrap();
+    assert_eq!(o.summary.iterations, 2);
+    let ws = o.warm_start.expect("a fresh run warm-starts");
+    assert_eq!(ws.demonstrations.episodes, 6);
+    assert!(ws.demonstrations.transitions > 0);
+    assert!(
+        ws.fit.action_mse_last < ws.fit.action_mse_first,
+        "action MSE {} → {}",
+        ws.fit.action_mse_first,
+        ws.fit.action_mse_last
+    );
+    assert!(out.join("warm_start.json").is_file());
+    for it in ["iter_000000", "iter_000001", "iter_000002"] {
+        assert!(out.join("checkpoints").join(it).is_dir(), "{it} missing");
+    }
+    // The cloned policy (iteration 0) is a loadable policy.
+    let p = fastgrasp_rl::Policy::load(&out.join("checkpoints/iter_000000")).unwrap();
+    assert_eq!(p.obs_dim(), fastgrasp_env::OBS_DIM);
+
+    // Starting again over the run is refused and leaves it as it was.
+    let e = train(&preset, &opts).unwrap_err().to_string();
+    assert!(e.contains("--resume"), "{e}");
+    // Resuming continues from iteration 2, without collecting demonstrations again.
+    let r = train(
+        &preset,
+        &TrainOptions {
+            iterations: Some(1),
+            resume: true,
+            ..opts.clone()
+        },
+    )
+    .unwrap();
+    assert!(r.warm_start.is_none());
+    assert!(r.resumed_from.is_some());
+    assert!(out.join("checkpoints/iter_000003").is_dir());
+}
+
+#[test]
+fn every_shipped_preset_loads_and_ablations_change_only_what_they_say() {
+    let main = TrainPreset::load(&configs().join("fastgrasp.toml")).unwrap();
+    let mut n = 0;
+    for e in std::fs::read_dir(configs().join("train")).unwrap() {
+        let path = e.unwrap().path();
+        let p = TrainPreset::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        n += 1;
+        let stem = path.file_stem().unwrap().to_str().unwrap().to_string();
+        // Reward ablations zero exactly their own term.
+        if let Some(term) = stem.strip_prefix("wo-r-") {
+            let names = fastgrasp_env::FastGraspEnv::reward_term_names();
+            let w = p.env.rewards.weights.as_array();
+            let w0 = main.env.rewards.weights.as_array();
+            for (i, name) in names.iter().enumerate() {
+                if name == term {
+                    assert_eq!(w[i], 0.0, "{stem}: {name}");
+                } else {
+                    assert_eq!(w[i], w0[i], "{stem} changes {name}");
+                }
+            }
+            assert_eq!(p.ppo, main.ppo, "{stem} changes PPO");
+            assert_eq!(p.pipeline, main.pipeline, "{stem} changes the pipeline");
+        }
+    }
+    assert!(n >= 18, "only {n} presets in configs/train");
+    let wo_obs = TrainPreset::load(&configs().join("train/wo-tactile-obs.toml")).unwrap();
+    assert!(!wo_obs.env.observation.tactile && main.env.observation.tactile);
+    let partial = TrainPreset::load(&configs().join("train/ours-partial.toml")).unwrap();
+    assert_ne!(partial.pipeline.select.cloud, main.pipeline.select.cloud);
+}
