@@ -1,7 +1,7 @@
 //! Development probe: synthesise one round of proposals on a few training objects and print the
 //! validation outcomes (per reason, penetration, the squeeze-only settling motion).
 //! `cargo run --release -p fastgrasp-synth --example probe -- N NOBJ [config.toml]`
-//! (`VERBOSE=1` prints every proposal).
+//! (`VERBOSE=1` prints every proposal; `OBJECTS=16,193,…` picks train-list indices).
 use std::collections::BTreeMap;
 
 use fastgrasp_synth::{FailReason, SynthConfig, synth_object::synth_object};
@@ -25,8 +25,13 @@ fn main() {
     let mut reasons: BTreeMap<&str, usize> = BTreeMap::new();
     let (mut total, mut valid, mut pen_sum) = (0usize, 0usize, 0.0);
     let t0 = std::time::Instant::now();
-    for k in 0..nobj {
-        let i = k * train.len() / nobj;
+    // OBJECTS=16,193 picks train-list indices instead (the default run's `--limit 20` takes
+    // k * len / 20).
+    let picks: Vec<usize> = match std::env::var("OBJECTS") {
+        Ok(s) => s.split(',').map(|x| x.trim().parse().unwrap()).collect(),
+        Err(_) => (0..nobj).map(|k| k * train.len() / nobj).collect(),
+    };
+    for i in picks {
         let o = &train[i];
         let t = std::time::Instant::now();
         let d = synth_object(o, i, &cfg, &|| {}).unwrap();

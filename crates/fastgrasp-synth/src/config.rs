@@ -7,6 +7,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use crate::close::CloseParams;
 use crate::error::SynthError;
 use crate::resolve::ResolveParams;
 use crate::validation::ValidationParams;
@@ -25,6 +26,13 @@ pub struct InitParams {
     pub preshape: [f64; 16],
     /// Uniform joint jitter half-width around `preshape` (rad).
     pub joint_jitter_rad: f64,
+    /// Collision-free start (DexGraspNet initialises the hand outside the object's inflated
+    /// convex hull): while the initial pose's penetration term is > 0 the palm backs off along
+    /// its approach axis in steps of this length (m) ...
+    pub clear_step_m: f64,
+    /// ... at most this far in total (m; 0 = off). Thin plates and discs otherwise start with
+    /// the pre-shaped fingers through the object, where the optimiser cannot pull them out.
+    pub clear_max_m: f64,
 }
 
 impl Default for InitParams {
@@ -36,6 +44,8 @@ impl Default for InitParams {
                 0.5, 0.0, 0.4, 0.3, 0.5, 0.0, 0.4, 0.3, 0.5, 0.0, 0.4, 0.3, 1.4, 0.3, 0.4, 0.3,
             ],
             joint_jitter_rad: 0.2,
+            clear_step_m: 0.002,
+            clear_max_m: 0.0,
         }
     }
 }
@@ -119,6 +129,12 @@ pub struct OptimizerParams {
     pub rmsprop_beta: f64,
     /// Finite-difference step for position (m), rotation (rad) and joints (rad).
     pub fd_eps: f64,
+    /// Reject a step that raises the energy (keep the old state, halve the step multiplier;
+    /// an accepted step grows it back ×1.25 up to 1): the zero-temperature limit of the
+    /// Metropolis acceptance in DexGraspNet's annealed MALA. Without it a full-size
+    /// RMSProp step can jump a finger link into a thin object, where the penetration
+    /// gradient cannot pull it back out.
+    pub reject_uphill: bool,
 }
 
 impl Default for OptimizerParams {
@@ -131,6 +147,7 @@ impl Default for OptimizerParams {
             decay: 0.993,
             rmsprop_beta: 0.9,
             fd_eps: 1e-5,
+            reject_uphill: false,
         }
     }
 }
@@ -194,6 +211,7 @@ pub struct SynthConfig {
     pub energy: EnergyWeights,
     pub surface: SurfaceParams,
     pub optimizer: OptimizerParams,
+    pub close: CloseParams,
     pub resolve: ResolveParams,
     pub validation: ValidationParams,
     pub diversity: DiversityParams,
@@ -251,6 +269,16 @@ impl SynthConfig {
             "init.joint_jitter_rad",
             "must be finite and >= 0 (rad)",
         )?;
+        for (k, v) in [
+            ("init.clear_step_m", i.clear_step_m),
+            ("init.clear_max_m", i.clear_max_m),
+        ] {
+            check(
+                v.is_finite() && (0.0..=0.2).contains(&v),
+                k,
+                "must be in [0, 0.2] m",
+            )?;
+        }
         let e = &self.energy;
         for (k, v) in [
             ("energy.dist", e.dist),
@@ -304,6 +332,23 @@ impl SynthConfig {
             o.rmsprop_beta.is_finite() && (0.0..1.0).contains(&o.rmsprop_beta),
             "optimizer.rmsprop_beta",
             "must be in [0, 1)",
+        )?;
+        let c = &self.close;
+        for (k, v) in [
+            ("close.step_m", c.step_m),
+            ("close.reach_m", c.reach_m),
+            ("close.damping_m", c.damping_m),
+        ] {
+            check(
+                v.is_finite() && (0.0..=0.05).contains(&v),
+                k,
+                "must be in [0, 0.05] m",
+            )?;
+        }
+        check(
+            c.max_passes <= 10_000,
+            "close.max_passes",
+            "must be <= 10000",
         )?;
         let rs = &self.resolve;
         for (k, v) in [

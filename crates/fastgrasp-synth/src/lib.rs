@@ -3,6 +3,7 @@
 //! squeeze validation along six directions, a diversity filter, and the sharded, resumable
 //! `fastgrasp-grasps/1` dataset (docs/synth.md).
 
+pub mod close;
 pub mod config;
 pub mod dataset;
 pub mod diversity;

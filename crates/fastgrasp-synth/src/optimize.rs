@@ -63,14 +63,29 @@ pub fn optimize<R: Rng>(
     let mut scratch = Scratch::default();
     let mut shape = hand.shape(&q);
     let mut terms = evaluate(hand, &shape, &q, &r, &t, obj, &mut scratch);
+    // Collision-free start: back the palm off along its approach axis (palm +z) while the
+    // hand penetrates the object (config `init.clear_*`).
+    let mut backed = 0.0;
+    while terms.pen > 0.0 && cfg.init.clear_step_m > 0.0 && backed < cfg.init.clear_max_m - 1e-12 {
+        t += r * Vector3::new(0.0, 0.0, cfg.init.clear_step_m);
+        backed += cfg.init.clear_step_m;
+        terms = evaluate(hand, &shape, &q, &r, &t, obj, &mut scratch);
+    }
     let mut e = terms.total(w);
     let mut best = (e, r, t, q, terms);
     let mut v = [0.0f64; NV];
     let mut g = [0.0f64; NV];
     let mut scale = 1.0;
+    // Step multiplier of the rejection rule (`optimizer.reject_uphill`): halved after a
+    // rejected step, grown back ×1.25 (to 1) after an accepted one.
+    let mut local = 1.0f64;
+    let mut have_grad = false;
     for _ in 0..o.iterations {
         let eps = o.fd_eps;
         for k in 0..3 {
+            if have_grad {
+                break;
+            }
             let mut tk = t;
             tk[k] += eps;
             g[k] = (evaluate(hand, &shape, &q, &r, &tk, obj, &mut scratch).total(w) - e) / eps;
@@ -80,6 +95,9 @@ pub fn optimize<R: Rng>(
             g[3 + k] = (evaluate(hand, &shape, &q, &rk, &t, obj, &mut scratch).total(w) - e) / eps;
         }
         for j in 0..HAND_DOF {
+            if have_grad {
+                break;
+            }
             let mut qj = q;
             qj[j] += eps;
             let sj = hand.shape(&qj);
@@ -93,26 +111,37 @@ pub fn optimize<R: Rng>(
                 3..6 => o.step_rot_rad,
                 _ => o.step_joint_rad,
             };
-            let s = -scale * base * g[k] / (v[k].sqrt() + 1e-12);
+            let s = -scale * local * base * g[k] / (v[k].sqrt() + 1e-12);
             step[k] = if s.is_finite() {
                 s.clamp(-base, base)
             } else {
                 0.0
             };
         }
-        t += Vector3::new(step[0], step[1], step[2]);
-        r = rotate(&r, &Vector3::new(step[3], step[4], step[5]));
+        let nt = t + Vector3::new(step[0], step[1], step[2]);
+        let nr = rotate(&r, &Vector3::new(step[3], step[4], step[5]));
+        let mut nq = q;
         for j in 0..HAND_DOF {
-            q[j] += step[6 + j];
+            nq[j] += step[6 + j];
         }
-        hand.clamp(&mut q);
-        shape = hand.shape(&q);
-        terms = evaluate(hand, &shape, &q, &r, &t, obj, &mut scratch);
-        e = terms.total(w);
+        hand.clamp(&mut nq);
+        let nshape = hand.shape(&nq);
+        let nterms = evaluate(hand, &nshape, &nq, &nr, &nt, obj, &mut scratch);
+        let ne = nterms.total(w);
+        scale *= o.decay;
+        if o.reject_uphill && ne > e {
+            // Rejected (DexGraspNet's MALA keeps the old state on rejection): the gradient
+            // here is unchanged, retry with half the step.
+            local *= 0.5;
+            have_grad = true;
+            continue;
+        }
+        local = (local * 1.25).min(1.0);
+        have_grad = false;
+        (t, r, q, shape, terms, e) = (nt, nr, nq, nshape, nterms, ne);
         if e < best.0 {
             best = (e, r, t, q, terms);
         }
-        scale *= o.decay;
     }
     let (energy, r, t, q, terms) = best;
     // Re-orthonormalise before converting to Euler angles.

@@ -72,6 +72,50 @@ fn max_depth(c: &[crate::validation::HandContact]) -> f64 {
     c.iter().map(|c| c.depth).fold(0.0, f64::max)
 }
 
+/// Move the contact point `c` of finger `f` (0..4; a box of the finger at joints `q`, shape
+/// `shape`) `need` m along its separating direction by damped least squares on the finger's 4
+/// joints (damping `damping` m), clamped to the joint ranges; returns the distance achieved
+/// along that direction to first order (m, ≥ 0).
+pub(crate) fn finger_out(
+    hand: &mut HandModel,
+    q: &mut [f64; fastgrasp_grasp::HAND_DOF],
+    shape: &crate::hand::HandShape,
+    c: &crate::validation::HandContact,
+    f: usize,
+    need: f64,
+    damping: f64,
+) -> f64 {
+    let b = &shape.boxes[c.geom];
+    let local = b.rot.transpose() * (c.pos - b.center);
+    let x0 = b.local(&local);
+    let mut jac = [Vector3::zeros(); 4];
+    for (col, &j) in CHAINS[f].iter().enumerate() {
+        let mut qj = *q;
+        qj[j] += 1e-5;
+        let s = hand.shape(&qj);
+        jac[col] = (s.boxes[c.geom].local(&local) - x0) / 1e-5;
+    }
+    let mut jjt = Matrix3::identity() * (damping * damping);
+    for v in &jac {
+        jjt += v * v.transpose();
+    }
+    let Some(inv) = jjt.try_inverse() else {
+        return 0.0;
+    };
+    let y = inv * (c.out * need);
+    let mut moved = Vector3::zeros();
+    for (col, &j) in CHAINS[f].iter().enumerate() {
+        let dq = jac[col].dot(&y);
+        if dq.is_finite() {
+            let lim = hand.limits[j];
+            let new = (q[j] + dq).clamp(lim[0], lim[1]);
+            moved += jac[col] * (new - q[j]);
+            q[j] = new;
+        }
+    }
+    moved.dot(&c.out).max(0.0)
+}
+
 /// Move grasp `g` out of the object until its deepest MuJoCo contact is at most
 /// `p.target_m` (see the module docs).
 pub fn resolve_penetration(
@@ -121,37 +165,11 @@ pub fn resolve_penetration(
             let Some(k) = *k else { continue };
             let c = contacts[k];
             let need = c.depth - p.target_m + p.overshoot_m;
-            let mut achieved = 0.0;
-            if f < 4 {
-                let b = &shape.boxes[c.geom];
-                let local = b.rot.transpose() * (c.pos - b.center);
-                let x0 = b.local(&local);
-                let mut jac = [Vector3::zeros(); 4];
-                for (col, &j) in CHAINS[f].iter().enumerate() {
-                    let mut qj = q;
-                    qj[j] += 1e-5;
-                    let s = hand.shape(&qj);
-                    jac[col] = (s.boxes[c.geom].local(&local) - x0) / 1e-5;
-                }
-                let mut jjt = Matrix3::identity() * (p.damping_m * p.damping_m);
-                for v in &jac {
-                    jjt += v * v.transpose();
-                }
-                if let Some(inv) = jjt.try_inverse() {
-                    let y = inv * (c.out * need);
-                    let mut moved = Vector3::zeros();
-                    for (col, &j) in CHAINS[f].iter().enumerate() {
-                        let dq = jac[col].dot(&y);
-                        if dq.is_finite() {
-                            let lim = hand.limits[j];
-                            let new = (q[j] + dq).clamp(lim[0], lim[1]);
-                            moved += jac[col] * (new - q[j]);
-                            q[j] = new;
-                        }
-                    }
-                    achieved = moved.dot(&c.out).max(0.0);
-                }
-            }
+            let achieved = if f < 4 {
+                finger_out(hand, &mut q, &shape, &c, f, need, p.damping_m)
+            } else {
+                0.0
+            };
             // What the finger did not take up (all of it for the palm) moves the palm.
             let rest = need - achieved;
             if rest > 0.5 * need && rest > palm_need {

@@ -6,6 +6,7 @@
 use fastgrasp_core::{ObjectModel, SeedStream, seeded_rng};
 use fastgrasp_objects::{FullCloudConfig, full_cloud};
 
+use crate::close::close_fingers;
 use crate::config::SynthConfig;
 use crate::diversity::select_diverse;
 use crate::energy::EnergyObject;
@@ -64,14 +65,21 @@ pub fn synth_object(
             let mut prng = seeded_rng(cfg.seed, SeedStream::Misc, stream(index, j));
             j += 1;
             let mut p = optimize(&mut hand, &eobj, cfg, &mut prng);
+            if cfg.close.enabled {
+                let c = close_fingers(&mut hand, &mut validator, &surface, &p.grasp, &cfg.close);
+                if c.passes > 0 {
+                    p.grasp = c.grasp;
+                }
+            }
             if cfg.resolve.enabled {
                 let res = resolve_penetration(&mut hand, &mut validator, &p.grasp, &cfg.resolve);
                 if res.passes > 0 {
                     p.grasp = res.grasp;
-                    p.terms = grasp_terms(&mut hand, &eobj, &p.grasp);
-                    p.energy = p.terms.total(&cfg.energy);
                 }
             }
+            // Energy terms of the grasp as validated (the stages above may have moved it).
+            p.terms = grasp_terms(&mut hand, &eobj, &p.grasp);
+            p.energy = p.terms.total(&cfg.energy);
             let v = validator.validate(&p.grasp);
             d.object_index.push(index as i64);
             d.pos.push([p.grasp.pos.x, p.grasp.pos.y, p.grasp.pos.z]);

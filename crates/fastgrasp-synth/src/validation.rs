@@ -178,6 +178,20 @@ pub struct ValidationResult {
     pub squeeze: [f64; HAND_DOF],
 }
 
+/// Diagnostic outcome of [`Validator::diagnose`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Diagnosis {
+    /// End displacement of each test +x, −x, +y, −y, +z, −z (m; NaN = diverged).
+    pub displacement_m: [f64; 6],
+    /// Displacement after the settling phase alone (m).
+    pub settle_m: f64,
+    /// Contacts per finger (index, middle, ring, thumb, palm) at the grasp under the squeeze
+    /// targets, before any step.
+    pub contacts_start: [usize; 5],
+    /// Contacts per finger at the end of the settling phase.
+    pub contacts_settled: [usize; 5],
+}
+
 /// One hand–object contact of the validation scene at a grasp (palm frame = the scene's world).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HandContact {
@@ -412,6 +426,65 @@ impl Validator {
         let end = Vector3::from(self.data.xpos()[self.object_body]);
         let d = (end - start).norm();
         d.is_finite().then_some((d, settled))
+    }
+
+    /// Fingers (0 index, 1 middle, 2 ring, 3 thumb, 4 palm) touching the object in the
+    /// current state, as a count of contacts per finger (diagnostic).
+    fn finger_contacts(&self) -> [usize; 5] {
+        let mut n = [0usize; 5];
+        for c in self.data.contact() {
+            let (a, b) = (c.geom1 as usize, c.geom2 as usize);
+            let h = if self.object_geoms[a] && self.hand_geoms[b] {
+                b
+            } else if self.object_geoms[b] && self.hand_geoms[a] {
+                a
+            } else {
+                continue;
+            };
+            if let Some(k) = self.hand_geom_index[h] {
+                n[HAND_GEOMS[k].1] += 1;
+            }
+        }
+        n
+    }
+
+    /// Diagnostic of grasp `g` (not used by the validation): every one of the six tests run
+    /// (no early exit), each returning the end displacement (m, NaN when diverged), and the
+    /// contacts per finger ([`Self::finger_contacts`] order) at the start and at the end of
+    /// the settling phase.
+    pub fn diagnose(&mut self, g: &Grasp<ObjectFrame>) -> Diagnosis {
+        let squeeze = squeeze_targets(
+            &mut self.hand,
+            &self.surface,
+            g,
+            self.params.squeeze_m,
+            self.params.squeeze_damping_m,
+        );
+        self.set_state(g, &squeeze);
+        let contacts_start = self.finger_contacts();
+        let dt = self.data.model().opt().timestep;
+        let settle = (self.params.settle_s / dt).round() as usize;
+        let start = Vector3::from(self.data.xpos()[self.object_body]);
+        for _ in 0..settle {
+            self.data.step();
+        }
+        let contacts_settled = self.finger_contacts();
+        let settle_m = (Vector3::from(self.data.xpos()[self.object_body]) - start).norm();
+        let r_o: Matrix3<f64> = g.rotation_matrix().transpose();
+        let mut disp = [f64::NAN; 6];
+        for (d, out) in disp.iter_mut().enumerate() {
+            let mut axis = Vector3::zeros();
+            axis[d / 2] = if d % 2 == 0 { 1.0 } else { -1.0 };
+            if let Some((m, _)) = self.shake(g, &squeeze, &(r_o * axis)) {
+                *out = m;
+            }
+        }
+        Diagnosis {
+            displacement_m: disp,
+            settle_m,
+            contacts_start,
+            contacts_settled,
+        }
     }
 
     /// Validate grasp `g` (palm pose in the object frame + joints).
