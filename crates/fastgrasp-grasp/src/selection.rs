@@ -75,6 +75,10 @@ pub struct SelectionParams {
     /// When nothing passes the filters, pick the best executable (forward) candidate, or the
     /// best of all when none is executable. Default true.
     pub fallback_unfiltered: bool,
+    /// In that fallback, take the forward candidate whose hand stays highest above the
+    /// object's lowest point (the least table penetration) instead of the best-scoring one.
+    /// Default false.
+    pub fallback_by_clearance: bool,
     /// Seed of the random mode (the k-th call uses stream index k). Default 0.
     pub seed: u64,
 }
@@ -86,6 +90,7 @@ impl Default for SelectionParams {
             force_closure: ForceClosureParams::default(),
             score_rejected: false,
             fallback_unfiltered: true,
+            fallback_by_clearance: false,
             seed: 0,
         }
     }
@@ -269,6 +274,21 @@ impl Selector {
         } else {
             match argmax(&self.results, true) {
                 Some(i) => (Some(i), false),
+                None if p.fallback_unfiltered && p.fallback_by_clearance => {
+                    let mut best: Option<(usize, f64)> = None;
+                    for (i, r) in self.results.iter().enumerate() {
+                        if let (true, Some(c)) = (r.executability.pass, r.collision) {
+                            let clearance = c.hand_lowest_m - c.object_lowest_m;
+                            if best.is_none_or(|(_, b)| clearance > b) {
+                                best = Some((i, clearance));
+                            }
+                        }
+                    }
+                    match best {
+                        Some((i, _)) => (Some(i), true),
+                        None => (argmax_where(&self.results, |_| true), true),
+                    }
+                }
                 None if p.fallback_unfiltered => {
                     // Score every candidate (keypoints again: the batch is rare and small).
                     for (index, g) in candidates.iter().enumerate() {
@@ -537,5 +557,36 @@ mod tests {
         assert!((mode_score(SelectionMode::GdcOnly, &s) - 1.75 * 0.8).abs() < 1e-12);
         assert_eq!(SelectionMode::parse("GDC"), Some(SelectionMode::GdcOnly));
         assert_eq!(SelectionMode::parse("x"), None);
+    }
+
+    /// With `fallback_by_clearance`, of two forward grasps that both fail the collision filter
+    /// (hands 1.0 m and 0.3 m below the bottle's base) the one 0.3 m below is chosen.
+    #[test]
+    fn clearance_fallback_takes_the_highest_hand() {
+        let params = SelectionParams {
+            fallback_by_clearance: true,
+            ..Default::default()
+        };
+        let mut sel = Selector::new(params).unwrap();
+        let at = |z: f64| {
+            grasp_at(
+                palm(Vector3::y(), Vector3::z()),
+                Vector3::new(0.0, 0.47, z),
+                closed(),
+            )
+        };
+        for order in [[at(-1.0), at(-0.3)], [at(-0.3), at(-1.0)]] {
+            let s = sel
+                .select(
+                    &bottle(),
+                    &order,
+                    SelectionMode::Es,
+                    Vector3::new(0.0, -1.0, 0.0),
+                )
+                .unwrap();
+            assert!(s.fell_back && s.n_passed == 0);
+            let chosen = s.chosen.unwrap();
+            assert_eq!(order[chosen].pos, at(-0.3).pos, "chose the hand 1 m below");
+        }
     }
 }

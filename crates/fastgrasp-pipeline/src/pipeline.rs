@@ -35,6 +35,8 @@ pub struct SelectionConfig {
     pub cloud_params: CloudConfig,
     /// Seed of the pipeline's per-episode randomness (cloud sampling, latents, random pick).
     pub seed: u64,
+    /// The collision filter (§IV-C "collision detection filtering").
+    pub collision: CollisionConfig,
 }
 
 impl Default for SelectionConfig {
@@ -45,6 +47,33 @@ impl Default for SelectionConfig {
             cloud: CloudKind::Full,
             cloud_params: CloudConfig::default(),
             seed: 0,
+            collision: CollisionConfig::default(),
+        }
+    }
+}
+
+/// The `[pipeline.select.collision]` table: which hand points must stay above the object's
+/// lowest point (≈ the supporting table top) and by how much (docs/decisions.md "collision
+/// filter of the pipeline").
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CollisionConfig {
+    /// Test the 8 corners of the palm box as well as the 4 fingertips and the palm centre.
+    pub palm_corners: bool,
+    /// Clearance the tested points keep above the object's lowest point (m): the fingertip
+    /// sites sit at the centre of ≈ 1 cm-radius pads.
+    pub clearance_m: f64,
+    /// When no candidate passes, take the forward one whose hand stays highest (instead of
+    /// the best-scoring forward one, which may reach through the table).
+    pub clearance_fallback: bool,
+}
+
+impl Default for CollisionConfig {
+    fn default() -> Self {
+        CollisionConfig {
+            palm_corners: true,
+            clearance_m: 0.01,
+            clearance_fallback: true,
         }
     }
 }
@@ -68,6 +97,9 @@ impl SelectionConfig {
         }
         if self.cloud_params.points == 0 || self.cloud_params.dense_samples == 0 {
             return Err("pipeline.cloud_params.points and dense_samples must be ≥ 1".into());
+        }
+        if !self.collision.clearance_m.is_finite() {
+            return Err("pipeline.select.collision.clearance_m must be finite (m)".into());
         }
         Ok(())
     }
@@ -129,9 +161,13 @@ impl GraspPipeline {
     ) -> Result<Self, String> {
         cfg.validate()?;
         let mode = cfg.mode()?;
+        let mut params = SelectionParams::default();
+        params.filters.collision.include_palm_corners = cfg.collision.palm_corners;
+        params.filters.collision.margin_m = -cfg.collision.clearance_m;
+        params.fallback_by_clearance = cfg.collision.clearance_fallback;
         let selectors = (0..slots.max(1))
             .map(|_| {
-                Selector::new(SelectionParams::default())
+                Selector::new(params)
                     .map(Mutex::new)
                     .map_err(|e| format!("grasp selector: {e}"))
             })
