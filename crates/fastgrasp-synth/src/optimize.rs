@@ -57,11 +57,9 @@ pub fn optimize<R: Rng>(
     cfg: &SynthConfig,
     rng: &mut R,
 ) -> Proposal {
-    let w = &cfg.energy;
-    let o = &cfg.optimizer;
-    let (mut r, mut t, mut q) = initial_pose(obj.surface, hand, &cfg.init, rng);
+    let (r, mut t, q) = initial_pose(obj.surface, hand, &cfg.init, rng);
     let mut scratch = Scratch::default();
-    let mut shape = hand.shape(&q);
+    let shape = hand.shape(&q);
     let mut terms = evaluate(hand, &shape, &q, &r, &t, obj, &mut scratch);
     // Collision-free start: back the palm off along its approach axis (palm +z) while the
     // hand penetrates the object (config `init.clear_*`).
@@ -71,6 +69,42 @@ pub fn optimize<R: Rng>(
         backed += cfg.init.clear_step_m;
         terms = evaluate(hand, &shape, &q, &r, &t, obj, &mut scratch);
     }
+    descend(hand, obj, cfg, r, t, q, shape, terms, scratch)
+}
+
+/// Run the optimiser (`cfg.optimizer`: iterations, steps, decay) from a given grasp `g`
+/// instead of a random initial pose, e.g. to refine a grasp sampled by a generative model
+/// (DexGraspNet / GraspTTA-style test-time optimisation). Same descent as [`optimize`]; the
+/// lowest-energy iterate is returned (`g` itself when no step lowers the energy).
+pub fn optimize_from(
+    hand: &mut HandModel,
+    obj: &EnergyObject,
+    cfg: &SynthConfig,
+    g: &Grasp<ObjectFrame>,
+) -> Proposal {
+    let r = Rotation3::from_matrix(&g.rotation_matrix()).into_inner();
+    let (t, q) = (g.pos, g.qpos);
+    let mut scratch = Scratch::default();
+    let shape = hand.shape(&q);
+    let terms = evaluate(hand, &shape, &q, &r, &t, obj, &mut scratch);
+    descend(hand, obj, cfg, r, t, q, shape, terms, scratch)
+}
+
+/// The descent loop of [`optimize`] from the state (`r`, `t`, `q`) with its shape and terms.
+#[allow(clippy::too_many_arguments)]
+fn descend(
+    hand: &mut HandModel,
+    obj: &EnergyObject,
+    cfg: &SynthConfig,
+    mut r: Matrix3<f64>,
+    mut t: Vector3<f64>,
+    mut q: [f64; HAND_DOF],
+    mut shape: crate::hand::HandShape,
+    mut terms: EnergyTerms,
+    mut scratch: Scratch,
+) -> Proposal {
+    let w = &cfg.energy;
+    let o = &cfg.optimizer;
     let mut e = terms.total(w);
     let mut best = (e, r, t, q, terms);
     let mut v = [0.0f64; NV];
