@@ -2,6 +2,7 @@
 //! `configs/cvae.toml` equals `CvaeConfig::default()` (test-checked).
 
 use crate::error::{CvaeError, Result};
+pub use crate::refine::RefineConfig;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -218,7 +219,7 @@ impl Default for SamplingConfig {
     }
 }
 
-/// Everything: model, loss, augmentation, training and sampling.
+/// Everything: model, loss, augmentation, training, sampling and the test-time refinement.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CvaeConfig {
@@ -227,6 +228,8 @@ pub struct CvaeConfig {
     pub augment: AugmentConfig,
     pub train: TrainConfig,
     pub sampling: SamplingConfig,
+    /// Test-time refinement of samples against the object (`refine.rs`); not used in training.
+    pub refine: RefineConfig,
 }
 
 impl CvaeConfig {
@@ -318,7 +321,7 @@ impl CvaeConfig {
         if self.augment.partial_cell_m.is_nan() || self.augment.partial_cell_m <= 0.0 {
             return Err(CvaeError::config("augment.partial_cell_m", "must be > 0 m"));
         }
-        Ok(())
+        self.refine.validate()
     }
 }
 

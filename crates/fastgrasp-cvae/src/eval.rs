@@ -8,12 +8,18 @@
 //! grasps); each of the `trials` trials (trial 0 included) draws `n` samples with its own seed,
 //! sets the robot direction to `−y` rotated by `2π·t/trials` about z (the object seen from
 //! every side) and validates the ES top-1.
+//!
+//! With a refinement (`EvalParams::refine`, `cvae eval --refine`; `refine.rs`) the same samples
+//! are also refined against the object and the refined candidates go through the same
+//! filters, ES selection and validation: the `refined_*` figures, beside the unrefined ones.
+//! The validation is the same `Validator` with the same parameters for both.
 
 use crate::augment::partial_view;
 use crate::config::CloudMode;
 use crate::dataset::GraspDataset;
 use crate::diversity::{coverage, mean_pairwise};
 use crate::error::{CvaeError, Result};
+use crate::refine::{RefineConfig, Refiner};
 use crate::sampler::CvaeSampler;
 use fastgrasp_core::ObjectModel;
 use fastgrasp_core::{SeedStream, seeded_rng};
@@ -36,6 +42,8 @@ pub struct EvalParams {
     pub cloud: CloudMode,
     pub validation: ValidationParams,
     pub selection: SelectionParams,
+    /// Also evaluate the refined samples (None: unrefined figures only).
+    pub refine: Option<RefineConfig>,
 }
 
 impl Default for EvalParams {
@@ -47,6 +55,7 @@ impl Default for EvalParams {
             cloud: CloudMode::Full,
             validation: ValidationParams::default(),
             selection: SelectionParams::default(),
+            refine: None,
         }
     }
 }
@@ -71,6 +80,27 @@ pub struct ObjectEval {
     pub dataset_grasps: usize,
     /// Count per validation failure reason over the raw samples.
     pub fail_reasons: Vec<(String, usize)>,
+    /// The same figures for the refined samples (when refining).
+    pub refined: Option<Figures>,
+}
+
+/// The validation figures of one object's candidates (used for the refined ones).
+#[derive(Debug, Clone, Serialize, Default)]
+pub struct Figures {
+    pub raw_valid_rate: f64,
+    pub filtered_valid_rate: Option<f64>,
+    pub filtered_count: usize,
+    pub top1_valid: usize,
+    pub mean_penetration_mm: f64,
+    pub diversity_m: f64,
+    pub diversity_pos_m: f64,
+    pub diversity_rot_rad: f64,
+    pub coverage: f64,
+    pub fail_reasons: Vec<(String, usize)>,
+    /// Mean wall time of one refinement (ms, one thread).
+    pub refine_ms: f64,
+    /// Refinements timed.
+    pub refined_grasps: usize,
 }
 
 /// The aggregate (object-weighted means).
@@ -91,6 +121,30 @@ pub struct EvalReport {
     pub trials: usize,
     pub raw_grasps: usize,
     pub elapsed_s: f64,
+    /// The refined samples' figures (None without refinement), object-weighted as above.
+    pub refined_raw_valid_rate: Option<f64>,
+    pub refined_filtered_valid_rate: Option<f64>,
+    pub refined_top1_valid_rate: Option<f64>,
+    pub refined_mean_penetration_mm: Option<f64>,
+    pub refined_diversity: Option<f64>,
+    pub refined_diversity_pos_m: Option<f64>,
+    pub refined_diversity_rot_rad: Option<f64>,
+    pub refined_coverage: Option<f64>,
+    /// Mean wall time of one refinement over all refined grasps (ms, one thread).
+    pub refine_ms_per_grasp: Option<f64>,
+    /// The refinement settings used.
+    pub refine: Option<RefineConfig>,
+}
+
+#[derive(Default)]
+struct RefinedAcc {
+    valid: usize,
+    pen: (f64, usize),
+    /// (passed the filters, of those valid)
+    filt: (usize, usize),
+    reasons: std::collections::BTreeMap<String, usize>,
+    ms: f64,
+    count: usize,
 }
 
 fn object_frame(o: &crate::dataset::ObjectGrasps) -> Vec<Grasp<ObjectFrame>> {
@@ -133,6 +187,12 @@ pub fn evaluate(
             .map_err(|e| CvaeError::Other(format!("validator for {id}: {e}")))?;
         let reference = object_frame(o);
         ds_div += mean_pairwise(&reference).0;
+        let mut refiner = match &p.refine {
+            Some(rc) => Some(Refiner::new(model, rc, &p.validation)?),
+            None => None,
+        };
+        let mut rf = Figures::default();
+        let mut rf_acc = RefinedAcc::default();
         let mut raw_valid = 0usize;
         let (mut filt_n, mut filt_valid) = (0usize, 0usize);
         let (mut top1_valid, mut fell_back) = (0usize, 0usize);
@@ -181,7 +241,56 @@ pub fn evaluate(
             } else if let Some(c) = chosen {
                 top1_valid += validator.validate(&cands[c]).valid as usize;
             }
+            if let Some(refiner) = refiner.as_mut() {
+                let refined = refiner.refine_all(&cands);
+                rf_acc.ms += refined.iter().map(|r| r.ms).sum::<f64>();
+                rf_acc.count += refined.len();
+                let rc: Vec<Grasp<ObjectFrame>> = refined.iter().map(|r| r.grasp).collect();
+                let s = sel
+                    .select(&cloud, &rc, SelectionMode::Es, robot_dir)
+                    .map_err(|e| CvaeError::Other(format!("selection on {id}: {e}")))?;
+                if t == 0 {
+                    (rf.diversity_m, rf.diversity_pos_m, rf.diversity_rot_rad) = mean_pairwise(&rc);
+                    rf.coverage = coverage(&rc, &reference);
+                    for (i, g) in rc.iter().enumerate() {
+                        let r = validator.validate(g);
+                        rf_acc.valid += r.valid as usize;
+                        if r.penetration_mm.is_finite() {
+                            rf_acc.pen.0 += r.penetration_mm;
+                            rf_acc.pen.1 += 1;
+                        }
+                        *rf_acc
+                            .reasons
+                            .entry(r.fail_reason.name().to_string())
+                            .or_default() += 1;
+                        if s.candidates[i].passed {
+                            rf_acc.filt.0 += 1;
+                            rf_acc.filt.1 += r.valid as usize;
+                        }
+                        if Some(i) == s.chosen {
+                            rf.top1_valid += r.valid as usize;
+                        }
+                    }
+                } else if let Some(c) = s.chosen {
+                    rf.top1_valid += validator.validate(&rc[c]).valid as usize;
+                }
+            }
         }
+        let refined = refiner.is_some().then(|| {
+            rf.raw_valid_rate = rf_acc.valid as f64 / p.n as f64;
+            rf.filtered_count = rf_acc.filt.0;
+            rf.filtered_valid_rate =
+                (rf_acc.filt.0 > 0).then(|| rf_acc.filt.1 as f64 / rf_acc.filt.0 as f64);
+            rf.mean_penetration_mm = if rf_acc.pen.1 > 0 {
+                rf_acc.pen.0 / rf_acc.pen.1 as f64
+            } else {
+                f64::NAN
+            };
+            rf.fail_reasons = rf_acc.reasons.into_iter().collect();
+            rf.refine_ms = rf_acc.ms / rf_acc.count.max(1) as f64;
+            rf.refined_grasps = rf_acc.count;
+            rf
+        });
         out.push(ObjectEval {
             id: id.clone(),
             difficulty: o.difficulty.clone(),
@@ -202,6 +311,7 @@ pub fn evaluate(
             coverage: cov,
             dataset_grasps: reference.len(),
             fail_reasons: reasons.into_iter().collect(),
+            refined,
         });
         progress(k + 1, ids.len());
     }
@@ -218,7 +328,46 @@ pub fn evaluate(
         .map(|o| o.mean_penetration_mm)
         .filter(|v| v.is_finite())
         .collect();
+    let refined: Vec<&Figures> = out.iter().filter_map(|o| o.refined.as_ref()).collect();
+    let rmean = |f: &dyn Fn(&Figures) -> f64| {
+        (!refined.is_empty()).then(|| refined.iter().map(|r| f(r)).sum::<f64>() / m)
+    };
+    let (rfv, rfc) = refined.iter().fold((0usize, 0usize), |a, r| {
+        let v = r
+            .filtered_valid_rate
+            .map(|x| (x * r.filtered_count as f64).round() as usize);
+        (a.0 + v.unwrap_or(0), a.1 + r.filtered_count)
+    });
+    let rpens: Vec<f64> = refined
+        .iter()
+        .map(|r| r.mean_penetration_mm)
+        .filter(|v| v.is_finite())
+        .collect();
+    let rcount: usize = refined.iter().map(|r| r.refined_grasps).sum();
     Ok(EvalReport {
+        refined_raw_valid_rate: rmean(&|r| r.raw_valid_rate),
+        refined_filtered_valid_rate: (!refined.is_empty()).then(|| {
+            if rfc > 0 {
+                rfv as f64 / rfc as f64
+            } else {
+                0.0
+            }
+        }),
+        refined_top1_valid_rate: rmean(&|r| r.top1_valid as f64 / p.trials as f64),
+        refined_mean_penetration_mm: (!refined.is_empty())
+            .then(|| rpens.iter().sum::<f64>() / rpens.len().max(1) as f64),
+        refined_diversity: rmean(&|r| r.diversity_m),
+        refined_diversity_pos_m: rmean(&|r| r.diversity_pos_m),
+        refined_diversity_rot_rad: rmean(&|r| r.diversity_rot_rad),
+        refined_coverage: rmean(&|r| r.coverage),
+        refine_ms_per_grasp: (rcount > 0).then(|| {
+            refined
+                .iter()
+                .map(|r| r.refine_ms * r.refined_grasps as f64)
+                .sum::<f64>()
+                / rcount as f64
+        }),
+        refine: p.refine.clone(),
         raw_valid_rate: mean(&|o| o.raw_valid_rate),
         filtered_valid_rate: if fc > 0 { fv as f64 / fc as f64 } else { 0.0 },
         top1_valid_rate: mean(&|o| o.top1_valid as f64 / o.top1_trials as f64),
@@ -284,6 +433,62 @@ impl EvalReport {
                 o.diversity_m,
                 100.0 * o.coverage
             ));
+        }
+        if let (Some(raw), Some(top1), Some(pen), Some(div)) = (
+            self.refined_raw_valid_rate,
+            self.refined_top1_valid_rate,
+            self.refined_mean_penetration_mm,
+            self.refined_diversity,
+        ) {
+            s.push_str(&format!(
+                "\n## Refined samples (test-time refinement against the object, refine.rs)\n\n\
+                 The same samples refined (resolve, {} optimiser iterations, close, resolve), then \
+                 the same filters, ES selection and validation; {:.1} ms per refinement (one thread).\n\n\
+                 | metric | unrefined | refined |\n|---|---|---|\n\
+                 | raw samples valid | {:.1} % | {:.1} % |\n\
+                 | valid among filter-passing samples | {:.1} % | {:.1} % |\n\
+                 | ES top-1 valid | {:.1} % | {:.1} % |\n\
+                 | mean penetration | {:.2} mm | {:.2} mm |\n\
+                 | diversity | {:.3} m | {:.3} m |\n\
+                 | coverage | {:.1} % | {:.1} % |\n\n\
+                 | object | refined raw valid | filtered valid (n) | top-1 valid | penetration mm | failure reasons |\n\
+                 |---|---|---|---|---|---|\n",
+                self.refine.as_ref().map_or(0, |r| r.optimizer_iterations),
+                self.refine_ms_per_grasp.unwrap_or(f64::NAN),
+                100.0 * self.raw_valid_rate,
+                100.0 * raw,
+                100.0 * self.filtered_valid_rate,
+                100.0 * self.refined_filtered_valid_rate.unwrap_or(0.0),
+                100.0 * self.top1_valid_rate,
+                100.0 * top1,
+                self.mean_penetration_mm,
+                pen,
+                self.diversity,
+                div,
+                100.0 * self.coverage,
+                100.0 * self.refined_coverage.unwrap_or(0.0),
+            ));
+            for o in &self.objects {
+                let Some(r) = &o.refined else { continue };
+                let reasons: Vec<String> = r
+                    .fail_reasons
+                    .iter()
+                    .map(|(k, v)| format!("{k} {v}"))
+                    .collect();
+                s.push_str(&format!(
+                    "| {} | {:.1} % | {} ({}) | {}/{} | {:.2} | {} |\n",
+                    o.id,
+                    100.0 * r.raw_valid_rate,
+                    r.filtered_valid_rate
+                        .map(|x| format!("{:.1} %", 100.0 * x))
+                        .unwrap_or_else(|| "–".into()),
+                    r.filtered_count,
+                    r.top1_valid,
+                    o.top1_trials,
+                    r.mean_penetration_mm,
+                    reasons.join(", ")
+                ));
+            }
         }
         s
     }

@@ -6,13 +6,20 @@
 //! - `cvae sample --ckpt CKPT --points pc.npy -n 150 --out cands.npz --json` → the
 //!   `fastgrasp select` candidate file (cloud frame, Euler `rot` and `rot6d`);
 //! - `cvae eval --ckpt CKPT --json` → `raw_valid_rate`, `top1_valid_rate`,
-//!   `mean_penetration_mm`, `diversity`, ... (docs/cvae.md).
+//!   `mean_penetration_mm`, `diversity`, ... (docs/cvae.md); with `--refine` also
+//!   `refined_raw_valid_rate`, `refined_top1_valid_rate`, `refined_mean_penetration_mm`,
+//!   `refine_ms_per_grasp`, ... of the samples refined against the object;
+//! - `cvae sample --refine --object ID` refines the candidates against a library object whose
+//!   frame the cloud is in.
 
 use super::Output;
 use anyhow::{Context, bail};
 use fastgrasp_cvae::eval::{EvalParams, evaluate};
-use fastgrasp_cvae::{CloudMode, CvaeConfig, CvaeSampler, GraspDataset, TrainOptions, train};
+use fastgrasp_cvae::{
+    CloudMode, CvaeConfig, CvaeSampler, GraspDataset, Refiner, TrainOptions, train,
+};
 use fastgrasp_grasp::{ObjectFrame, read_points, write_candidates};
+use fastgrasp_synth::ValidationParams;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -75,6 +82,18 @@ pub enum CvaeCommand {
         /// Raw decoder output: skip the standoff correction (`sampling.standoff_correction`).
         #[arg(long)]
         no_standoff_correction: bool,
+        /// Refine the candidates against the object (`[refine]`, docs/cvae.md); needs --object.
+        #[arg(long)]
+        refine: bool,
+        /// Library object id whose frame the cloud is in (the refinement's geometry).
+        #[arg(long)]
+        object: Option<String>,
+        /// Seed of the object library --object comes from.
+        #[arg(long, default_value_t = 0)]
+        library_seed: u64,
+        /// Override `refine.optimizer_iterations`.
+        #[arg(long)]
+        refine_iterations: Option<usize>,
         /// Replace an existing --out file.
         #[arg(long)]
         force: bool,
@@ -114,6 +133,12 @@ pub enum CvaeCommand {
         /// Override `sampling.standoff_offset_m` (m).
         #[arg(long)]
         standoff_offset_m: Option<f64>,
+        /// Also refine the samples against the object and report both figures (`[refine]`).
+        #[arg(long)]
+        refine: bool,
+        /// Override `refine.optimizer_iterations`.
+        #[arg(long)]
+        refine_iterations: Option<usize>,
         /// Write the Markdown report here (refuses to replace a file without --force).
         #[arg(long)]
         report: Option<PathBuf>,
@@ -122,6 +147,15 @@ pub enum CvaeCommand {
         #[arg(long)]
         json: bool,
     },
+}
+
+/// The library object `id` (default library of `seed`).
+fn library_object(id: &str, seed: u64) -> anyhow::Result<fastgrasp_core::ObjectModel> {
+    let models =
+        fastgrasp_objects::default_set(seed).map_err(|e| anyhow::anyhow!("object library: {e}"))?;
+    models.into_iter().find(|m| m.id == id).with_context(|| {
+        format!("--object {id}: not in the object library of --library-seed {seed}")
+    })
 }
 
 fn refuse_existing(path: &std::path::Path, force: bool, flag: &str) -> anyhow::Result<()> {
@@ -209,6 +243,10 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             out,
             seed,
             no_standoff_correction,
+            refine,
+            object,
+            library_seed,
+            refine_iterations,
             force,
             json,
         } => {
@@ -217,14 +255,34 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             if no_standoff_correction {
                 sampler.set_standoff_correction(false);
             }
+            let mut rcfg = sampler.config().refine.clone();
+            rcfg.enabled |= refine;
+            if let Some(k) = refine_iterations {
+                rcfg.optimizer_iterations = k;
+            }
+            let model = match (&object, rcfg.enabled) {
+                (Some(id), true) => Some(library_object(id, library_seed)?),
+                (None, true) => bail!(
+                    "--refine needs the object the cloud shows: --object ID (a library id, cloud in its frame)"
+                ),
+                (Some(_), false) => bail!("--object is only used with --refine"),
+                (None, false) => None,
+            };
             let cloud = read_points(&points).with_context(|| "--points".to_string())?;
             let t = Instant::now();
-            let grasps = sampler
+            let mut grasps = sampler
                 .sample::<ObjectFrame>(&cloud, n, seed)
                 .map_err(|e| {
                     anyhow::anyhow!("{e}").context(format!("--points {}, -n {n}", points.display()))
                 })?;
             let ms = t.elapsed().as_secs_f64() * 1e3;
+            let mut refine_ms = None;
+            if let Some(model) = &model {
+                let t = Instant::now();
+                let mut r = Refiner::new(model, &rcfg, &ValidationParams::default())?;
+                grasps = r.refine_all(&grasps).into_iter().map(|r| r.grasp).collect();
+                refine_ms = Some(t.elapsed().as_secs_f64() * 1e3);
+            }
             let tmp = out.with_extension("tmp.npz");
             write_candidates(&tmp, &grasps).with_context(|| "--out".to_string())?;
             std::fs::rename(&tmp, &out).with_context(|| format!("--out {}", out.display()))?;
@@ -239,11 +297,16 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
                 "points_in": cloud.len(), "points_used": sampler.points_per_cloud(),
                 "seed": seed, "sample_ms": ms, "first": first,
                 "standoff_correction": sampler.standoff_correction(),
+                "refined": model.is_some(), "refine_ms": refine_ms,
+                "object": object,
             });
             let human = format!(
-                "{} candidates in {:.2} ms -> {} (fastgrasp select --points {} --candidates {})",
+                "{} candidates in {:.2} ms{} -> {} (fastgrasp select --points {} --candidates {})",
                 grasps.len(),
                 ms,
+                refine_ms
+                    .map(|r| format!(", refined in {r:.0} ms"))
+                    .unwrap_or_default(),
                 out.display(),
                 points.display(),
                 out.display()
@@ -262,6 +325,8 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             library_seed,
             no_standoff_correction,
             standoff_offset_m,
+            refine,
+            refine_iterations,
             report,
             force,
             json,
@@ -305,11 +370,17 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             let models = fastgrasp_objects::default_set(library_seed)
                 .map_err(|e| anyhow::anyhow!("object library: {e}"))?;
             let pb = super::progress(ids.len() as u64, "objects");
+            let mut rcfg = sampler.config().refine.clone();
+            rcfg.enabled |= refine;
+            if let Some(k) = refine_iterations {
+                rcfg.optimizer_iterations = k;
+            }
             let p = EvalParams {
                 n,
                 trials,
                 seed,
                 cloud,
+                refine: rcfg.enabled.then_some(rcfg),
                 ..Default::default()
             };
             let r = evaluate(&sampler, &ds, &ids, &models, &p, |k, _| {
@@ -353,6 +424,10 @@ mod tests {
                 out: out.into(),
                 seed: 0,
                 no_standoff_correction: false,
+                refine: false,
+                object: None,
+                library_seed: 0,
+                refine_iterations: None,
                 force: false,
                 json: true,
             },
@@ -413,5 +488,13 @@ mod tests {
         .err()
         .unwrap();
         assert!(format!("{e:#}").contains("--points"), "{e:#}");
+        // Refinement needs the object the cloud shows.
+        let mut a = sample_args(&run_dir, &pc, &tmp.path().join("r.npz"));
+        let CvaeCommand::Sample { refine, .. } = &mut a.command else {
+            unreachable!()
+        };
+        *refine = true;
+        let e = run(a).err().unwrap();
+        assert!(format!("{e:#}").contains("--object"), "{e:#}");
     }
 }
