@@ -97,6 +97,10 @@ pub struct Figures {
     pub diversity_rot_rad: f64,
     pub coverage: f64,
     pub fail_reasons: Vec<(String, usize)>,
+    /// Trials whose selection fell back (no candidate passed the filters).
+    pub fell_back: usize,
+    /// Validation outcome of each trial's ES top-1 (reason name → count).
+    pub top1_reasons: Vec<(String, usize)>,
     /// Mean wall time of one refinement (ms, one thread).
     pub refine_ms: f64,
     /// Refinements timed.
@@ -143,6 +147,7 @@ struct RefinedAcc {
     /// (passed the filters, of those valid)
     filt: (usize, usize),
     reasons: std::collections::BTreeMap<String, usize>,
+    top1: std::collections::BTreeMap<String, usize>,
     ms: f64,
     count: usize,
 }
@@ -249,6 +254,7 @@ pub fn evaluate(
                 let s = sel
                     .select(&cloud, &rc, SelectionMode::Es, robot_dir)
                     .map_err(|e| CvaeError::Other(format!("selection on {id}: {e}")))?;
+                rf.fell_back += s.fell_back as usize;
                 if t == 0 {
                     (rf.diversity_m, rf.diversity_pos_m, rf.diversity_rot_rad) = mean_pairwise(&rc);
                     rf.coverage = coverage(&rc, &reference);
@@ -269,10 +275,19 @@ pub fn evaluate(
                         }
                         if Some(i) == s.chosen {
                             rf.top1_valid += r.valid as usize;
+                            *rf_acc
+                                .top1
+                                .entry(r.fail_reason.name().to_string())
+                                .or_default() += 1;
                         }
                     }
                 } else if let Some(c) = s.chosen {
-                    rf.top1_valid += validator.validate(&rc[c]).valid as usize;
+                    let r = validator.validate(&rc[c]);
+                    rf.top1_valid += r.valid as usize;
+                    *rf_acc
+                        .top1
+                        .entry(r.fail_reason.name().to_string())
+                        .or_default() += 1;
                 }
             }
         }
@@ -287,6 +302,7 @@ pub fn evaluate(
                 f64::NAN
             };
             rf.fail_reasons = rf_acc.reasons.into_iter().collect();
+            rf.top1_reasons = rf_acc.top1.into_iter().collect();
             rf.refine_ms = rf_acc.ms / rf_acc.count.max(1) as f64;
             rf.refined_grasps = rf_acc.count;
             rf
@@ -451,8 +467,8 @@ impl EvalReport {
                  | mean penetration | {:.2} mm | {:.2} mm |\n\
                  | diversity | {:.3} m | {:.3} m |\n\
                  | coverage | {:.1} % | {:.1} % |\n\n\
-                 | object | refined raw valid | filtered valid (n) | top-1 valid | penetration mm | failure reasons |\n\
-                 |---|---|---|---|---|---|\n",
+                 | object | refined raw valid | filtered valid (n) | top-1 valid (fell back) | top-1 outcomes | penetration mm | failure reasons |\n\
+                 |---|---|---|---|---|---|---|\n",
                 self.refine.as_ref().map_or(0, |r| r.optimizer_iterations),
                 self.refine_ms_per_grasp.unwrap_or(f64::NAN),
                 100.0 * self.raw_valid_rate,
@@ -475,8 +491,13 @@ impl EvalReport {
                     .iter()
                     .map(|(k, v)| format!("{k} {v}"))
                     .collect();
+                let top1: Vec<String> = r
+                    .top1_reasons
+                    .iter()
+                    .map(|(k, v)| format!("{k} {v}"))
+                    .collect();
                 s.push_str(&format!(
-                    "| {} | {:.1} % | {} ({}) | {}/{} | {:.2} | {} |\n",
+                    "| {} | {:.1} % | {} ({}) | {}/{} ({}) | {} | {:.2} | {} |\n",
                     o.id,
                     100.0 * r.raw_valid_rate,
                     r.filtered_valid_rate
@@ -485,6 +506,8 @@ impl EvalReport {
                     r.filtered_count,
                     r.top1_valid,
                     o.top1_trials,
+                    r.fell_back,
+                    top1.join(", "),
                     r.mean_penetration_mm,
                     reasons.join(", ")
                 ));
