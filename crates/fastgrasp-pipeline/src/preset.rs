@@ -139,7 +139,7 @@ pub fn evaluation_env(mut env: EnvConfig) -> EnvConfig {
 }
 
 /// FastGrasp's warm start (docs/decisions.md "warm start"): 1 500 Burgess episodes spread
-/// over the five curriculum levels, the collision-free ones cloned (≈ 45 % of them, ≈ 60 k
+/// over the five curriculum levels, the collision-free ones cloned (≈ 47 % of them, ≈ 77 k
 /// transitions), 30 epochs, then PPO from σ = 0.3.
 pub fn fastgrasp_warm_start() -> crate::warm_start::WarmStartConfig {
     crate::warm_start::WarmStartConfig {
