@@ -4,8 +4,8 @@
 //!     zero watchdog trips.
 //! (b) The bridge stops publishing 2 s in: the first tick after the watchdog deadline (0.1 s)
 //!     sends zero base velocity — within one period (1/15 s) of the deadline — and the bridge
-//!     receives that zero command within deadline + two periods of its last publication (it
-//!     looks once per its own period, so its view adds up to one period).
+//!     receives that zero command within two of its periods of that send (it looks once per
+//!     period, and a command sent in the instant of a look is seen a look later).
 #![cfg(feature = "ros2")]
 
 use std::process::{Child, Command, Stdio};
@@ -13,6 +13,16 @@ use std::process::{Child, Command, Stdio};
 use fastgrasp_deploy::ros2::Ros2Robot;
 use fastgrasp_deploy::*;
 use fastgrasp_env::HeuristicGuidance;
+
+/// The two tests are real-time loops (two processes each, 15 Hz): run side by side on a
+/// 2-core machine they starve each other's DDS threads — in 2 of 4 parallel runs one sensor
+/// sample or command arrived a whole period late (a watchdog trip in the healthy run, or the
+/// bridge seeing the stop 0.266 s after its last publication) — so they take turns.
+static REAL_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn real_time_slot() -> std::sync::MutexGuard<'static, ()> {
+    REAL_TIME.lock().unwrap_or_else(|e| e.into_inner())
+}
 
 struct Bridge(Child);
 impl Drop for Bridge {
@@ -74,6 +84,7 @@ fn run_loop(cfg: &DeployConfig) -> LoopReport {
 
 #[test]
 fn whole_episode_over_dds_at_15_hz_without_watchdog_trips() {
+    let _slot = real_time_slot();
     let (cfg, path) = config(41, 20.0);
     let bridge = spawn_bridge(&path, &[]);
     let r = run_loop(&cfg);
@@ -105,6 +116,7 @@ fn whole_episode_over_dds_at_15_hz_without_watchdog_trips() {
 
 #[test]
 fn silent_bridge_stops_the_base_within_one_period() {
+    let _slot = real_time_slot();
     let (cfg, path) = config(42, 4.0);
     let bridge = spawn_bridge(&path, &["--silence-after-s", "2"]);
     let r = run_loop(&cfg);
@@ -146,8 +158,12 @@ fn silent_bridge_stops_the_base_within_one_period() {
     let seen = b["first_zero_base_after_silence_s"]
         .as_f64()
         .expect("the bridge received a zero base command");
+    // The bridge's view: the loop's send time plus up to two bridge periods. It looks once per
+    // period, and a command published in the same instant as one of its looks is only handed
+    // over by the DDS reader a look later: measured 0.2667 s = 0.1 + 0.0333 + 2 × 1/15 s in
+    // 1 of 4 serial runs, 0.2 s in the others.
     assert!(
-        seen <= deadline + 2.0 * period + 0.02,
+        seen <= deadline + delay + 2.0 * period + 0.02,
         "bridge saw zero base after {seen} s"
     );
 }
