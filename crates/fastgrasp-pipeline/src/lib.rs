@@ -9,6 +9,7 @@ pub mod cvae_sampler;
 pub mod pipeline;
 pub mod policy_controller;
 pub mod preset;
+pub mod refine;
 pub mod sampler;
 pub mod train;
 pub mod warm_start;

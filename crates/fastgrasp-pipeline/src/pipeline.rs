@@ -19,6 +19,7 @@ use nalgebra::Vector3;
 use rand::RngExt;
 
 use crate::cloud::{self, CloudConfig, CloudKind};
+use crate::refine::{GuidanceRefineConfig, GuidanceRefiner, ObjectPose, top_k_indices};
 use crate::sampler::{CandidateSampler, SampleRequest};
 
 /// Parameters of the pipeline (the `[pipeline]` table of a training preset, minus the source).
@@ -37,6 +38,9 @@ pub struct SelectionConfig {
     pub seed: u64,
     /// The collision filter (§IV-C "collision detection filtering").
     pub collision: CollisionConfig,
+    /// Test-time refinement of the best candidates against the object (off by default;
+    /// docs/decisions.md "guidance refinement").
+    pub refine: GuidanceRefineConfig,
 }
 
 impl Default for SelectionConfig {
@@ -48,6 +52,7 @@ impl Default for SelectionConfig {
             cloud_params: CloudConfig::default(),
             seed: 0,
             collision: CollisionConfig::default(),
+            refine: GuidanceRefineConfig::default(),
         }
     }
 }
@@ -101,7 +106,7 @@ impl SelectionConfig {
         if !self.collision.clearance_m.is_finite() {
             return Err("pipeline.select.collision.clearance_m must be finite (m)".into());
         }
-        Ok(())
+        self.refine.validate()
     }
 }
 
@@ -117,6 +122,14 @@ pub struct PipelineStats {
     pub errors: u64,
     /// Mean number of candidates that passed both filters (over served episodes).
     pub mean_passed: f64,
+    /// Episodes whose guidance was refined (`[pipeline.select.refine]`).
+    pub refined: u64,
+    /// Mean deepest hand–object contact of the chosen guidance before / after its refinement
+    /// (mm, over refined episodes; 0 without refinement).
+    pub refined_depth_before_mm: f64,
+    pub refined_depth_after_mm: f64,
+    /// Mean refinement wall time per refined episode (ms).
+    pub refine_ms: f64,
 }
 
 /// An object's dense object-frame surface sample (m) and its surface area (m²).
@@ -133,6 +146,9 @@ pub struct GraspPipeline {
     fell_back: AtomicU64,
     errors: AtomicU64,
     passed_sum: AtomicU64,
+    refiner: Option<GuidanceRefiner>,
+    /// Refined episodes, Σ depth before (µm), Σ depth after (µm), Σ wall time (µs).
+    refine_sums: [AtomicU64; 4],
     deploy_episode: AtomicU64,
     last_error: Mutex<Option<String>>,
     name: String,
@@ -172,7 +188,18 @@ impl GraspPipeline {
                     .map_err(|e| format!("grasp selector: {e}"))
             })
             .collect::<Result<Vec<_>, _>>()?;
-        let name = format!("{}+{}/{}", sampler.name(), mode.name(), cfg.cloud.name());
+        let refiner = if cfg.refine.enabled {
+            Some(GuidanceRefiner::new(cfg.refine.clone())?)
+        } else {
+            None
+        };
+        let name = format!(
+            "{}+{}/{}{}",
+            sampler.name(),
+            mode.name(),
+            cfg.cloud.name(),
+            if refiner.is_some() { "+refine" } else { "" }
+        );
         Ok(GraspPipeline {
             cfg,
             mode,
@@ -183,6 +210,8 @@ impl GraspPipeline {
             fell_back: AtomicU64::new(0),
             errors: AtomicU64::new(0),
             passed_sum: AtomicU64::new(0),
+            refiner,
+            refine_sums: Default::default(),
             deploy_episode: AtomicU64::new(0),
             last_error: Mutex::new(None),
             name,
@@ -197,6 +226,14 @@ impl GraspPipeline {
     /// Counters so far.
     pub fn stats(&self) -> PipelineStats {
         let episodes = self.episodes.load(Ordering::Relaxed);
+        let n_ref = self.refine_sums[0].load(Ordering::Relaxed);
+        let per_ref = |i: usize| {
+            if n_ref > 0 {
+                self.refine_sums[i].load(Ordering::Relaxed) as f64 / n_ref as f64
+            } else {
+                0.0
+            }
+        };
         PipelineStats {
             episodes,
             fell_back: self.fell_back.load(Ordering::Relaxed),
@@ -206,6 +243,10 @@ impl GraspPipeline {
             } else {
                 0.0
             },
+            refined: n_ref,
+            refined_depth_before_mm: per_ref(1) * 1e-3,
+            refined_depth_after_mm: per_ref(2) * 1e-3,
+            refine_ms: per_ref(3) * 1e-3,
         }
     }
 
@@ -236,13 +277,17 @@ impl GraspPipeline {
     }
 
     /// Candidates and the chosen guidance for a cloud (world frame), `slot` picking the
-    /// selector. Returns the guidance, the candidates and the chosen index.
+    /// selector. Returns the guidance, the candidates and the chosen index. With
+    /// `[pipeline.select.refine]` enabled and the object's pose given, the guidance is the
+    /// refined choice among the refined `top_k` best candidates (the returned candidates stay
+    /// unrefined; the index is that of the candidate whose refinement was chosen).
     pub fn select_for_cloud(
         &self,
         slot: usize,
         cloud_world: &[[f64; 3]],
         toward_robot: [f64; 3],
         seed: u64,
+        object: Option<ObjectPose<'_>>,
     ) -> Result<(Guidance, Vec<Grasp<WorldFrame>>, usize), String> {
         check_cloud(cloud_world)?;
         let cands = self.sampler.sample(&SampleRequest {
@@ -254,9 +299,12 @@ impl GraspPipeline {
             return Err(format!("{} returned no candidates", self.sampler.name()));
         }
         let robot_dir = Vector3::from(toward_robot);
-        let (chosen, passed, fell_back) = if self.mode == SelectionMode::Random {
+        let mut ranked = Vec::new();
+        let (mut chosen, passed, fell_back) = if self.mode == SelectionMode::Random {
             let mut rng = seeded_rng(seed, SeedStream::Policy, 1);
-            (rng.random_range(0..cands.len()), 0, false)
+            let c = rng.random_range(0..cands.len());
+            ranked.push(c);
+            (c, 0, false)
         } else {
             let mut sel = self.selectors[slot % self.selectors.len()]
                 .lock()
@@ -267,19 +315,68 @@ impl GraspPipeline {
             let c = s
                 .chosen
                 .ok_or_else(|| "no candidate could be scored".to_string())?;
+            if let Some(r) = &self.refiner {
+                let passed: Vec<bool> = s.candidates.iter().map(|c| c.passed).collect();
+                let scores: Vec<Option<f64>> = s.candidates.iter().map(|c| c.score).collect();
+                ranked = top_k_indices(c, &passed, &scores, r.config().top_k);
+            }
             (c, s.n_passed, s.fell_back)
         };
         self.passed_sum.fetch_add(passed as u64, Ordering::Relaxed);
         if fell_back {
             self.fell_back.fetch_add(1, Ordering::Relaxed);
         }
-        let g = &cands[chosen];
+        let mut g = cands[chosen];
+        if let (Some(r), Some(pose)) = (&self.refiner, object) {
+            let top: Vec<Grasp<WorldFrame>> = ranked.iter().map(|&i| cands[i]).collect();
+            let refined = r.refine(&pose, &top)?;
+            let mut pick = 0;
+            if top.len() > 1 {
+                let mut sel = self.selectors[slot % self.selectors.len()]
+                    .lock()
+                    .map_err(|e| format!("selector lock: {e}"))?;
+                let s = sel
+                    .select(cloud_world, &refined.grasps, self.mode, robot_dir)
+                    .map_err(|e| format!("grasp selection (refined): {e}"))?;
+                pick = s.chosen.unwrap_or(0);
+            }
+            chosen = ranked[pick];
+            g = refined.grasps[pick];
+            let um = |m: f64| (m.max(0.0) * 1e6).round() as u64;
+            self.refine_sums[0].fetch_add(1, Ordering::Relaxed);
+            self.refine_sums[1].fetch_add(um(refined.depth_before_m[pick]), Ordering::Relaxed);
+            self.refine_sums[2].fetch_add(um(refined.depth_after_m[pick]), Ordering::Relaxed);
+            self.refine_sums[3].fetch_add((refined.ms * 1e3).round() as u64, Ordering::Relaxed);
+        }
+        let g = &g;
         let guidance = Guidance {
             pos: [g.pos.x, g.pos.y, g.pos.z],
             rot: g.rot,
             qpos: g.qpos,
         };
         Ok((guidance, cands, chosen))
+    }
+
+    /// [`Self::select_for_cloud`] for the episode `req` (its env slot, robot direction and, for
+    /// the refinement, its object and pose) on the episode cloud `cloud_world`.
+    pub fn select_for_episode(
+        &self,
+        req: &GuidanceRequest<'_>,
+        cloud_world: &[[f64; 3]],
+        seed: u64,
+    ) -> Result<(Guidance, Vec<Grasp<WorldFrame>>, usize), String> {
+        let pose = ObjectPose {
+            object: req.object,
+            pos: req.object_pos,
+            rot: &req.object_rot,
+        };
+        self.select_for_cloud(
+            req.env_index,
+            cloud_world,
+            req.toward_robot,
+            seed,
+            Some(pose),
+        )
     }
 
     /// The episode cloud of a guidance request (world frame).
@@ -319,7 +416,7 @@ impl GuidanceProvider for GraspPipeline {
         let seed = episode_seed(self.cfg.seed, req.env_index, req.episode);
         let r = self
             .cloud_for(req, seed)
-            .and_then(|c| self.select_for_cloud(req.env_index, &c, req.toward_robot, seed));
+            .and_then(|c| self.select_for_episode(req, &c, seed));
         match r {
             Ok((g, _, _)) => g,
             Err(e) => {
@@ -342,7 +439,7 @@ impl CloudGuidance for GraspPipeline {
         self.episodes.fetch_add(1, Ordering::Relaxed);
         let ep = self.deploy_episode.fetch_add(1, Ordering::Relaxed) + 1;
         let seed = episode_seed(self.cfg.seed, 0, ep);
-        self.select_for_cloud(0, cloud_world, toward_robot, seed)
+        self.select_for_cloud(0, cloud_world, toward_robot, seed, None)
             .map(|r| r.0)
     }
 }

@@ -6,9 +6,12 @@ use std::sync::Arc;
 
 use fastgrasp_core::{VecEnv, euler_from_matrix, matrix_from_euler};
 use fastgrasp_env::guidance::heuristic_at;
-use fastgrasp_env::{EnvConfig, GuidanceProvider, ModelBank, VecFastGrasp};
+use fastgrasp_env::{
+    CloudGuidance, EnvConfig, GuidanceProvider, GuidanceRequest, ModelBank, VecFastGrasp,
+};
 use fastgrasp_grasp::{Grasp, WorldFrame};
 use fastgrasp_pipeline::pipeline::SelectionConfig;
+use fastgrasp_pipeline::refine::GuidanceRefineConfig;
 use fastgrasp_pipeline::{CandidateSampler, GraspPipeline, SampleRequest};
 use nalgebra::{Rotation3, Vector3};
 
@@ -82,7 +85,7 @@ fn cube_cloud() -> Vec<[f64; 3]> {
 fn es_selection_chooses_a_forward_grasp() {
     let p = pipeline("es");
     let (g, cands, chosen) = p
-        .select_for_cloud(0, &cube_cloud(), [0.0, -1.0, 0.0], 7)
+        .select_for_cloud(0, &cube_cloud(), [0.0, -1.0, 0.0], 7, None)
         .unwrap();
     assert_eq!(cands.len(), 20);
     assert_eq!(chosen % 2, 0, "a rear grasp (row {chosen}) was chosen");
@@ -104,7 +107,7 @@ fn random_selection_is_seeded() {
     let p = pipeline("random");
     let cloud = cube_cloud();
     let pick = |s| {
-        p.select_for_cloud(0, &cloud, [0.0, -1.0, 0.0], s)
+        p.select_for_cloud(0, &cloud, [0.0, -1.0, 0.0], s, None)
             .unwrap()
             .2
     };
@@ -120,10 +123,12 @@ fn random_selection_is_seeded() {
 #[test]
 fn empty_or_nan_clouds_are_errors_not_panics() {
     let p = pipeline("es");
-    let e = p.select_for_cloud(0, &[], [0.0, -1.0, 0.0], 0).unwrap_err();
+    let e = p
+        .select_for_cloud(0, &[], [0.0, -1.0, 0.0], 0, None)
+        .unwrap_err();
     assert!(e.contains("empty"), "{e}");
     let e = p
-        .select_for_cloud(0, &[[f64::NAN, 0.0, 0.0]], [0.0, -1.0, 0.0], 0)
+        .select_for_cloud(0, &[[f64::NAN, 0.0, 0.0]], [0.0, -1.0, 0.0], 0, None)
         .unwrap_err();
     assert!(e.contains("not finite"), "{e}");
 }
@@ -165,4 +170,115 @@ fn pipeline_guided_envs_are_identical_with_one_and_two_threads() {
             "{g:?}"
         );
     }
+}
+
+/// The heuristic side grasp pushed `depth` metres into the object along the approach (+y):
+/// every candidate penetrates it.
+struct PenetratingSampler {
+    depth: f64,
+}
+
+impl CandidateSampler for PenetratingSampler {
+    fn name(&self) -> String {
+        "penetrating".into()
+    }
+    fn sample(&self, req: &SampleRequest<'_>) -> Result<Vec<Grasp<WorldFrame>>, String> {
+        let c = req.cloud_world;
+        let n = c.len() as f64;
+        let centre = [0, 1, 2].map(|k| c.iter().map(|p| p[k]).sum::<f64>() / n);
+        let base = heuristic_at(centre, [0.05, 0.05, 0.05], [0.0, -1.0, 0.0]);
+        Ok((0..req.n)
+            .map(|i| {
+                let pos =
+                    Vector3::from(base.pos) + Vector3::new(0.0, self.depth, 0.002 * (i % 3) as f64);
+                Grasp::new(pos, base.rot, [0.2; 16])
+            })
+            .collect())
+    }
+}
+
+fn request<'a>(object: &'a fastgrasp_core::ObjectModel) -> GuidanceRequest<'a> {
+    GuidanceRequest {
+        env_index: 0,
+        object,
+        object_pos: [2.2, 0.6, 0.75],
+        object_rot: nalgebra::Matrix3::identity(),
+        toward_robot: [0.0, -1.0, 0.0],
+        camera_pos: [2.2, 0.2, 1.0],
+        camera_xmat: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+        episode: 1,
+    }
+}
+
+/// `[pipeline.select.refine]`: a guidance 3 cm inside a 5 cm cube (deepest hand–cube contact
+/// ≥ 5 mm) comes out refined to ≤ 3 mm, a third of its depth or less, deterministically; the
+/// deployment path (cloud only, no mesh) is not refined.
+#[test]
+fn refinement_takes_a_penetrating_guidance_out_of_the_object() {
+    let objects = fastgrasp_sim::primitives::default_primitives();
+    let cube = &objects[0];
+    let make = |enabled: bool| {
+        GraspPipeline::new(
+            SelectionConfig {
+                candidates: 6,
+                refine: GuidanceRefineConfig {
+                    enabled,
+                    ..Default::default()
+                },
+                ..Default::default()
+            },
+            Arc::new(PenetratingSampler { depth: 0.03 }),
+            1,
+        )
+        .unwrap()
+    };
+    let p = make(true);
+    let g1 = p.guidance(&request(cube));
+    let g2 = p.guidance(&request(cube));
+    assert_eq!(g1, g2, "refinement is deterministic");
+    let st = p.stats();
+    assert_eq!(st.refined, 2);
+    assert!(
+        st.refined_depth_before_mm >= 5.0,
+        "the scripted guidance should penetrate: {st:?}"
+    );
+    assert!(
+        st.refined_depth_after_mm <= 3.0
+            && st.refined_depth_after_mm <= st.refined_depth_before_mm / 3.0,
+        "refined depth {st:?}"
+    );
+    let raw = make(false).guidance(&request(cube));
+    assert_ne!(raw, g1, "the refined guidance moved");
+    let name = GuidanceProvider::name(&p);
+    assert!(name.ends_with("+refine"), "{name}");
+
+    let mut deploy = make(true);
+    let cloud = p.cloud_for(&request(cube), 0).unwrap();
+    deploy
+        .guidance_from_cloud(&cloud, [0.0, -1.0, 0.0])
+        .unwrap();
+    assert_eq!(
+        deploy.stats().refined,
+        0,
+        "no mesh in deployment: not refined"
+    );
+}
+
+#[test]
+fn bad_refine_settings_are_refused_by_key() {
+    let e = GraspPipeline::new(
+        SelectionConfig {
+            refine: GuidanceRefineConfig {
+                enabled: true,
+                top_k: 0,
+                ..Default::default()
+            },
+            ..Default::default()
+        },
+        Arc::new(ScriptedSampler),
+        1,
+    )
+    .err()
+    .unwrap();
+    assert!(e.contains("pipeline.select.refine.top_k"), "{e}");
 }

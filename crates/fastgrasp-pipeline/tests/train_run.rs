@@ -95,4 +95,11 @@ fn every_shipped_preset_loads_and_ablations_change_only_what_they_say() {
     assert!(!wo_obs.env.observation.tactile && main.env.observation.tactile);
     let partial = TrainPreset::load(&configs().join("train/ours-partial.toml")).unwrap();
     assert_ne!(partial.pipeline.select.cloud, main.pipeline.select.cloud);
+    // ours-refine differs from the main preset only by the guidance refinement.
+    let refine = TrainPreset::load(&configs().join("train/ours-refine.toml")).unwrap();
+    assert!(refine.pipeline.select.refine.enabled && !main.pipeline.select.refine.enabled);
+    let mut back = refine.clone();
+    back.pipeline.select.refine.enabled = false;
+    (back.name, back.description) = (main.name.clone(), main.description.clone());
+    assert_eq!(back, main, "ours-refine changes more than the refinement");
 }

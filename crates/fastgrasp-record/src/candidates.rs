@@ -97,7 +97,7 @@ pub fn episode_candidates(
         .cloud_for(req, seed)
         .map_err(|e| format!("object `{}`: episode cloud: {e}", req.object.id))?;
     let (chosen_guidance, cands, chosen) = pipeline
-        .select_for_cloud(req.env_index, &cloud, req.toward_robot, seed)
+        .select_for_episode(req, &cloud, seed)
         .map_err(|e| format!("object `{}`: candidates: {e}", req.object.id))?;
     Ok(EpisodeCandidates {
         source: GuidanceProvider::name(pipeline).to_string(),
