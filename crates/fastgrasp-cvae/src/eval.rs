@@ -105,6 +105,10 @@ pub struct Figures {
     pub refine_ms: f64,
     /// Refinements timed.
     pub refined_grasps: usize,
+    /// Trials whose *unrefined* ES choice, refined alone, passes validation: select first,
+    /// then refine the one chosen grasp — what the policy pipeline's
+    /// `[pipeline.select.refine] top_k = 1` does (one refinement per episode instead of n).
+    pub choice_refined_valid: usize,
 }
 
 /// The aggregate (object-weighted means).
@@ -134,6 +138,9 @@ pub struct EvalReport {
     pub refined_diversity_pos_m: Option<f64>,
     pub refined_diversity_rot_rad: Option<f64>,
     pub refined_coverage: Option<f64>,
+    /// Top-1 validity when the unrefined ES choice is refined alone (select, then refine
+    /// one grasp: the policy pipeline's procedure), object-weighted.
+    pub refined_choice_top1_valid_rate: Option<f64>,
     /// Mean wall time of one refinement over all refined grasps (ms, one thread).
     pub refine_ms_per_grasp: Option<f64>,
     /// The refinement settings used.
@@ -245,6 +252,10 @@ pub fn evaluate(
                 }
             } else if let Some(c) = chosen {
                 top1_valid += validator.validate(&cands[c]).valid as usize;
+            }
+            if let (Some(refiner), Some(c)) = (refiner.as_mut(), chosen) {
+                let one = refiner.refine(&cands[c]);
+                rf.choice_refined_valid += validator.validate(&one.grasp).valid as usize;
             }
             if let Some(refiner) = refiner.as_mut() {
                 let refined = refiner.refine_all(&cands);
@@ -370,6 +381,7 @@ pub fn evaluate(
             }
         }),
         refined_top1_valid_rate: rmean(&|r| r.top1_valid as f64 / p.trials as f64),
+        refined_choice_top1_valid_rate: rmean(&|r| r.choice_refined_valid as f64 / p.trials as f64),
         refined_mean_penetration_mm: (!refined.is_empty())
             .then(|| rpens.iter().sum::<f64>() / rpens.len().max(1) as f64),
         refined_diversity: rmean(&|r| r.diversity_m),
@@ -464,6 +476,7 @@ impl EvalReport {
                  | raw samples valid | {:.1} % | {:.1} % |\n\
                  | valid among filter-passing samples | {:.1} % | {:.1} % |\n\
                  | ES top-1 valid | {:.1} % | {:.1} % |\n\
+                 | ES choice refined alone (the policy pipeline's top_k = 1) | – | {:.1} % |\n\
                  | mean penetration | {:.2} mm | {:.2} mm |\n\
                  | diversity | {:.3} m | {:.3} m |\n\
                  | coverage | {:.1} % | {:.1} % |\n\n\
@@ -477,6 +490,7 @@ impl EvalReport {
                 100.0 * self.refined_filtered_valid_rate.unwrap_or(0.0),
                 100.0 * self.top1_valid_rate,
                 100.0 * top1,
+                100.0 * self.refined_choice_top1_valid_rate.unwrap_or(f64::NAN),
                 self.mean_penetration_mm,
                 pen,
                 self.diversity,

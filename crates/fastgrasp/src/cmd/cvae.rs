@@ -7,7 +7,8 @@
 //!   `fastgrasp select` candidate file (cloud frame, Euler `rot` and `rot6d`);
 //! - `cvae eval --ckpt CKPT --json` → `raw_valid_rate`, `top1_valid_rate`,
 //!   `mean_penetration_mm`, `diversity`, ... (docs/cvae.md); with `--refine` also
-//!   `refined_raw_valid_rate`, `refined_top1_valid_rate`, `refined_mean_penetration_mm`,
+//!   `refined_raw_valid_rate`, `refined_top1_valid_rate`, `refined_choice_top1_valid_rate`,
+//!   `refined_mean_penetration_mm`,
 //!   `refine_ms_per_grasp`, ... of the samples refined against the object;
 //! - `cvae sample --refine --object ID` refines the candidates against a library object whose
 //!   frame the cloud is in.
