@@ -131,6 +131,10 @@ pub struct EpisodeConfig {
     pub min_hold_contacts: u32,
     /// End the episode on success once the hold completes (else run to the time limit).
     pub end_on_success: bool,
+    /// A hand–table contact is an unintended collision that ends the episode (true, the
+    /// default), or is allowed like hand–object contact (false; arm–table and base contacts
+    /// still end it). docs/decisions.md "hand–table contact".
+    pub hand_table_terminates: bool,
 }
 
 impl Default for EpisodeConfig {
@@ -144,6 +148,7 @@ impl Default for EpisodeConfig {
             touch_threshold_n: 0.2,
             min_hold_contacts: 2,
             end_on_success: true,
+            hand_table_terminates: true,
         }
     }
 }

@@ -34,12 +34,21 @@ pub fn is_unintended(a: Part, b: Part) -> bool {
     }
 }
 
-/// Classify every active contact of `data` (geom pairs from `mjData.contact`).
-pub fn summarize(contacts: &[(usize, usize)], layout: &RobotLayout) -> ContactSummary {
+/// Classify every active contact of `data` (geom pairs from `mjData.contact`);
+/// `hand_table_terminates = false` lets the hand touch the table (`episode.hand_table_terminates`).
+pub fn summarize(
+    contacts: &[(usize, usize)],
+    layout: &RobotLayout,
+    hand_table_terminates: bool,
+) -> ContactSummary {
     let mut s = ContactSummary::default();
     for &(g1, g2) in contacts {
         let (a, b) = (layout.geom_part[g1], layout.geom_part[g2]);
-        if s.unintended.is_none() && is_unintended(a, b) {
+        let hand_table = matches!(
+            (a, b),
+            (Part::Hand, Part::Table) | (Part::Table, Part::Hand)
+        );
+        if s.unintended.is_none() && is_unintended(a, b) && (hand_table_terminates || !hand_table) {
             s.unintended = Some((a, b));
         }
         match (a, b) {

@@ -421,7 +421,11 @@ impl FastGraspEnv {
                 break 'outer;
             }
             Self::collect_contacts(data, &mut self.contacts_buf);
-            let cs: ContactSummary = summarize(&self.contacts_buf, layout);
+            let cs: ContactSummary = summarize(
+                &self.contacts_buf,
+                layout,
+                cfg.episode.hand_table_terminates,
+            );
             if let Some((p1, p2)) = cs.unintended {
                 self.last_detail = format!("{}-{}", part_name(p1), part_name(p2));
                 end = Some(EndReason::Collision);

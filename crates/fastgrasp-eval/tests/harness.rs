@@ -241,3 +241,50 @@ fn an_observed_replay_is_the_scored_trial() {
     );
     assert_eq!(steps, rec.length, "the observer sees every policy step");
 }
+
+/// The guided demonstrator (`follow_guidance`) on the primitives at the paper's speed: with
+/// the default episode rules its hand reaches the table (a `hand-table` collision ends at
+/// least one trial); with `episode.hand_table_terminates = false` no trial ends on a
+/// hand–table contact, and its actions stay finite in both.
+#[test]
+fn hand_table_contact_ends_episodes_only_when_configured() {
+    let factory = BurgessFactory {
+        params: fastgrasp_eval::burgess::BurgessParams {
+            follow_guidance: true,
+            ..Default::default()
+        },
+    };
+    let details = |terminates: bool| {
+        let mut s = spec(2);
+        s.env_config.episode.time_limit_s = 5.0;
+        s.env_config.episode.hand_table_terminates = terminates;
+        let r = run_shard(
+            &s,
+            &factory,
+            Arc::new(HeuristicGuidance),
+            ShardSpec::default(),
+            None,
+            &|_, _| {},
+        )
+        .unwrap();
+        for t in &r.file.trials {
+            assert!(!t.nan_action, "trial {}: non-finite action", t.trial);
+        }
+        r.file
+            .trials
+            .iter()
+            .map(|t| format!("{} {}", t.reason, t.detail))
+            .collect::<Vec<_>>()
+    };
+    let on = details(true);
+    let off = details(false);
+    println!("terminating: {on:?}\nallowed: {off:?}");
+    assert!(
+        on.iter().any(|d| d.contains("hand-table")),
+        "expected a hand–table collision with the default rules: {on:?}"
+    );
+    assert!(
+        !off.iter().any(|d| d.contains("hand-table")),
+        "hand–table contact ended a trial although allowed: {off:?}"
+    );
+}

@@ -7,7 +7,7 @@
 use std::sync::Arc;
 
 use fastgrasp_env::{FastGraspEnv, GuidanceProvider, ModelBank, ObjectSchedule};
-use fastgrasp_eval::burgess::BurgessFactory;
+use fastgrasp_eval::burgess::{BurgessFactory, BurgessParams};
 use fastgrasp_eval::{ControllerFactory, EpisodeContext, PointCloudKind, StateView};
 use fastgrasp_rl::{BcConfig, Demonstrations};
 use rayon::prelude::*;
@@ -19,7 +19,9 @@ use serde::{Deserialize, Serialize};
 pub struct WarmStartConfig {
     /// Clone the demonstrations before the first PPO iteration (never on `--resume`).
     pub enabled: bool,
-    /// The demonstrating controller; `"burgess"` is the one there is.
+    /// The demonstrating controller: `"burgess"` (the Table I baseline, which tracks the
+    /// object as a point) or `"burgess-guided"` (the same QP following the episode's guidance
+    /// g: its palm pose, then its joints; `BurgessParams::follow_guidance`).
     pub controller: String,
     /// Demonstration episodes (objects in turn from the training set).
     pub episodes: usize,
@@ -48,14 +50,28 @@ impl Default for WarmStartConfig {
 }
 
 impl WarmStartConfig {
+    /// The demonstrator's factory; the error names the key and the accepted values.
+    pub fn factory(&self) -> Result<BurgessFactory, String> {
+        let follow_guidance = match self.controller.as_str() {
+            "burgess" => false,
+            "burgess-guided" => true,
+            other => {
+                return Err(format!(
+                    "warm_start.controller = \"{other}\": use \"burgess\" or \"burgess-guided\""
+                ));
+            }
+        };
+        Ok(BurgessFactory {
+            params: BurgessParams {
+                follow_guidance,
+                ..BurgessParams::default()
+            },
+        })
+    }
+
     /// Errors name the key.
     pub fn validate(&self) -> Result<(), String> {
-        if self.controller != "burgess" {
-            return Err(format!(
-                "warm_start.controller = \"{}\": only \"burgess\" can demonstrate",
-                self.controller
-            ));
-        }
+        self.factory()?;
         if self.enabled && self.episodes == 0 {
             return Err("warm_start.episodes must be ≥ 1 when warm_start.enabled".into());
         }
@@ -141,7 +157,7 @@ pub fn collect_demonstrations(
     cfg.validate()?;
     let t0 = std::time::Instant::now();
     let env_cfg = Arc::new(env.clone());
-    let factory = BurgessFactory::default();
+    let factory = cfg.factory()?;
     let n_obj = bank.len();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.max(1))
@@ -238,4 +254,26 @@ pub fn collect_demonstrations(
         wall_s: t0.elapsed().as_secs_f64(),
     };
     Ok((demos, stats))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_demonstrator_is_named_in_config() {
+        let mut c = WarmStartConfig::default();
+        assert!(
+            !c.factory().unwrap().params.follow_guidance,
+            "burgess = the baseline"
+        );
+        c.controller = "burgess-guided".into();
+        assert!(c.factory().unwrap().params.follow_guidance);
+        c.controller = "ppo".into();
+        let e = c.validate().unwrap_err();
+        assert!(
+            e.contains("warm_start.controller") && e.contains("burgess-guided"),
+            "{e}"
+        );
+    }
 }

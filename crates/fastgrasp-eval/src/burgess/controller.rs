@@ -11,6 +11,7 @@
 use nalgebra::{Matrix3, Rotation3, SMatrix, Vector3};
 
 use fastgrasp_env::ACT_DIM;
+use fastgrasp_env::hand_posture::GRASP_CENTER_IN_PALM;
 
 use super::manipulability::{NA, manipulability_gradient};
 use super::params::BurgessParams;
@@ -37,8 +38,11 @@ pub struct BurgessController {
     phase: Phase,
     /// Integrated arm joint targets (rad).
     q_cmd: [f64; NA],
-    /// Palm orientation kept during the grasp (world, captured at reset).
+    /// Palm orientation kept during the grasp (world, captured at reset; g's in guided mode).
     r_home: Matrix3<f64>,
+    /// Guided mode: the grasp point at g (world, m), g's palm normal (unit, world) and the
+    /// closing posture g's joints + squeeze (rad).
+    guided: Option<(Vector3<f64>, Vector3<f64>, [f64; 16])>,
     /// Time since reset (s).
     t: f64,
     t_trigger: f64,
@@ -55,6 +59,7 @@ impl BurgessController {
             phase: Phase::Approach,
             q_cmd: [0.0; NA],
             r_home: Matrix3::identity(),
+            guided: None,
             t: 0.0,
             t_trigger: 0.0,
             z_trigger: 0.0,
@@ -80,12 +85,10 @@ impl BurgessController {
         let r_palm = Matrix3::from_row_slice(&d.xmat()[l.body_palm]);
         let v_max = cfg.robot.max_forward_speed;
         let v_nom = p.base_speed_fraction * v_max;
-        // Target palm-centre point (the object as a single point, offset towards the robot).
-        let z_grasp = obj.z.max(s.table_top() + p.palm_table_clearance + 0.01);
+        let (palm_clear, tip_clear) = self.table_clearances();
         let target = match self.phase {
-            Phase::Approach => Vector3::new(obj.x, obj.y - p.pregrasp_standoff, z_grasp),
-            Phase::Grasp | Phase::Closing => Vector3::new(obj.x, obj.y - p.grasp_offset, z_grasp),
             Phase::Lift => Vector3::new(palm.x, self.y_trigger, self.z_trigger + p.lift_height),
+            phase => self.reach_target(phase, obj, s.table_top()),
         };
         let e = target - palm;
         let mut nu = [0.0; NT];
@@ -183,7 +186,7 @@ impl BurgessController {
         let mut ineq = Vec::new();
         let table_edge_y = cfg.scene.table_near_edge_y;
         if palm.y > table_edge_y - 0.1 {
-            let z_min = s.table_top() + p.palm_table_clearance;
+            let z_min = s.table_top() + palm_clear;
             let mut a = [0.0; NU];
             for (c, ac) in a.iter_mut().enumerate() {
                 *ac = -jac[2][c];
@@ -206,7 +209,7 @@ impl BurgessController {
                 for i in 0..NA {
                     a[2 + i] = -at(&tj, 2, l.arm_qvel[i]);
                 }
-                let margin = tz - (s.table_top() + p.tip_table_clearance);
+                let margin = tz - (s.table_top() + tip_clear);
                 ineq.push((a, (p.table_damper_gain * margin).max(-p.max_recovery_speed)));
             }
         }
@@ -226,6 +229,41 @@ impl BurgessController {
         }
     }
 
+    /// The grasp-point target of the approach phases (world, m): beside the object point
+    /// (baseline) or at g (guided), the pre-grasp one `pregrasp_standoff` back.
+    fn reach_target(&self, phase: Phase, obj: Vector3<f64>, table_top: f64) -> Vector3<f64> {
+        let p = &self.p;
+        let (palm_clear, _) = self.table_clearances();
+        let mut t = match (self.guided, phase) {
+            (Some((gp, n, _)), Phase::Approach) => gp - n * p.pregrasp_standoff,
+            (Some((gp, _, _)), _) => gp,
+            (None, Phase::Approach) => Vector3::new(obj.x, obj.y - p.pregrasp_standoff, obj.z),
+            (None, _) => Vector3::new(obj.x, obj.y - p.grasp_offset, obj.z),
+        };
+        t.z = t.z.max(table_top + palm_clear + 0.01);
+        t
+    }
+
+    /// Grasp-point and fingertip clearances above the table (m) of the current mode.
+    fn table_clearances(&self) -> (f64, f64) {
+        if self.guided.is_some() {
+            (
+                self.p.guided_palm_table_clearance,
+                self.p.guided_tip_table_clearance,
+            )
+        } else {
+            (self.p.palm_table_clearance, self.p.tip_table_clearance)
+        }
+    }
+
+    /// Distance that triggers closing: to the object point (baseline) or to g's grasp point.
+    fn close_error(&self, palm: Vector3<f64>, obj: Vector3<f64>) -> f64 {
+        match self.guided {
+            Some((gp, _, _)) => (palm - gp).norm(),
+            None => (palm - obj).norm(),
+        }
+    }
+
     fn update_phase(&mut self, s: &StateView<'_>) {
         let p = &self.p;
         let palm = grasp_point(s);
@@ -233,15 +271,18 @@ impl BurgessController {
         let touched = s.touch().iter().any(|&b| b);
         match self.phase {
             Phase::Approach => {
-                let z_grasp = obj.z.max(s.table_top() + p.palm_table_clearance + 0.01);
-                let pre = Vector3::new(obj.x, obj.y - p.pregrasp_standoff, z_grasp);
-                let dxz = ((palm.x - pre.x).powi(2) + (palm.z - pre.z).powi(2)).sqrt();
-                if dxz < p.pregrasp_switch || touched {
+                let pre = self.reach_target(Phase::Approach, obj, s.table_top());
+                let d = if self.guided.is_some() {
+                    (palm - pre).norm()
+                } else {
+                    ((palm.x - pre.x).powi(2) + (palm.z - pre.z).powi(2)).sqrt()
+                };
+                if d < p.pregrasp_switch || touched {
                     self.phase = Phase::Grasp;
                 }
             }
             Phase::Grasp => {
-                if (palm - obj).norm() < p.close_distance || touched {
+                if self.close_error(palm, obj) < p.close_distance || touched {
                     self.phase = Phase::Closing;
                     self.t_trigger = self.t;
                     self.z_trigger = palm.z;
@@ -257,7 +298,7 @@ impl BurgessController {
             }
             Phase::Lift => {}
         }
-        if self.phase == Phase::Grasp && (palm - obj).norm() < p.close_distance {
+        if self.phase == Phase::Grasp && self.close_error(palm, obj) < p.close_distance {
             self.phase = Phase::Closing;
             self.t_trigger = self.t;
             self.z_trigger = palm.z;
@@ -272,6 +313,22 @@ impl Controller for BurgessController {
         self.phase = Phase::Approach;
         self.q_cmd = s.sent().arm;
         self.r_home = level_side_grasp(s.base_pose()[2]);
+        self.guided = None;
+        if self.p.follow_guidance {
+            let g = ctx.guidance;
+            let r = fastgrasp_core::matrix_from_euler(g.rot);
+            let gp = Vector3::from(g.pos) + r * Vector3::from(GRASP_CENTER_IN_PALM);
+            let normal = -r.column(2).into_owned();
+            let mut close = g.qpos;
+            for (i, q) in close.iter_mut().enumerate() {
+                // Abductions (if/mf/rf_rot) and the thumb's axial joint keep g's value.
+                if !matches!(i, 1 | 5 | 9 | 13) {
+                    *q += self.p.guided_squeeze;
+                }
+            }
+            self.r_home = r;
+            self.guided = Some((gp, normal, close));
+        }
         self.t = 0.0;
         self.qp_failures = 0;
     }
@@ -306,9 +363,10 @@ impl Controller for BurgessController {
                 / cfg.robot.arm_action_half_range[i])
                 .clamp(-1.0, 1.0) as f32;
         }
-        let hand = match self.phase {
-            Phase::Approach | Phase::Grasp => &self.p.preshape,
-            Phase::Closing | Phase::Lift => &self.p.close_posture,
+        let hand = match (self.phase, &self.guided) {
+            (Phase::Approach | Phase::Grasp, _) => &self.p.preshape,
+            (Phase::Closing | Phase::Lift, Some((_, _, close))) => close,
+            (Phase::Closing | Phase::Lift, None) => &self.p.close_posture,
         };
         for i in 0..16 {
             let [lo, hi] = l.hand_range[i];

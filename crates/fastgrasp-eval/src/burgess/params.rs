@@ -61,6 +61,21 @@ pub struct BurgessParams {
     pub close_posture: [f64; 16],
     /// Open pre-shape (rad, LEAP order).
     pub preshape: [f64; 16],
+    /// Follow the episode's guidance g instead of the object point (off = the paper's
+    /// baseline, which sees the object as a point). On: the grasp point is driven to where it
+    /// sits at g (pre-grasp `pregrasp_standoff` back along g's palm normal first), the palm
+    /// orientation to g's, and the hand closes to g's joints plus `guided_squeeze`. The
+    /// demonstrator of the policy's warm start (docs/decisions.md "guided demonstrator").
+    pub follow_guidance: bool,
+    /// Guided mode: lowest grasp-point height above the table top (m; g itself was filtered
+    /// to keep the hand clear of the table, so only a small margin is needed).
+    pub guided_palm_table_clearance: f64,
+    /// Guided mode: lowest middle/ring fingertip-site height above the table top (m).
+    pub guided_tip_table_clearance: f64,
+    /// Guided mode: added to g's flexion joints (every joint but the three finger
+    /// abductions and the thumb's axial one) when closing (rad): g's fingers touch the
+    /// surface, the PD needs targets inside it to press.
+    pub guided_squeeze: f64,
 }
 
 impl Default for BurgessParams {
@@ -94,6 +109,10 @@ impl Default for BurgessParams {
             lift_height: 0.15,
             close_posture: fastgrasp_env::hand_posture::POWER_GRASP,
             preshape: [0.0; 16],
+            follow_guidance: false,
+            guided_palm_table_clearance: 0.01,
+            guided_tip_table_clearance: 0.008,
+            guided_squeeze: 0.35,
         }
     }
 }
