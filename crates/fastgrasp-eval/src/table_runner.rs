@@ -396,7 +396,8 @@ mod tests {
     fn the_shipped_tables_config_parses_and_names_every_paper_column() {
         let text = include_str!("../../../configs/tables.toml");
         let c = TablesConfig::from_toml_str(text).unwrap();
-        assert_eq!(c.table1.rows.len(), 4);
+        // The paper's four methods, plus ours trained on partial clouds.
+        assert_eq!(c.table1.rows.len(), 5);
         let keys: Vec<&str> = c
             .table2
             .rows

@@ -69,7 +69,7 @@ pub struct ObjectPose<'a> {
 }
 
 impl ObjectPose<'_> {
-    fn to_world(&self) -> FrameTransform<ObjectFrame, WorldFrame> {
+    fn transform(&self) -> FrameTransform<ObjectFrame, WorldFrame> {
         FrameTransform::new(*self.rot, Vector3::from(self.pos))
     }
 }
@@ -136,7 +136,7 @@ impl GuidanceRefiner {
     ) -> Result<RefinedSet, String> {
         let refiner = self.refiner_of(pose.object)?;
         let mut r = refiner.lock().map_err(|e| format!("refiner lock: {e}"))?;
-        let to_world = pose.to_world();
+        let to_world = pose.transform();
         let to_object = to_world.inverse();
         let mut out = RefinedSet {
             grasps: Vec::with_capacity(grasps.len()),
