@@ -17,8 +17,9 @@ pub struct ContactSummary {
     pub object_floor: bool,
 }
 
-/// Is a contact between parts `a` and `b` unintended (ends the episode)?
-pub fn is_unintended(a: Part, b: Part) -> bool {
+/// Is a contact between parts `a` and `b` unintended (ends the episode)? Hand–table counts
+/// only while `hand_table_terminates` (`episode.hand_table_terminates`, default true).
+pub fn is_unintended(a: Part, b: Part, hand_table_terminates: bool) -> bool {
     use Part::*;
     let (a, b) = if (a as u8) <= (b as u8) {
         (a, b)
@@ -28,6 +29,7 @@ pub fn is_unintended(a: Part, b: Part) -> bool {
     match (a, b) {
         (Floor, Base) => false,
         (_, Base) | (Base, _) => true,
+        (Table, Hand) => hand_table_terminates,
         (Floor | Table, Arm | Hand) => true,
         (Arm, Arm) | (Arm, Hand) => true,
         _ => false,
@@ -44,11 +46,7 @@ pub fn summarize(
     let mut s = ContactSummary::default();
     for &(g1, g2) in contacts {
         let (a, b) = (layout.geom_part[g1], layout.geom_part[g2]);
-        let hand_table = matches!(
-            (a, b),
-            (Part::Hand, Part::Table) | (Part::Table, Part::Hand)
-        );
-        if s.unintended.is_none() && is_unintended(a, b) && (hand_table_terminates || !hand_table) {
+        if s.unintended.is_none() && is_unintended(a, b, hand_table_terminates) {
             s.unintended = Some((a, b));
         }
         match (a, b) {
@@ -80,14 +78,19 @@ mod tests {
 
     #[test]
     fn unintended_pairs() {
-        assert!(!is_unintended(Base, Floor));
-        assert!(is_unintended(Base, Table));
-        assert!(is_unintended(Object, Base));
-        assert!(is_unintended(Hand, Table));
-        assert!(is_unintended(Arm, Hand));
-        assert!(is_unintended(Floor, Arm));
-        assert!(!is_unintended(Hand, Object));
-        assert!(!is_unintended(Object, Table));
-        assert!(!is_unintended(Arm, Object));
+        assert!(!is_unintended(Base, Floor, true));
+        assert!(is_unintended(Base, Table, true));
+        assert!(is_unintended(Object, Base, true));
+        assert!(is_unintended(Hand, Table, true));
+        assert!(is_unintended(Arm, Hand, true));
+        assert!(is_unintended(Floor, Arm, true));
+        assert!(!is_unintended(Hand, Object, true));
+        assert!(!is_unintended(Object, Table, true));
+        assert!(!is_unintended(Arm, Object, true));
+        // `episode.hand_table_terminates = false`: only hand–table is let through.
+        assert!(!is_unintended(Hand, Table, false));
+        assert!(!is_unintended(Table, Hand, false));
+        assert!(is_unintended(Arm, Table, false));
+        assert!(is_unintended(Base, Table, false));
     }
 }
