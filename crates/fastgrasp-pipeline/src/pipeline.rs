@@ -299,6 +299,8 @@ impl GraspPipeline {
             return Err(format!("{} returned no candidates", self.sampler.name()));
         }
         let robot_dir = Vector3::from(toward_robot);
+        // The refinement needs the object's mesh (training / evaluation only).
+        let refiner = self.refiner.as_ref().zip(object);
         let mut ranked = Vec::new();
         let (mut chosen, passed, fell_back) = if self.mode == SelectionMode::Random {
             let mut rng = seeded_rng(seed, SeedStream::Policy, 1);
@@ -315,7 +317,7 @@ impl GraspPipeline {
             let c = s
                 .chosen
                 .ok_or_else(|| "no candidate could be scored".to_string())?;
-            if let Some(r) = &self.refiner {
+            if let Some((r, _)) = refiner {
                 let passed: Vec<bool> = s.candidates.iter().map(|c| c.passed).collect();
                 let scores: Vec<Option<f64>> = s.candidates.iter().map(|c| c.score).collect();
                 ranked = top_k_indices(c, &passed, &scores, r.config().top_k);
@@ -327,7 +329,7 @@ impl GraspPipeline {
             self.fell_back.fetch_add(1, Ordering::Relaxed);
         }
         let mut g = cands[chosen];
-        if let (Some(r), Some(pose)) = (&self.refiner, object) {
+        if let Some((r, pose)) = refiner {
             let top: Vec<Grasp<WorldFrame>> = ranked.iter().map(|&i| cands[i]).collect();
             let refined = r.refine(&pose, &top)?;
             let mut pick = 0;
@@ -348,7 +350,6 @@ impl GraspPipeline {
             self.refine_sums[2].fetch_add(um(refined.depth_after_m[pick]), Ordering::Relaxed);
             self.refine_sums[3].fetch_add((refined.ms * 1e3).round() as u64, Ordering::Relaxed);
         }
-        let g = &g;
         let guidance = Guidance {
             pos: [g.pos.x, g.pos.y, g.pos.z],
             rot: g.rot,
