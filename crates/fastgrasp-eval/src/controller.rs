@@ -124,6 +124,11 @@ pub trait Controller: Send {
     /// The action for observation `obs` (length [`fastgrasp_env::OBS_DIM`]); entries in
     /// [-1, 1] (the env clips). `state` is for scripted controllers only.
     fn act(&mut self, obs: &[f32], state: &StateView<'_>) -> [f32; ACT_DIM];
+    /// Told, after `act`, that another driver's `action` was executed instead of this
+    /// controller's (a DAgger round, where the demonstrator only labels; `state` is the env
+    /// before that step). Controllers that integrate internal targets resynchronise them so
+    /// their next action is a label for the state actually reached. Default: nothing.
+    fn executed(&mut self, _action: &[f32], _state: &StateView<'_>) {}
 }
 
 /// Makes controllers; shared by every worker thread.

@@ -288,3 +288,63 @@ fn hand_table_contact_ends_episodes_only_when_configured() {
         "hand–table contact ended a trial although allowed: {off:?}"
     );
 }
+
+/// `Controller::executed` (DAgger labels): after another driver's action was executed, the
+/// Burgess controller's next arm command continues from that action's arm target (within
+/// one step of its joint-speed limit), not from its own previous command.
+#[test]
+fn burgess_follows_the_executed_arm_target() {
+    use fastgrasp_env::{FastGraspEnv, ModelBank, OBS_DIM, ObjectSchedule};
+    let cfg = Arc::new(EnvConfig::default());
+    let bank = Arc::new(
+        ModelBank::new(
+            fastgrasp_sim::primitives::default_primitives(),
+            Default::default(),
+        )
+        .unwrap(),
+    );
+    let mut env = FastGraspEnv::new(
+        cfg.clone(),
+        bank.clone(),
+        Arc::new(HeuristicGuidance),
+        0,
+        3,
+        ObjectSchedule::Fixed(0),
+    );
+    let mut obs = vec![0f32; OBS_DIM];
+    env.reset(&mut obs).unwrap();
+    let mut ctl = BurgessFactory::default().make();
+    let g = *env.guidance();
+    ctl.reset(&EpisodeContext {
+        trial: 0,
+        seed: 0,
+        object: bank.object(0),
+        env_config: &cfg,
+        guidance: &g,
+        point_cloud: PointCloudKind::Full,
+        state: StateView::new(&env),
+    });
+    let own = ctl.act(&obs, &StateView::new(&env));
+    // Another driver sends the arm 0.15 action units (0.18–0.23 rad) away on every joint
+    // (inside the controller's ±0.3 rad leash around the measured joints).
+    let mut other = own;
+    for v in other[2..7].iter_mut() {
+        *v = if *v > 0.0 { *v - 0.15 } else { *v + 0.15 };
+    }
+    ctl.executed(&other, &StateView::new(&env));
+    env.step(&other, &mut obs);
+    let next = ctl.act(&obs, &StateView::new(&env));
+    // One step moves a joint target by at most 0.95 · 100°/s · (1/15 s) = 0.11 rad, i.e.
+    // < 0.1 action units on every joint (half-ranges ≥ 1.2 rad).
+    for i in 2..7 {
+        assert!(
+            (next[i] - other[i]).abs() < 0.1
+                && (next[i] - other[i]).abs() < (next[i] - own[i]).abs(),
+            "joint {}: next command {} is not near the executed {} (own was {})",
+            i - 2,
+            next[i],
+            other[i],
+            own[i]
+        );
+    }
+}

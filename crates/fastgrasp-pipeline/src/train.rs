@@ -111,6 +111,19 @@ pub struct TrainOutcome {
 pub struct WarmStartOutcome {
     pub demonstrations: crate::warm_start::DemoStats,
     pub fit: fastgrasp_rl::BcStats,
+    /// DAgger rounds after the fit (empty when `warm_start.dagger.rounds = 0`).
+    pub dagger: Vec<DaggerRoundOutcome>,
+}
+
+/// One DAgger round: the policy-driven episodes' outcomes (the cloned policy's own success
+/// rate at the warm start's difficulties, with β of the steps executed by the
+/// demonstrator), the aggregate's size and the refit.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct DaggerRoundOutcome {
+    pub round: usize,
+    pub beta: f64,
+    pub episodes: crate::warm_start::DemoStats,
+    pub fit: fastgrasp_rl::BcStats,
 }
 
 /// Whether `out` already holds checkpoints of a run.
@@ -210,7 +223,7 @@ fn warm_start(
 ) -> anyhow::Result<WarmStartOutcome> {
     let ws = &preset.warm_start;
     let bar = if opts.progress {
-        indicatif::ProgressBar::new(ws.episodes as u64)
+        indicatif::ProgressBar::new((ws.episodes + ws.dagger.rounds * ws.dagger.episodes) as u64)
     } else {
         indicatif::ProgressBar::hidden()
     };
@@ -220,17 +233,16 @@ fn warm_start(
         )
         .expect("static template"),
     );
-    let (demos, stats) = crate::warm_start::collect_demonstrations(
+    let (mut demos, stats) = crate::warm_start::collect_demonstrations(
         &preset.env,
-        bank,
-        provider,
+        bank.clone(),
+        provider.clone(),
         ws,
         preset.ppo.algorithm.gamma,
         preset.run.threads,
         &|| bar.inc(1),
     )
     .map_err(anyhow::Error::msg)?;
-    bar.finish_and_clear();
     if demos.is_empty() {
         anyhow::bail!(
             "warm start: the filter warm_start.keep kept none of the {} demonstration episodes \
@@ -240,12 +252,46 @@ fn warm_start(
         );
     }
     let fit = runner.behaviour_clone(&demos, &ws.bc)?;
+    let mut dagger = Vec::new();
+    for round in 1..=ws.dagger.rounds {
+        let policy = runner.policy();
+        let episodes = crate::warm_start::dagger_round(
+            &preset.env,
+            bank.clone(),
+            provider.clone(),
+            ws,
+            &policy,
+            round,
+            preset.ppo.algorithm.gamma,
+            &mut demos,
+            preset.run.threads,
+            &|| bar.inc(1),
+        )
+        .map_err(anyhow::Error::msg)?;
+        let refit = fastgrasp_rl::BcConfig {
+            epochs: ws.dagger.epochs,
+            ..ws.bc.clone()
+        };
+        let fit = runner.behaviour_clone(&demos, &refit)?;
+        bar.println(format!(
+            "DAgger round {round}: policy succeeded in {} of {} episodes; {} transitions; action MSE {:.4}",
+            episodes.successes, episodes.episodes, episodes.transitions, fit.action_mse_last
+        ));
+        dagger.push(DaggerRoundOutcome {
+            round,
+            beta: ws.dagger.beta_of_round(round),
+            episodes,
+            fit,
+        });
+    }
+    bar.finish_and_clear();
     // The cloned policy is a checkpoint of its own (iteration 0): it can be evaluated, and a
     // run killed during PPO resumes without collecting the demonstrations again.
     runner.save_checkpoint()?;
     let outcome = WarmStartOutcome {
         demonstrations: stats,
         fit,
+        dagger,
     };
     fastgrasp_eval::shard_file::write_atomic(
         &opts.out.join("warm_start.json"),

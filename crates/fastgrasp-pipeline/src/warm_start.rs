@@ -2,14 +2,17 @@
 //! Burgess et al. scripted controller (the Table I baseline, privileged state) drives training
 //! episodes at chosen curriculum difficulties; the policy observations it saw, the actions it
 //! sent and the rewards the env paid become a [`Demonstrations`] set that
-//! `fastgrasp_rl::Runner::behaviour_clone` fits before PPO starts.
+//! `fastgrasp_rl::Runner::behaviour_clone` fits before PPO starts. Optional DAgger rounds
+//! (Ross et al. 2011; docs/decisions.md "DAgger warm start") then let the cloned policy drive,
+//! label every state it visits with the demonstrator's action, and refit on the aggregate.
 
 use std::sync::Arc;
 
 use fastgrasp_env::{FastGraspEnv, GuidanceProvider, ModelBank, ObjectSchedule};
 use fastgrasp_eval::burgess::{BurgessFactory, BurgessParams};
 use fastgrasp_eval::{ControllerFactory, EpisodeContext, PointCloudKind, StateView};
-use fastgrasp_rl::{BcConfig, Demonstrations};
+use fastgrasp_rl::{BcConfig, Demonstrations, Policy};
+use rand::RngExt;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -33,6 +36,66 @@ pub struct WarmStartConfig {
     pub seed: u64,
     /// The supervised fit.
     pub bc: BcConfig,
+    /// The demonstrator's gains and limits (`[warm_start.burgess]`, every key optional;
+    /// `follow_guidance` is set by `controller`). The Table I baseline's own parameters are
+    /// not touched by these.
+    pub burgess: BurgessParams,
+    /// DAgger rounds after the first fit (`rounds = 0`: plain behaviour cloning).
+    pub dagger: DaggerConfig,
+}
+
+/// DAgger (Ross, Gordon & Bagnell 2011) after the behaviour-cloning fit
+/// (`[warm_start.dagger]`): each round runs `episodes` episodes in which the current cloned
+/// policy drives (the demonstrator's action is executed instead with probability β per
+/// step), labels every visited observation with the demonstrator's action in that state,
+/// adds them to the aggregate and refits on all of it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DaggerConfig {
+    /// Rounds (0 = off).
+    pub rounds: usize,
+    /// Policy-driven episodes per round.
+    pub episodes: usize,
+    /// β of the first round: per-step probability of executing the demonstrator's action
+    /// (DAgger's mixture); it halves every later round.
+    pub beta: f64,
+    /// Passes over the aggregate in each round's refit (the first fit uses `bc.epochs`).
+    pub epochs: usize,
+}
+
+impl Default for DaggerConfig {
+    fn default() -> Self {
+        DaggerConfig {
+            rounds: 0,
+            episodes: 480,
+            beta: 0.5,
+            epochs: 10,
+        }
+    }
+}
+
+impl DaggerConfig {
+    /// β of round `r` (1-based): `beta · 0.5^(r−1)`.
+    pub fn beta_of_round(&self, r: usize) -> f64 {
+        self.beta * 0.5f64.powi(r.saturating_sub(1) as i32)
+    }
+
+    /// Errors name the key.
+    pub fn validate(&self) -> Result<(), String> {
+        if self.rounds > 0 && self.episodes == 0 {
+            return Err("warm_start.dagger.episodes must be ≥ 1 when rounds > 0".into());
+        }
+        if !(self.beta.is_finite() && (0.0..=1.0).contains(&self.beta)) {
+            return Err(format!(
+                "warm_start.dagger.beta = {}: must be in [0, 1]",
+                self.beta
+            ));
+        }
+        if self.rounds > 0 && self.epochs == 0 {
+            return Err("warm_start.dagger.epochs must be ≥ 1 when rounds > 0".into());
+        }
+        Ok(())
+    }
 }
 
 impl Default for WarmStartConfig {
@@ -45,6 +108,8 @@ impl Default for WarmStartConfig {
             keep: DemoFilter::NoCollision,
             seed: 0,
             bc: BcConfig::default(),
+            burgess: BurgessParams::default(),
+            dagger: DaggerConfig::default(),
         }
     }
 }
@@ -64,7 +129,7 @@ impl WarmStartConfig {
         Ok(BurgessFactory {
             params: BurgessParams {
                 follow_guidance,
-                ..BurgessParams::default()
+                ..self.burgess.clone()
             },
         })
     }
@@ -83,6 +148,7 @@ impl WarmStartConfig {
         {
             return Err("warm_start.difficulties: one or more values in [0, 1]".into());
         }
+        self.dagger.validate()?;
         self.bc.validate().map_err(|e| e.to_string())
     }
 }
@@ -139,8 +205,156 @@ struct Episode {
     success: bool,
     reason: String,
     obs: Vec<f32>,
-    actions: Vec<f32>,
+    /// The demonstrator's action in each visited state (the fit's targets).
+    labels: Vec<f32>,
     rewards: Vec<f32>,
+}
+
+/// Who executes the actions of an episode: the demonstrator, or a cloned policy with the
+/// demonstrator's action executed instead with probability `beta` per step.
+#[derive(Clone, Copy)]
+enum Driver<'a> {
+    Demonstrator,
+    Policy { policy: &'a Policy, beta: f64 },
+}
+
+/// Run `count` episodes on `threads` workers. Round `round` (0 = the demonstrations) shifts
+/// the objects, the env indices and the noise so rounds see fresh episodes.
+#[allow(clippy::too_many_arguments)]
+fn run_episodes(
+    env: &fastgrasp_env::EnvConfig,
+    bank: Arc<ModelBank>,
+    provider: Arc<dyn GuidanceProvider>,
+    cfg: &WarmStartConfig,
+    driver: Driver<'_>,
+    round: usize,
+    count: usize,
+    threads: usize,
+    tick: &(dyn Fn() + Sync),
+) -> Result<Vec<Episode>, String> {
+    let env_cfg = Arc::new(env.clone());
+    let factory = cfg.factory()?;
+    let n_obj = bank.len();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .build()
+        .map_err(|e| format!("warm-start thread pool: {e}"))?;
+    let run = |j: usize| -> Result<Episode, String> {
+        let level = j % cfg.difficulties.len();
+        // Global episode number: rounds continue where the previous one stopped.
+        let i = j + round * 1_000_003;
+        let seed = cfg.seed.wrapping_add(round as u64);
+        let mut e = FastGraspEnv::new(
+            env_cfg.clone(),
+            bank.clone(),
+            provider.clone(),
+            // Env indices past any training env's, so guidance seeds differ from training's.
+            100_000 + i,
+            seed,
+            ObjectSchedule::Fixed((j + round * count) % n_obj),
+        );
+        e.set_difficulty(cfg.difficulties[level]);
+        let mut obs = vec![0f32; FastGraspEnv::obs_dim()];
+        e.reset(&mut obs).map_err(|x| x.to_string())?;
+        let mut ctl = factory.make();
+        let guidance = *e.guidance();
+        ctl.reset(&EpisodeContext {
+            trial: i as u64,
+            seed: seed ^ i as u64,
+            object: bank.object((j + round * count) % n_obj),
+            env_config: &env_cfg,
+            guidance: &guidance,
+            point_cloud: PointCloudKind::Full,
+            state: StateView::new(&e),
+        });
+        let mut mix =
+            fastgrasp_core::seeded_rng(seed, fastgrasp_core::SeedStream::Policy, i as u64);
+        let mut ep = Episode {
+            difficulty: level,
+            success: false,
+            reason: String::new(),
+            obs: Vec::new(),
+            labels: Vec::new(),
+            rewards: Vec::new(),
+        };
+        let max_steps =
+            (env_cfg.episode.time_limit_s / env_cfg.control.policy_dt()).ceil() as usize + 2;
+        for _ in 0..max_steps {
+            let label = ctl.act(&obs, &StateView::new(&e));
+            let executed: Vec<f32> = match driver {
+                Driver::Demonstrator => label.to_vec(),
+                Driver::Policy { policy, beta } => {
+                    if beta > 0.0 && mix.random::<f64>() < beta {
+                        label.to_vec()
+                    } else {
+                        let a = policy.act(&obs).map_err(|x| x.to_string())?;
+                        ctl.executed(&a, &StateView::new(&e));
+                        a
+                    }
+                }
+            };
+            ep.obs.extend_from_slice(&obs);
+            ep.labels.extend_from_slice(&label);
+            let r = e.step(&executed, &mut obs);
+            ep.rewards.push(r.reward as f32);
+            if r.end.is_some() {
+                let s = e.last_summary().expect("an ended episode has a summary");
+                ep.success = s.success;
+                ep.reason = s.reason.as_str().to_string();
+                break;
+            }
+        }
+        tick();
+        Ok(ep)
+    };
+    pool.install(|| {
+        (0..count)
+            .into_par_iter()
+            .map(run)
+            .collect::<Result<Vec<_>, String>>()
+    })
+}
+
+/// Count outcomes and push the episodes `keep` accepts into `demos`.
+fn aggregate(
+    episodes: &[Episode],
+    difficulties: &[f64],
+    keep: DemoFilter,
+    gamma: f64,
+    demos: &mut Demonstrations,
+    wall_s: f64,
+) -> DemoStats {
+    let mut per: Vec<DemoLevel> = difficulties
+        .iter()
+        .map(|&d| DemoLevel {
+            difficulty: d,
+            episodes: 0,
+            successes: 0,
+        })
+        .collect();
+    let mut reasons = std::collections::BTreeMap::new();
+    let (mut successes, mut kept) = (0, 0);
+    for ep in episodes {
+        per[ep.difficulty].episodes += 1;
+        *reasons.entry(ep.reason.clone()).or_insert(0) += 1;
+        if ep.success {
+            per[ep.difficulty].successes += 1;
+            successes += 1;
+        }
+        if keep.keeps(&ep.reason) {
+            kept += 1;
+            demos.push_episode(&ep.obs, &ep.labels, &ep.rewards, gamma);
+        }
+    }
+    DemoStats {
+        episodes: episodes.len(),
+        successes,
+        kept_episodes: kept,
+        transitions: demos.len(),
+        per_difficulty: per,
+        end_reasons: reasons,
+        wall_s,
+    }
 }
 
 /// Run `cfg.episodes` Burgess episodes on `bank`'s objects with `env` settings (on `threads`
@@ -156,104 +370,69 @@ pub fn collect_demonstrations(
 ) -> Result<(Demonstrations, DemoStats), String> {
     cfg.validate()?;
     let t0 = std::time::Instant::now();
-    let env_cfg = Arc::new(env.clone());
-    let factory = cfg.factory()?;
-    let n_obj = bank.len();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.max(1))
-        .build()
-        .map_err(|e| format!("warm-start thread pool: {e}"))?;
-    let run = |i: usize| -> Result<Episode, String> {
-        let level = i % cfg.difficulties.len();
-        let mut e = FastGraspEnv::new(
-            env_cfg.clone(),
-            bank.clone(),
-            provider.clone(),
-            // Env indices past any training env's, so guidance seeds differ from training's.
-            100_000 + i,
-            cfg.seed,
-            ObjectSchedule::Fixed(i % n_obj),
-        );
-        e.set_difficulty(cfg.difficulties[level]);
-        let mut obs = vec![0f32; FastGraspEnv::obs_dim()];
-        e.reset(&mut obs).map_err(|x| x.to_string())?;
-        let mut ctl = factory.make();
-        let guidance = *e.guidance();
-        ctl.reset(&EpisodeContext {
-            trial: i as u64,
-            seed: cfg.seed ^ i as u64,
-            object: bank.object(i % n_obj),
-            env_config: &env_cfg,
-            guidance: &guidance,
-            point_cloud: PointCloudKind::Full,
-            state: StateView::new(&e),
-        });
-        let mut ep = Episode {
-            difficulty: level,
-            success: false,
-            reason: String::new(),
-            obs: Vec::new(),
-            actions: Vec::new(),
-            rewards: Vec::new(),
-        };
-        let max_steps =
-            (env_cfg.episode.time_limit_s / env_cfg.control.policy_dt()).ceil() as usize + 2;
-        for _ in 0..max_steps {
-            let a = ctl.act(&obs, &StateView::new(&e));
-            ep.obs.extend_from_slice(&obs);
-            ep.actions.extend_from_slice(&a);
-            let r = e.step(&a, &mut obs);
-            ep.rewards.push(r.reward as f32);
-            if r.end.is_some() {
-                let s = e.last_summary().expect("an ended episode has a summary");
-                ep.success = s.success;
-                ep.reason = s.reason.as_str().to_string();
-                break;
-            }
-        }
-        tick();
-        Ok(ep)
-    };
-    let episodes: Vec<Episode> = pool.install(|| {
-        (0..cfg.episodes)
-            .into_par_iter()
-            .map(run)
-            .collect::<Result<Vec<_>, String>>()
-    })?;
+    let episodes = run_episodes(
+        env,
+        bank,
+        provider,
+        cfg,
+        Driver::Demonstrator,
+        0,
+        cfg.episodes,
+        threads,
+        tick,
+    )?;
     let mut demos = Demonstrations::new(FastGraspEnv::obs_dim(), fastgrasp_env::ACT_DIM);
-    let mut per: Vec<DemoLevel> = cfg
-        .difficulties
-        .iter()
-        .map(|&d| DemoLevel {
-            difficulty: d,
-            episodes: 0,
-            successes: 0,
-        })
-        .collect();
-    let mut reasons = std::collections::BTreeMap::new();
-    let (mut successes, mut kept) = (0, 0);
-    for ep in &episodes {
-        per[ep.difficulty].episodes += 1;
-        *reasons.entry(ep.reason.clone()).or_insert(0) += 1;
-        if ep.success {
-            per[ep.difficulty].successes += 1;
-            successes += 1;
-        }
-        if cfg.keep.keeps(&ep.reason) {
-            kept += 1;
-            demos.push_episode(&ep.obs, &ep.actions, &ep.rewards, gamma);
-        }
-    }
-    let stats = DemoStats {
-        episodes: episodes.len(),
-        successes,
-        kept_episodes: kept,
-        transitions: demos.len(),
-        per_difficulty: per,
-        end_reasons: reasons,
-        wall_s: t0.elapsed().as_secs_f64(),
-    };
+    let stats = aggregate(
+        &episodes,
+        &cfg.difficulties,
+        cfg.keep,
+        gamma,
+        &mut demos,
+        t0.elapsed().as_secs_f64(),
+    );
     Ok((demos, stats))
+}
+
+/// One DAgger round (`round` ≥ 1): `cfg.dagger.episodes` episodes driven by `policy` with
+/// the round's β, every visited state labelled by the demonstrator and appended to `demos`
+/// (all episodes but diverged ones: the labels, not the outcomes, are what is learned).
+/// The returned stats count the policy-driven episodes' outcomes; `transitions` is the
+/// aggregate's new size.
+#[allow(clippy::too_many_arguments)]
+pub fn dagger_round(
+    env: &fastgrasp_env::EnvConfig,
+    bank: Arc<ModelBank>,
+    provider: Arc<dyn GuidanceProvider>,
+    cfg: &WarmStartConfig,
+    policy: &Policy,
+    round: usize,
+    gamma: f64,
+    demos: &mut Demonstrations,
+    threads: usize,
+    tick: &(dyn Fn() + Sync),
+) -> Result<DemoStats, String> {
+    cfg.validate()?;
+    let t0 = std::time::Instant::now();
+    let beta = cfg.dagger.beta_of_round(round);
+    let episodes = run_episodes(
+        env,
+        bank,
+        provider,
+        cfg,
+        Driver::Policy { policy, beta },
+        round,
+        cfg.dagger.episodes,
+        threads,
+        tick,
+    )?;
+    Ok(aggregate(
+        &episodes,
+        &cfg.difficulties,
+        DemoFilter::All,
+        gamma,
+        demos,
+        t0.elapsed().as_secs_f64(),
+    ))
 }
 
 #[cfg(test)]

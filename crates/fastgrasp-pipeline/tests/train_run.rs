@@ -39,6 +39,19 @@ fn smoke_run_warm_starts_trains_and_resumes() {
         ws.fit.action_mse_first,
         ws.fit.action_mse_last
     );
+    // The DAgger round: 4 policy-driven episodes, every visited state added to the aggregate.
+    assert_eq!(ws.dagger.len(), 1);
+    assert_eq!(ws.dagger[0].episodes.episodes, 4);
+    assert!(
+        ws.dagger[0].episodes.transitions > ws.demonstrations.transitions,
+        "aggregate {} after {} demonstrated transitions",
+        ws.dagger[0].episodes.transitions,
+        ws.demonstrations.transitions
+    );
+    assert_eq!(
+        ws.dagger[0].fit.transitions,
+        ws.dagger[0].episodes.transitions
+    );
     assert!(out.join("warm_start.json").is_file());
     for it in ["iter_000000", "iter_000001", "iter_000002"] {
         assert!(out.join("checkpoints").join(it).is_dir(), "{it} missing");

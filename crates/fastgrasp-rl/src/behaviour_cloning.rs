@@ -197,22 +197,25 @@ impl Runner {
                     .collect();
                 let ot = Tensor::<2>::from_data(TensorData::new(ob, [b, d]), &device);
                 let at = Tensor::<2>::from_data(TensorData::new(ab, [b, a]), &device);
+                // Actor and critic step separately, each clipped on its own: a shared clip
+                // let the critic's large return-regression gradients shrink the actor's step.
+                let max_norm = self.config().algorithm.max_grad_norm;
                 let mean = model.action_mean(ot.clone());
                 let la = (mean - at).powf_scalar(2.0).mean();
-                let loss = if fit_value {
+                sa += la.clone().into_scalar::<f32>() as f64;
+                let mut grads = GradientsParams::from_grads(la.backward(), &model);
+                clip_grad_norm(&model, &mut grads, max_norm);
+                model = optim.step(cfg.learning_rate, model, grads);
+                if fit_value {
                     let rb: Vec<f32> = batch.iter().map(|&i| demos.returns[i]).collect();
                     let rt = Tensor::<1>::from_data(TensorData::new(rb, [b]), &device);
                     let lv = (model.value(ot) - rt).powf_scalar(2.0).mean();
                     sv += lv.clone().into_scalar::<f32>() as f64;
-                    la.clone() + lv
-                } else {
-                    la.clone()
-                };
-                sa += la.into_scalar::<f32>() as f64;
+                    let mut grads = GradientsParams::from_grads(lv.backward(), &model);
+                    clip_grad_norm(&model, &mut grads, max_norm);
+                    model = optim.step(cfg.learning_rate, model, grads);
+                }
                 k += 1;
-                let mut grads = GradientsParams::from_grads(loss.backward(), &model);
-                clip_grad_norm(&model, &mut grads, self.config().algorithm.max_grad_norm);
-                model = optim.step(cfg.learning_rate, model, grads);
             }
             let m = ((sa / k as f64), (sv / k as f64));
             if epoch == 0 {

@@ -375,6 +375,14 @@ impl Controller for BurgessController {
         self.t += dt;
         a
     }
+
+    /// The arm target becomes the executed action's (action = (q − home)/half-range).
+    fn executed(&mut self, action: &[f32], s: &StateView<'_>) {
+        let r = &s.config().robot;
+        for i in 0..NA {
+            self.q_cmd[i] = r.arm_home[i] + r.arm_action_half_range[i] * action[2 + i] as f64;
+        }
+    }
 }
 
 /// The grasp point: where a held object's centre projects onto the palm face

@@ -1,0 +1,116 @@
+//! DAgger rounds of the warm start (docs/decisions.md "DAgger warm start"): with β = 1 the
+//! demonstrator executes every step and a round reproduces its demonstrations exactly; with
+//! β = 0 the cloned policy drives, and the stored targets are still the demonstrator's
+//! actions, in the states the policy reached.
+
+use std::sync::Arc;
+
+use fastgrasp_env::ModelBank;
+use fastgrasp_pipeline::TrainPreset;
+use fastgrasp_pipeline::train::{guidance_provider, training_objects};
+use fastgrasp_pipeline::warm_start::{collect_demonstrations, dagger_round};
+use fastgrasp_rl::Demonstrations;
+
+#[test]
+fn a_round_labels_the_policys_states_with_the_demonstrators_actions() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/train/smoke.toml");
+    let mut preset = TrainPreset::load(&path).unwrap();
+    preset.warm_start.episodes = 3;
+    preset.warm_start.dagger.episodes = 3;
+    let bank = Arc::new(
+        ModelBank::new(
+            training_objects(&preset.objects).unwrap(),
+            Default::default(),
+        )
+        .unwrap(),
+    );
+    let (provider, _) = guidance_provider(&preset, 1).unwrap();
+    let gamma = preset.ppo.algorithm.gamma;
+    let ws = &preset.warm_start;
+    let (demos, _) = collect_demonstrations(
+        &preset.env,
+        bank.clone(),
+        provider.clone(),
+        ws,
+        gamma,
+        2,
+        &|| {},
+    )
+    .unwrap();
+
+    // The untrained policy of a fresh smoke run drives.
+    let dir = tempfile::tempdir().unwrap();
+    let env = fastgrasp_env::vec_env::VecFastGrasp::new(
+        preset.env.clone(),
+        bank.clone(),
+        provider.clone(),
+        preset.ppo.runner.num_envs,
+        1,
+        preset.ppo.runner.seed,
+    )
+    .unwrap();
+    let runner = fastgrasp_rl::Runner::new(Box::new(env), preset.ppo.clone(), dir.path()).unwrap();
+    let policy = runner.policy();
+
+    // β = 1 on round 0's episodes: the demonstrator executes every step → its demonstrations.
+    let mut cfg = ws.clone();
+    cfg.dagger.beta = 1.0;
+    let mut same = Demonstrations::new(demos.obs_dim, demos.act_dim);
+    let st = dagger_round(
+        &preset.env,
+        bank.clone(),
+        provider.clone(),
+        &cfg,
+        &policy,
+        0,
+        gamma,
+        &mut same,
+        2,
+        &|| {},
+    )
+    .unwrap();
+    assert_eq!(st.episodes, 3);
+    assert_eq!(same.obs, demos.obs, "β = 1 replays the demonstrations");
+    assert_eq!(same.actions, demos.actions);
+
+    // β = 0: the policy drives. The first state of each episode is the reset state, so the
+    // first label equals the demonstration's first action; later states differ.
+    cfg.dagger.beta = 0.0;
+    let mut driven = Demonstrations::new(demos.obs_dim, demos.act_dim);
+    dagger_round(
+        &preset.env,
+        bank,
+        provider,
+        &cfg,
+        &policy,
+        0,
+        gamma,
+        &mut driven,
+        2,
+        &|| {},
+    )
+    .unwrap();
+    let a = demos.act_dim;
+    assert_eq!(
+        driven.actions[..a],
+        demos.actions[..a],
+        "first label is the demonstrator's"
+    );
+    assert_ne!(
+        driven.obs, demos.obs,
+        "the policy, not the demonstrator, drove"
+    );
+    let first = policy.act(&driven.obs[..demos.obs_dim]).unwrap();
+    assert_ne!(
+        first.as_slice(),
+        &driven.actions[..a],
+        "the stored target is not the policy's own action"
+    );
+    assert!(
+        driven
+            .actions
+            .iter()
+            .all(|v| v.is_finite() && v.abs() <= 1.0)
+    );
+}
