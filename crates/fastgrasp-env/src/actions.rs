@@ -49,6 +49,68 @@ pub fn decode_action(a: &[f32], cfg: &RobotConfig, layout: &RobotLayout) -> Comm
     }
 }
 
+/// Which absolute-target action blocks get a residual pass-through of their measured joint
+/// positions in the policy (`[pipeline] residual_actions`; docs/decisions.md "Residual
+/// action heads"). The env's action meaning is unchanged: the policy's network outputs the
+/// difference from "hold the measured joints", and the pass-through adds the rest.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ResidualActions {
+    /// The plain actor (the paper's network).
+    #[default]
+    None,
+    /// The five arm joint targets.
+    Arm,
+    /// The arm and the sixteen hand joint targets.
+    ArmHand,
+}
+
+/// One pass-through: `action[action] += gain · obs[obs] + bias` (raw observation units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ResidualMap {
+    pub obs: usize,
+    pub action: usize,
+    pub gain: f64,
+    pub bias: f64,
+}
+
+/// The pass-throughs that invert [`decode_action`] at the measured joints: with
+/// `a = gain · q + bias` the decoded target is q itself (arm: `(q − home) / half_range`; hand:
+/// `2 (q − lo) / (hi − lo) − 1`), read from the joint blocks of the observation
+/// (`observation::idx::Q_ARM`, `Q_HAND`).
+pub fn residual_maps(
+    mode: ResidualActions,
+    cfg: &RobotConfig,
+    layout: &RobotLayout,
+) -> Vec<ResidualMap> {
+    use crate::observation::idx;
+    let mut out = Vec::new();
+    if matches!(mode, ResidualActions::Arm | ResidualActions::ArmHand) {
+        for i in 0..5 {
+            let h = cfg.arm_action_half_range[i];
+            out.push(ResidualMap {
+                obs: idx::Q_ARM + i,
+                action: 2 + i,
+                gain: 1.0 / h,
+                bias: -cfg.arm_home[i] / h,
+            });
+        }
+    }
+    if mode == ResidualActions::ArmHand {
+        for i in 0..16 {
+            let [lo, hi] = layout.hand_range[i];
+            let g = 2.0 / (hi - lo);
+            out.push(ResidualMap {
+                obs: idx::Q_HAND + i,
+                action: 7 + i,
+                gain: g,
+                bias: -1.0 - g * lo,
+            });
+        }
+    }
+    out
+}
+
 /// Move `current` toward `target` by at most `max_rate·dt` (rate limit, paper §III Robot Setup).
 #[inline]
 pub fn rate_limit(current: f64, target: f64, max_rate: f64, dt: f64) -> f64 {

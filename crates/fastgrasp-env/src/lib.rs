@@ -19,7 +19,7 @@ pub mod rewards;
 pub mod snapshot;
 pub mod vec_env;
 
-pub use actions::ACT_DIM;
+pub use actions::{ACT_DIM, ResidualActions, ResidualMap, residual_maps};
 pub use config::EnvConfig;
 pub use curriculum::{CurriculumConfig, CurriculumState};
 pub use env::{EndReason, EpisodeSummary, FastGraspEnv, ObjectSchedule, StepResult};

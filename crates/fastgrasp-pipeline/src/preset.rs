@@ -35,6 +35,10 @@ pub struct PipelineConfig {
     pub cvae: PathBuf,
     /// Candidates, selection mode, cloud kind.
     pub select: SelectionConfig,
+    /// Residual action heads: the arm (and hand) joint targets are learned as differences
+    /// from the measured joints (`fastgrasp_env::residual_maps`; docs/decisions.md "Residual
+    /// action heads"). `none` = the paper's plain actor.
+    pub residual_actions: fastgrasp_env::ResidualActions,
 }
 
 impl Default for PipelineConfig {
@@ -43,6 +47,7 @@ impl Default for PipelineConfig {
             guidance: GuidanceSource::Cvae,
             cvae: PathBuf::from("models/cvae-default"),
             select: SelectionConfig::default(),
+            residual_actions: Default::default(),
         }
     }
 }

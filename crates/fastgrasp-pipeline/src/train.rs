@@ -15,6 +15,31 @@ use crate::pipeline::{GraspPipeline, PipelineStats};
 use crate::preset::{GuidanceSource, ObjectsConfig, TrainPreset};
 use crate::sampler::CandidateSampler;
 
+/// The policy's residual pass-throughs for `[pipeline] residual_actions`, from the env's
+/// action decoding.
+fn residual_terms(
+    preset: &TrainPreset,
+    bank: &ModelBank,
+) -> anyhow::Result<Vec<fastgrasp_rl::ResidualTerm>> {
+    if preset.pipeline.residual_actions == fastgrasp_env::ResidualActions::None {
+        return Ok(Vec::new());
+    }
+    let scene = bank.scene(0)?;
+    Ok(fastgrasp_env::residual_maps(
+        preset.pipeline.residual_actions,
+        &preset.env.robot,
+        &scene.layout,
+    )
+    .into_iter()
+    .map(|m| fastgrasp_rl::ResidualTerm {
+        obs: m.obs,
+        action: m.action,
+        gain: m.gain,
+        bias: m.bias,
+    })
+    .collect())
+}
+
 /// The training objects of `cfg`: `train` (the default library's training split),
 /// `primitives`, or a set folder (its train split; every object when it has no split).
 pub fn training_objects(cfg: &ObjectsConfig) -> Result<Vec<ObjectModel>, String> {
@@ -167,7 +192,9 @@ pub fn train(preset: &TrainPreset, opts: &TrainOptions) -> anyhow::Result<TrainO
         threads,
         preset.ppo.runner.seed,
     )?;
-    let mut runner = Runner::new(Box::new(env), preset.ppo.clone(), &opts.out)?;
+    let mut ppo = preset.ppo.clone();
+    ppo.policy.residual = residual_terms(preset, &bank_for_demos)?;
+    let mut runner = Runner::new(Box::new(env), ppo, &opts.out)?;
     runner.set_title(format!("{} — {}", preset.name, preset.description));
     let resumed_from = if opts.resume {
         Some(runner.resume_from(&opts.out)?)

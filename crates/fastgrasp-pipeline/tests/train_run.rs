@@ -59,6 +59,14 @@ fn smoke_run_warm_starts_trains_and_resumes() {
     // The cloned policy (iteration 0) is a loadable policy.
     let p = fastgrasp_rl::Policy::load(&out.join("checkpoints/iter_000000")).unwrap();
     assert_eq!(p.obs_dim(), fastgrasp_env::OBS_DIM);
+    // The residual arm heads (smoke: `residual_actions = "arm"`): five pass-throughs from the
+    // arm joints (obs 0..5) into the arm actions (2..7), fixed through the demonstrations'
+    // normaliser and stored with the checkpoint.
+    let st = fastgrasp_rl::checkpoint::load_state(&out.join("checkpoints/iter_000000")).unwrap();
+    assert_eq!(st.config.policy.residual.len(), 5);
+    let pairs: Vec<(usize, usize)> = st.residual.iter().map(|t| (t.obs, t.action)).collect();
+    assert_eq!(pairs, (0..5).map(|i| (i, 2 + i)).collect::<Vec<_>>());
+    assert!(st.residual.iter().all(|t| t.w > 0.0 && t.w.is_finite()));
 
     // Starting again over the run is refused and leaves it as it was.
     let e = train(&preset, &opts).unwrap_err().to_string();
@@ -115,4 +123,17 @@ fn every_shipped_preset_loads_and_ablations_change_only_what_they_say() {
     back.pipeline.select.refine.enabled = false;
     (back.name, back.description) = (main.name.clone(), main.description.clone());
     assert_eq!(back, main, "ours-refine changes more than the refinement");
+    // ours-residual differs from ours-dagger only by the residual arm heads.
+    let dagger = TrainPreset::load(&configs().join("train/ours-dagger.toml")).unwrap();
+    let mut res = TrainPreset::load(&configs().join("train/ours-residual.toml")).unwrap();
+    assert_eq!(
+        res.pipeline.residual_actions,
+        fastgrasp_env::ResidualActions::Arm
+    );
+    res.pipeline.residual_actions = dagger.pipeline.residual_actions;
+    (res.name, res.description) = (dagger.name.clone(), dagger.description.clone());
+    assert_eq!(
+        res, dagger,
+        "ours-residual changes more than the residual heads"
+    );
 }

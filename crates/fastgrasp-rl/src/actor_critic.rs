@@ -6,6 +6,7 @@
 //! (U(±1/√fan_in) for weights and biases), so a seed fixes the network bit for bit.
 
 use crate::config::{Activation, PolicyConfig};
+use crate::residual::{ResidualAffine, residual_offset};
 use burn::module::{Module, Param};
 use burn::nn::Linear;
 use burn::tensor::activation::{relu, tanh};
@@ -39,6 +40,35 @@ impl Mlp {
             .map(|w| linear(w[0], w[1], rng, device))
             .collect();
         Mlp { layers, activation }
+    }
+
+    /// Zero the last layer's weights and biases of the outputs `cols`, so those outputs start
+    /// at 0 whatever the input (the residual heads start at "hold where you are").
+    pub fn zero_outputs(&mut self, cols: &[usize]) {
+        let Some(last) = self.layers.last_mut() else {
+            return;
+        };
+        let device = last.weight.val().device();
+        let [input, output] = last.weight.val().dims();
+        let mut w = last
+            .weight
+            .val()
+            .into_data()
+            .try_to_vec::<f32>()
+            .expect("f32");
+        for r in 0..input {
+            for &c in cols.iter().filter(|&&c| c < output) {
+                w[r * output + c] = 0.0;
+            }
+        }
+        last.weight = Param::from_data(TensorData::new(w, [input, output]), &device);
+        if let Some(b) = last.bias.as_mut() {
+            let mut v = b.val().into_data().try_to_vec::<f32>().expect("f32");
+            for &c in cols.iter().filter(|&&c| c < output) {
+                v[c] = 0.0;
+            }
+            *b = Param::from_data(TensorData::new(v, [output]), &device);
+        }
     }
 
     /// # Shapes: `x` [B, input] → [B, output].
@@ -92,6 +122,10 @@ pub struct ActorCritic {
     /// [`PolicyConfig::log_std_scale`] (from the config, not stored in the weights).
     #[module(skip)]
     pub log_std_scale: f32,
+    /// Residual action heads in normalised-observation space (`crate::residual`; set by the
+    /// runner and by checkpoint loading, empty for the plain actor).
+    #[module(skip)]
+    pub residual: Vec<ResidualAffine>,
 }
 
 impl ActorCritic {
@@ -105,7 +139,7 @@ impl ActorCritic {
         rng: &mut ChaCha8Rng,
         device: &Device,
     ) -> Self {
-        let actor = Mlp::new(
+        let mut actor = Mlp::new(
             obs_dim,
             &cfg.actor_hidden_dims,
             act_dim,
@@ -113,6 +147,10 @@ impl ActorCritic {
             rng,
             device,
         );
+        if !cfg.residual.is_empty() {
+            let cols: Vec<usize> = cfg.residual.iter().map(|t| t.action).collect();
+            actor.zero_outputs(&cols);
+        }
         let critic = Mlp::new(
             critic_obs_dim,
             &cfg.critic_hidden_dims,
@@ -128,12 +166,19 @@ impl ActorCritic {
             critic,
             log_std: Param::from_data(TensorData::new(log_std, [act_dim]), device),
             log_std_scale: scale,
+            residual: Vec::new(),
         }
     }
 
-    /// Action mean. # Shapes: `obs` [B, obs_dim] → [B, act_dim].
+    /// Action mean: the actor's output plus the residual pass-through, if any.
+    /// # Shapes: `obs` [B, obs_dim] → [B, act_dim].
     pub fn action_mean(&self, obs: Tensor<2>) -> Tensor<2> {
-        self.actor.forward(obs)
+        if self.residual.is_empty() {
+            return self.actor.forward(obs);
+        }
+        let out = self.actor.forward(obs.clone());
+        let a = out.dims()[1];
+        out + residual_offset(obs, &self.residual, a)
     }
 
     /// State value. # Shapes: `critic_obs` [B, critic_obs_dim] → [B].

@@ -174,6 +174,7 @@ impl Runner {
         }
         let fit_value = cfg.fit_value && self.critic_obs_dim() == 0;
         let obs = self.fit_normalizer(&demos.obs);
+        self.sync_residual();
         let n = demos.len();
         let device = self.train_device().clone();
         let mut model = self.take_model();

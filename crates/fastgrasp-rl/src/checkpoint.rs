@@ -62,6 +62,10 @@ pub struct RunnerState {
     /// The env's curriculum difficulty at this point ([`fastgrasp_core::VecEnv::curriculum`]).
     #[serde(default)]
     pub curriculum: Option<f64>,
+    /// The residual heads' normalised-space map in force (`crate::residual`; empty without
+    /// `policy.residual`, and in checkpoints written before it existed).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub residual: Vec<crate::residual::ResidualAffine>,
 }
 
 /// Current format of [`RunnerState`].

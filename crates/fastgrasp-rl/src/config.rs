@@ -163,6 +163,11 @@ pub struct PolicyConfig {
     /// weights. 1 = rsl_rl. Raise it when the adaptive learning rate settles so low that σ
     /// cannot shrink (docs/decisions.md, "Policy training").
     pub log_std_scale: f64,
+    /// Residual action heads (`crate::residual`): fixed pass-throughs of observations into
+    /// action dimensions, in raw units. Empty = the plain rsl_rl actor. Envs fill these from
+    /// their action decoding (the pipeline's `pipeline.residual_actions`).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub residual: Vec<crate::residual::ResidualTerm>,
 }
 
 impl Default for PolicyConfig {
@@ -173,6 +178,7 @@ impl Default for PolicyConfig {
             activation: Activation::Elu,
             init_noise_std: 1.0,
             log_std_scale: 1.0,
+            residual: Vec::new(),
         }
     }
 }

@@ -26,6 +26,7 @@ pub mod normalizer;
 pub mod plot;
 pub mod policy;
 pub mod ppo;
+pub mod residual;
 pub mod runner;
 pub mod storage;
 
@@ -36,5 +37,6 @@ pub use evaluate::{EvalResult, evaluate};
 pub use normalizer::RunningNormalizer;
 pub use policy::Policy;
 pub use ppo::{UpdateStats, clipped_surrogate_loss};
+pub use residual::{ResidualAffine, ResidualTerm};
 pub use runner::{IterationLog, Runner, TrainSummary, default_device};
 pub use storage::{RolloutStorage, gae};

@@ -60,6 +60,7 @@ impl Policy {
             &device,
         );
         checkpoint::load_model(&dir, &mut model)?;
+        model.residual = st.residual.clone();
         Ok(Policy {
             model: model.valid(),
             obs_norm: st.obs_norm,

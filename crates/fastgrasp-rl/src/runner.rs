@@ -13,6 +13,7 @@ use crate::normalizer::RunningNormalizer;
 use crate::plot;
 use crate::policy::Policy;
 use crate::ppo::{UpdateStats, ppo_update};
+use crate::residual;
 use crate::storage::{RolloutStorage, bootstrap_timeouts};
 use burn::module::Module;
 use burn::optim::{AdamConfig, ModuleOptimizer};
@@ -166,9 +167,11 @@ impl Runner {
             history: Vec::new(),
             elapsed_s: 0.0,
             curriculum: env.curriculum(),
+            residual: Vec::new(),
         };
+        residual::validate_terms(&cfg.policy.residual, d, a)?;
         let storage = RolloutStorage::new(n, cfg.runner.num_steps_per_env, d, critic_in, dc > 0, a);
-        Ok(Runner {
+        let mut runner = Runner {
             step_out: StepOut::new(n, d, dc),
             env,
             cfg,
@@ -182,7 +185,24 @@ impl Runner {
             csv: None,
             title: "PPO".into(),
             resumed_inexactly: false,
-        })
+        };
+        runner.sync_residual();
+        Ok(runner)
+    }
+
+    /// Fix the residual heads' normalised-space map from the current observation normaliser
+    /// (`crate::residual`): at construction, after the warm start's normaliser fit, and at
+    /// the start of every iteration. A no-op without `policy.residual`.
+    pub(crate) fn sync_residual(&mut self) {
+        if self.cfg.policy.residual.is_empty() {
+            return;
+        }
+        let affine =
+            residual::residual_affine(&self.cfg.policy.residual, self.state.obs_norm.as_ref());
+        if let Some(m) = self.model.as_mut() {
+            m.residual = affine.clone();
+        }
+        self.state.residual = affine;
     }
 
     /// Policy observation size.
@@ -276,6 +296,9 @@ impl Runner {
         st.config.runner.plot_interval = keep.plot_interval;
         st.config.runner.progress = keep.progress;
         self.cfg = st.config.clone();
+        if let Some(m) = self.model.as_mut() {
+            m.residual = st.residual.clone();
+        }
         self.state = st;
         self.csv = None;
         Ok(dir)
@@ -486,6 +509,7 @@ impl Runner {
         );
         let separate = dc > 0;
         let gamma = self.cfg.algorithm.gamma;
+        self.sync_residual();
         let inference = self.model().valid();
         let dev = self.device.clone();
         let log_std: Vec<f32> = inference
