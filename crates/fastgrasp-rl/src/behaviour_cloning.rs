@@ -126,6 +126,8 @@ pub struct BcStats {
     /// Actor MSE (action units²), first and last epoch.
     pub action_mse_first: f64,
     pub action_mse_last: f64,
+    /// Actor MSE per action dimension over the last epoch (action units²). # Shapes: [act_dim].
+    pub action_mse_per_dim_last: Vec<f64>,
     /// Critic MSE against the returns, first and last epoch (0 when not fitted).
     pub value_mse_first: f64,
     pub value_mse_last: f64,
@@ -183,9 +185,11 @@ impl Runner {
         let mut idx: Vec<usize> = (0..n).collect();
         let bs = cfg.batch_size.min(n);
         let (mut first, mut last) = ((0.0, 0.0), (0.0, 0.0));
+        let mut per_dim = vec![0.0f64; a];
         for epoch in 0..cfg.epochs {
             idx.shuffle(&mut rng);
             let (mut sa, mut sv, mut k) = (0.0f64, 0.0f64, 0usize);
+            let last_epoch = epoch + 1 == cfg.epochs;
             for batch in idx.chunks(bs) {
                 let b = batch.len();
                 let ob: Vec<f32> = batch
@@ -202,7 +206,20 @@ impl Runner {
                 // let the critic's large return-regression gradients shrink the actor's step.
                 let max_norm = self.config().algorithm.max_grad_norm;
                 let mean = model.action_mean(ot.clone());
-                let la = (mean - at).powf_scalar(2.0).mean();
+                let sq = (mean - at).powf_scalar(2.0);
+                if last_epoch {
+                    let per: Vec<f32> = sq
+                        .clone()
+                        .detach()
+                        .mean_dim(0)
+                        .into_data()
+                        .try_to_vec()
+                        .expect("f32");
+                    for (acc, v) in per_dim.iter_mut().zip(per) {
+                        *acc += v as f64 * b as f64;
+                    }
+                }
+                let la = sq.mean();
                 sa += la.clone().into_scalar::<f32>() as f64;
                 let mut grads = GradientsParams::from_grads(la.backward(), &model);
                 clip_grad_norm(&model, &mut grads, max_norm);
@@ -233,6 +250,7 @@ impl Runner {
             epochs: cfg.epochs,
             action_mse_first: first.0,
             action_mse_last: last.0,
+            action_mse_per_dim_last: per_dim.iter().map(|v| v / n as f64).collect(),
             value_mse_first: first.1,
             value_mse_last: last.1,
         })

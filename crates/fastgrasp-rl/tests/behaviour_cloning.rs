@@ -60,6 +60,14 @@ fn warm_start_clones_a_linear_law() {
         stats.action_mse_last
     );
     assert!(stats.value_mse_last < stats.value_mse_first, "{stats:?}");
+    // The per-dimension figures of the last epoch average to its overall MSE.
+    assert_eq!(stats.action_mse_per_dim_last.len(), a);
+    let per = stats.action_mse_per_dim_last.iter().sum::<f64>() / a as f64;
+    assert!(
+        (per - stats.action_mse_last).abs() <= 0.25 * stats.action_mse_last,
+        "per-dimension mean {per} vs {}",
+        stats.action_mse_last
+    );
     let policy = r.policy();
     let test = demos(d, a, 400, 2);
     let mut worst = 0f32;
