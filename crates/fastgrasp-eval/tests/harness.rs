@@ -294,15 +294,9 @@ fn hand_table_contact_ends_episodes_only_when_configured() {
 /// one step of its joint-speed limit), not from its own previous command.
 #[test]
 fn burgess_follows_the_executed_arm_target() {
-    use fastgrasp_env::{FastGraspEnv, ModelBank, OBS_DIM, ObjectSchedule};
+    use fastgrasp_env::{FastGraspEnv, OBS_DIM, ObjectSchedule};
     let cfg = Arc::new(EnvConfig::default());
-    let bank = Arc::new(
-        ModelBank::new(
-            fastgrasp_sim::primitives::default_primitives(),
-            Default::default(),
-        )
-        .unwrap(),
-    );
+    let bank = primitives_bank();
     let mut env = FastGraspEnv::new(
         cfg.clone(),
         bank.clone(),
@@ -347,4 +341,111 @@ fn burgess_follows_the_executed_arm_target() {
             own[i]
         );
     }
+}
+
+/// `relabel_reopen_distance` (DAgger labels): once the Burgess controller has closed its hand,
+/// another driver that carries the palm away without touching anything makes it reopen (its
+/// hand label returns to the open pre-shape) when the grasp point is farther than the distance
+/// from the close target; without the setting the label stays closed on the same states.
+#[test]
+fn burgess_reopens_a_closing_the_executed_actions_did_not_follow() {
+    use fastgrasp_env::{FastGraspEnv, OBS_DIM, ObjectSchedule};
+    use fastgrasp_eval::burgess::BurgessParams;
+    let cfg = Arc::new(EnvConfig::default());
+    let bank = primitives_bank();
+    let make = |reopen: Option<f64>| {
+        BurgessFactory {
+            params: BurgessParams {
+                base_speed_fraction: 0.5,
+                relabel_reopen_distance: reopen,
+                ..Default::default()
+            },
+        }
+        .make()
+    };
+    // The controller drives itself until its hand label leaves the open pre-shape (the first
+    // object and seed where that happens before the episode ends).
+    let mut found = None;
+    'search: for k in 0..bank.len() {
+        for seed in 0..4 {
+            let mut env = FastGraspEnv::new(
+                cfg.clone(),
+                bank.clone(),
+                Arc::new(HeuristicGuidance),
+                0,
+                seed,
+                ObjectSchedule::Fixed(k),
+            );
+            let mut obs = vec![0f32; OBS_DIM];
+            env.reset(&mut obs).unwrap();
+            let (mut reopening, mut latched) = (make(Some(0.15)), make(None));
+            let g = *env.guidance();
+            for c in [&mut reopening, &mut latched] {
+                c.reset(&EpisodeContext {
+                    trial: 0,
+                    seed: 0,
+                    object: bank.object(k),
+                    env_config: &cfg,
+                    guidance: &g,
+                    point_cloud: PointCloudKind::Full,
+                    state: StateView::new(&env),
+                });
+            }
+            let open = reopening.act(&obs, &StateView::new(&env));
+            latched.act(&obs, &StateView::new(&env));
+            env.step(&open, &mut obs);
+            for _ in 0..200 {
+                let a = reopening.act(&obs, &StateView::new(&env));
+                let b = latched.act(&obs, &StateView::new(&env));
+                assert_eq!(a, b, "the setting changed a self-driven step");
+                if a[7..] != open[7..] {
+                    found = Some((env, obs, reopening, latched, open, a));
+                    break 'search;
+                }
+                if env.step(&a, &mut obs).end.is_some() {
+                    break;
+                }
+            }
+        }
+    }
+    let (mut env, mut obs, mut reopening, mut latched, open, closed) =
+        found.expect("the demonstrator closed its hand on some primitive");
+    // Another driver: arm back to home, hand open, base at full speed past the object.
+    let mut other = [0f32; fastgrasp_env::ACT_DIM];
+    other[0] = 1.0;
+    other[7..].copy_from_slice(&open[7..]);
+    let mut reopened = false;
+    for _ in 0..30 {
+        reopening.executed(&other, &StateView::new(&env));
+        latched.executed(&other, &StateView::new(&env));
+        if env.step(&other, &mut obs).end.is_some() {
+            break;
+        }
+        let a = reopening.act(&obs, &StateView::new(&env));
+        let b = latched.act(&obs, &StateView::new(&env));
+        assert_eq!(
+            b[7..],
+            closed[7..],
+            "without the setting the hand label stays closed"
+        );
+        if a[7..] == open[7..] {
+            reopened = true;
+            break;
+        }
+    }
+    assert!(
+        reopened,
+        "the hand label never reopened while the palm was carried away"
+    );
+}
+
+/// The primitive objects' model bank (default table).
+fn primitives_bank() -> Arc<fastgrasp_env::ModelBank> {
+    Arc::new(
+        fastgrasp_env::ModelBank::new(
+            fastgrasp_sim::primitives::default_primitives(),
+            Default::default(),
+        )
+        .unwrap(),
+    )
 }

@@ -377,10 +377,22 @@ impl Controller for BurgessController {
     }
 
     /// The arm target becomes the executed action's (action = (q − home)/half-range).
+    /// The hand reopens (phase back to approach) when a closing was not followed: closed,
+    /// nothing touched, grasp point beyond `relabel_reopen_distance` from the close target.
     fn executed(&mut self, action: &[f32], s: &StateView<'_>) {
         let r = &s.config().robot;
         for i in 0..NA {
             self.q_cmd[i] = r.arm_home[i] + r.arm_action_half_range[i] * action[2 + i] as f64;
+        }
+        if let Some(reopen) = self.p.relabel_reopen_distance
+            && matches!(self.phase, Phase::Closing | Phase::Lift)
+        {
+            let palm = grasp_point(s);
+            let obj = Vector3::from(s.object_point());
+            let touched = s.touch().iter().any(|&b| b);
+            if !touched && self.close_error(palm, obj) > reopen {
+                self.phase = Phase::Approach;
+            }
         }
     }
 }

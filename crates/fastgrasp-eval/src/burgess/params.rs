@@ -76,6 +76,12 @@ pub struct BurgessParams {
     /// abductions and the thumb's axial one) when closing (rad): g's fingers touch the
     /// surface, the PD needs targets inside it to press.
     pub guided_squeeze: f64,
+    /// DAgger labelling only ([`crate::Controller::executed`], when another driver's action
+    /// was executed): a closed hand (closing or lifting) that touches nothing while its grasp
+    /// point is farther than this from the close target reopens and approaches again, so a
+    /// label depends on the state reached and not on a closing the executed actions never
+    /// followed (m; `None` = stay closed, as when the controller drives itself).
+    pub relabel_reopen_distance: Option<f64>,
 }
 
 impl Default for BurgessParams {
@@ -113,6 +119,7 @@ impl Default for BurgessParams {
             guided_palm_table_clearance: 0.01,
             guided_tip_table_clearance: 0.008,
             guided_squeeze: 0.35,
+            relabel_reopen_distance: None,
         }
     }
 }
