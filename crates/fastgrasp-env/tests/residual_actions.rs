@@ -40,21 +40,11 @@ fn hold_actions_decode_to_the_measured_joints() {
             a[m.action] = (m.gain * o[m.obs] as f64 + m.bias) as f32;
         }
         let c = decode_action(&a, cfg, layout);
-        for i in 0..5 {
-            assert!(
-                (c.arm[i] - o[i] as f64).abs() < 1e-5,
-                "arm {i}: {} vs {}",
-                c.arm[i],
-                o[i]
-            );
+        for (i, (&arm, &q)) in c.arm.iter().zip(&o[..5]).enumerate() {
+            assert!((arm - q as f64).abs() < 1e-5, "arm {i}: {arm} vs {q}");
         }
-        for i in 0..16 {
-            let q = o[5 + i] as f64;
-            assert!(
-                (c.hand[i] - q).abs() < 1e-5,
-                "hand {i}: {} vs {q}",
-                c.hand[i]
-            );
+        for (i, (&hand, &q)) in c.hand.iter().zip(&o[5..21]).enumerate() {
+            assert!((hand - q as f64).abs() < 1e-5, "hand {i}: {hand} vs {q}");
         }
     }
 }
