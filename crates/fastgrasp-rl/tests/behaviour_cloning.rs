@@ -4,19 +4,13 @@
 //! law on unseen states to within 0.1; σ is reset to the configured value; it refuses to run
 //! after PPO has started or on mismatched dimensions.
 
+mod common;
+
 use fastgrasp_rl::{BcConfig, Demonstrations, Runner, TrainConfig};
 use rand::{RngExt, SeedableRng};
 
 fn runner(dir: &std::path::Path) -> Runner {
-    let mut cfg = TrainConfig::default();
-    cfg.runner.num_envs = 8;
-    cfg.runner.num_steps_per_env = 16;
-    cfg.runner.save_interval = 0;
-    cfg.runner.plot_interval = 0;
-    cfg.runner.progress = false;
-    cfg.runner.seed = 3;
-    cfg.policy.actor_hidden_dims = vec![32, 32];
-    cfg.policy.critic_hidden_dims = vec![32, 32];
+    let cfg = common::small_config(3, 0, &[32, 32]);
     Runner::new(fastgrasp_tasks::make("pendulum", 8).unwrap(), cfg, dir).unwrap()
 }
 

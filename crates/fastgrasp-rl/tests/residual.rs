@@ -4,19 +4,13 @@
 //! the pass-through than without it; the map survives a checkpoint bit for bit, and a term
 //! outside the env's sizes is refused with the key.
 
+mod common;
+
 use fastgrasp_rl::{BcConfig, Demonstrations, Policy, ResidualTerm, Runner, TrainConfig};
 use rand::{RngExt, SeedableRng};
 
 fn config(residual: bool) -> TrainConfig {
-    let mut cfg = TrainConfig::default();
-    cfg.runner.num_envs = 8;
-    cfg.runner.num_steps_per_env = 16;
-    cfg.runner.save_interval = 0;
-    cfg.runner.plot_interval = 0;
-    cfg.runner.progress = false;
-    cfg.runner.seed = 5;
-    cfg.policy.actor_hidden_dims = vec![32, 32];
-    cfg.policy.critic_hidden_dims = vec![32, 32];
+    let mut cfg = common::small_config(5, 0, &[32, 32]);
     if residual {
         cfg.policy.residual = vec![ResidualTerm {
             obs: 0,

@@ -3,19 +3,12 @@
 //! the run that never stopped; two runs with one seed are identical; the inference handle
 //! loaded from a checkpoint acts like the live policy.
 
+mod common;
+
 use fastgrasp_rl::{Policy, Runner, TrainConfig};
 
 fn small_config(seed: u64) -> TrainConfig {
-    let mut cfg = TrainConfig::default();
-    cfg.runner.num_envs = 8;
-    cfg.runner.num_steps_per_env = 16;
-    cfg.runner.save_interval = 2;
-    cfg.runner.plot_interval = 0;
-    cfg.runner.progress = false;
-    cfg.runner.seed = seed;
-    cfg.policy.actor_hidden_dims = vec![32, 16];
-    cfg.policy.critic_hidden_dims = vec![32, 16];
-    cfg
+    common::small_config(seed, 2, &[32, 16])
 }
 
 fn runner(task: &str, seed: u64, dir: &std::path::Path) -> Runner {
