@@ -2,7 +2,7 @@
 //! built from the observation alone (a = gain · q + bias) decodes to the observed arm and hand
 //! joint positions, to float precision (rad), for every object-and-seed reset tried.
 
-use std::sync::Arc;
+mod common;
 
 use fastgrasp_core::VecEnv;
 use fastgrasp_env::actions::decode_action;
@@ -10,22 +10,7 @@ use fastgrasp_env::*;
 
 #[test]
 fn hold_actions_decode_to_the_measured_joints() {
-    let bank = Arc::new(
-        ModelBank::new(
-            fastgrasp_sim::primitives::default_primitives(),
-            Default::default(),
-        )
-        .unwrap(),
-    );
-    let mut v = VecFastGrasp::new(
-        EnvConfig::default(),
-        bank,
-        Arc::new(HeuristicGuidance),
-        3,
-        1,
-        9,
-    )
-    .unwrap();
+    let mut v = common::primitives_vec_env(3, 1, 9);
     let mut obs = vec![0f32; 3 * OBS_DIM];
     v.reset(9, &mut obs, &mut []);
     let env = &v.envs()[0];

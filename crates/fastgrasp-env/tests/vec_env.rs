@@ -1,6 +1,8 @@
 //! Vectorized env: results are bitwise identical for a seed whatever the thread count, and a
 //! diverging simulation is reset and counted instead of panicking.
 
+mod common;
+
 use std::sync::Arc;
 
 use fastgrasp_core::{StepOut, VecEnv};
@@ -8,22 +10,7 @@ use fastgrasp_env::*;
 use rand::{RngExt, SeedableRng};
 
 fn rollout(threads: usize, seed: u64) -> (Vec<f32>, Vec<f32>, Vec<String>) {
-    let bank = Arc::new(
-        ModelBank::new(
-            fastgrasp_sim::primitives::default_primitives(),
-            Default::default(),
-        )
-        .unwrap(),
-    );
-    let mut v = VecFastGrasp::new(
-        EnvConfig::default(),
-        bank,
-        Arc::new(HeuristicGuidance),
-        6,
-        threads,
-        seed,
-    )
-    .unwrap();
+    let mut v = common::primitives_vec_env(6, threads, seed);
     let mut obs = vec![0f32; 6 * OBS_DIM];
     v.reset(seed, &mut obs, &mut []);
     let mut out = StepOut::new(6, OBS_DIM, 0);
@@ -64,22 +51,7 @@ fn identical_for_a_seed_with_1_and_2_threads() {
 
 #[test]
 fn a_diverging_env_is_reset_and_counted() {
-    let bank = Arc::new(
-        ModelBank::new(
-            fastgrasp_sim::primitives::default_primitives(),
-            Default::default(),
-        )
-        .unwrap(),
-    );
-    let mut v = VecFastGrasp::new(
-        EnvConfig::default(),
-        bank,
-        Arc::new(HeuristicGuidance),
-        2,
-        1,
-        1,
-    )
-    .unwrap();
+    let mut v = common::primitives_vec_env(2, 1, 1);
     let mut obs = vec![0f32; 2 * OBS_DIM];
     v.reset(1, &mut obs, &mut []);
     // Corrupt env 1's state with a NaN velocity.
