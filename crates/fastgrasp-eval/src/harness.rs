@@ -65,6 +65,7 @@ pub fn run_header(
             .map(|o| ObjectInfo {
                 id: o.id.clone(),
                 difficulty: o.difficulty,
+                height_m: Some(o.dims_m[2]),
             })
             .collect(),
         trials_per_object: spec.trials_per_object,

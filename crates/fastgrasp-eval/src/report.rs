@@ -19,6 +19,32 @@ use crate::trial::TrialRecord;
 pub struct ObjectInfo {
     pub id: String,
     pub difficulty: Difficulty,
+    /// Resting height (`ObjectModel::dims_m[2]`, m); `None` in shard files written before it
+    /// was recorded.
+    #[serde(default)]
+    pub height_m: Option<f64>,
+}
+
+/// Edges of the object-height bins of [`Report::by_height`] (cm): < 6, 6–9, 9–13, ≥ 13.
+/// Chosen from the hand's geometry (docs/eval.md "S.R. by object height"): the level palm's
+/// lower edge hangs 7.4 cm below its grasp centre, so objects under ≈ 9 cm cannot be
+/// enveloped by a level side grasp with the approach axis horizontal.
+pub const HEIGHT_BINS_CM: [f64; 3] = [6.0, 9.0, 13.0];
+
+/// Success over the objects of one height bin.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct HeightBin {
+    /// Lower edge (cm, inclusive).
+    pub lo_cm: f64,
+    /// Upper edge (cm, exclusive); `None` = no upper edge.
+    pub hi_cm: Option<f64>,
+    pub objects: usize,
+    pub trials: u64,
+    pub successes: u64,
+    /// Object-weighted success rate (0–1).
+    pub sr: f64,
+    /// Wilson 95 % interval over the pooled trials.
+    pub sr_ci: [f64; 2],
 }
 
 /// Per-object result.
@@ -26,6 +52,9 @@ pub struct ObjectInfo {
 pub struct ObjectResult {
     pub id: String,
     pub difficulty: Difficulty,
+    /// Resting height (m), when known.
+    #[serde(default)]
+    pub height_m: Option<f64>,
     pub trials: u32,
     pub successes: u32,
     /// Success rate (0–1).
@@ -78,6 +107,9 @@ pub struct Report {
     pub easy: GroupResult,
     pub hard: GroupResult,
     pub average: GroupResult,
+    /// S.R. per object-height bin ([`HEIGHT_BINS_CM`]); empty when heights are unknown.
+    #[serde(default)]
+    pub by_height: Vec<HeightBin>,
     pub per_object: Vec<ObjectResult>,
 }
 
@@ -97,6 +129,7 @@ fn object_result(info: &ObjectInfo, trials: &[&TrialRecord]) -> ObjectResult {
     ObjectResult {
         id: info.id.clone(),
         difficulty: info.difficulty,
+        height_m: info.height_m,
         trials: n,
         successes: k,
         sr: if n > 0 { k as f64 / n as f64 } else { 0.0 },
@@ -137,6 +170,45 @@ fn group_result(
         hod_contact_cm: mean(&hodc),
         reasons,
     }
+}
+
+/// S.R. per height bin of [`HEIGHT_BINS_CM`] (object-weighted, Wilson over pooled trials);
+/// empty if any object's height is unknown. Empty bins are kept (0 objects, S.R. 0).
+pub fn height_bins(per_object: &[ObjectResult]) -> Vec<HeightBin> {
+    if per_object.iter().any(|o| o.height_m.is_none()) {
+        return Vec::new();
+    }
+    let mut edges: Vec<(f64, Option<f64>)> = Vec::new();
+    let mut lo = 0.0;
+    for &e in &HEIGHT_BINS_CM {
+        edges.push((lo, Some(e)));
+        lo = e;
+    }
+    edges.push((lo, None));
+    edges
+        .into_iter()
+        .map(|(lo_cm, hi_cm)| {
+            let objs: Vec<&ObjectResult> = per_object
+                .iter()
+                .filter(|o| {
+                    let h = o.height_m.unwrap_or(0.0) * 100.0;
+                    h >= lo_cm && hi_cm.is_none_or(|hi| h < hi)
+                })
+                .collect();
+            let trials: u64 = objs.iter().map(|o| o.trials as u64).sum();
+            let successes: u64 = objs.iter().map(|o| o.successes as u64).sum();
+            let srs: Vec<f64> = objs.iter().map(|o| o.sr).collect();
+            HeightBin {
+                lo_cm,
+                hi_cm,
+                objects: objs.len(),
+                trials,
+                successes,
+                sr: mean(&srs).unwrap_or(0.0),
+                sr_ci: wilson(successes, trials, Z95),
+            }
+        })
+        .collect()
 }
 
 /// Aggregate `records` (any order; one per trial) over `objects`.
@@ -183,6 +255,7 @@ pub fn aggregate(
         easy: group_result(&easy, boot, seed, 0),
         hard: group_result(&hard, boot, seed, 1),
         average: group_result(&all, boot, seed, 2),
+        by_height: height_bins(&per_object),
         per_object,
     }
 }
@@ -205,6 +278,7 @@ impl Report {
             "easy_hod_ci": ehc, "hard_hod_ci": hhc, "avg_hod_ci": ahc,
             "avg_hod_contact_cm": self.average.hod_contact_cm,
             "reasons": self.average.reasons, "nan_actions": self.nan_actions,
+            "sr_by_height": self.by_height,
         })
     }
 }
@@ -233,14 +307,17 @@ mod tests {
             ObjectInfo {
                 id: "e0".into(),
                 difficulty: Difficulty::Easy,
+                height_m: None,
             },
             ObjectInfo {
                 id: "e1".into(),
                 difficulty: Difficulty::Easy,
+                height_m: None,
             },
             ObjectInfo {
                 id: "h0".into(),
                 difficulty: Difficulty::Hard,
+                height_m: None,
             },
         ];
         // e0: 2/2 (HO.D. 1, 3), e1: 1/2 (success 2, failure with contact 10), h0: 0/2.
@@ -285,5 +362,62 @@ mod tests {
         );
         assert_eq!(rep.average.successes, 3);
         assert_eq!(rep.average.sr_ci, wilson(3, 6, Z95));
+        assert!(rep.by_height.is_empty(), "no heights known: no height bins");
+    }
+
+    #[test]
+    fn height_bins_split_objects_at_6_9_13_cm() {
+        let obj = |id: &str, h: f64| ObjectInfo {
+            id: id.into(),
+            difficulty: Difficulty::Easy,
+            height_m: Some(h),
+        };
+        // 3 cm (0/2), 5.99 cm (2/2), 9 cm (1/2: the 9 cm edge belongs to 9–13), 20 cm (2/2).
+        let objects = vec![
+            obj("a", 0.03),
+            obj("b", 0.0599),
+            obj("c", 0.09),
+            obj("d", 0.20),
+        ];
+        let r = vec![
+            rec(0, 0, false, None),
+            rec(1, 0, false, None),
+            rec(2, 1, true, Some(1.0)),
+            rec(3, 1, true, Some(1.0)),
+            rec(4, 2, true, Some(1.0)),
+            rec(5, 2, false, None),
+            rec(6, 3, true, Some(1.0)),
+            rec(7, 3, true, Some(1.0)),
+        ];
+        let rep = aggregate(
+            "t",
+            "full",
+            "x",
+            &objects,
+            0,
+            2,
+            &r,
+            &BootstrapConfig::default(),
+        );
+        let b = &rep.by_height;
+        assert_eq!(b.len(), 4, "bins < 6, 6–9, 9–13, ≥ 13 cm");
+        assert_eq!(
+            (b[0].objects, b[0].successes, b[0].sr),
+            (2, 2, 0.5),
+            "< 6 cm: a and b"
+        );
+        assert_eq!(
+            (b[1].objects, b[1].trials, b[1].sr),
+            (0, 0, 0.0),
+            "6–9 cm: empty"
+        );
+        assert_eq!((b[2].objects, b[2].sr), (1, 0.5), "9–13 cm: c");
+        assert_eq!(
+            (b[3].hi_cm, b[3].sr),
+            (None, 1.0),
+            "≥ 13 cm: d, no upper edge"
+        );
+        assert_eq!(b[0].sr_ci, wilson(2, 4, Z95));
+        assert_eq!(rep.per_object[3].height_m, Some(0.20));
     }
 }

@@ -53,6 +53,36 @@ pub fn table1_markdown(reports: &[&Report]) -> String {
         objs(|r| r.easy.objects),
         objs(|r| r.hard.objects)
     );
+    s += &height_markdown(reports);
+    s
+}
+
+/// The S.R. of each report per object-height bin (`Report::by_height`), as a Markdown table
+/// after a blank line; empty when no report has height bins.
+pub fn height_markdown(reports: &[&Report]) -> String {
+    let Some(first) = reports.iter().find(|r| !r.by_height.is_empty()) else {
+        return String::new();
+    };
+    let label = |b: &crate::report::HeightBin| match b.hi_cm {
+        Some(hi) => format!("{}–{} cm", b.lo_cm, hi),
+        None => format!("≥ {} cm", b.lo_cm),
+    };
+    let mut s = String::from(
+        "\nS.R. (%) by resting object height (objects per bin in the header):\n\n| Method | Point cloud |",
+    );
+    for b in &first.by_height {
+        s += &format!(" {} ({}) |", label(b), b.objects);
+    }
+    s += "\n|---|---|";
+    s += &"---|".repeat(first.by_height.len());
+    s += "\n";
+    for r in reports.iter().filter(|r| !r.by_height.is_empty()) {
+        s += &format!("| {} | {} |", r.controller, r.point_cloud);
+        for b in &r.by_height {
+            s += &format!(" {:.2} ({}/{}) |", 100.0 * b.sr, b.successes, b.trials);
+        }
+        s += "\n";
+    }
     s
 }
 
@@ -83,21 +113,23 @@ pub fn table1_csv(reports: &[&Report]) -> String {
     s
 }
 
-/// Per-object CSV: id, difficulty, trials, successes, S.R., Wilson bounds, HO.D., reasons.
+/// Per-object CSV: id, difficulty, resting height (cm), trials, successes, S.R., Wilson
+/// bounds, HO.D., reasons.
 pub fn per_object_csv(r: &Report) -> String {
     let o = |v: Option<f64>| v.map(|x| format!("{x}")).unwrap_or_default();
     let mut s = String::from(
-        "id,difficulty,trials,successes,sr,sr_lo,sr_hi,hod_cm,hod_contact_cm,reasons\n",
+        "id,difficulty,height_cm,trials,successes,sr,sr_lo,sr_hi,hod_cm,hod_contact_cm,reasons\n",
     );
     for p in &r.per_object {
         let reasons: Vec<String> = p.reasons.iter().map(|(k, v)| format!("{k}:{v}")).collect();
         s += &format!(
-            "{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{}\n",
             p.id,
             match p.difficulty {
                 fastgrasp_core::Difficulty::Easy => "easy",
                 fastgrasp_core::Difficulty::Hard => "hard",
             },
+            o(p.height_m.map(|h| h * 100.0)),
             p.trials,
             p.successes,
             p.sr,
