@@ -136,4 +136,43 @@ fn every_shipped_preset_loads_and_ablations_change_only_what_they_say() {
         res, dagger,
         "ours-residual changes more than the residual heads"
     );
+    // The shipped recipe's ablations change only what their names say.
+    let same_but = |file: &str, undo: &dyn Fn(&mut TrainPreset)| {
+        let mut p = TrainPreset::load(&configs().join("train").join(file)).unwrap();
+        undo(&mut p);
+        (p.name, p.description) = (dagger.name.clone(), dagger.description.clone());
+        assert_eq!(p, dagger, "{file} changes more than its ablation");
+    };
+    same_but("ours-dagger-partial.toml", &|p| {
+        assert_eq!(
+            p.pipeline.select.cloud,
+            fastgrasp_pipeline::CloudKind::Partial
+        );
+        p.pipeline.select.cloud = dagger.pipeline.select.cloud;
+    });
+    same_but("ours-dagger-wo-tactile-obs.toml", &|p| {
+        assert!(!p.env.observation.tactile);
+        p.env.observation.tactile = true;
+    });
+    same_but("ours-dagger-wo-r-tactile.toml", &|p| {
+        assert_eq!(p.env.rewards.weights.tactile, 0.0);
+        p.env.rewards.weights.tactile = dagger.env.rewards.weights.tactile;
+    });
+    // The demonstrator's thumb is pre-shaped (th_cmc 1.6 rad); the Table I baseline's is flat.
+    assert_eq!(dagger.warm_start.burgess.preshape[12], 1.6);
+    assert_eq!(
+        fastgrasp_eval::burgess::BurgessParams::default().preshape,
+        [0.0; 16]
+    );
+    // The shipped policy's preset is ours-dagger resolved (up to the progress-bar switch).
+    let mut shipped = TrainPreset::load(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../models/policy-default/preset.toml"),
+    )
+    .unwrap();
+    shipped.ppo.runner.progress = dagger.ppo.runner.progress;
+    assert_eq!(
+        shipped, dagger,
+        "models/policy-default is not configs/train/ours-dagger.toml"
+    );
 }
