@@ -301,6 +301,20 @@ mod tests {
         }
     }
 
+    /// Aggregate 2 trials per object, seed 0, default bootstrap.
+    fn agg(objects: &[ObjectInfo], r: &[TrialRecord]) -> Report {
+        aggregate(
+            "t",
+            "full",
+            "x",
+            objects,
+            0,
+            2,
+            r,
+            &BootstrapConfig::default(),
+        )
+    }
+
     #[test]
     fn averages_are_object_weighted_and_hod_uses_successes_only() {
         let objects = vec![
@@ -329,16 +343,7 @@ mod tests {
             rec(4, 2, false, None),
             rec(5, 2, false, Some(4.0)),
         ];
-        let rep = aggregate(
-            "t",
-            "full",
-            "x",
-            &objects,
-            0,
-            2,
-            &r,
-            &BootstrapConfig::default(),
-        );
+        let rep = agg(&objects, &r);
         assert_eq!(rep.easy.sr, 0.75, "easy S.R. = mean(1.0, 0.5)");
         assert_eq!(rep.hard.sr, 0.0);
         assert!(
@@ -389,16 +394,7 @@ mod tests {
             rec(6, 3, true, Some(1.0)),
             rec(7, 3, true, Some(1.0)),
         ];
-        let rep = aggregate(
-            "t",
-            "full",
-            "x",
-            &objects,
-            0,
-            2,
-            &r,
-            &BootstrapConfig::default(),
-        );
+        let rep = agg(&objects, &r);
         let b = &rep.by_height;
         assert_eq!(b.len(), 4, "bins < 6, 6–9, 9–13, ≥ 13 cm");
         assert_eq!(
