@@ -13,6 +13,10 @@
 //! are also refined against the object and the refined candidates go through the same
 //! filters, ES selection and validation: the `refined_*` figures, beside the unrefined ones.
 //! The validation is the same `Validator` with the same parameters for both.
+//! Refining every sample costs ≈ 35 ms × n per trial; `EvalParams::refine_all_trials` limits
+//! that to the first K trials (the `refined_*` top-1 figures are then over K trials) while the
+//! ES choice refined alone (`refined_choice_top1_valid_rate`, one refinement per trial) is
+//! still measured on every trial.
 
 use crate::augment::partial_view;
 use crate::config::CloudMode;
@@ -44,6 +48,9 @@ pub struct EvalParams {
     pub selection: SelectionParams,
     /// Also evaluate the refined samples (None: unrefined figures only).
     pub refine: Option<RefineConfig>,
+    /// With `refine`: refine all `n` samples in the first this-many trials only (at least
+    /// trial 0, whose samples give the refined raw figures); `usize::MAX`: every trial.
+    pub refine_all_trials: usize,
 }
 
 impl Default for EvalParams {
@@ -56,6 +63,7 @@ impl Default for EvalParams {
             validation: ValidationParams::default(),
             selection: SelectionParams::default(),
             refine: None,
+            refine_all_trials: usize::MAX,
         }
     }
 }
@@ -105,6 +113,8 @@ pub struct Figures {
     pub refine_ms: f64,
     /// Refinements timed.
     pub refined_grasps: usize,
+    /// Trials in which every sample was refined (the denominator of `top1_valid`).
+    pub top1_trials: usize,
     /// Trials whose *unrefined* ES choice, refined alone, passes validation: select first,
     /// then refine the one chosen grasp — what the policy pipeline's
     /// `[pipeline.select.refine] top_k = 1` does (one refinement per episode instead of n).
@@ -257,7 +267,8 @@ pub fn evaluate(
                 let one = refiner.refine(&cands[c]);
                 rf.choice_refined_valid += validator.validate(&one.grasp).valid as usize;
             }
-            if let Some(refiner) = refiner.as_mut() {
+            if let Some(refiner) = refiner.as_mut().filter(|_| t < p.refine_all_trials.max(1)) {
+                rf.top1_trials += 1;
                 let refined = refiner.refine_all(&cands);
                 rf_acc.ms += refined.iter().map(|r| r.ms).sum::<f64>();
                 rf_acc.count += refined.len();
@@ -380,7 +391,7 @@ pub fn evaluate(
                 0.0
             }
         }),
-        refined_top1_valid_rate: rmean(&|r| r.top1_valid as f64 / p.trials as f64),
+        refined_top1_valid_rate: rmean(&|r| r.top1_valid as f64 / r.top1_trials.max(1) as f64),
         refined_choice_top1_valid_rate: rmean(&|r| r.choice_refined_valid as f64 / p.trials as f64),
         refined_mean_penetration_mm: (!refined.is_empty())
             .then(|| rpens.iter().sum::<f64>() / rpens.len().max(1) as f64),
@@ -519,7 +530,7 @@ impl EvalReport {
                         .unwrap_or_else(|| "–".into()),
                     r.filtered_count,
                     r.top1_valid,
-                    o.top1_trials,
+                    r.top1_trials,
                     r.fell_back,
                     top1.join(", "),
                     r.mean_penetration_mm,

@@ -69,7 +69,7 @@ fn eval_report_on_a_library_object() {
         &sampler,
         &ds,
         &["box_000".to_string()],
-        &[model],
+        std::slice::from_ref(&model),
         &p,
         |_, _| calls += 1,
     )
@@ -86,6 +86,36 @@ fn eval_report_on_a_library_object() {
     }
     assert!(r.mean_penetration_mm.is_finite() && r.diversity > 0.0);
     assert!(r.markdown("test").contains("box_000"));
+    // Refinement limited to the first of 3 trials: the refined top-1 figures count 1 trial,
+    // the ES choice refined alone is still measured on all 3 (at most 3 valid).
+    let pr = EvalParams {
+        n: 4,
+        trials: 3,
+        refine: Some(fastgrasp_cvae::refine::RefineConfig {
+            optimizer_iterations: 0,
+            surface_samples: 256,
+            ..Default::default()
+        }),
+        refine_all_trials: 1,
+        ..Default::default()
+    };
+    let rr = evaluate(
+        &sampler,
+        &ds,
+        &["box_000".to_string()],
+        std::slice::from_ref(&model),
+        &pr,
+        |_, _| {},
+    )
+    .unwrap();
+    let f = rr.objects[0].refined.as_ref().unwrap();
+    assert_eq!(f.top1_trials, 1);
+    assert!(f.top1_valid <= 1 && f.choice_refined_valid <= 3);
+    assert_eq!(
+        f.refined_grasps, 4,
+        "only trial 0's 4 samples are refined in full"
+    );
+    assert!((0.0..=1.0).contains(&rr.refined_top1_valid_rate.unwrap()));
     // An object that is not in the library is a clear error.
     let e = evaluate(&sampler, &ds, &["nope".to_string()], &[], &p, |_, _| {}).unwrap_err();
     assert!(e.to_string().contains("nope"), "{e}");

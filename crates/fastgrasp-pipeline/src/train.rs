@@ -201,6 +201,11 @@ pub fn train(preset: &TrainPreset, opts: &TrainOptions) -> anyhow::Result<TrainO
     } else {
         None
     };
+    if opts.resume && runner.config().algorithm.bc_coef > 0.0 {
+        // BC-regularised PPO resumes toward the anchor its warm start wrote.
+        let anchor = fastgrasp_rl::load_anchor(&opts.out.join(fastgrasp_rl::ANCHOR_FILE))?;
+        runner.set_bc_anchor(anchor)?;
+    }
     let warm_start = if preset.warm_start.enabled && !opts.resume {
         Some(warm_start(
             preset,
@@ -312,6 +317,12 @@ fn warm_start(
         });
     }
     bar.finish_and_clear();
+    if preset.ppo.algorithm.bc_coef > 0.0 {
+        // The aggregate is the BC regulariser's anchor (fastgrasp_rl::bc_anchor), kept with the
+        // run so that a resumed run regularises toward the same data.
+        fastgrasp_rl::save_anchor(&demos, &opts.out.join(fastgrasp_rl::ANCHOR_FILE))?;
+        runner.set_bc_anchor(demos)?;
+    }
     // The cloned policy is a checkpoint of its own (iteration 0): it can be evaluated, and a
     // run killed during PPO resumes without collecting the demonstrations again.
     runner.save_checkpoint()?;

@@ -15,11 +15,13 @@ fn configs() -> PathBuf {
 
 #[test]
 fn smoke_run_warm_starts_trains_and_resumes() {
-    let preset = TrainPreset::load(&configs().join("train/smoke.toml")).unwrap();
+    let mut preset = TrainPreset::load(&configs().join("train/smoke.toml")).unwrap();
     assert!(
         preset.warm_start.enabled,
         "the smoke preset exercises the warm start"
     );
+    // PPO regularised toward the warm start's aggregate (ours-dagger-bc's switch).
+    preset.ppo.algorithm.bc_coef = 0.5;
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
     let opts = TrainOptions {
@@ -53,6 +55,11 @@ fn smoke_run_warm_starts_trains_and_resumes() {
         ws.dagger[0].episodes.transitions
     );
     assert!(out.join("warm_start.json").is_file());
+    // The aggregate is kept as the BC anchor, and the PPO log has the regulariser's columns.
+    let anchor = fastgrasp_rl::load_anchor(&out.join(fastgrasp_rl::ANCHOR_FILE)).unwrap();
+    assert_eq!(anchor.len(), ws.dagger[0].episodes.transitions);
+    let header = std::fs::read_to_string(out.join("metrics.csv")).unwrap();
+    assert!(header.lines().next().unwrap().contains("losses/bc_loss"));
     for it in ["iter_000000", "iter_000001", "iter_000002"] {
         assert!(out.join("checkpoints").join(it).is_dir(), "{it} missing");
     }
@@ -84,6 +91,19 @@ fn smoke_run_warm_starts_trains_and_resumes() {
     assert!(r.warm_start.is_none());
     assert!(r.resumed_from.is_some());
     assert!(out.join("checkpoints/iter_000003").is_dir());
+    // Without its anchor a BC-regularised run cannot resume: the error names the file.
+    std::fs::remove_file(out.join(fastgrasp_rl::ANCHOR_FILE)).unwrap();
+    let e = train(
+        &preset,
+        &TrainOptions {
+            iterations: Some(1),
+            resume: true,
+            ..opts.clone()
+        },
+    )
+    .unwrap_err();
+    assert!(format!("{e:#}").contains("bc_anchor.bin"), "{e:#}");
+    assert!(!out.join("checkpoints/iter_000004").exists());
 }
 
 #[test]
@@ -153,6 +173,11 @@ fn every_shipped_preset_loads_and_ablations_change_only_what_they_say() {
     same_but("ours-dagger-wo-tactile-obs.toml", &|p| {
         assert!(!p.env.observation.tactile);
         p.env.observation.tactile = true;
+    });
+    same_but("ours-dagger-bc.toml", &|p| {
+        assert!(p.ppo.algorithm.bc_coef > 0.0 && dagger.ppo.algorithm.bc_coef == 0.0);
+        p.ppo.algorithm.bc_coef = dagger.ppo.algorithm.bc_coef;
+        p.ppo.algorithm.bc_coef_decay = dagger.ppo.algorithm.bc_coef_decay;
     });
     same_but("ours-dagger-wo-r-tactile.toml", &|p| {
         assert_eq!(p.env.rewards.weights.tactile, 0.0);

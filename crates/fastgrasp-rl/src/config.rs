@@ -111,6 +111,12 @@ pub struct PpoConfig {
     /// adapted): a warm-started actor keeps its behaviour until V(s) has learnt its returns
     /// (docs/decisions.md "warm start"). 0: none (rsl_rl).
     pub critic_warmup_iterations: usize,
+    /// λ of the behaviour-cloning regulariser (`crate::bc_anchor`): every minibatch adds
+    /// λ·mean‖μ(s_d) − a_d‖² over as many warm-start demonstration transitions. 0: plain PPO
+    /// (the paper); > 0 needs a warm start (its demonstrations are the anchor).
+    pub bc_coef: f64,
+    /// λ is multiplied by this after every actor-training iteration (1: constant).
+    pub bc_coef_decay: f64,
 }
 
 impl Default for PpoConfig {
@@ -133,6 +139,8 @@ impl Default for PpoConfig {
             normalize_advantage: true,
             adam_eps: 1e-8,
             critic_warmup_iterations: 0,
+            bc_coef: 0.0,
+            bc_coef_decay: 1.0,
         }
     }
 }
@@ -266,6 +274,16 @@ impl TrainConfig {
             "must be in [1, num_envs·num_steps_per_env]",
         )?;
         check(a.adam_eps > 0.0, "algorithm.adam_eps", "must be > 0")?;
+        check(
+            a.bc_coef.is_finite() && a.bc_coef >= 0.0,
+            "algorithm.bc_coef",
+            "must be a finite number ≥ 0 (0 = plain PPO)",
+        )?;
+        check(
+            a.bc_coef_decay.is_finite() && (0.0..=1.0).contains(&a.bc_coef_decay),
+            "algorithm.bc_coef_decay",
+            "must be in [0, 1] (1 = constant λ)",
+        )?;
         check(
             !p.actor_hidden_dims.contains(&0),
             "policy.actor_hidden_dims",

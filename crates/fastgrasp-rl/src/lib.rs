@@ -15,6 +15,7 @@
 //! ```
 
 pub mod actor_critic;
+pub mod bc_anchor;
 pub mod behaviour_cloning;
 pub mod checkpoint;
 pub mod config;
@@ -31,6 +32,7 @@ pub mod runner;
 pub mod storage;
 
 pub use actor_critic::ActorCritic;
+pub use bc_anchor::{ANCHOR_FILE, BcBatches, load_anchor, save_anchor};
 pub use behaviour_cloning::{BcConfig, BcStats, Demonstrations};
 pub use config::{Activation, LrSchedule, PolicyConfig, PpoConfig, RunnerConfig, TrainConfig};
 pub use evaluate::{EvalResult, evaluate};

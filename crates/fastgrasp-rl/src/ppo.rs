@@ -4,6 +4,7 @@
 //! global gradient norm, and take an Adam step. Logged with CleanRL's keys.
 
 use crate::actor_critic::ActorCritic;
+use crate::bc_anchor::{BcBatches, bc_regularizer_loss};
 use crate::config::{LrSchedule, PpoConfig};
 use crate::gaussian::{entropy, kl_mean, log_prob};
 use crate::grad_clip::clip_grad_norm;
@@ -76,6 +77,12 @@ pub struct UpdateStats {
     pub action_std: f64,
     /// Gradient steps taken.
     pub steps: usize,
+    /// Mean BC-regulariser term over the minibatches (before λ; 0 without an anchor).
+    pub bc_loss: f64,
+    /// Mean squared error of the actor mean on the anchor rows (action units²).
+    pub bc_mse: f64,
+    /// λ of the BC regulariser in this update (0 without one).
+    pub bc_weight: f64,
 }
 
 impl UpdateStats {
@@ -114,7 +121,8 @@ fn gather1(src: &[f32], idx: &[usize], device: &Device) -> Tensor<1> {
 /// returns already computed). `device` is the autodiff training device; `lr` is updated in
 /// place by the adaptive schedule; `rng` shuffles the minibatches (reshuffled every epoch).
 /// With `train_actor` false only the value loss is minimised and `lr` stays as it is
-/// (critic warm-up).
+/// (critic warm-up). With `bc` (one block of anchor rows per minibatch, in order) the
+/// actor loss adds `bc.weight · bc_regularizer_loss` (`crate::bc_anchor`).
 #[allow(clippy::too_many_arguments)]
 pub fn ppo_update(
     mut model: ActorCritic,
@@ -125,6 +133,7 @@ pub fn ppo_update(
     rng: &mut ChaCha8Rng,
     device: &Device,
     train_actor: bool,
+    bc: Option<&BcBatches>,
 ) -> (ActorCritic, UpdateStats) {
     let m = storage.len();
     let mb = m / cfg.num_mini_batches;
@@ -133,6 +142,8 @@ pub fn ppo_update(
     let old_log_std = Tensor::<1>::from_data(TensorData::new(storage.log_std.clone(), [a]), device);
     let mut sums = UpdateStats::default();
     let mut indices: Vec<usize> = (0..m).collect();
+    let mut block = 0usize;
+    let (mut bc_sum, mut bc_mse) = (0.0f64, 0.0f64);
     for _epoch in 0..cfg.num_learning_epochs {
         indices.shuffle(rng);
         for batch in indices.chunks_exact(mb) {
@@ -181,12 +192,26 @@ pub fn ppo_update(
                 cfg.use_clipped_value_loss,
             );
             let ent = entropy(log_std);
-            let loss = if train_actor {
+            let mut loss = if train_actor {
                 policy_loss.clone() + v_loss.clone().mul_scalar(cfg.value_loss_coef)
                     - ent.clone().mul_scalar(cfg.entropy_coef)
             } else {
                 v_loss.clone().mul_scalar(cfg.value_loss_coef)
             };
+            if let (true, Some(b)) = (train_actor, bc) {
+                let (o, act) = b.block(block);
+                block += 1;
+                let ot = Tensor::from_data(TensorData::new(o.to_vec(), [b.rows, d]), device);
+                let at = Tensor::from_data(TensorData::new(act.to_vec(), [b.rows, a]), device);
+                let (l, mse) = bc_regularizer_loss(model.action_mean(ot), at, model.log_std());
+                let v = Tensor::cat(vec![l.clone().detach(), mse], 0)
+                    .into_data()
+                    .try_to_vec::<f32>()
+                    .expect("f32 bc");
+                bc_sum += v[0] as f64;
+                bc_mse += v[1] as f64;
+                loss = loss + l.mul_scalar(b.weight);
+            }
             let diag = Tensor::cat(
                 vec![
                     kl,
@@ -239,6 +264,21 @@ pub fn ppo_update(
         learning_rate: *lr,
         action_std: std.iter().map(|&s| s as f64).sum::<f64>() / std.len().max(1) as f64,
         steps: sums.steps,
+        bc_loss: if block > 0 {
+            bc_sum / block as f64
+        } else {
+            0.0
+        },
+        bc_mse: if block > 0 {
+            bc_mse / block as f64
+        } else {
+            0.0
+        },
+        bc_weight: if block > 0 {
+            bc.map_or(0.0, |b| b.weight)
+        } else {
+            0.0
+        },
     };
     (model, stats)
 }

@@ -91,6 +91,9 @@ pub struct Runner {
     title: String,
     /// A checkpoint resume could not restore the env exactly (env lacks save_state).
     pub resumed_inexactly: bool,
+    /// Demonstrations the BC regulariser anchors to (`crate::bc_anchor`; used when
+    /// `algorithm.bc_coef > 0`).
+    bc_anchor: Option<crate::behaviour_cloning::Demonstrations>,
 }
 
 impl Runner {
@@ -185,6 +188,7 @@ impl Runner {
             csv: None,
             title: "PPO".into(),
             resumed_inexactly: false,
+            bc_anchor: None,
         };
         runner.sync_residual();
         Ok(runner)
@@ -236,6 +240,31 @@ impl Runner {
             }
             None => obs.to_vec(),
         }
+    }
+
+    /// Set the demonstrations the BC regulariser anchors to (`algorithm.bc_coef > 0`); their
+    /// dimensions must be the env's.
+    pub fn set_bc_anchor(&mut self, demos: crate::behaviour_cloning::Demonstrations) -> Result<()> {
+        if (demos.obs_dim, demos.act_dim) != (self.obs_dim(), self.act_dim()) || demos.is_empty() {
+            return Err(Error::config(
+                "algorithm.bc_coef",
+                format!(
+                    "the BC anchor holds {} transitions of {}→{}, the env is {}→{}",
+                    demos.len(),
+                    demos.obs_dim,
+                    demos.act_dim,
+                    self.obs_dim(),
+                    self.act_dim()
+                ),
+            ));
+        }
+        self.bc_anchor = Some(demos);
+        Ok(())
+    }
+
+    /// Whether a BC anchor is set.
+    pub fn has_bc_anchor(&self) -> bool {
+        self.bc_anchor.is_some()
     }
 
     /// Name shown in the plot title and progress bar.
@@ -366,6 +395,9 @@ impl Runner {
                 .iter()
                 .map(|(k, _)| k.to_string()),
         );
+        if self.cfg.algorithm.bc_coef > 0.0 {
+            c.extend(["losses/bc_loss", "losses/bc_mse", "charts/bc_weight"].map(String::from));
+        }
         c.extend(self.state.term_names.iter().map(|t| format!("reward/{t}")));
         if self.env.curriculum().is_some() {
             c.push("charts/curriculum".into());
@@ -387,6 +419,14 @@ impl Runner {
 
     /// Run `iterations` more iterations; checkpoints every `save_interval` and after the last.
     pub fn train(&mut self, iterations: usize) -> Result<TrainSummary> {
+        if self.cfg.algorithm.bc_coef > 0.0 && self.bc_anchor.is_none() && iterations > 0 {
+            return Err(Error::config(
+                "algorithm.bc_coef",
+                "> 0 regularises toward the warm start's demonstrations, and this run has none: \
+                 enable [warm_start] on a fresh run, or resume a run folder that holds bc_anchor.bin \
+                 (or set bc_coef = 0 for plain PPO)",
+            ));
+        }
         if self.csv.is_none() {
             let keep = (self.state.iteration > 0).then_some(self.state.iteration);
             self.csv = Some(CsvLog::open(
@@ -629,6 +669,21 @@ impl Runner {
         let t1 = Instant::now();
         let model = self.model.take().expect("model present");
         let train_actor = self.state.iteration >= alg.critic_warmup_iterations;
+        let bc = match (&self.bc_anchor, train_actor && alg.bc_coef > 0.0) {
+            (Some(anchor), true) => Some(crate::bc_anchor::BcBatches::draw(
+                anchor,
+                self.state.obs_norm.as_ref(),
+                alg.num_learning_epochs * alg.num_mini_batches,
+                self.storage.len() / alg.num_mini_batches,
+                crate::bc_anchor::bc_weight(
+                    alg.bc_coef,
+                    alg.bc_coef_decay,
+                    self.state.iteration - alg.critic_warmup_iterations,
+                ),
+                &mut self.state.rng,
+            )),
+            _ => None,
+        };
         let (model, stats) = ppo_update(
             model,
             &mut self.optim,
@@ -638,6 +693,7 @@ impl Runner {
             &mut self.state.rng,
             &self.train_device,
             train_actor,
+            bc.as_ref(),
         );
         self.model = Some(model);
         let update_s = t1.elapsed().as_secs_f64();
@@ -699,6 +755,9 @@ impl Runner {
             success_rate.unwrap_or(f64::NAN),
         ];
         row.extend(log.stats.pairs().iter().map(|(_, v)| *v));
+        if alg.bc_coef > 0.0 {
+            row.extend([log.stats.bc_loss, log.stats.bc_mse, log.stats.bc_weight]);
+        }
         row.extend(log.terms.iter().copied());
         self.state.curriculum = self.env.curriculum();
         if let Some(d) = self.state.curriculum {

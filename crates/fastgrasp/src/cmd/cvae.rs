@@ -140,6 +140,10 @@ pub enum CvaeCommand {
         /// Override `refine.optimizer_iterations`.
         #[arg(long)]
         refine_iterations: Option<usize>,
+        /// With --refine: refine all n samples in the first K trials only (≥ 1; default every
+        /// trial). The ES choice refined alone is still measured on every trial.
+        #[arg(long)]
+        refine_all_trials: Option<usize>,
         /// Write the Markdown report here (refuses to replace a file without --force).
         #[arg(long)]
         report: Option<PathBuf>,
@@ -328,10 +332,19 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             standoff_offset_m,
             refine,
             refine_iterations,
+            refine_all_trials,
             report,
             force,
             json,
         } => {
+            if refine_all_trials == Some(0) {
+                bail!(
+                    "--refine-all-trials must be at least 1 (trial 0 gives the refined raw figures)"
+                );
+            }
+            if refine_all_trials.is_some() && !refine {
+                bail!("--refine-all-trials is only used with --refine");
+            }
             if let Some(r) = &report {
                 refuse_existing(r, force, "--report")?;
             }
@@ -382,6 +395,7 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
                 seed,
                 cloud,
                 refine: rcfg.enabled.then_some(rcfg),
+                refine_all_trials: refine_all_trials.unwrap_or(usize::MAX),
                 ..Default::default()
             };
             let r = evaluate(&sampler, &ds, &ids, &models, &p, |k, _| {
