@@ -179,6 +179,14 @@ fn every_shipped_preset_loads_and_ablations_change_only_what_they_say() {
         p.ppo.algorithm.bc_coef = dagger.ppo.algorithm.bc_coef;
         p.ppo.algorithm.bc_coef_decay = dagger.ppo.algorithm.bc_coef_decay;
     });
+    // Its w/o R_tactile ablation: ours-dagger-bc with the tactile weight 0.
+    same_but("ours-dagger-bc-wo-r-tactile.toml", &|p| {
+        assert_eq!(p.env.rewards.weights.tactile, 0.0);
+        assert!(p.ppo.algorithm.bc_coef > 0.0);
+        p.env.rewards.weights.tactile = dagger.env.rewards.weights.tactile;
+        p.ppo.algorithm.bc_coef = dagger.ppo.algorithm.bc_coef;
+        p.ppo.algorithm.bc_coef_decay = dagger.ppo.algorithm.bc_coef_decay;
+    });
     same_but("ours-dagger-wo-r-tactile.toml", &|p| {
         assert_eq!(p.env.rewards.weights.tactile, 0.0);
         p.env.rewards.weights.tactile = dagger.env.rewards.weights.tactile;
