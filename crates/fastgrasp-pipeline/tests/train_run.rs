@@ -197,15 +197,16 @@ fn every_shipped_preset_loads_and_ablations_change_only_what_they_say() {
         fastgrasp_eval::burgess::BurgessParams::default().preshape,
         [0.0; 16]
     );
-    // The shipped policy's preset is ours-dagger resolved (up to the progress-bar switch).
+    // The shipped policy's preset is ours-dagger-bc resolved (up to the progress-bar switch).
+    let bc = TrainPreset::load(&configs().join("train/ours-dagger-bc.toml")).unwrap();
     let mut shipped = TrainPreset::load(
         &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../../models/policy-default/preset.toml"),
     )
     .unwrap();
-    shipped.ppo.runner.progress = dagger.ppo.runner.progress;
+    shipped.ppo.runner.progress = bc.ppo.runner.progress;
     assert_eq!(
-        shipped, dagger,
-        "models/policy-default is not configs/train/ours-dagger.toml"
+        shipped, bc,
+        "models/policy-default is not configs/train/ours-dagger-bc.toml"
     );
 }
