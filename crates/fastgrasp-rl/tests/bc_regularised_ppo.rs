@@ -7,23 +7,6 @@
 mod common;
 
 use fastgrasp_rl::{BcConfig, Demonstrations, Runner};
-use rand::{RngExt, SeedableRng};
-
-fn demos(d: usize, a: usize, n: usize, seed: u64) -> Demonstrations {
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let mut demo = Demonstrations::new(d, a);
-    for _ in 0..n / 40 {
-        let obs: Vec<f32> = (0..40 * d)
-            .map(|_| rng.random_range(-1.0f32..1.0))
-            .collect();
-        let act: Vec<f32> = obs
-            .chunks(d)
-            .flat_map(|o| std::iter::repeat_n((0.6 * o[0] - 0.4 * o[1]).clamp(-1.0, 1.0), a))
-            .collect();
-        demo.push_episode(&obs, &act, &[1.0; 40], 0.9);
-    }
-    demo
-}
 
 /// Mean squared error (action units²) of the deterministic policy against the anchor law.
 fn drift(r: &Runner, test: &Demonstrations) -> f64 {
@@ -47,7 +30,7 @@ fn run(bc_coef: f64, dir: &std::path::Path) -> (f64, f64, Runner) {
     cfg.algorithm.learning_rate = 3e-3;
     let mut r = Runner::new(fastgrasp_tasks::make("pendulum", 8).unwrap(), cfg, dir).unwrap();
     let (d, a) = (r.obs_dim(), r.act_dim());
-    let anchor = demos(d, a, 2000, 1);
+    let anchor = common::linear_law_demos(d, a, 2000, 1);
     let bc = BcConfig {
         epochs: 40,
         batch_size: 256,
@@ -55,7 +38,7 @@ fn run(bc_coef: f64, dir: &std::path::Path) -> (f64, f64, Runner) {
         ..Default::default()
     };
     r.behaviour_clone(&anchor, &bc).unwrap();
-    let test = demos(d, a, 400, 2);
+    let test = common::linear_law_demos(d, a, 400, 2);
     let before = drift(&r, &test);
     if bc_coef > 0.0 {
         r.set_bc_anchor(anchor).unwrap();

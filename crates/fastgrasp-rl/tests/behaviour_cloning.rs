@@ -7,31 +7,14 @@
 mod common;
 
 use fastgrasp_rl::{BcConfig, Demonstrations, Runner, TrainConfig};
-use rand::{RngExt, SeedableRng};
 
 fn runner(dir: &std::path::Path) -> Runner {
     let cfg = common::small_config(3, 0, &[32, 32]);
     Runner::new(fastgrasp_tasks::make("pendulum", 8).unwrap(), cfg, dir).unwrap()
 }
 
-fn law(o: &[f32]) -> f32 {
-    (0.6 * o[0] - 0.4 * o[1]).clamp(-1.0, 1.0)
-}
-
 fn demos(d: usize, a: usize, n: usize, seed: u64) -> Demonstrations {
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let mut demo = Demonstrations::new(d, a);
-    for _ in 0..n / 40 {
-        let obs: Vec<f32> = (0..40 * d)
-            .map(|_| rng.random_range(-1.0f32..1.0))
-            .collect();
-        let act: Vec<f32> = obs
-            .chunks(d)
-            .flat_map(|o| std::iter::repeat_n(law(o), a))
-            .collect();
-        demo.push_episode(&obs, &act, &[1.0; 40], 0.9);
-    }
-    demo
+    common::linear_law_demos(d, a, n, seed)
 }
 
 #[test]

@@ -17,3 +17,24 @@ pub fn small_config(seed: u64, save_interval: usize, hidden: &[usize]) -> TrainC
     cfg.policy.critic_hidden_dims = hidden.to_vec();
     cfg
 }
+
+/// `n` demonstrated transitions (in episodes of 40, returns of reward 1 discounted by 0.9) of
+/// the linear law a = clamp(0.6·o₀ − 0.4·o₁, ±1) on observations uniform in [−1, 1]^d, every
+/// action dimension the same.
+#[allow(dead_code)]
+pub fn linear_law_demos(d: usize, a: usize, n: usize, seed: u64) -> fastgrasp_rl::Demonstrations {
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut demo = fastgrasp_rl::Demonstrations::new(d, a);
+    for _ in 0..n / 40 {
+        let obs: Vec<f32> = (0..40 * d)
+            .map(|_| rng.random_range(-1.0f32..1.0))
+            .collect();
+        let act: Vec<f32> = obs
+            .chunks(d)
+            .flat_map(|o| std::iter::repeat_n((0.6 * o[0] - 0.4 * o[1]).clamp(-1.0, 1.0), a))
+            .collect();
+        demo.push_episode(&obs, &act, &[1.0; 40], 0.9);
+    }
+    demo
+}
