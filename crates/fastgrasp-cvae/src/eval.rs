@@ -14,16 +14,17 @@
 //! filters, ES selection and validation: the `refined_*` figures, beside the unrefined ones.
 //! The validation is the same `Validator` with the same parameters for both.
 //! Refining every sample costs ≈ 35 ms × n per trial; `EvalParams::refine_all_trials` limits
-//! that to the first K trials (the `refined_*` top-1 figures are then over K trials) while the
-//! ES choice refined alone (`refined_choice_top1_valid_rate`, one refinement per trial) is
-//! still measured on every trial.
+//! that to the first K trials (the `refined_*` top-1 figures are then over K trials; K = 0
+//! leaves them out) while the policy pipeline's refined choice (`refined_choice_top1_valid_rate`:
+//! the ES ranking's `refine_top_k` best refined, the ES choice among them validated; one
+//! refinement per trial for `refine_top_k` = 1) is still measured on every trial.
 
 use crate::augment::partial_view;
 use crate::config::CloudMode;
 use crate::dataset::GraspDataset;
 use crate::diversity::{coverage, mean_pairwise};
 use crate::error::{CvaeError, Result};
-use crate::refine::{RefineConfig, Refiner};
+use crate::refine::{RefineConfig, RefinedChoice, Refiner, lowest_energy};
 use crate::sampler::CvaeSampler;
 use fastgrasp_core::ObjectModel;
 use fastgrasp_core::{SeedStream, seeded_rng};
@@ -48,9 +49,16 @@ pub struct EvalParams {
     pub selection: SelectionParams,
     /// Also evaluate the refined samples (None: unrefined figures only).
     pub refine: Option<RefineConfig>,
-    /// With `refine`: refine all `n` samples in the first this-many trials only (at least
-    /// trial 0, whose samples give the refined raw figures); `usize::MAX`: every trial.
+    /// With `refine`: refine all `n` samples in the first this-many trials only (trial 0's
+    /// samples give the refined raw figures; 0 = none, those figures are then `None`);
+    /// `usize::MAX`: every trial.
     pub refine_all_trials: usize,
+    /// With `refine`: how many of the ES ranking's best candidates the pipeline's choice
+    /// refines before choosing again among them (`[pipeline.select.refine] top_k`; ≥ 1).
+    pub refine_top_k: usize,
+    /// With `refine_top_k` > 1: how the choice among the refined is made
+    /// (`[pipeline.select.refine] choose`).
+    pub refine_choose: RefinedChoice,
 }
 
 impl Default for EvalParams {
@@ -64,6 +72,8 @@ impl Default for EvalParams {
             selection: SelectionParams::default(),
             refine: None,
             refine_all_trials: usize::MAX,
+            refine_top_k: 1,
+            refine_choose: RefinedChoice::Es,
         }
     }
 }
@@ -115,9 +125,10 @@ pub struct Figures {
     pub refined_grasps: usize,
     /// Trials in which every sample was refined (the denominator of `top1_valid`).
     pub top1_trials: usize,
-    /// Trials whose *unrefined* ES choice, refined alone, passes validation: select first,
-    /// then refine the one chosen grasp — what the policy pipeline's
-    /// `[pipeline.select.refine] top_k = 1` does (one refinement per episode instead of n).
+    /// Trials whose refined guidance passes validation, chosen as the policy pipeline's
+    /// `[pipeline.select.refine]` does: select among the unrefined samples, refine the
+    /// ranking's `refine_top_k` best (the choice first), and with more than one choose again
+    /// among the refined ones (`top_k` = 1: the unrefined ES choice refined alone).
     pub choice_refined_valid: usize,
 }
 
@@ -148,9 +159,14 @@ pub struct EvalReport {
     pub refined_diversity_pos_m: Option<f64>,
     pub refined_diversity_rot_rad: Option<f64>,
     pub refined_coverage: Option<f64>,
-    /// Top-1 validity when the unrefined ES choice is refined alone (select, then refine
-    /// one grasp: the policy pipeline's procedure), object-weighted.
+    /// Validity of the policy pipeline's refined guidance (select, refine the `refine_top_k`
+    /// best, choose again among them; `refine_top_k` = 1: the ES choice refined alone),
+    /// object-weighted.
     pub refined_choice_top1_valid_rate: Option<f64>,
+    /// The `top_k` of that choice (None without refinement).
+    pub refine_top_k: Option<usize>,
+    /// How that choice picks among the refined (`es` / `energy`; None without refinement).
+    pub refine_choose: Option<RefinedChoice>,
     /// Mean wall time of one refinement over all refined grasps (ms, one thread).
     pub refine_ms_per_grasp: Option<f64>,
     /// The refinement settings used.
@@ -241,6 +257,7 @@ pub fn evaluate(
             let passed: Vec<bool> = s.candidates.iter().map(|c| c.passed).collect();
             fell_back += s.fell_back as usize;
             let chosen = s.chosen;
+            let ranked = s.top_k(p.refine_top_k);
             if t == 0 {
                 div = mean_pairwise(&cands);
                 cov = coverage(&cands, &reference);
@@ -263,11 +280,23 @@ pub fn evaluate(
             } else if let Some(c) = chosen {
                 top1_valid += validator.validate(&cands[c]).valid as usize;
             }
-            if let (Some(refiner), Some(c)) = (refiner.as_mut(), chosen) {
-                let one = refiner.refine(&cands[c]);
-                rf.choice_refined_valid += validator.validate(&one.grasp).valid as usize;
+            if let Some(refiner) = refiner.as_mut().filter(|_| !ranked.is_empty()) {
+                let refined: Vec<_> = ranked.iter().map(|&i| refiner.refine(&cands[i])).collect();
+                let top: Vec<Grasp<ObjectFrame>> = refined.iter().map(|r| r.grasp).collect();
+                let pick = match p.refine_choose {
+                    _ if top.len() == 1 => 0,
+                    RefinedChoice::Es => sel
+                        .select(&cloud, &top, SelectionMode::Es, robot_dir)
+                        .map_err(|e| CvaeError::Other(format!("selection on {id}: {e}")))?
+                        .chosen
+                        .unwrap_or(0),
+                    RefinedChoice::Energy => {
+                        lowest_energy(&refined.iter().map(|r| r.energy).collect::<Vec<_>>())
+                    }
+                };
+                rf.choice_refined_valid += validator.validate(&top[pick]).valid as usize;
             }
-            if let Some(refiner) = refiner.as_mut().filter(|_| t < p.refine_all_trials.max(1)) {
+            if let Some(refiner) = refiner.as_mut().filter(|_| t < p.refine_all_trials) {
                 rf.top1_trials += 1;
                 let refined = refiner.refine_all(&cands);
                 rf_acc.ms += refined.iter().map(|r| r.ms).sum::<f64>();
@@ -370,6 +399,9 @@ pub fn evaluate(
     let rmean = |f: &dyn Fn(&Figures) -> f64| {
         (!refined.is_empty()).then(|| refined.iter().map(|r| f(r)).sum::<f64>() / m)
     };
+    // The all-samples figures exist only where some trial refined every sample.
+    let all_refined = refined.iter().any(|r| r.top1_trials > 0);
+    let amean = |f: &dyn Fn(&Figures) -> f64| rmean(f).filter(|_| all_refined);
     let (rfv, rfc) = refined.iter().fold((0usize, 0usize), |a, r| {
         let v = r
             .filtered_valid_rate
@@ -383,22 +415,24 @@ pub fn evaluate(
         .collect();
     let rcount: usize = refined.iter().map(|r| r.refined_grasps).sum();
     Ok(EvalReport {
-        refined_raw_valid_rate: rmean(&|r| r.raw_valid_rate),
-        refined_filtered_valid_rate: (!refined.is_empty()).then(|| {
+        refined_raw_valid_rate: amean(&|r| r.raw_valid_rate),
+        refined_filtered_valid_rate: all_refined.then(|| {
             if rfc > 0 {
                 rfv as f64 / rfc as f64
             } else {
                 0.0
             }
         }),
-        refined_top1_valid_rate: rmean(&|r| r.top1_valid as f64 / r.top1_trials.max(1) as f64),
+        refined_top1_valid_rate: amean(&|r| r.top1_valid as f64 / r.top1_trials.max(1) as f64),
         refined_choice_top1_valid_rate: rmean(&|r| r.choice_refined_valid as f64 / p.trials as f64),
-        refined_mean_penetration_mm: (!refined.is_empty())
+        refine_top_k: p.refine.as_ref().map(|_| p.refine_top_k.max(1)),
+        refine_choose: p.refine.as_ref().map(|_| p.refine_choose),
+        refined_mean_penetration_mm: all_refined
             .then(|| rpens.iter().sum::<f64>() / rpens.len().max(1) as f64),
-        refined_diversity: rmean(&|r| r.diversity_m),
-        refined_diversity_pos_m: rmean(&|r| r.diversity_pos_m),
-        refined_diversity_rot_rad: rmean(&|r| r.diversity_rot_rad),
-        refined_coverage: rmean(&|r| r.coverage),
+        refined_diversity: amean(&|r| r.diversity_m),
+        refined_diversity_pos_m: amean(&|r| r.diversity_pos_m),
+        refined_diversity_rot_rad: amean(&|r| r.diversity_rot_rad),
+        refined_coverage: amean(&|r| r.coverage),
         refine_ms_per_grasp: (rcount > 0).then(|| {
             refined
                 .iter()
@@ -487,7 +521,7 @@ impl EvalReport {
                  | raw samples valid | {:.1} % | {:.1} % |\n\
                  | valid among filter-passing samples | {:.1} % | {:.1} % |\n\
                  | ES top-1 valid | {:.1} % | {:.1} % |\n\
-                 | ES choice refined alone (the policy pipeline's top_k = 1) | – | {:.1} % |\n\
+                 | the pipeline's refined choice (top_k = {}) | – | {:.1} % |\n\
                  | mean penetration | {:.2} mm | {:.2} mm |\n\
                  | diversity | {:.3} m | {:.3} m |\n\
                  | coverage | {:.1} % | {:.1} % |\n\n\
@@ -501,6 +535,7 @@ impl EvalReport {
                 100.0 * self.refined_filtered_valid_rate.unwrap_or(0.0),
                 100.0 * self.top1_valid_rate,
                 100.0 * top1,
+                self.refine_top_k.unwrap_or(1),
                 100.0 * self.refined_choice_top1_valid_rate.unwrap_or(f64::NAN),
                 self.mean_penetration_mm,
                 pen,
@@ -536,6 +571,25 @@ impl EvalReport {
                     r.mean_penetration_mm,
                     reasons.join(", ")
                 ));
+            }
+        } else if let Some(choice) = self.refined_choice_top1_valid_rate {
+            s.push_str(&format!(
+                "\n## Refined guidance (test-time refinement against the object, refine.rs)\n\n\
+                 The pipeline's refined choice (the ES ranking's {} best refined, the ES choice \
+                 among them): {:.1} % valid over {} trials per object (no trial refined every \
+                 sample, so the refined raw figures are not measured).\n\n\
+                 | object | refined choice valid |\n|---|---|\n",
+                self.refine_top_k.unwrap_or(1),
+                100.0 * choice,
+                self.trials,
+            ));
+            for o in &self.objects {
+                if let Some(r) = &o.refined {
+                    s.push_str(&format!(
+                        "| {} | {}/{} |\n",
+                        o.id, r.choice_refined_valid, self.trials
+                    ));
+                }
             }
         }
         s

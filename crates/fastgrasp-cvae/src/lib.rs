@@ -43,7 +43,7 @@ pub use dataset::{GraspDataset, ObjectGrasps};
 pub use error::{CvaeError, Result};
 pub use grasp_vec::GRASP_DIM;
 pub use model::Cvae;
-pub use refine::{RefineConfig, Refiner};
+pub use refine::{RefineConfig, RefinedChoice, Refiner, lowest_energy};
 pub use sampler::CvaeSampler;
 pub use split::ObjectSplit;
 pub use stats::GraspStats;

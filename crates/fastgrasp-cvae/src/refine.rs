@@ -25,7 +25,7 @@ use fastgrasp_synth::close::{CloseParams, close_fingers};
 use fastgrasp_synth::config::OptimizerParams;
 use fastgrasp_synth::energy::EnergyObject;
 use fastgrasp_synth::hand::HandModel;
-use fastgrasp_synth::optimize::optimize_from;
+use fastgrasp_synth::optimize::{grasp_terms, optimize_from};
 use fastgrasp_synth::resolve::{ResolveParams, resolve_penetration};
 use fastgrasp_synth::surface::ObjectSurface;
 use fastgrasp_synth::{SynthConfig, ValidationParams, Validator};
@@ -110,6 +110,42 @@ impl RefineConfig {
     }
 }
 
+/// How the guidance is chosen among the `top_k` refined candidates (`[pipeline.select.refine]
+/// choose`, `cvae eval --refine-choose`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RefinedChoice {
+    /// Run the §IV-C selection (filters + ES) again on the refined grasps.
+    #[default]
+    Es,
+    /// The refined grasp with the lowest synthesis energy ([`Refined::energy`]; ties: the
+    /// better-ranked candidate), DexGraspNet's ranking of optimised grasps.
+    Energy,
+}
+
+impl RefinedChoice {
+    /// Parse `es` / `energy`.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "es" => Some(RefinedChoice::Es),
+            "energy" => Some(RefinedChoice::Energy),
+            _ => None,
+        }
+    }
+}
+
+/// Index of the lowest energy (first on ties; 0 for an empty or all-∞ list).
+pub fn lowest_energy(energies: &[f64]) -> usize {
+    energies
+        .iter()
+        .enumerate()
+        .fold(
+            (0, f64::INFINITY),
+            |b, (i, &e)| if e < b.1 { (i, e) } else { b },
+        )
+        .0
+}
+
 /// One refined grasp.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Refined<F: Frame> {
@@ -118,6 +154,10 @@ pub struct Refined<F: Frame> {
     pub initial_depth_m: f64,
     /// Deepest contact of the refined grasp (m).
     pub depth_m: f64,
+    /// The synthesis energy of the refined grasp (weighted sum of `fastgrasp_synth`'s terms:
+    /// contact distance, force closure, penetration, self-penetration, joint limits;
+    /// dimensionless, lower is better; +∞ for a grasp that was not refined).
+    pub energy: f64,
     /// Wall time of this refinement (ms).
     pub ms: f64,
 }
@@ -191,6 +231,7 @@ impl Refiner {
                 grasp: cur,
                 initial_depth_m: initial,
                 depth_m: initial,
+                energy: f64::INFINITY,
                 ms: t0.elapsed().as_secs_f64() * 1e3,
             };
         }
@@ -226,16 +267,55 @@ impl Refiner {
         }
         cur = resolve(self, &cur);
         let depth = max_depth(&mut self.contacts, &cur);
+        let energy = self.energy(&cur);
         Refined {
             grasp: cur,
             initial_depth_m: initial,
             depth_m: depth,
+            energy,
             ms: t0.elapsed().as_secs_f64() * 1e3,
         }
+    }
+
+    /// The synthesis energy of `g` on this object (the weighted terms of
+    /// `fastgrasp_synth::energy`, the quantity the synthesis descends; dimensionless).
+    pub fn energy(&mut self, g: &Grasp<ObjectFrame>) -> f64 {
+        let eobj = EnergyObject {
+            surface: &self.surface,
+            sample_weight: self.surface.sample_area_cm2(),
+            clearance: self.synth.surface.clearance_m,
+        };
+        let e = grasp_terms(&mut self.hand, &eobj, g).total(&self.synth.energy);
+        if e.is_finite() { e } else { f64::INFINITY }
     }
 
     /// Refine every grasp of `gs` (object frame), in order.
     pub fn refine_all(&mut self, gs: &[Grasp<ObjectFrame>]) -> Vec<Refined<ObjectFrame>> {
         gs.iter().map(|g| self.refine(g)).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The energy choice: the lowest energy wins, the better-ranked on ties, an unrefined
+    /// (+∞) grasp never beats a refined one, and an all-∞ list keeps the ES choice (index 0).
+    #[test]
+    fn lowest_energy_takes_the_first_minimum() {
+        assert_eq!(lowest_energy(&[3.0, 1.0, 2.0, 1.0]), 1);
+        assert_eq!(lowest_energy(&[f64::INFINITY, 5.0]), 1);
+        assert_eq!(lowest_energy(&[f64::INFINITY, f64::INFINITY]), 0);
+        assert_eq!(lowest_energy(&[]), 0);
+    }
+
+    #[test]
+    fn refined_choice_names() {
+        assert_eq!(RefinedChoice::parse("es"), Some(RefinedChoice::Es));
+        assert_eq!(RefinedChoice::parse("energy"), Some(RefinedChoice::Energy));
+        assert_eq!(RefinedChoice::parse("ES"), None);
+        let t: toml::Value = toml::from_str("c = \"energy\"").unwrap();
+        let c: RefinedChoice = t["c"].clone().try_into().unwrap();
+        assert_eq!(c, RefinedChoice::Energy);
     }
 }

@@ -116,6 +116,54 @@ fn eval_report_on_a_library_object() {
         "only trial 0's 4 samples are refined in full"
     );
     assert!((0.0..=1.0).contains(&rr.refined_top1_valid_rate.unwrap()));
+    // The pipeline's choice with top_k = n refines every sample and chooses among them by
+    // ES: the same grasp as the refined top-1 when every trial refines all samples.
+    let stages = pr.refine.clone();
+    let all = EvalParams {
+        refine_all_trials: usize::MAX,
+        refine_top_k: 4,
+        ..pr.clone()
+    };
+    let ra = evaluate(
+        &sampler,
+        &ds,
+        &["box_000".to_string()],
+        std::slice::from_ref(&model),
+        &all,
+        |_, _| {},
+    )
+    .unwrap();
+    let fa = ra.objects[0].refined.as_ref().unwrap();
+    assert_eq!(fa.top1_trials, 3);
+    assert_eq!(
+        fa.choice_refined_valid, fa.top1_valid,
+        "top_k = n is the refined top-1"
+    );
+    assert_eq!(ra.refine_top_k, Some(4));
+    // No trial refining every sample: the all-sample figures are absent (not 0 %), the
+    // pipeline's choice (top_k = 2) is still measured on every trial.
+    let choice_only = EvalParams {
+        refine: stages,
+        refine_all_trials: 0,
+        refine_top_k: 2,
+        ..pr.clone()
+    };
+    let rc = evaluate(
+        &sampler,
+        &ds,
+        &["box_000".to_string()],
+        std::slice::from_ref(&model),
+        &choice_only,
+        |_, _| {},
+    )
+    .unwrap();
+    let fc = rc.objects[0].refined.as_ref().unwrap();
+    assert_eq!((fc.top1_trials, fc.refined_grasps), (0, 0));
+    assert!(fc.choice_refined_valid <= 3);
+    assert!(rc.refined_raw_valid_rate.is_none() && rc.refined_top1_valid_rate.is_none());
+    assert!(rc.refined_diversity.is_none() && rc.refined_mean_penetration_mm.is_none());
+    assert!((0.0..=1.0).contains(&rc.refined_choice_top1_valid_rate.unwrap()));
+    assert!(rc.markdown("test").contains("2 best refined"));
     // An object that is not in the library is a clear error.
     let e = evaluate(&sampler, &ds, &["nope".to_string()], &[], &p, |_, _| {}).unwrap_err();
     assert!(e.to_string().contains("nope"), "{e}");

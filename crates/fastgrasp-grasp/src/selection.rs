@@ -155,6 +155,28 @@ pub struct Selection<'a> {
     pub candidates: &'a [CandidateResult],
 }
 
+impl Selection<'_> {
+    /// Indices of the `k` candidates the guidance refinement works on (§IV-C choice, then
+    /// `[pipeline.select.refine] top_k`): the chosen one first, then the best-scoring
+    /// candidates that passed the filters, then the best-scoring others (descending score,
+    /// unscored last). Empty when nothing was chosen; at most `k.max(1)` long.
+    pub fn top_k(&self, k: usize) -> Vec<usize> {
+        let Some(chosen) = self.chosen else {
+            return Vec::new();
+        };
+        let c = self.candidates;
+        let mut rest: Vec<usize> = (0..c.len()).filter(|&i| i != chosen).collect();
+        rest.sort_by(|&a, &b| {
+            c[b].passed.cmp(&c[a].passed).then(
+                c[b].score
+                    .unwrap_or(f64::NEG_INFINITY)
+                    .total_cmp(&c[a].score.unwrap_or(f64::NEG_INFINITY)),
+            )
+        });
+        std::iter::once(chosen).chain(rest).take(k.max(1)).collect()
+    }
+}
+
 /// Selects a guidance grasp; owns the kinematics and every buffer.
 pub struct Selector {
     /// Parameters (change freely between calls).
@@ -588,5 +610,43 @@ mod tests {
             let chosen = s.chosen.unwrap();
             assert_eq!(order[chosen].pos, at(-0.3).pos, "chose the hand 1 m below");
         }
+    }
+
+    /// The refinement's ranking: the choice first, then passed candidates by descending score,
+    /// then failed ones by score, unscored last; nothing without a choice.
+    #[test]
+    fn top_k_puts_the_choice_first_then_passed_by_score() {
+        let r = |passed: bool, score: Option<f64>| CandidateResult {
+            executability: ExecutabilityCheck {
+                approach_angle_rad: 0.0,
+                rotation_angle_rad: 0.0,
+                pass: passed,
+            },
+            collision: None,
+            passed,
+            envelopment: None,
+            epsilon: None,
+            score,
+        };
+        let c = [
+            r(false, Some(9.0)),
+            r(true, Some(1.0)),
+            r(true, Some(3.0)),
+            r(false, None),
+            r(true, Some(2.0)),
+        ];
+        let s = Selection {
+            mode: SelectionMode::Es,
+            chosen: Some(4),
+            fell_back: false,
+            n_passed: 3,
+            candidates: &c,
+        };
+        assert_eq!(s.top_k(1), vec![4]);
+        assert_eq!(s.top_k(0), vec![4], "k = 0 still gives the choice");
+        assert_eq!(s.top_k(3), vec![4, 2, 1]);
+        assert_eq!(s.top_k(9), vec![4, 2, 1, 0, 3]);
+        let none = Selection { chosen: None, ..s };
+        assert!(none.top_k(3).is_empty());
     }
 }

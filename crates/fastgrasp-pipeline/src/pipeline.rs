@@ -19,8 +19,9 @@ use nalgebra::Vector3;
 use rand::RngExt;
 
 use crate::cloud::{self, CloudConfig, CloudKind};
-use crate::refine::{GuidanceRefineConfig, GuidanceRefiner, ObjectPose, top_k_indices};
+use crate::refine::{GuidanceRefineConfig, GuidanceRefiner, ObjectPose};
 use crate::sampler::{CandidateSampler, SampleRequest};
+use fastgrasp_cvae::{RefinedChoice, lowest_energy};
 
 /// Parameters of the pipeline (the `[pipeline]` table of a training preset, minus the source).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -318,9 +319,7 @@ impl GraspPipeline {
                 .chosen
                 .ok_or_else(|| "no candidate could be scored".to_string())?;
             if let Some((r, _)) = refiner {
-                let passed: Vec<bool> = s.candidates.iter().map(|c| c.passed).collect();
-                let scores: Vec<Option<f64>> = s.candidates.iter().map(|c| c.score).collect();
-                ranked = top_k_indices(c, &passed, &scores, r.config().top_k);
+                ranked = s.top_k(r.config().top_k);
             }
             (c, s.n_passed, s.fell_back)
         };
@@ -333,7 +332,9 @@ impl GraspPipeline {
             let top: Vec<Grasp<WorldFrame>> = ranked.iter().map(|&i| cands[i]).collect();
             let refined = r.refine(&pose, &top)?;
             let mut pick = 0;
-            if top.len() > 1 {
+            if top.len() > 1 && r.config().choose == RefinedChoice::Energy {
+                pick = lowest_energy(&refined.energy);
+            } else if top.len() > 1 {
                 let mut sel = self.selectors[slot % self.selectors.len()]
                     .lock()
                     .map_err(|e| format!("selector lock: {e}"))?;

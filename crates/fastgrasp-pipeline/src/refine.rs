@@ -13,7 +13,7 @@ use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
 use fastgrasp_core::ObjectModel;
-use fastgrasp_cvae::{RefineConfig, Refiner};
+use fastgrasp_cvae::{RefineConfig, RefinedChoice, Refiner};
 use fastgrasp_grasp::{FrameTransform, Grasp, ObjectFrame, WorldFrame};
 use fastgrasp_synth::ValidationParams;
 use nalgebra::{Matrix3, Vector3};
@@ -27,6 +27,10 @@ pub struct GuidanceRefineConfig {
     /// How many of the selection's best candidates are refined before the final choice
     /// (count ≥ 1; 1 = refine the chosen one only). Each costs ≈ 35 ms on one core.
     pub top_k: usize,
+    /// With `top_k` > 1, how the guidance is chosen among the refined: `"es"` (the selection
+    /// run again on them) or `"energy"` (the lowest synthesis energy; `cvae eval
+    /// --refine-choose`, docs/cvae.md).
+    pub choose: RefinedChoice,
     /// The refinement stages (`fastgrasp cvae` `[refine]`; its `enabled` key is not read here).
     pub stages: RefineConfig,
     /// Objects whose refiners (mesh surface + contact scene, ≈ 1 MB each) are kept; beyond it
@@ -39,6 +43,7 @@ impl Default for GuidanceRefineConfig {
         GuidanceRefineConfig {
             enabled: false,
             top_k: 1,
+            choose: RefinedChoice::Es,
             stages: RefineConfig::default(),
             cache_objects: 512,
         }
@@ -82,6 +87,8 @@ pub struct RefinedSet {
     /// Deepest hand–object contact before and after, per grasp (m).
     pub depth_before_m: Vec<f64>,
     pub depth_after_m: Vec<f64>,
+    /// Synthesis energy of each refined grasp (dimensionless, lower is better).
+    pub energy: Vec<f64>,
     /// Wall time of the refinements (ms, summed).
     pub ms: f64,
 }
@@ -142,6 +149,7 @@ impl GuidanceRefiner {
             grasps: Vec::with_capacity(grasps.len()),
             depth_before_m: Vec::with_capacity(grasps.len()),
             depth_after_m: Vec::with_capacity(grasps.len()),
+            energy: Vec::with_capacity(grasps.len()),
             ms: 0.0,
         };
         for g in grasps {
@@ -149,44 +157,16 @@ impl GuidanceRefiner {
             out.grasps.push(res.grasp.to_frame(&to_world));
             out.depth_before_m.push(res.initial_depth_m);
             out.depth_after_m.push(res.depth_m);
+            out.energy.push(res.energy);
             out.ms += res.ms;
         }
         Ok(out)
     }
 }
 
-/// Indices of the `k` candidates to refine: the chosen one first, then the best-scoring
-/// candidates that passed the filters, then the best-scoring others (descending score).
-pub fn top_k_indices(
-    chosen: usize,
-    passed: &[bool],
-    scores: &[Option<f64>],
-    k: usize,
-) -> Vec<usize> {
-    let mut rest: Vec<usize> = (0..passed.len()).filter(|&i| i != chosen).collect();
-    rest.sort_by(|&a, &b| {
-        passed[b].cmp(&passed[a]).then(
-            scores[b]
-                .unwrap_or(f64::NEG_INFINITY)
-                .total_cmp(&scores[a].unwrap_or(f64::NEG_INFINITY)),
-        )
-    });
-    std::iter::once(chosen).chain(rest).take(k.max(1)).collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn top_k_puts_the_choice_first_then_passed_by_score() {
-        let passed = [false, true, true, false, true];
-        let scores = [Some(9.0), Some(1.0), Some(3.0), None, Some(2.0)];
-        assert_eq!(top_k_indices(4, &passed, &scores, 1), vec![4]);
-        assert_eq!(top_k_indices(4, &passed, &scores, 3), vec![4, 2, 1]);
-        // Failed candidates come after every passed one, best score first.
-        assert_eq!(top_k_indices(4, &passed, &scores, 5), vec![4, 2, 1, 0, 3]);
-    }
 
     #[test]
     fn zero_top_k_is_refused_by_key() {

@@ -178,6 +178,29 @@ struct PenetratingSampler {
     depth: f64,
 }
 
+/// Candidates around the cube's side grasp at different heights, depths and hand openings
+/// (candidate i: z offset 1.5·(i mod 3 − 1) cm, depth 1 + 0.5·i cm, joints 0.1 + 0.1·(i mod 2)).
+struct SpreadSampler;
+
+impl CandidateSampler for SpreadSampler {
+    fn name(&self) -> String {
+        "spread".into()
+    }
+    fn sample(&self, req: &SampleRequest<'_>) -> Result<Vec<Grasp<WorldFrame>>, String> {
+        let c = req.cloud_world;
+        let n = c.len() as f64;
+        let centre = [0, 1, 2].map(|k| c.iter().map(|p| p[k]).sum::<f64>() / n);
+        let base = heuristic_at(centre, [0.05, 0.05, 0.05], [0.0, -1.0, 0.0]);
+        Ok((0..req.n)
+            .map(|i| {
+                let dz = 0.015 * ((i % 3) as f64 - 1.0);
+                let pos = Vector3::from(base.pos) + Vector3::new(0.0, 0.01 + 0.005 * i as f64, dz);
+                Grasp::new(pos, base.rot, [0.1 + 0.1 * (i % 2) as f64; 16])
+            })
+            .collect())
+    }
+}
+
 impl CandidateSampler for PenetratingSampler {
     fn name(&self) -> String {
         "penetrating".into()
@@ -261,6 +284,60 @@ fn refinement_takes_a_penetrating_guidance_out_of_the_object() {
         deploy.stats().refined,
         0,
         "no mesh in deployment: not refined"
+    );
+}
+
+/// `choose = "energy"` with `top_k` = all 6 candidates: the guidance is the refined candidate of
+/// lowest synthesis energy, so its energy (dimensionless, measured again here on the cube in the
+/// object frame) is at most that of the ES choice refined alone (`top_k` = 1), which is among
+/// the six, and below that of `choose = "es"` over the same six.
+#[test]
+fn energy_choice_among_refined_is_no_worse_than_the_es_choice() {
+    let objects = fastgrasp_sim::primitives::default_primitives();
+    let cube = &objects[0];
+    let make = |top_k: usize, choose| {
+        GraspPipeline::new(
+            SelectionConfig {
+                candidates: 6,
+                refine: GuidanceRefineConfig {
+                    enabled: true,
+                    top_k,
+                    choose,
+                    ..Default::default()
+                },
+                ..Default::default()
+            },
+            Arc::new(SpreadSampler),
+            1,
+        )
+        .unwrap()
+    };
+    use fastgrasp_cvae::RefinedChoice::{Energy, Es};
+    let one = make(1, Energy).guidance(&request(cube));
+    let es6 = make(6, Es).guidance(&request(cube));
+    let all = make(6, Energy);
+    let best = all.guidance(&request(cube));
+    assert_eq!(all.stats().refined, 1);
+    let mut refiner = fastgrasp_cvae::Refiner::new(
+        cube,
+        &fastgrasp_cvae::RefineConfig::default(),
+        &fastgrasp_synth::ValidationParams::default(),
+    )
+    .unwrap();
+    let mut energy = |g: &fastgrasp_env::guidance::Guidance| {
+        let p = Vector3::from(g.pos) - Vector3::from(request(cube).object_pos);
+        refiner.energy(&Grasp::new(p, g.rot, g.qpos))
+    };
+    let (e1, e6, es) = (energy(&one), energy(&best), energy(&es6));
+    assert!(e1.is_finite() && e6.is_finite(), "{e1} {e6}");
+    assert!(
+        e6 <= e1 + 1e-9,
+        "energy choice {e6} > ES choice refined alone {e1}"
+    );
+    // On these candidates the two rules differ (measured: 15.7 against 25.7 for ES).
+    assert!(
+        e6 < es - 1.0,
+        "energy choice {e6}, ES among the 6 refined {es}"
     );
 }
 

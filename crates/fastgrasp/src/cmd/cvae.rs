@@ -140,10 +140,19 @@ pub enum CvaeCommand {
         /// Override `refine.optimizer_iterations`.
         #[arg(long)]
         refine_iterations: Option<usize>,
-        /// With --refine: refine all n samples in the first K trials only (≥ 1; default every
-        /// trial). The ES choice refined alone is still measured on every trial.
+        /// With --refine: refine all n samples in the first K trials only (default every
+        /// trial; 0 = none, the refined raw figures are then null). The pipeline's refined
+        /// choice (`refined_choice_top1_valid_rate`) is still measured on every trial.
         #[arg(long)]
         refine_all_trials: Option<usize>,
+        /// With --refine: the pipeline's `[pipeline.select.refine] top_k` for the refined
+        /// choice — refine the ES ranking's K best, then choose among them (≥ 1; default 1).
+        #[arg(long)]
+        refine_top_k: Option<usize>,
+        /// With --refine-top-k > 1: choose among the refined by `es` (the selection again,
+        /// default) or `energy` (lowest synthesis energy).
+        #[arg(long)]
+        refine_choose: Option<String>,
         /// Write the Markdown report here (refuses to replace a file without --force).
         #[arg(long)]
         report: Option<PathBuf>,
@@ -333,18 +342,27 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             refine,
             refine_iterations,
             refine_all_trials,
+            refine_top_k,
+            refine_choose,
             report,
             force,
             json,
         } => {
-            if refine_all_trials == Some(0) {
+            if refine_top_k == Some(0) {
+                bail!("--refine-top-k must be at least 1 (1 = refine the ES choice alone)");
+            }
+            if (refine_all_trials.is_some() || refine_top_k.is_some() || refine_choose.is_some())
+                && !refine
+            {
                 bail!(
-                    "--refine-all-trials must be at least 1 (trial 0 gives the refined raw figures)"
+                    "--refine-all-trials, --refine-top-k and --refine-choose are only used with --refine"
                 );
             }
-            if refine_all_trials.is_some() && !refine {
-                bail!("--refine-all-trials is only used with --refine");
-            }
+            let refine_choose = match refine_choose.as_deref() {
+                None => fastgrasp_cvae::RefinedChoice::Es,
+                Some(c) => fastgrasp_cvae::RefinedChoice::parse(c)
+                    .with_context(|| format!("--refine-choose {c}: expected es or energy"))?,
+            };
             if let Some(r) = &report {
                 refuse_existing(r, force, "--report")?;
             }
@@ -396,6 +414,8 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
                 cloud,
                 refine: rcfg.enabled.then_some(rcfg),
                 refine_all_trials: refine_all_trials.unwrap_or(usize::MAX),
+                refine_top_k: refine_top_k.unwrap_or(1),
+                refine_choose,
                 ..Default::default()
             };
             let r = evaluate(&sampler, &ds, &ids, &models, &p, |k, _| {
