@@ -187,6 +187,24 @@ fn every_shipped_preset_loads_and_ablations_change_only_what_they_say() {
         p.ppo.algorithm.bc_coef = dagger.ppo.algorithm.bc_coef;
         p.ppo.algorithm.bc_coef_decay = dagger.ppo.algorithm.bc_coef_decay;
     });
+    // Its partial-cloud variant and w/o Tactile_obs ablation: ours-dagger-bc with that switch.
+    same_but("ours-dagger-bc-partial.toml", &|p| {
+        assert_eq!(
+            p.pipeline.select.cloud,
+            fastgrasp_pipeline::CloudKind::Partial
+        );
+        assert!(p.ppo.algorithm.bc_coef > 0.0);
+        p.pipeline.select.cloud = dagger.pipeline.select.cloud;
+        p.ppo.algorithm.bc_coef = dagger.ppo.algorithm.bc_coef;
+        p.ppo.algorithm.bc_coef_decay = dagger.ppo.algorithm.bc_coef_decay;
+    });
+    same_but("ours-dagger-bc-wo-tactile-obs.toml", &|p| {
+        assert!(!p.env.observation.tactile);
+        assert!(p.ppo.algorithm.bc_coef > 0.0);
+        p.env.observation.tactile = true;
+        p.ppo.algorithm.bc_coef = dagger.ppo.algorithm.bc_coef;
+        p.ppo.algorithm.bc_coef_decay = dagger.ppo.algorithm.bc_coef_decay;
+    });
     same_but("ours-dagger-wo-r-tactile.toml", &|p| {
         assert_eq!(p.env.rewards.weights.tactile, 0.0);
         p.env.rewards.weights.tactile = dagger.env.rewards.weights.tactile;
