@@ -99,15 +99,18 @@ fn eval_report_on_a_library_object() {
         refine_all_trials: 1,
         ..Default::default()
     };
-    let rr = evaluate(
-        &sampler,
-        &ds,
-        &["box_000".to_string()],
-        std::slice::from_ref(&model),
-        &pr,
-        |_, _| {},
-    )
-    .unwrap();
+    let on_box = |p: &EvalParams| {
+        evaluate(
+            &sampler,
+            &ds,
+            &["box_000".to_string()],
+            std::slice::from_ref(&model),
+            p,
+            |_, _| {},
+        )
+        .unwrap()
+    };
+    let rr = on_box(&pr);
     let f = rr.objects[0].refined.as_ref().unwrap();
     assert_eq!(f.top1_trials, 1);
     assert!(f.top1_valid <= 1 && f.choice_refined_valid <= 3);
@@ -118,21 +121,12 @@ fn eval_report_on_a_library_object() {
     assert!((0.0..=1.0).contains(&rr.refined_top1_valid_rate.unwrap()));
     // The pipeline's choice with top_k = n refines every sample and chooses among them by
     // ES: the same grasp as the refined top-1 when every trial refines all samples.
-    let stages = pr.refine.clone();
     let all = EvalParams {
         refine_all_trials: usize::MAX,
         refine_top_k: 4,
         ..pr.clone()
     };
-    let ra = evaluate(
-        &sampler,
-        &ds,
-        &["box_000".to_string()],
-        std::slice::from_ref(&model),
-        &all,
-        |_, _| {},
-    )
-    .unwrap();
+    let ra = on_box(&all);
     let fa = ra.objects[0].refined.as_ref().unwrap();
     assert_eq!(fa.top1_trials, 3);
     assert_eq!(
@@ -143,20 +137,11 @@ fn eval_report_on_a_library_object() {
     // No trial refining every sample: the all-sample figures are absent (not 0 %), the
     // pipeline's choice (top_k = 2) is still measured on every trial.
     let choice_only = EvalParams {
-        refine: stages,
         refine_all_trials: 0,
         refine_top_k: 2,
         ..pr.clone()
     };
-    let rc = evaluate(
-        &sampler,
-        &ds,
-        &["box_000".to_string()],
-        std::slice::from_ref(&model),
-        &choice_only,
-        |_, _| {},
-    )
-    .unwrap();
+    let rc = on_box(&choice_only);
     let fc = rc.objects[0].refined.as_ref().unwrap();
     assert_eq!((fc.top1_trials, fc.refined_grasps), (0, 0));
     assert!(fc.choice_refined_valid <= 3);

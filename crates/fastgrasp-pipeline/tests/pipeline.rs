@@ -15,6 +15,17 @@ use fastgrasp_pipeline::refine::GuidanceRefineConfig;
 use fastgrasp_pipeline::{CandidateSampler, GraspPipeline, SampleRequest};
 use nalgebra::{Rotation3, Vector3};
 
+/// The centroid of `cloud` (world, m) and the heuristic side grasp (approach −y) of a 5 cm box
+/// there.
+fn side_grasp(cloud: &[[f64; 3]]) -> ([f64; 3], fastgrasp_env::guidance::Guidance) {
+    let n = cloud.len() as f64;
+    let centre = [0, 1, 2].map(|k| cloud.iter().map(|p| p[k]).sum::<f64>() / n);
+    (
+        centre,
+        heuristic_at(centre, [0.05, 0.05, 0.05], [0.0, -1.0, 0.0]),
+    )
+}
+
 /// Candidates around the cloud's centre: even rows are forward grasps (palm towards the
 /// object from the robot side, −y), odd rows rear grasps (the same pose turned 180° about z:
 /// the executability filter must reject them). Heights vary with the row.
@@ -25,10 +36,7 @@ impl CandidateSampler for ScriptedSampler {
         "scripted".into()
     }
     fn sample(&self, req: &SampleRequest<'_>) -> Result<Vec<Grasp<WorldFrame>>, String> {
-        let c = req.cloud_world;
-        let n = c.len() as f64;
-        let centre = [0, 1, 2].map(|k| c.iter().map(|p| p[k]).sum::<f64>() / n);
-        let base = heuristic_at(centre, [0.05, 0.05, 0.05], [0.0, -1.0, 0.0]);
+        let (centre, base) = side_grasp(req.cloud_world);
         let turn = Rotation3::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI);
         Ok((0..req.n)
             .map(|i| {
@@ -178,6 +186,22 @@ struct PenetratingSampler {
     depth: f64,
 }
 
+impl CandidateSampler for PenetratingSampler {
+    fn name(&self) -> String {
+        "penetrating".into()
+    }
+    fn sample(&self, req: &SampleRequest<'_>) -> Result<Vec<Grasp<WorldFrame>>, String> {
+        let (_, base) = side_grasp(req.cloud_world);
+        Ok((0..req.n)
+            .map(|i| {
+                let pos =
+                    Vector3::from(base.pos) + Vector3::new(0.0, self.depth, 0.002 * (i % 3) as f64);
+                Grasp::new(pos, base.rot, [0.2; 16])
+            })
+            .collect())
+    }
+}
+
 /// Candidates around the cube's side grasp at different heights, depths and hand openings
 /// (candidate i: z offset 1.5·(i mod 3 − 1) cm, depth 1 + 0.5·i cm, joints 0.1 + 0.1·(i mod 2)).
 struct SpreadSampler;
@@ -187,34 +211,12 @@ impl CandidateSampler for SpreadSampler {
         "spread".into()
     }
     fn sample(&self, req: &SampleRequest<'_>) -> Result<Vec<Grasp<WorldFrame>>, String> {
-        let c = req.cloud_world;
-        let n = c.len() as f64;
-        let centre = [0, 1, 2].map(|k| c.iter().map(|p| p[k]).sum::<f64>() / n);
-        let base = heuristic_at(centre, [0.05, 0.05, 0.05], [0.0, -1.0, 0.0]);
+        let (_, base) = side_grasp(req.cloud_world);
         Ok((0..req.n)
             .map(|i| {
                 let dz = 0.015 * ((i % 3) as f64 - 1.0);
                 let pos = Vector3::from(base.pos) + Vector3::new(0.0, 0.01 + 0.005 * i as f64, dz);
                 Grasp::new(pos, base.rot, [0.1 + 0.1 * (i % 2) as f64; 16])
-            })
-            .collect())
-    }
-}
-
-impl CandidateSampler for PenetratingSampler {
-    fn name(&self) -> String {
-        "penetrating".into()
-    }
-    fn sample(&self, req: &SampleRequest<'_>) -> Result<Vec<Grasp<WorldFrame>>, String> {
-        let c = req.cloud_world;
-        let n = c.len() as f64;
-        let centre = [0, 1, 2].map(|k| c.iter().map(|p| p[k]).sum::<f64>() / n);
-        let base = heuristic_at(centre, [0.05, 0.05, 0.05], [0.0, -1.0, 0.0]);
-        Ok((0..req.n)
-            .map(|i| {
-                let pos =
-                    Vector3::from(base.pos) + Vector3::new(0.0, self.depth, 0.002 * (i % 3) as f64);
-                Grasp::new(pos, base.rot, [0.2; 16])
             })
             .collect())
     }
