@@ -198,34 +198,32 @@ pub fn ppo_update(
             } else {
                 v_loss.clone().mul_scalar(cfg.value_loss_coef)
             };
+            let mut parts = vec![
+                kl,
+                approx_kl,
+                clipfrac,
+                policy_loss.detach(),
+                v_loss.detach(),
+                ent.detach(),
+            ];
             if let (true, Some(b)) = (train_actor, bc) {
                 let (o, act) = b.block(block);
                 block += 1;
                 let ot = Tensor::from_data(TensorData::new(o.to_vec(), [b.rows, d]), device);
                 let at = Tensor::from_data(TensorData::new(act.to_vec(), [b.rows, a]), device);
                 let (l, mse) = bc_regularizer_loss(model.action_mean(ot), at, model.log_std());
-                let v = Tensor::cat(vec![l.clone().detach(), mse], 0)
-                    .into_data()
-                    .try_to_vec::<f32>()
-                    .expect("f32 bc");
-                bc_sum += v[0] as f64;
-                bc_mse += v[1] as f64;
+                // The BC figures ride along in the diagnostics' one transfer (entries 6, 7).
+                parts.extend([l.clone().detach(), mse]);
                 loss = loss + l.mul_scalar(b.weight);
             }
-            let diag = Tensor::cat(
-                vec![
-                    kl,
-                    approx_kl,
-                    clipfrac,
-                    policy_loss.detach(),
-                    v_loss.detach(),
-                    ent.detach(),
-                ],
-                0,
-            )
-            .into_data()
-            .try_to_vec::<f32>()
-            .expect("f32 diagnostics");
+            let diag = Tensor::cat(parts, 0)
+                .into_data()
+                .try_to_vec::<f32>()
+                .expect("f32 diagnostics");
+            if diag.len() == 8 {
+                bc_sum += diag[6] as f64;
+                bc_mse += diag[7] as f64;
+            }
             if train_actor && cfg.schedule == LrSchedule::Adaptive {
                 *lr = adapt_learning_rate(*lr, diag[0] as f64, cfg);
             }

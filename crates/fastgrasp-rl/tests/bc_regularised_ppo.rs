@@ -70,6 +70,17 @@ fn the_anchor_holds_the_actor_near_the_demonstrations() {
     let csv = std::fs::read_to_string(d1.path().join("metrics.csv")).unwrap();
     let header = csv.lines().next().unwrap();
     assert!(header.contains("losses/bc_loss") && header.contains("charts/bc_weight"));
+    // The logged BC figures of the last iteration: a positive, finite MSE (action units²) on
+    // the anchor rows, of the order of the measured drift, at weight λ = 1.
+    let col = |name: &str| {
+        let i = header.split(',').position(|h| h == name).unwrap();
+        let last = csv.lines().last().unwrap();
+        last.split(',').nth(i).unwrap().parse::<f64>().unwrap()
+    };
+    let mse = col("losses/bc_mse");
+    assert!(mse.is_finite() && mse > 0.0 && mse < 1.0, "bc_mse {mse}");
+    assert!(col("losses/bc_loss") > 0.0);
+    assert_eq!(col("charts/bc_weight"), 1.0);
     let plain_csv = std::fs::read_to_string(d0.path().join("metrics.csv")).unwrap();
     assert!(!plain_csv.lines().next().unwrap().contains("bc_loss"));
 }
