@@ -281,8 +281,10 @@ pub fn evaluate(
                 top1_valid += validator.validate(&cands[c]).valid as usize;
             }
             if let Some(refiner) = refiner.as_mut().filter(|_| !ranked.is_empty()) {
-                let refined: Vec<_> = ranked.iter().map(|&i| refiner.refine(&cands[i])).collect();
-                let top: Vec<Grasp<ObjectFrame>> = refined.iter().map(|r| r.grasp).collect();
+                let top: Vec<Grasp<ObjectFrame>> = ranked
+                    .iter()
+                    .map(|&i| refiner.refine(&cands[i]).grasp)
+                    .collect();
                 let pick = match p.refine_choose {
                     _ if top.len() == 1 => 0,
                     RefinedChoice::Es => sel
@@ -291,7 +293,7 @@ pub fn evaluate(
                         .chosen
                         .unwrap_or(0),
                     RefinedChoice::Energy => {
-                        lowest_energy(&refined.iter().map(|r| r.energy).collect::<Vec<_>>())
+                        lowest_energy(&top.iter().map(|g| refiner.energy(g)).collect::<Vec<_>>())
                     }
                 };
                 rf.choice_refined_valid += validator.validate(&top[pick]).valid as usize;

@@ -118,7 +118,7 @@ pub enum RefinedChoice {
     /// Run the §IV-C selection (filters + ES) again on the refined grasps.
     #[default]
     Es,
-    /// The refined grasp with the lowest synthesis energy ([`Refined::energy`]; ties: the
+    /// The refined grasp with the lowest synthesis energy ([`Refiner::energy`]; ties: the
     /// better-ranked candidate), DexGraspNet's ranking of optimised grasps.
     Energy,
 }
@@ -154,10 +154,6 @@ pub struct Refined<F: Frame> {
     pub initial_depth_m: f64,
     /// Deepest contact of the refined grasp (m).
     pub depth_m: f64,
-    /// The synthesis energy of the refined grasp (weighted sum of `fastgrasp_synth`'s terms:
-    /// contact distance, force closure, penetration, self-penetration, joint limits;
-    /// dimensionless, lower is better; +∞ for a grasp that was not refined).
-    pub energy: f64,
     /// Wall time of this refinement (ms).
     pub ms: f64,
 }
@@ -231,7 +227,6 @@ impl Refiner {
                 grasp: cur,
                 initial_depth_m: initial,
                 depth_m: initial,
-                energy: f64::INFINITY,
                 ms: t0.elapsed().as_secs_f64() * 1e3,
             };
         }
@@ -267,18 +262,19 @@ impl Refiner {
         }
         cur = resolve(self, &cur);
         let depth = max_depth(&mut self.contacts, &cur);
-        let energy = self.energy(&cur);
         Refined {
             grasp: cur,
             initial_depth_m: initial,
             depth_m: depth,
-            energy,
             ms: t0.elapsed().as_secs_f64() * 1e3,
         }
     }
 
     /// The synthesis energy of `g` on this object (the weighted terms of
-    /// `fastgrasp_synth::energy`, the quantity the synthesis descends; dimensionless).
+    /// `fastgrasp_synth::energy` — contact distance, force closure, penetration,
+    /// self-penetration, joint limits — the quantity the synthesis descends; dimensionless,
+    /// lower is better; +∞ when not finite). One evaluation, ≈ the cost of one optimiser
+    /// iteration; computed only by the `energy` choice.
     pub fn energy(&mut self, g: &Grasp<ObjectFrame>) -> f64 {
         let eobj = EnergyObject {
             surface: &self.surface,

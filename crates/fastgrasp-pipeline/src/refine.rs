@@ -87,7 +87,8 @@ pub struct RefinedSet {
     /// Deepest hand–object contact before and after, per grasp (m).
     pub depth_before_m: Vec<f64>,
     pub depth_after_m: Vec<f64>,
-    /// Synthesis energy of each refined grasp (dimensionless, lower is better).
+    /// Synthesis energy of each refined grasp (dimensionless, lower is better); computed only
+    /// for the `energy` choice among more than one grasp, empty otherwise.
     pub energy: Vec<f64>,
     /// Wall time of the refinements (ms, summed).
     pub ms: f64,
@@ -149,7 +150,7 @@ impl GuidanceRefiner {
             grasps: Vec::with_capacity(grasps.len()),
             depth_before_m: Vec::with_capacity(grasps.len()),
             depth_after_m: Vec::with_capacity(grasps.len()),
-            energy: Vec::with_capacity(grasps.len()),
+            energy: Vec::new(),
             ms: 0.0,
         };
         for g in grasps {
@@ -157,7 +158,9 @@ impl GuidanceRefiner {
             out.grasps.push(res.grasp.to_frame(&to_world));
             out.depth_before_m.push(res.initial_depth_m);
             out.depth_after_m.push(res.depth_m);
-            out.energy.push(res.energy);
+            if self.cfg.choose == RefinedChoice::Energy && grasps.len() > 1 {
+                out.energy.push(r.energy(&res.grasp));
+            }
             out.ms += res.ms;
         }
         Ok(out)
