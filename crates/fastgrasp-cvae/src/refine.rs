@@ -245,6 +245,7 @@ impl Refiner {
                 surface: &self.surface,
                 sample_weight: self.surface.sample_area_cm2(),
                 clearance: self.synth.surface.clearance_m,
+                support_z: None,
             };
             cur = optimize_from(&mut self.hand, &eobj, &self.synth, &cur).grasp;
         }
@@ -280,6 +281,7 @@ impl Refiner {
             surface: &self.surface,
             sample_weight: self.surface.sample_area_cm2(),
             clearance: self.synth.surface.clearance_m,
+            support_z: None,
         };
         let e = grasp_terms(&mut self.hand, &eobj, g).total(&self.synth.energy);
         if e.is_finite() { e } else { f64::INFINITY }

@@ -39,6 +39,7 @@ fn a_grasp_pushed_15_mm_in_comes_back_below_the_2_mm_bound() {
         surface: &surf,
         sample_weight: surf.sample_area_cm2(),
         clearance: cfg.surface.clearance_m,
+        support_z: None,
     };
     let mut hand = HandModel::new().unwrap();
     let mut validator = Validator::new(&obj, &cfg.validation).unwrap();

@@ -33,6 +33,14 @@ pub struct InitParams {
     /// ... at most this far in total (m; 0 = off). Thin plates and discs otherwise start with
     /// the pre-shaped fingers through the object, where the optimiser cannot pull them out.
     pub clear_max_m: f64,
+    /// Approach cone: the faced surface point is drawn among the samples whose outward normal
+    /// lies within this angle of `approach_axis` (deg; 180 = any point, the default). With the
+    /// axis up (+z of the object's resting frame) and ≈ 70° the proposals are top-down and
+    /// pitched grasps, which the robot reaches at any object yaw (docs/synth.md "approach
+    /// cone"; docs/robot.md "reach").
+    pub approach_cone_deg: f64,
+    /// Axis of the approach cone in the object frame (any length; default up, (0, 0, 1)).
+    pub approach_axis: [f64; 3],
 }
 
 impl Default for InitParams {
@@ -46,6 +54,8 @@ impl Default for InitParams {
             joint_jitter_rad: 0.2,
             clear_step_m: 0.002,
             clear_max_m: 0.0,
+            approach_cone_deg: 180.0,
+            approach_axis: [0.0, 0.0, 1.0],
         }
     }
 }
@@ -96,6 +106,12 @@ pub struct SurfaceParams {
     /// Clearance the penetration term keeps: hand and object closer than this count as
     /// penetrating (m), so optimised grasps stay clear of MuJoCo's contact depth bound.
     pub clearance_m: f64,
+    /// The object rests on a table (the env's setting): hand box points below the support
+    /// plane z = −rest_z of the object frame count as penetration in `pen`, and a grasp with a
+    /// hand box point deeper than `validation.max_penetration_m` below it fails as
+    /// `penetration` (default false: the hand-only grasps of DexGraspNet/BODex; docs/synth.md
+    /// "support plane").
+    pub support_plane: bool,
 }
 
 impl Default for SurfaceParams {
@@ -104,6 +120,7 @@ impl Default for SurfaceParams {
             samples: 4096,
             cell_m: 0.01,
             clearance_m: 0.001,
+            support_plane: false,
         }
     }
 }
@@ -268,6 +285,17 @@ impl SynthConfig {
             i.joint_jitter_rad.is_finite() && i.joint_jitter_rad >= 0.0,
             "init.joint_jitter_rad",
             "must be finite and >= 0 (rad)",
+        )?;
+        check(
+            i.approach_cone_deg.is_finite() && (0.0..=180.0).contains(&i.approach_cone_deg),
+            "init.approach_cone_deg",
+            "must be in [0, 180] (deg)",
+        )?;
+        check(
+            i.approach_axis.iter().all(|v| v.is_finite())
+                && i.approach_axis.iter().map(|v| v * v).sum::<f64>() > 1e-12,
+            "init.approach_axis",
+            "must be a finite, non-zero direction",
         )?;
         for (k, v) in [
             ("init.clear_step_m", i.clear_step_m),

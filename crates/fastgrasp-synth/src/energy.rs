@@ -20,7 +20,8 @@ pub const ENERGY_TERMS: [&str; 5] = ["dist", "fc", "pen", "spen", "joints"];
 /// - `fc` (dimensionless): ‖G·c‖ with c_i the unit inward surface normals at those 5 contacts
 ///   and G = [I; [x_i/ρ]×] (ρ = half the object's largest extent);
 /// - `pen`: Σ depth of object surface samples inside hand boxes (m·cm², per cm² of surface)
-///   plus Σ depth of hand box corners and face centres inside the object (m);
+///   plus Σ depth of hand box corners and face centres inside the object (m), and below the
+///   support plane when the object rests on a table (`EnergyObject::support_z`);
 /// - `spen` (m): Σ sphere-proxy overlaps across fingers and of curling links with the palm;
 /// - `joints` (rad): Σ limit violations.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -57,6 +58,23 @@ pub struct EnergyObject<'a> {
     pub sample_weight: f64,
     /// Clearance counted as penetration (m).
     pub clearance: f64,
+    /// Object-frame height of the support plane (the table top, m; `-rest_z`) when the object
+    /// rests on a table (`[surface] support_plane`): hand points below it add to `pen`.
+    pub support_z: Option<f64>,
+}
+
+/// Deepest hand box point (corners and face centres) below the support plane `z0` (object
+/// frame, m; 0 when none is below) for the hand `shape` at palm pose (`r`, `t`).
+pub fn support_depth(
+    hand: &HandModel,
+    shape: &HandShape,
+    r: &Matrix3<f64>,
+    t: &Vector3<f64>,
+    z0: f64,
+) -> f64 {
+    let mut pts = Vec::new();
+    hand.sample_points(shape, &mut pts);
+    pts.iter().map(|h| z0 - (r * h + t).z).fold(0.0, f64::max)
 }
 
 /// Scratch buffers reused between evaluations.
@@ -117,6 +135,12 @@ pub fn evaluate(
     hand.sample_points(shape, &mut scratch.hand_points);
     for h in &scratch.hand_points {
         let x = r * h + t;
+        if let Some(z0) = obj.support_z {
+            let d = x.z - (z0 + obj.clearance);
+            if d < 0.0 {
+                e.pen -= d;
+            }
+        }
         if !surf.in_aabb(&x, obj.clearance) {
             continue;
         }

@@ -15,6 +15,31 @@ use crate::surface::ObjectSurface;
 /// GRASP_CENTER_IN_PALM`).
 pub const GRASP_CENTER_IN_PALM: [f64; 3] = [0.01, -0.0225, -0.035];
 
+/// A surface sample whose outward normal lies in the approach cone (`approach_cone_deg` around
+/// `approach_axis`): up to 256 uniform draws, then the sample closest to the axis (so a cone no
+/// sample meets still yields a proposal). 180° draws uniformly, as without a cone.
+fn pick_in_cone<R: Rng>(surf: &ObjectSurface, p: &InitParams, rng: &mut R) -> usize {
+    let n = surf.points.len();
+    if p.approach_cone_deg >= 180.0 {
+        return rng.random_range(0..n);
+    }
+    let axis = Vector3::from(p.approach_axis).normalize();
+    let cos_max = p.approach_cone_deg.to_radians().cos();
+    for _ in 0..256 {
+        let i = rng.random_range(0..n);
+        if surf.normals[i].dot(&axis) >= cos_max {
+            return i;
+        }
+    }
+    (0..n)
+        .max_by(|&a, &b| {
+            surf.normals[a]
+                .dot(&axis)
+                .total_cmp(&surf.normals[b].dot(&axis))
+        })
+        .unwrap_or(0)
+}
+
 /// An initial palm pose (`r`, `t`: palm → object) and joints.
 pub fn initial_pose<R: Rng>(
     surf: &ObjectSurface,
@@ -22,7 +47,7 @@ pub fn initial_pose<R: Rng>(
     p: &InitParams,
     rng: &mut R,
 ) -> (Matrix3<f64>, Vector3<f64>, [f64; HAND_DOF]) {
-    let i = rng.random_range(0..surf.points.len());
+    let i = pick_in_cone(surf, p, rng);
     let (s, n) = (surf.points[i], surf.normals[i]);
     // Jitter the outward normal uniformly inside a cone of half-angle normal_jitter_rad.
     let cos_max = p.normal_jitter_rad.cos();

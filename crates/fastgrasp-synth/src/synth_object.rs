@@ -9,7 +9,7 @@ use fastgrasp_objects::{FullCloudConfig, full_cloud};
 use crate::close::close_fingers;
 use crate::config::SynthConfig;
 use crate::diversity::select_diverse;
-use crate::energy::EnergyObject;
+use crate::energy::{EnergyObject, support_depth};
 use crate::error::SynthError;
 use crate::hand::HandModel;
 use crate::optimize::{grasp_terms, optimize};
@@ -51,6 +51,7 @@ pub fn synth_object(
         surface: &surface,
         sample_weight: surface.sample_area_cm2(),
         clearance: cfg.surface.clearance_m,
+        support_z: cfg.surface.support_plane.then_some(-object.rest_z),
     };
     let k = cfg.dataset.grasps_per_object;
     let mut d = ShardData {
@@ -80,7 +81,18 @@ pub fn synth_object(
             // Energy terms of the grasp as validated (the stages above may have moved it).
             p.terms = grasp_terms(&mut hand, &eobj, &p.grasp);
             p.energy = p.terms.total(&cfg.energy);
-            let v = validator.validate(&p.grasp);
+            let mut v = validator.validate(&p.grasp);
+            if let Some(z0) = eobj.support_z {
+                // The table: a hand point deeper below it than the penetration bound fails.
+                let shape = hand.shape(&p.grasp.qpos);
+                let depth =
+                    support_depth(&hand, &shape, &p.grasp.rotation_matrix(), &p.grasp.pos, z0);
+                if depth > cfg.validation.max_penetration_m {
+                    v.valid = false;
+                    v.fail_reason = crate::FailReason::Penetration;
+                    v.penetration_mm = v.penetration_mm.max(depth * 1e3);
+                }
+            }
             d.object_index.push(index as i64);
             d.pos.push([p.grasp.pos.x, p.grasp.pos.y, p.grasp.pos.z]);
             d.rot.push(p.grasp.rot);

@@ -47,6 +47,7 @@ fn an_opened_backed_off_grasp_is_closed_onto_the_object() {
         surface: &surf,
         sample_weight: surf.sample_area_cm2(),
         clearance: cfg.surface.clearance_m,
+        support_z: None,
     };
     let mut hand = HandModel::new().unwrap();
     let mut validator = Validator::new(&obj, &cfg.validation).unwrap();

@@ -28,6 +28,7 @@ fn a_validated_grasp_holds_in_the_fastgrasp_env() {
         surface: &surf,
         sample_weight: surf.sample_area_cm2(),
         clearance: cfg.surface.clearance_m,
+        support_z: None,
     };
     let mut hand = HandModel::new().unwrap();
     let mut validator = Validator::new(&obj, &cfg.validation).unwrap();

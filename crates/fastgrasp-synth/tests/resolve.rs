@@ -29,6 +29,7 @@ fn validated_grasp() -> (Grasp<ObjectFrame>, Validator, HandModel, SynthConfig) 
         surface: &surf,
         sample_weight: surf.sample_area_cm2(),
         clearance: cfg.surface.clearance_m,
+        support_z: None,
     };
     let mut hand = HandModel::new().unwrap();
     let mut validator = Validator::new(&obj, &cfg.validation).unwrap();
