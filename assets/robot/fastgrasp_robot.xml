@@ -76,9 +76,11 @@
               <geom name="link3_col_b" type="cylinder" size="0.05 0.13" pos="-0.2 0 0.03" euler="0 1.5708 0"/>
               <geom name="link3_col_c" type="cylinder" size="0.05 0.075" pos="-0.355 0 0.02"/>
               <!-- joint 4 locked (paper §III Robot Setup): Link4's frame is the URDF origin rpy
-                   (0, 0, -pi/2) followed by the fixed joint angle q4 = -pi/2 about z, i.e. a single
-                   yaw of -pi (docs/robot.md: joint 4). -->
-              <body name="link4" pos="-0.357 0.00034866 0.141" euler="0 0 -3.14159265358979" gravcomp="1">
+                   (0, 0, -pi/2) followed by the fixed joint angle q4 about z, i.e. a single yaw of
+                   q4 - pi/2. The value below is the link-4-horizontal lock at the default home
+                   (q4 = -pi/2 - (q2 + q3) = -0.3708 rad); fastgrasp_sim::robot_mjcf rewrites it
+                   from the env config (docs/robot.md: joint 4). -->
+              <body name="link4" pos="-0.357 0.00034866 0.141" euler="0 0 -1.94159265358979" gravcomp="1">
                 <inertial pos="5.6e-08 -0.002034 -0.001553" mass="0.67097" fullinertia="0.0016522 0.000679 0.0016121 7e-10 -2.8e-09 -3.933e-05"/>
                 <geom name="link4_col" type="cylinder" size="0.055 0.0775" euler="1.5708 0 0"/>
                 <body name="link5" pos="0 -0.116 0" euler="1.5708 0 0" childclass="wrist" gravcomp="1">

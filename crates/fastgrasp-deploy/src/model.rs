@@ -25,7 +25,7 @@ impl RobotModel {
     pub fn from_env_config(env: &EnvConfig) -> Result<Self, String> {
         let obj = fastgrasp_sim::primitives::box_object("probe_box", [0.05, 0.05, 0.05], 0.1);
         let bank = Arc::new(
-            ModelBank::new(vec![obj], Default::default())
+            ModelBank::for_robot(vec![obj], Default::default(), &env.robot)
                 .map_err(|e| format!("robot model: {e}"))?,
         );
         let scene = bank.scene(0).map_err(|e| format!("robot model: {e}"))?;

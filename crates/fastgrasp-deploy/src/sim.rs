@@ -237,7 +237,8 @@ impl SimRobot {
             )
         })?;
         let bank = Arc::new(
-            ModelBank::new(vec![obj], Default::default()).map_err(|e| format!("sim: {e}"))?,
+            ModelBank::for_robot(vec![obj], Default::default(), &env_cfg.robot)
+                .map_err(|e| format!("sim: {e}"))?,
         );
         let mut env = FastGraspEnv::new(
             env_cfg.clone(),

@@ -60,6 +60,10 @@ pub struct RobotConfig {
     pub hand_max_deg_s: f64,
     /// Arm home posture (rad), joints j1, j2, j3, j5, j6 (docs/robot.md).
     pub arm_home: [f64; 5],
+    /// How CR5 joint 4 is locked: `"link4_horizontal"` (default: q4 = −π/2 − (q2 + q3) at
+    /// `arm_home`, so j5 pitches the palm toward the table) or `"legacy_tilted"` (q4 = −π/2, the
+    /// lock of the policies trained before the reach fix). docs/robot.md "joint 4".
+    pub joint4_lock: fastgrasp_sim::Joint4Lock,
     /// Arm action half-range around home (rad): target = home + a·half_range, clipped to limits.
     pub arm_action_half_range: [f64; 5],
     /// Allow reverse driving (negative v_f); the paper's base drives forward.
@@ -74,10 +78,18 @@ impl Default for RobotConfig {
             time_to_max_speed: 0.7,
             arm_max_deg_s: 100.0,
             hand_max_deg_s: 90.0,
-            arm_home: [std::f64::consts::PI, 0.4, -1.6, 0.0, std::f64::consts::PI],
-            arm_action_half_range: [1.5, 1.2, 1.5, 1.5, 1.5],
+            arm_home: fastgrasp_sim::DEFAULT_ARM_HOME,
+            joint4_lock: fastgrasp_sim::Joint4Lock::default(),
+            arm_action_half_range: fastgrasp_sim::DEFAULT_ARM_HALF_RANGE,
             allow_reverse: false,
         }
+    }
+}
+
+impl RobotConfig {
+    /// The locked joint-4 angle (rad) the robot model is compiled with.
+    pub fn q4(&self) -> f64 {
+        self.joint4_lock.q4(&self.arm_home)
     }
 }
 
@@ -227,6 +239,26 @@ impl EnvConfig {
         pos("robot.time_to_max_speed", self.robot.time_to_max_speed)?;
         pos("robot.arm_max_deg_s", self.robot.arm_max_deg_s)?;
         pos("robot.hand_max_deg_s", self.robot.hand_max_deg_s)?;
+        for (i, (h, r)) in self
+            .robot
+            .arm_home
+            .iter()
+            .zip(self.robot.arm_action_half_range.iter())
+            .enumerate()
+        {
+            if !h.is_finite() {
+                return Err(Error::config(
+                    "robot.arm_home",
+                    format!("entry {i} must be finite (rad), got {h}"),
+                ));
+            }
+            if !(r.is_finite() && *r > 0.0) {
+                return Err(Error::config(
+                    "robot.arm_action_half_range",
+                    format!("entry {i} must be finite and > 0 (rad), got {r}"),
+                ));
+            }
+        }
         pos("episode.time_limit_s", self.episode.time_limit_s)?;
         pos("episode.hold_s", self.episode.hold_s)?;
         pos("episode.touch_threshold_n", self.episode.touch_threshold_n)?;

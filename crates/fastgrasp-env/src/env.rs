@@ -247,6 +247,18 @@ impl FastGraspEnv {
     /// Start a new episode (paper §III: robot at its initial state, object relocated on a table
     /// of random height). Writes the first observation into `obs` (length [`OBS_DIM`]).
     pub fn reset(&mut self, obs: &mut [f32]) -> fastgrasp_core::Result<()> {
+        let q4 = self.cfg.robot.q4();
+        if (self.bank.q4() - q4).abs() > 1e-9 {
+            return Err(fastgrasp_core::Error::config(
+                "robot.joint4_lock",
+                format!(
+                    "the env config locks joint 4 at q4 = {q4:.6} rad but its model bank was \
+                     compiled with q4 = {:.6} rad; build the bank with ModelBank::for_robot(.., \
+                     &config.robot)",
+                    self.bank.q4()
+                ),
+            ));
+        }
         let obj = self.next_object();
         self.episode += 1;
         if obj != self.obj || self.data.is_none() {

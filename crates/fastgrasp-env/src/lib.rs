@@ -1,6 +1,6 @@
 //! The FastGrasp task MDP (paper §III Simulation Setup, §IV-D Policy Learning) over MuJoCo:
 //! config, action mapping and rate limits, observation, the ten reward terms, contacts and
-//! terminations, domain randomization, the training curriculum, guidance input, single and vectorized envs, registry.
+//! terminations, domain randomization, the training curriculum, guidance input, whole-body reachability, single and vectorized envs, registry.
 
 pub mod actions;
 pub mod bench;
@@ -13,6 +13,7 @@ pub mod hand_posture;
 pub mod model_bank;
 pub mod observation;
 pub mod randomization;
+pub mod reach;
 pub mod registry;
 pub mod rewards;
 #[cfg(feature = "render")]
@@ -20,7 +21,7 @@ pub mod snapshot;
 pub mod vec_env;
 
 pub use actions::{ACT_DIM, ResidualActions, ResidualMap, residual_maps};
-pub use config::EnvConfig;
+pub use config::{EnvConfig, RobotConfig};
 pub use curriculum::{CurriculumConfig, CurriculumState};
 pub use env::{EndReason, EpisodeSummary, FastGraspEnv, ObjectSchedule, StepResult};
 pub use guidance::{
@@ -28,4 +29,5 @@ pub use guidance::{
 };
 pub use model_bank::ModelBank;
 pub use observation::OBS_DIM;
+pub use reach::{GraspPose, ReachFilter, ReachParams, ReachResult, ReachVerdict, Reacher};
 pub use vec_env::VecFastGrasp;

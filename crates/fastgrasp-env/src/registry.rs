@@ -25,9 +25,10 @@ fn make_with(
     threads: usize,
     seed: u64,
 ) -> fastgrasp_core::Result<Box<dyn VecEnv>> {
-    let bank = Arc::new(ModelBank::new(
+    let bank = Arc::new(ModelBank::for_robot(
         fastgrasp_sim::primitives::default_primitives(),
         Default::default(),
+        &cfg.robot,
     )?);
     Ok(Box::new(VecFastGrasp::new(
         cfg,

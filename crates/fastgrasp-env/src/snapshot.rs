@@ -59,7 +59,7 @@ pub fn scene_and_grasp_pictures(
     render_views(env.data_mut(), &views, size, size, out)?;
     // The hand closed on the cube.
     let cube = fastgrasp_sim::primitives::box_object("snapshot_cube5", [0.05; 3], 0.1);
-    let bank = Arc::new(ModelBank::new(vec![cube], *bank.table())?);
+    let bank = Arc::new(ModelBank::with_q4(vec![cube], *bank.table(), bank.q4())?);
     let mut env = FastGraspEnv::new(
         cfg,
         bank,

@@ -113,7 +113,11 @@ pub fn run_shard(
         let have: std::collections::HashSet<u64> = done.iter().map(|t| t.trial).collect();
         ids.iter().copied().filter(|t| !have.contains(t)).collect()
     };
-    let bank = Arc::new(ModelBank::new(spec.objects.clone(), Default::default())?);
+    let bank = Arc::new(ModelBank::for_robot(
+        spec.objects.clone(),
+        Default::default(),
+        &spec.env_config.robot,
+    )?);
     let runner = TrialRunner {
         env_config: Arc::new(spec.env_config.clone()),
         bank,

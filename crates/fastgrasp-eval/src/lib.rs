@@ -4,9 +4,11 @@
 
 pub mod burgess;
 pub mod controller;
+pub mod dataset_guidance;
 pub mod harness;
 pub mod keyframes;
 pub mod objects;
+pub mod reach_coverage;
 pub mod report;
 pub mod shard;
 pub mod shard_file;

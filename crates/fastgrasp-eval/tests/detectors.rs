@@ -15,12 +15,23 @@ use fastgrasp_env::randomization::RandomizationConfig;
 use fastgrasp_env::*;
 use fastgrasp_sim::primitives::{box_object, cylinder_object};
 
-fn env_for(obj: ObjectModel) -> FastGraspEnv {
-    let bank = Arc::new(ModelBank::new(vec![obj], Default::default()).unwrap());
-    let cfg = EnvConfig {
+/// The scenarios' robot: the pre-reach-fix arm (joint 4 at −π/2, its home and action box), on
+/// which the pull of (c) was calibrated (on the link-4-horizontal arm the same ramp tears the
+/// cube 6.6 cm out). The detectors read the hand and the object only.
+fn scenario_config() -> EnvConfig {
+    let mut cfg = EnvConfig {
         randomization: RandomizationConfig::none(),
         ..Default::default()
     };
+    cfg.robot.joint4_lock = fastgrasp_sim::Joint4Lock::LegacyTilted;
+    cfg.robot.arm_home[4] = std::f64::consts::PI;
+    cfg.robot.arm_action_half_range = [1.5, 1.2, 1.5, 1.5, 1.5];
+    cfg
+}
+
+fn env_for(obj: ObjectModel) -> FastGraspEnv {
+    let cfg = scenario_config();
+    let bank = Arc::new(ModelBank::for_robot(vec![obj], Default::default(), &cfg.robot).unwrap());
     let mut env = FastGraspEnv::new(
         Arc::new(cfg),
         bank,

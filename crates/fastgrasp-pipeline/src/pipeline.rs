@@ -37,11 +37,45 @@ pub struct SelectionConfig {
     pub cloud_params: CloudConfig,
     /// Seed of the pipeline's per-episode randomness (cloud sampling, latents, random pick).
     pub seed: u64,
+    /// Half-angle of the executability filter's forward cone around −robot_dir (deg): 90
+    /// (default, the paper's "rotations exceeding 90 degrees are filtered", so top-down grasps
+    /// pass and the reach filter judges them); the shipped pre-fix policies pin 60.
+    pub forward_cone_deg: f64,
     /// The collision filter (§IV-C "collision detection filtering").
     pub collision: CollisionConfig,
     /// Test-time refinement of the best candidates against the object (off by default;
     /// docs/decisions.md "guidance refinement").
     pub refine: GuidanceRefineConfig,
+    /// The whole-body reach filter of the executability step (§IV-C: "grasps requiring the
+    /// arm to circumvent the object"; docs/robot.md "reach").
+    pub reach: ReachSelectConfig,
+}
+
+/// The `[pipeline.select.reach]` table: after scoring, the candidates are taken in rank order
+/// (the ES choice first, then the filter-passing ones by score, then the rest) and the first
+/// that `fastgrasp_env::reach` accepts at the episode's object pose becomes g; when none of the
+/// first `max_checks` is reachable the scored choice stays (counted in
+/// `PipelineStats::reach_fell_back`). Needs the object's pose (training and evaluation); the
+/// deployment path (a camera cloud) skips it.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ReachSelectConfig {
+    /// Apply the reach filter (default on; the shipped pre-fix policies pin it off).
+    pub enabled: bool,
+    /// Ranked candidates checked per episode at most.
+    pub max_checks: usize,
+    /// IK and contact parameters of the check.
+    pub params: fastgrasp_env::ReachParams,
+}
+
+impl Default for ReachSelectConfig {
+    fn default() -> Self {
+        ReachSelectConfig {
+            enabled: true,
+            max_checks: 16,
+            params: fastgrasp_env::ReachParams::default(),
+        }
+    }
 }
 
 impl Default for SelectionConfig {
@@ -52,8 +86,10 @@ impl Default for SelectionConfig {
             cloud: CloudKind::Full,
             cloud_params: CloudConfig::default(),
             seed: 0,
+            forward_cone_deg: 90.0,
             collision: CollisionConfig::default(),
             refine: GuidanceRefineConfig::default(),
+            reach: ReachSelectConfig::default(),
         }
     }
 }
@@ -107,6 +143,16 @@ impl SelectionConfig {
         if !self.collision.clearance_m.is_finite() {
             return Err("pipeline.select.collision.clearance_m must be finite (m)".into());
         }
+        if !(self.forward_cone_deg.is_finite() && (0.0..=180.0).contains(&self.forward_cone_deg)) {
+            return Err("pipeline.select.forward_cone_deg must be in [0, 180] (deg)".into());
+        }
+        if self.reach.max_checks == 0 || self.reach.max_checks > 1024 {
+            return Err("pipeline.select.reach.max_checks must be in 1..=1024".into());
+        }
+        self.reach
+            .params
+            .validate()
+            .map_err(|e| format!("pipeline.select.{e}"))?;
         self.refine.validate()
     }
 }
@@ -131,6 +177,13 @@ pub struct PipelineStats {
     pub refined_depth_after_mm: f64,
     /// Mean refinement wall time per refined episode (ms).
     pub refine_ms: f64,
+    /// Episodes whose guidance went through the reach filter, and those where none of the
+    /// checked candidates was reachable (the scored choice stayed).
+    pub reach_episodes: u64,
+    pub reach_fell_back: u64,
+    /// Mean candidates checked and mean reach wall time per filtered episode (ms).
+    pub reach_mean_checked: f64,
+    pub reach_ms: f64,
 }
 
 /// An object's dense object-frame surface sample (m) and its surface area (m²).
@@ -153,6 +206,10 @@ pub struct GraspPipeline {
     deploy_episode: AtomicU64,
     last_error: Mutex<Option<String>>,
     name: String,
+    /// The reach filter ([`Self::with_reach`]); `None` = no reach filtering.
+    reach: Option<fastgrasp_env::ReachFilter>,
+    /// Reach-filtered episodes, fell back, Σ checked, Σ wall time (µs).
+    reach_sums: [AtomicU64; 4],
 }
 
 /// Mix (seed, env, episode) into one 64-bit seed: the seed of an episode's cloud, latents and
@@ -179,6 +236,7 @@ impl GraspPipeline {
         cfg.validate()?;
         let mode = cfg.mode()?;
         let mut params = SelectionParams::default();
+        params.filters.executability.cone_half_angle_rad = cfg.forward_cone_deg.to_radians();
         params.filters.collision.include_palm_corners = cfg.collision.palm_corners;
         params.filters.collision.margin_m = -cfg.collision.clearance_m;
         params.fallback_by_clearance = cfg.collision.clearance_fallback;
@@ -216,7 +274,22 @@ impl GraspPipeline {
             deploy_episode: AtomicU64::new(0),
             last_error: Mutex::new(None),
             name,
+            reach: None,
+            reach_sums: Default::default(),
         })
+    }
+
+    /// Turn the reach filter on for the robot of `env` when `[pipeline.select.reach] enabled`
+    /// (its joint-4 lock, action box and scene layout; no-op otherwise).
+    pub fn with_reach(mut self, env: &fastgrasp_env::EnvConfig) -> Result<Self, String> {
+        if self.cfg.reach.enabled {
+            self.reach = Some(
+                fastgrasp_env::ReachFilter::new(env.clone(), self.cfg.reach.params.clone())
+                    .map_err(|e| format!("pipeline.select.reach: {e}"))?,
+            );
+            self.name += "+reach";
+        }
+        Ok(self)
     }
 
     /// The configuration.
@@ -248,6 +321,24 @@ impl GraspPipeline {
             refined_depth_before_mm: per_ref(1) * 1e-3,
             refined_depth_after_mm: per_ref(2) * 1e-3,
             refine_ms: per_ref(3) * 1e-3,
+            reach_episodes: self.reach_sums[0].load(Ordering::Relaxed),
+            reach_fell_back: self.reach_sums[1].load(Ordering::Relaxed),
+            reach_mean_checked: {
+                let n = self.reach_sums[0].load(Ordering::Relaxed);
+                if n > 0 {
+                    self.reach_sums[2].load(Ordering::Relaxed) as f64 / n as f64
+                } else {
+                    0.0
+                }
+            },
+            reach_ms: {
+                let n = self.reach_sums[0].load(Ordering::Relaxed);
+                if n > 0 {
+                    self.reach_sums[3].load(Ordering::Relaxed) as f64 / n as f64 * 1e-3
+                } else {
+                    0.0
+                }
+            },
         }
     }
 
@@ -315,11 +406,20 @@ impl GraspPipeline {
             let s = sel
                 .select(cloud_world, &cands, self.mode, robot_dir)
                 .map_err(|e| format!("grasp selection: {e}"))?;
-            let c = s
+            let mut c = s
                 .chosen
                 .ok_or_else(|| "no candidate could be scored".to_string())?;
+            if let (Some(reach), Some(pose)) = (&self.reach, object.as_ref()) {
+                c = self
+                    .reachable_choice(reach, pose, &cands, &s.top_k(self.cfg.reach.max_checks))?
+                    .unwrap_or(c);
+            }
             if let Some((r, _)) = refiner {
                 ranked = s.top_k(r.config().top_k);
+                // The reach filter's pick leads the refinement's list.
+                ranked.retain(|&i| i != c);
+                ranked.insert(0, c);
+                ranked.truncate(r.config().top_k.max(1));
             }
             (c, s.n_passed, s.fell_back)
         };
@@ -357,6 +457,44 @@ impl GraspPipeline {
             qpos: g.qpos,
         };
         Ok((guidance, cands, chosen))
+    }
+
+    /// The first of `ranked` that the whole-body reach check accepts with the object at
+    /// `pose` (its table top = object height − resting height); `None` when none is.
+    fn reachable_choice(
+        &self,
+        reach: &fastgrasp_env::ReachFilter,
+        pose: &ObjectPose<'_>,
+        cands: &[Grasp<WorldFrame>],
+        ranked: &[usize],
+    ) -> Result<Option<usize>, String> {
+        let t0 = std::time::Instant::now();
+        let table_top = pose.pos[2] - pose.object.rest_z;
+        let mut reacher = reach
+            .reacher(pose.object, table_top)
+            .map_err(|e| format!("reach filter: {e}"))?;
+        let mut found = None;
+        let mut checked = 0u64;
+        for &i in ranked {
+            let g = &cands[i];
+            checked += 1;
+            let gp = fastgrasp_env::GraspPose {
+                pos: g.pos,
+                rot: fastgrasp_core::matrix_from_euler(g.rot),
+                qpos: g.qpos,
+            };
+            if reacher.check(&gp).reachable {
+                found = Some(i);
+                break;
+            }
+        }
+        self.reach_sums[0].fetch_add(1, Ordering::Relaxed);
+        if found.is_none() {
+            self.reach_sums[1].fetch_add(1, Ordering::Relaxed);
+        }
+        self.reach_sums[2].fetch_add(checked, Ordering::Relaxed);
+        self.reach_sums[3].fetch_add(t0.elapsed().as_micros() as u64, Ordering::Relaxed);
+        Ok(found)
     }
 
     /// [`Self::select_for_cloud`] for the episode `req` (its env slot, robot direction and, for

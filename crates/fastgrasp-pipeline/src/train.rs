@@ -93,11 +93,10 @@ pub fn guidance_provider(preset: &TrainPreset, slots: usize) -> Result<Provider,
         GuidanceSource::Heuristic | GuidanceSource::None => Ok((Arc::new(HeuristicGuidance), None)),
         GuidanceSource::Cvae => {
             let sampler = candidate_sampler(preset)?;
-            let p = Arc::new(GraspPipeline::new(
-                preset.pipeline.select.clone(),
-                sampler,
-                slots,
-            )?);
+            let p = Arc::new(
+                GraspPipeline::new(preset.pipeline.select.clone(), sampler, slots)?
+                    .with_reach(&preset.env)?,
+            );
             Ok((p.clone(), Some(p)))
         }
     }
@@ -179,7 +178,11 @@ pub fn train(preset: &TrainPreset, opts: &TrainOptions) -> anyhow::Result<TrainO
     let objects = training_objects(&preset.objects).map_err(anyhow::Error::msg)?;
     let n_objects = objects.len();
     let threads = preset.run.threads;
-    let bank = Arc::new(ModelBank::new(objects, Default::default())?);
+    let bank = Arc::new(ModelBank::for_robot(
+        objects,
+        Default::default(),
+        &preset.env.robot,
+    )?);
     let (provider, pipeline) =
         guidance_provider(preset, threads.max(1)).map_err(anyhow::Error::msg)?;
     let guidance = provider.name().to_string();

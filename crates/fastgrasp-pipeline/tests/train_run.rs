@@ -223,8 +223,19 @@ fn every_shipped_preset_loads_and_ablations_change_only_what_they_say() {
     )
     .unwrap();
     shipped.ppo.runner.progress = bc.ppo.runner.progress;
+    // It was trained on the robot before the reach fix and pins it: joint 4 at −π/2 with the
+    // old home and action box, the 60° forward cone, no reach filter (docs/robot.md "joint 4").
+    let r = &shipped.env.robot;
+    assert_eq!(r.joint4_lock, fastgrasp_sim::Joint4Lock::LegacyTilted);
+    assert_eq!(r.arm_home[4], std::f64::consts::PI);
+    assert_eq!(r.arm_action_half_range, [1.5, 1.2, 1.5, 1.5, 1.5]);
+    assert_eq!(shipped.pipeline.select.forward_cone_deg, 60.0);
+    assert!(!shipped.pipeline.select.reach.enabled);
+    shipped.env.robot = bc.env.robot.clone();
+    shipped.pipeline.select.forward_cone_deg = bc.pipeline.select.forward_cone_deg;
+    shipped.pipeline.select.reach = bc.pipeline.select.reach.clone();
     assert_eq!(
         shipped, bc,
-        "models/policy-default is not configs/train/ours-dagger-bc.toml"
+        "models/policy-default is not configs/train/ours-dagger-bc.toml (up to its robot pins)"
     );
 }

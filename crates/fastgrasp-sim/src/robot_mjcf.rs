@@ -35,9 +35,41 @@ fn splice(xml: &str, name: &str, content: &str) -> Result<String> {
     Ok(xml.replacen(&marker, content, 1))
 }
 
-/// The robot MJCF with the hand spliced in and the scene markers left in place.
+/// The Link4 element's opening text in the template, up to its `euler` value.
+const LINK4_OPEN: &str = r#"<body name="link4" pos="-0.357 0.00034866 0.141" euler="0 0 "#;
+
+/// The robot MJCF with the hand spliced in and the scene markers left in place, joint 4 locked
+/// at the default (link 4 horizontal at the default home, [`crate::joint4`]).
 pub fn robot_xml() -> Result<String> {
+    robot_xml_with_q4(default_q4())
+}
+
+/// The default joint-4 lock (rad): link 4 horizontal at [`crate::joint4::DEFAULT_ARM_HOME`].
+pub fn default_q4() -> f64 {
+    crate::joint4::Joint4Lock::default().q4(&crate::joint4::DEFAULT_ARM_HOME)
+}
+
+/// [`robot_xml`] with joint 4 locked at `q4` (rad), compiled into Link4's frame.
+pub fn robot_xml_with_q4(q4: f64) -> Result<String> {
+    if !q4.is_finite() {
+        return Err(Error::config(
+            "robot.joint4_lock",
+            format!("q4 must be finite, got {q4}"),
+        ));
+    }
     let mut xml = ROBOT_TEMPLATE_XML.to_string();
+    let s = xml
+        .find(LINK4_OPEN)
+        .ok_or_else(|| Error::Other("fastgrasp_robot.xml lacks the link4 body".into()))?;
+    let v0 = s + LINK4_OPEN.len();
+    let v1 = v0
+        + xml[v0..]
+            .find('"')
+            .ok_or_else(|| Error::Other("fastgrasp_robot.xml: unterminated link4 euler".into()))?;
+    xml.replace_range(
+        v0..v1,
+        &format!("{:.17}", crate::joint4::link4_frame_yaw(q4)),
+    );
     for block in [
         "hand-defaults",
         "hand-body",
@@ -73,10 +105,15 @@ impl Default for TableGeometry {
     }
 }
 
-/// The full scene MJCF: robot + table + one free object.
+/// The full scene MJCF: robot + table + one free object, joint 4 at the default lock.
 pub fn scene_xml(object: &ObjectModel, table: &TableGeometry) -> Result<String> {
+    scene_xml_with_q4(object, table, default_q4())
+}
+
+/// [`scene_xml`] with joint 4 locked at `q4` (rad).
+pub fn scene_xml_with_q4(object: &ObjectModel, table: &TableGeometry, q4: f64) -> Result<String> {
     validate_object(object)?;
-    let robot = robot_xml()?;
+    let robot = robot_xml_with_q4(q4)?;
     let assets = object.asset_xml.clone();
     let bodies = format!(
         r#"<body name="table" mocap="true" pos="2.2 0.7 0.65">
@@ -180,5 +217,24 @@ mod tests {
         assert!(xml.contains("name=\"palm\""));
         assert!(xml.contains("touch name=\"t_th_ds\""));
         assert!(xml.contains("<!-- @scene-bodies -->"));
+    }
+
+    #[test]
+    fn q4_is_written_into_link4_and_the_template_holds_the_default() {
+        let xml = robot_xml_with_q4(crate::joint4::Q4_LEGACY_TILTED).unwrap();
+        assert!(
+            xml.contains(&format!("{LINK4_OPEN}-3.14159265358979")),
+            "legacy yaw −π"
+        );
+        // The file on disk (for MuJoCo viewers) carries the default lock to 1e-12 rad.
+        let s = ROBOT_TEMPLATE_XML.find(LINK4_OPEN).unwrap() + LINK4_OPEN.len();
+        let v: f64 = ROBOT_TEMPLATE_XML[s..]
+            .split('"')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert!((v - crate::joint4::link4_frame_yaw(default_q4())).abs() < 1e-12);
+        assert!(robot_xml_with_q4(f64::NAN).is_err());
     }
 }

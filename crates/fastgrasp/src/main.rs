@@ -31,6 +31,8 @@ enum Command {
     Quality(cmd::grasp::QualityArgs),
     /// Grasp guidance selection among candidates (es | gdc | gwc | fs | random).
     Select(cmd::grasp::SelectArgs),
+    /// Grasp tools: `grasp reach` (whole-body reachability of a pose or a dataset's coverage).
+    Grasp(cmd::reach::GraspArgs),
     /// CVAE grasp generator: train on a synthesized dataset, sample candidates, evaluate.
     Cvae(cmd::cvae::Args),
     /// Grasp synthesis: optimised, MuJoCo-validated LEAP grasps per object → npz dataset.
@@ -58,6 +60,7 @@ fn main() {
         Command::Hand(a) => cmd::grasp::run_hand(a),
         Command::Quality(a) => cmd::grasp::run_quality(a),
         Command::Select(a) => cmd::grasp::run_select(a),
+        Command::Grasp(a) => cmd::reach::run(a),
         Command::Cvae(a) => cmd::cvae::run(a),
         Command::Synth(a) => cmd::synth::run_synth(a),
         Command::Ppo(a) => cmd::ppo::run(a),

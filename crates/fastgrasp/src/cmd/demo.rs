@@ -205,7 +205,11 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
                 .unwrap_or(0);
             let runner = fastgrasp_eval::trial::TrialRunner {
                 env_config: Arc::new(env_config.clone()),
-                bank: Arc::new(ModelBank::new(chosen.clone(), Default::default())?),
+                bank: Arc::new(ModelBank::for_robot(
+                    chosen.clone(),
+                    Default::default(),
+                    &env_config.robot,
+                )?),
                 guidance: guidance.clone(),
                 factory: factory.as_ref(),
                 point_cloud: PointCloudKind::Full,

@@ -112,6 +112,12 @@ pub struct RunArgs {
     /// Burgess parameters TOML (every key optional; default: BurgessParams::default()).
     #[arg(long)]
     pub burgess_config: Option<PathBuf>,
+    /// Guidance of a scripted controller: `heuristic` (palm beside the object centre) or
+    /// `dataset:DIR` (the first validated grasp of a `fastgrasp synth` dataset that the
+    /// whole-body reach check accepts at the episode's object pose; an oracle that measures the
+    /// robot and the guided demonstrator apart from the grasp generator).
+    #[arg(long, default_value = "heuristic")]
+    pub guidance: String,
     /// Override robot.max_forward_speed (m/s), e.g. 0.65 for the paper's reduced speed.
     #[arg(long)]
     pub max_forward_speed: Option<f64>,
@@ -216,6 +222,59 @@ pub(super) fn factory(a: &RunArgs, point_cloud: PointCloudKind) -> anyhow::Resul
         factory_by_name(&a.controller, a.burgess_config.as_deref())?,
         Arc::new(HeuristicGuidance),
         None,
+    ))
+}
+
+/// The guidance of the run: the factory's, or with `--guidance dataset:DIR` the reach-filtered
+/// dataset grasps (scripted controllers only).
+pub(super) fn guidance_of(
+    a: &RunArgs,
+    from_factory: Arc<dyn GuidanceProvider>,
+    env_config: &fastgrasp_env::EnvConfig,
+    objects: &[fastgrasp_core::ObjectModel],
+) -> anyhow::Result<Arc<dyn GuidanceProvider>> {
+    if a.guidance == "heuristic" {
+        return Ok(from_factory);
+    }
+    let Some(dir) = a.guidance.strip_prefix("dataset:") else {
+        anyhow::bail!(
+            "--guidance `{}`: use heuristic or dataset:DIR (a `fastgrasp synth --out` folder)",
+            a.guidance
+        );
+    };
+    if a.ckpt.is_some() {
+        anyhow::bail!(
+            "--guidance dataset:DIR is for scripted controllers; a --ckpt policy uses its preset's pipeline"
+        );
+    }
+    let grasps = fastgrasp_eval::dataset_guidance::load_dataset(Path::new(dir), objects, 0)?;
+    let empty = grasps.values().filter(|g| g.is_empty()).count();
+    if empty == objects.len() {
+        anyhow::bail!(
+            "--guidance {}: the dataset has no validated grasp of any of the {} objects",
+            a.guidance,
+            objects.len()
+        );
+    }
+    if empty > 0 {
+        eprintln!(
+            "note: --guidance {}: {empty} of {} objects have no validated grasp (heuristic guidance for them)",
+            a.guidance,
+            objects.len()
+        );
+    }
+    let bank = Arc::new(fastgrasp_env::ModelBank::for_robot(
+        objects.to_vec(),
+        Default::default(),
+        &env_config.robot,
+    )?);
+    Ok(Arc::new(
+        fastgrasp_eval::dataset_guidance::ReachableDatasetGuidance::new(
+            bank,
+            grasps,
+            env_config.clone(),
+            fastgrasp_env::ReachParams::default(),
+        )?,
     ))
 }
 
@@ -327,6 +386,7 @@ fn run_eval(a: RunArgs) -> anyhow::Result<Output> {
     let env_config = env_config_of(&a, trained_env)?;
     eprintln!("loading objects `{}` ...", a.objects);
     let objects = fastgrasp_eval::objects::load_objects(&a.objects, a.library_seed)?;
+    let guidance = guidance_of(&a, guidance, &env_config, &objects)?;
     let spec = EvalSpec {
         env_config,
         objects,
@@ -424,11 +484,16 @@ fn keyframes(trial: u64, size: u32, a: RunArgs) -> anyhow::Result<Output> {
     let (factory, guidance, trained_env) = factory(&a, point_cloud)?;
     let env_config = env_config_of(&a, trained_env)?;
     let objects = fastgrasp_eval::objects::load_objects(&a.objects, a.library_seed)?;
+    let guidance = guidance_of(&a, guidance, &env_config, &objects)?;
     let total = objects.len() as u64 * a.trials_per_object as u64;
     if trial >= total {
         anyhow::bail!("--trial {trial}: the run has {total} trials (0..{total})");
     }
-    let bank = Arc::new(fastgrasp_env::ModelBank::new(objects, Default::default())?);
+    let bank = Arc::new(fastgrasp_env::ModelBank::for_robot(
+        objects,
+        Default::default(),
+        &env_config.robot,
+    )?);
     let runner = fastgrasp_eval::trial::TrialRunner {
         env_config: Arc::new(env_config),
         bank: bank.clone(),

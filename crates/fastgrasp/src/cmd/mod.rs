@@ -7,6 +7,7 @@ pub mod eval;
 pub mod grasp;
 pub mod objects;
 pub mod ppo;
+pub mod reach;
 pub mod record;
 pub mod sim;
 pub mod synth;

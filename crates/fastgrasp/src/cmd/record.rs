@@ -94,7 +94,11 @@ pub fn record(trial: u64, cvae: &Path, force: bool, a: RunArgs) -> anyhow::Resul
             a.trials_per_object.max(1)
         );
     }
-    let bank = Arc::new(fastgrasp_env::ModelBank::new(objects, Default::default())?);
+    let bank = Arc::new(fastgrasp_env::ModelBank::for_robot(
+        objects,
+        Default::default(),
+        &env_config.robot,
+    )?);
     let runner = fastgrasp_eval::trial::TrialRunner {
         env_config: Arc::new(env_config),
         bank,

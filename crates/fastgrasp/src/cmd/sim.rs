@@ -88,9 +88,15 @@ pub fn load_env_config(path: &Option<PathBuf>) -> anyhow::Result<EnvConfig> {
 }
 
 /// The object set named by `--objects` as a model bank.
+/// The robot (its joint-4 lock) is the one `--config` describes.
 fn object_bank(opts: &EnvOpts) -> anyhow::Result<Arc<ModelBank>> {
     let objects = fastgrasp_eval::objects::load_objects(&opts.objects, 0)?;
-    Ok(Arc::new(ModelBank::new(objects, Default::default())?))
+    let cfg = load_env_config(&opts.config)?;
+    Ok(Arc::new(ModelBank::for_robot(
+        objects,
+        Default::default(),
+        &cfg.robot,
+    )?))
 }
 
 pub fn run(args: Args) -> anyhow::Result<Output> {

@@ -1,0 +1,81 @@
+//! Whole-body reachability (`fastgrasp_env::reach`): with joint 4 locked link-4-horizontal a
+//! top-down grasp over a low object is reachable and the legacy lock cannot reach it; grasps
+//! under the table top or far beyond the arm are refused; the answer is deterministic.
+
+use std::sync::Arc;
+
+use fastgrasp_env::hand_posture::GRASP_CENTER_IN_PALM;
+use fastgrasp_env::{EnvConfig, GraspPose, ModelBank, ReachParams, ReachVerdict, Reacher};
+use fastgrasp_sim::Joint4Lock;
+use nalgebra::{Matrix3, Vector3};
+
+const TABLE_TOP: f64 = 0.625;
+
+fn reacher(lock: Joint4Lock) -> Reacher {
+    let mut cfg = EnvConfig::default();
+    cfg.robot.joint4_lock = lock;
+    let obj = fastgrasp_sim::primitives::box_object("reach_cube", [0.05; 3], 0.1);
+    let bank = Arc::new(ModelBank::for_robot(vec![obj], Default::default(), &cfg.robot).unwrap());
+    let scene = bank.scene(0).unwrap();
+    Reacher::new(&scene, &cfg, TABLE_TOP, ReachParams::default()).unwrap()
+}
+
+/// A grasp whose grasp centre sits `h` m above the table at the scene's centre (x 2.2, y 0.62),
+/// palm normal pitched `pitch_deg` from horizontal (+y, toward the table) down toward −z,
+/// fingers along the driving direction.
+fn pose(pitch_deg: f64, h: f64) -> GraspPose {
+    let t = pitch_deg.to_radians();
+    let n = Vector3::new(0.0, t.cos(), -t.sin());
+    let x = Vector3::x();
+    let z = -n;
+    let rot = Matrix3::from_columns(&[x, z.cross(&x), z]);
+    let target = Vector3::new(2.2, 0.62, TABLE_TOP + h);
+    GraspPose {
+        pos: target - rot * Vector3::from(GRASP_CENTER_IN_PALM),
+        rot,
+        qpos: [0.0; 16],
+    }
+}
+
+#[test]
+fn top_down_grasp_4_cm_above_the_table_is_reachable_only_with_link4_horizontal() {
+    let g = pose(90.0, 0.04);
+    let r = reacher(Joint4Lock::Link4Horizontal).check(&g);
+    assert!(r.reachable, "{r:?}");
+    let s = r.grasp.unwrap();
+    assert!(s.pos_err_m < 0.005 && s.rot_err_rad < 0.05, "{s:?}");
+    // The base is on its path ahead of the start, the arm inside the action box.
+    assert!(s.base_x > 1.0 && s.base_x < 3.5, "base x {} m", s.base_x);
+    let legacy = reacher(Joint4Lock::LegacyTilted).check(&g);
+    assert!(!legacy.reachable, "legacy lock: {legacy:?}");
+}
+
+#[test]
+fn grasps_under_the_table_top_or_beyond_the_arm_are_refused() {
+    let mut r = reacher(Joint4Lock::Link4Horizontal);
+    // Palm 5 cm inside the table, facing up.
+    let mut under = pose(90.0, -0.05);
+    under.rot = Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0)) * under.rot;
+    let res = r.check(&under);
+    assert!(!res.reachable, "{res:?}");
+    // 2 m to the robot's left: no arm configuration gets there.
+    let mut far = pose(90.0, 0.04);
+    far.pos.y += 1.4;
+    let res = r.check(&far);
+    assert!(
+        matches!(
+            res.verdict,
+            ReachVerdict::PregraspOutOfReach | ReachVerdict::GraspOutOfReach
+        ),
+        "{res:?}"
+    );
+    assert!(res.pregrasp.is_none_or(|s| s.pos_err_m > 0.5), "{res:?}");
+}
+
+#[test]
+fn reach_is_deterministic() {
+    let g = pose(75.0, 0.12);
+    let a = reacher(Joint4Lock::Link4Horizontal).check(&g);
+    let b = reacher(Joint4Lock::Link4Horizontal).check(&g);
+    assert_eq!(a, b);
+}
