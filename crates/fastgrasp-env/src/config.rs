@@ -147,6 +147,10 @@ pub struct EpisodeConfig {
     /// default), or is allowed like hand–object contact (false; arm–table and base contacts
     /// still end it). docs/decisions.md "hand–table contact".
     pub hand_table_terminates: bool,
+    /// With `hand_table_terminates`: finger–table contacts are allowed (fingertips brushing the
+    /// table under a top-down grasp of a thin object), palm–table contacts still end the
+    /// episode (default false). docs/decisions.md "hand–table contact".
+    pub finger_table_allowed: bool,
 }
 
 impl Default for EpisodeConfig {
@@ -161,6 +165,7 @@ impl Default for EpisodeConfig {
             min_hold_contacts: 2,
             end_on_success: true,
             hand_table_terminates: true,
+            finger_table_allowed: false,
         }
     }
 }

@@ -36,17 +36,51 @@ pub fn is_unintended(a: Part, b: Part, hand_table_terminates: bool) -> bool {
     }
 }
 
-/// Classify every active contact of `data` (geom pairs from `mjData.contact`);
-/// `hand_table_terminates = false` lets the hand touch the table (`episode.hand_table_terminates`).
+/// Which hand–table contacts end an episode (`episode.hand_table_terminates`,
+/// `episode.finger_table_allowed`; docs/decisions.md "hand–table contact").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HandTableRule {
+    /// Any hand–table contact is unintended (the default).
+    Terminates,
+    /// Finger–table contacts are allowed (fingertips brushing the table under a top-down
+    /// grasp of a thin object); palm–table still ends the episode.
+    FingersAllowed,
+    /// Every hand–table contact is allowed.
+    Allowed,
+}
+
+impl HandTableRule {
+    /// The rule of an episode config.
+    pub fn of(hand_table_terminates: bool, finger_table_allowed: bool) -> Self {
+        match (hand_table_terminates, finger_table_allowed) {
+            (false, _) => HandTableRule::Allowed,
+            (true, true) => HandTableRule::FingersAllowed,
+            (true, false) => HandTableRule::Terminates,
+        }
+    }
+}
+
+/// Classify every active contact of `data` (geom pairs from `mjData.contact`) under the
+/// hand–table `rule`.
 pub fn summarize(
     contacts: &[(usize, usize)],
     layout: &RobotLayout,
-    hand_table_terminates: bool,
+    rule: HandTableRule,
 ) -> ContactSummary {
     let mut s = ContactSummary::default();
     for &(g1, g2) in contacts {
         let (a, b) = (layout.geom_part[g1], layout.geom_part[g2]);
-        if s.unintended.is_none() && is_unintended(a, b, hand_table_terminates) {
+        let finger_table = rule == HandTableRule::FingersAllowed
+            && matches!(
+                (a, b),
+                (Part::Hand, Part::Table) | (Part::Table, Part::Hand)
+            )
+            && !layout.geom_on_palm[g1]
+            && !layout.geom_on_palm[g2];
+        if s.unintended.is_none()
+            && !finger_table
+            && is_unintended(a, b, rule != HandTableRule::Allowed)
+        {
             s.unintended = Some((a, b));
         }
         match (a, b) {
@@ -75,6 +109,14 @@ pub fn touch_bits(sensordata: &[f64], layout: &RobotLayout, threshold: f64) -> [
 mod tests {
     use super::*;
     use Part::*;
+
+    #[test]
+    fn hand_table_rule_of_the_episode_switches() {
+        assert_eq!(HandTableRule::of(true, false), HandTableRule::Terminates);
+        assert_eq!(HandTableRule::of(true, true), HandTableRule::FingersAllowed);
+        assert_eq!(HandTableRule::of(false, false), HandTableRule::Allowed);
+        assert_eq!(HandTableRule::of(false, true), HandTableRule::Allowed);
+    }
 
     #[test]
     fn unintended_pairs() {

@@ -436,7 +436,10 @@ impl FastGraspEnv {
             let cs: ContactSummary = summarize(
                 &self.contacts_buf,
                 layout,
-                cfg.episode.hand_table_terminates,
+                crate::contacts::HandTableRule::of(
+                    cfg.episode.hand_table_terminates,
+                    cfg.episode.finger_table_allowed,
+                ),
             );
             if let Some((p1, p2)) = cs.unintended {
                 self.last_detail = format!("{}-{}", part_name(p1), part_name(p2));

@@ -208,6 +208,7 @@ impl Reacher {
         // Object out of the scene (grasps touch it on purpose).
         let a = layout.object_qpos;
         data.qpos_mut()[a..a + 3].copy_from_slice(&[tx, -20.0, -20.0]);
+        // Base x: from 1 m behind the start to 2 m past the farthest object (m).
         let mut lo = [-1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
         let mut hi = [sc.object_x[1] + 2.0, 0.0, 0.0, 0.0, 0.0, 0.0];
         for i in 0..5 {
@@ -217,8 +218,6 @@ impl Reacher {
             lo[1 + i] = r[0].max(h - w);
             hi[1 + i] = r[1].min(h + w);
         }
-        lo[0] = lo[0].min(-1.0);
-        hi[0] = hi[0].max(1.0);
         let nb = scene.model.ffi().ngeom as usize;
         let f = scene.model.ffi();
         // SAFETY: geom_bodyid has ngeom entries.

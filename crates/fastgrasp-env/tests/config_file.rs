@@ -17,6 +17,26 @@ fn shipped_env_toml_equals_the_defaults() {
 }
 
 #[test]
+fn legacy_robot_toml_is_the_defaults_with_the_pre_fix_arm() {
+    let path = std::path::Path::new(PATH).with_file_name("env-legacy-robot.toml");
+    let cfg = EnvConfig::from_toml_file(&path).unwrap();
+    let mut want = EnvConfig::default();
+    want.robot.joint4_lock = fastgrasp_sim::Joint4Lock::LegacyTilted;
+    want.robot.arm_home[4] = std::f64::consts::PI;
+    want.robot.arm_action_half_range = [1.5, 1.2, 1.5, 1.5, 1.5];
+    assert_eq!(cfg, want);
+    assert_eq!(cfg.robot.q4(), -std::f64::consts::FRAC_PI_2);
+}
+
+#[test]
+fn nan_arm_home_is_refused_with_its_key() {
+    let e = EnvConfig::from_toml_str("[robot]\narm_home = [3.14, nan, -1.6, 0.0, 1.9]\n")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("robot.arm_home"), "{e}");
+}
+
+#[test]
 fn bad_configs_name_the_key() {
     let e = EnvConfig::from_toml_str("[robot]\nmax_forward_speed = -1.0\n")
         .unwrap_err()

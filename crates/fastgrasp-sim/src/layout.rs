@@ -71,6 +71,9 @@ pub struct RobotLayout {
     pub geom_part: Vec<Part>,
     /// Geom ids of the object.
     pub object_geoms: Vec<usize>,
+    /// Per geom: a hand geom that is not on a finger (the palm, the mount); the fingers' geoms
+    /// are `Part::Hand` with `false` here.
+    pub geom_on_palm: Vec<bool>,
 }
 
 fn id(m: &MjModel, ty: MjtObjBase, name: &str) -> Result<usize> {
@@ -178,16 +181,19 @@ impl RobotLayout {
         }
         let mut geom_part = Vec::with_capacity(ngeom);
         let mut object_geoms = Vec::new();
+        let mut geom_on_palm = Vec::with_capacity(ngeom);
         for g in 0..ngeom {
             // SAFETY: g < ngeom.
             let b = unsafe { *f.geom_bodyid.add(g) } as usize;
             let p = body_part[b];
+            geom_on_palm.push(p == Part::Hand && (b == body_palm || b == body_mount));
             if p == Part::Object {
                 object_geoms.push(g);
             }
             geom_part.push(p);
         }
         Ok(RobotLayout {
+            geom_on_palm,
             base_qpos,
             base_qvel,
             arm_qpos,

@@ -80,3 +80,38 @@ fn a_bad_config_exits_non_zero_naming_the_key() {
         "{v}"
     );
 }
+
+#[test]
+fn grasp_reach_answers_a_top_down_pose_and_refuses_bad_input() {
+    // Palm frame = world axes (its −z, the grasp normal, points down; fingers along +x), the
+    // grasp centre (0.01, −0.0225, −0.035) in the palm frame 4 cm over a 0.625 m table at
+    // (2.2, 0.62): a top-down grasp the link-4-horizontal arm reaches.
+    let (ok, v) = run(&[
+        "grasp",
+        "reach",
+        "--pos",
+        "2.19,0.6425,0.7",
+        "--rot",
+        "0,0,0",
+        "--table-top",
+        "0.625",
+        "--json",
+    ]);
+    assert!(ok, "{v}");
+    for k in ["verdict", "reachable", "pregrasp", "grasp", "q4_rad"] {
+        assert!(v.get(k).is_some(), "reach JSON lacks `{k}`: {v}");
+    }
+    assert_eq!(v["reachable"], true, "{v}");
+    let (ok, v) = run(&[
+        "grasp",
+        "reach",
+        "--pos",
+        "2.2,nan,0.7",
+        "--rot",
+        "0,0,0",
+        "--json",
+    ]);
+    assert!(!ok);
+    assert_eq!(v["ok"], false);
+    assert!(v["error"].as_str().unwrap().contains("--pos"), "{v}");
+}
