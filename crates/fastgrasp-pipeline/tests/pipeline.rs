@@ -361,3 +361,88 @@ fn bad_refine_settings_are_refused_by_key() {
     .unwrap();
     assert!(e.contains("pipeline.select.refine.top_k"), "{e}");
 }
+
+/// Side grasps of the cube (palm normal +y, which the link-4-horizontal arm cannot bring past
+/// y = 0.37 m) and, last, top-down ones above it (palm frame = world axes: normal down).
+struct SideAndTopSampler;
+
+impl CandidateSampler for SideAndTopSampler {
+    fn name(&self) -> String {
+        "side-and-top".into()
+    }
+    fn sample(&self, req: &SampleRequest<'_>) -> Result<Vec<Grasp<WorldFrame>>, String> {
+        let (centre, base) = side_grasp(req.cloud_world);
+        let gc = Vector3::from(fastgrasp_env::hand_posture::GRASP_CENTER_IN_PALM);
+        Ok((0..req.n)
+            .map(|i| {
+                if i + 4 < req.n {
+                    let dz = 0.065 + 0.004 * (i % 5) as f64;
+                    Grasp::new(
+                        Vector3::from(base.pos) + Vector3::z() * dz,
+                        base.rot,
+                        [0.3; 16],
+                    )
+                } else {
+                    // Grasp centre 2.5–4 cm over the cube's top face.
+                    let top =
+                        Vector3::from(centre) + Vector3::z() * (0.05 + 0.005 * (i % 4) as f64);
+                    Grasp::new(top - gc, [0.0; 3], [0.3; 16])
+                }
+            })
+            .collect())
+    }
+}
+
+/// `[pipeline.select.reach]`: the guidance is the best-ranked candidate the whole-body reach
+/// check accepts (checked here with an independent `Reacher`), counted in the stats; with the
+/// filter off the best-scored candidate (a side grasp the arm cannot reach) is the choice.
+#[test]
+fn reach_filter_picks_a_reachable_candidate() {
+    let cube = fastgrasp_sim::primitives::box_object("reach_cube5", [0.05; 3], 0.1);
+    // The cube on a 0.625 m table (the middle of the env's table range).
+    let mut req = request(&cube);
+    req.object_pos[2] = 0.65;
+    let env = EnvConfig::default();
+    let make = |reach: bool| {
+        let mut cfg = SelectionConfig {
+            candidates: 12,
+            ..Default::default()
+        };
+        cfg.reach.enabled = reach;
+        GraspPipeline::new(cfg, Arc::new(SideAndTopSampler), 1)
+            .unwrap()
+            .with_reach(&env)
+            .unwrap()
+    };
+    let filter = fastgrasp_env::ReachFilter::new(env.clone(), Default::default()).unwrap();
+    let table_top = req.object_pos[2] - cube.rest_z;
+    let reachable = |g: &fastgrasp_env::Guidance| {
+        let mut r = filter.reacher(&cube, table_top).unwrap();
+        r.check(&fastgrasp_env::GraspPose {
+            pos: Vector3::from(g.pos),
+            rot: matrix_from_euler(g.rot),
+            qpos: g.qpos,
+        })
+        .reachable
+    };
+    let on = make(true);
+    let g_on = on.guidance(&req);
+    assert!(reachable(&g_on), "reach-filtered guidance {g_on:?}");
+    let s = on.stats();
+    assert_eq!((s.reach_episodes, s.reach_fell_back), (1, 0), "{s:?}");
+    assert!(s.reach_mean_checked >= 1.0);
+    let off = make(false);
+    let g_off = off.guidance(&req);
+    assert_eq!(off.stats().reach_episodes, 0);
+    // ES ranks a side grasp first; the arm cannot reach it, so the filter moved on (to a
+    // top-down one after 9 checks).
+    assert!(!reachable(&g_off), "unfiltered choice {g_off:?}");
+    assert_ne!(g_on, g_off);
+    println!(
+        "reach on: {:?} (checked {:.0}); off: {:?} reachable {}",
+        g_on.pos,
+        s.reach_mean_checked,
+        g_off.pos,
+        reachable(&g_off)
+    );
+}

@@ -96,7 +96,7 @@ mod tests {
         assert!((q4 - (-0.370_796)).abs() < 1e-5, "q4 = {q4} rad");
         assert_eq!(
             Joint4Lock::LegacyTilted.q4(&DEFAULT_ARM_HOME),
-            -1.5707963267948966
+            -std::f64::consts::FRAC_PI_2
         );
     }
 

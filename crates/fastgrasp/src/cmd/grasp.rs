@@ -72,7 +72,8 @@ pub struct SelectArgs {
     pub json: bool,
 }
 
-fn parse_floats(name: &str, s: &str, n: usize) -> anyhow::Result<Vec<f64>> {
+/// `n` comma-separated finite numbers of the flag `--name` (the error names the flag).
+pub(super) fn parse_floats(name: &str, s: &str, n: usize) -> anyhow::Result<Vec<f64>> {
     let v: Vec<f64> = s
         .split(',')
         .map(|t| t.trim().parse::<f64>())

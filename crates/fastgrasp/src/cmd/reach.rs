@@ -104,24 +104,6 @@ pub fn run(a: GraspArgs) -> anyhow::Result<Output> {
     }
 }
 
-fn floats(name: &str, s: &str, n: usize) -> anyhow::Result<Vec<f64>> {
-    let v: Vec<f64> = s
-        .split(',')
-        .map(|t| t.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .with_context(|| format!("--{name} `{s}` is not a comma-separated list of numbers"))?;
-    if v.len() != n {
-        bail!(
-            "--{name} needs exactly {n} comma-separated numbers, got {}",
-            v.len()
-        );
-    }
-    if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-        bail!("--{name} entry {i} is {x}; every entry must be finite");
-    }
-    Ok(v)
-}
-
 fn env_config(a: &ReachArgs) -> anyhow::Result<EnvConfig> {
     let mut cfg = super::sim::load_env_config(&a.config)?;
     if let Some(l) = &a.joint4_lock {
@@ -168,10 +150,10 @@ fn reach(a: ReachArgs) -> anyhow::Result<Output> {
     let (Some(pos), Some(rot)) = (&a.pos, &a.rot) else {
         bail!("give a grasp pose (--pos x,y,z --rot r,p,y [--qpos ...]) or --dataset DIR");
     };
-    let p = floats("pos", pos, 3)?;
-    let r = floats("rot", rot, 3)?;
+    let p = super::grasp::parse_floats("pos", pos, 3)?;
+    let r = super::grasp::parse_floats("rot", rot, 3)?;
     let q = match &a.qpos {
-        Some(q) => floats("qpos", q, 16)?,
+        Some(q) => super::grasp::parse_floats("qpos", q, 16)?,
         None => vec![0.0; 16],
     };
     let table_top = a

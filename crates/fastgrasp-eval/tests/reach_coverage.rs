@@ -1,0 +1,103 @@
+//! Reach coverage on the shipped test-object dataset (`data/grasps/test-table`: table-aware,
+//! top-down/pitched synthesized grasps): a 4.8 cm T-shape's top-down grasp and a 20 cm
+//! bottle's grasps are reachable with joint 4 locked link-4-horizontal and not with the
+//! legacy lock; the dataset guidance picks a reachable grasp and counts it.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use fastgrasp_env::{EnvConfig, GuidanceProvider, GuidanceRequest, ModelBank, ReachParams};
+use fastgrasp_eval::dataset_guidance::{ReachableDatasetGuidance, dataset_grasps};
+use fastgrasp_eval::reach_coverage::{object_coverage, yaw_grid};
+use fastgrasp_sim::Joint4Lock;
+
+fn dataset() -> &'static Path {
+    Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/grasps/test-table"
+    ))
+}
+
+fn legacy() -> EnvConfig {
+    let mut cfg = EnvConfig::default();
+    cfg.robot.joint4_lock = Joint4Lock::LegacyTilted;
+    cfg.robot.arm_home[4] = std::f64::consts::PI;
+    cfg.robot.arm_action_half_range = [1.5, 1.2, 1.5, 1.5, 1.5];
+    cfg
+}
+
+#[test]
+fn low_and_tall_objects_are_reached_only_with_link4_horizontal() {
+    let all = fastgrasp_eval::objects::load_objects("test", 0).unwrap();
+    let objects: Vec<_> = all
+        .into_iter()
+        .filter(|o| o.id == "t_shape_016" || o.id == "bottle_011")
+        .collect();
+    assert_eq!(objects.len(), 2);
+    for cfg in [EnvConfig::default(), legacy()] {
+        let bank = ModelBank::for_robot(objects.clone(), Default::default(), &cfg.robot).unwrap();
+        for i in 0..bank.len() {
+            let o = bank.object(i);
+            let grasps = dataset_grasps(dataset(), &o.id, 0).unwrap().unwrap();
+            assert!(!grasps.is_empty(), "{}: no validated grasp shipped", o.id);
+            let c = object_coverage(
+                &bank,
+                i,
+                &cfg,
+                &grasps,
+                &yaw_grid(8),
+                &ReachParams::default(),
+            )
+            .unwrap();
+            println!(
+                "{:?} {}: {} reachable of {} (grasp, yaw) pairs",
+                cfg.robot.joint4_lock,
+                o.id,
+                c.reachable_pairs,
+                c.grasps * c.yaws
+            );
+            match cfg.robot.joint4_lock {
+                Joint4Lock::Link4Horizontal => assert!(c.reachable_pairs >= 4, "{c:?}"),
+                Joint4Lock::LegacyTilted => assert_eq!(c.reachable_pairs, 0, "{c:?}"),
+            }
+        }
+    }
+}
+
+#[test]
+fn dataset_guidance_hands_out_a_reachable_grasp() {
+    let objects: Vec<_> = fastgrasp_eval::objects::load_objects("test", 0)
+        .unwrap()
+        .into_iter()
+        .filter(|o| o.id == "bottle_011")
+        .collect();
+    let cfg = EnvConfig::default();
+    let bank =
+        Arc::new(ModelBank::for_robot(objects.clone(), Default::default(), &cfg.robot).unwrap());
+    let grasps = fastgrasp_eval::dataset_guidance::load_dataset(dataset(), &objects, 0).unwrap();
+    let g = ReachableDatasetGuidance::new(bank, grasps, cfg, ReachParams::default()).unwrap();
+    let o = &objects[0];
+    let req = GuidanceRequest {
+        env_index: 0,
+        object: o,
+        object_pos: [2.2, 0.62, 0.625 + o.rest_z],
+        object_rot: nalgebra::Matrix3::identity(),
+        toward_robot: [0.0, -1.0, 0.0],
+        camera_pos: [2.2, 0.2, 1.0],
+        camera_xmat: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+        episode: 1,
+    };
+    let guidance = g.guidance(&req);
+    use std::sync::atomic::Ordering::Relaxed;
+    assert_eq!(
+        (g.reachable.load(Relaxed), g.fallback.load(Relaxed)),
+        (1, 0)
+    );
+    // The guidance is one of the dataset's grasps placed at the object (within its size).
+    let d = nalgebra::Vector3::from(guidance.pos) - nalgebra::Vector3::from(req.object_pos);
+    assert!(
+        d.norm() < 0.25,
+        "palm {:.3} m from the bottle's centre",
+        d.norm()
+    );
+}
