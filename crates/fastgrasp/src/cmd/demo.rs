@@ -262,9 +262,14 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
     let mut pictures = Vec::new();
     if !a.no_pictures {
         eprintln!("[4/4] rendering pictures");
-        let bank = Arc::new(ModelBank::new(vec![chosen[0].clone()], Default::default())?);
+        // The robot of the run (a shipped policy pins the arm it was trained on).
+        let bank = Arc::new(ModelBank::for_robot(
+            vec![chosen[0].clone()],
+            Default::default(),
+            &env_config.robot,
+        )?);
         match fastgrasp_env::snapshot::scene_and_grasp_pictures(
-            EnvConfig::default(),
+            env_config.clone(),
             bank,
             &a.out.join("scene.png"),
             480,
