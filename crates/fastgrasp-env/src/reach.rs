@@ -257,6 +257,32 @@ impl Reacher {
         &mut self.data
     }
 
+    /// One IK solve with the base held at `base_x` (m): the arm joints (warm-started at
+    /// `warm`, inside the action box) that put the palm closest to (`pos`, `rot`) with the hand
+    /// at `hand`. For controllers that track a pose while the base drives on.
+    pub fn track(
+        &mut self,
+        pos: &Vector3<f64>,
+        rot: &Matrix3<f64>,
+        hand: &[f64; 16],
+        base_x: f64,
+        warm: [f64; 5],
+    ) -> ArmSolution {
+        let (lo0, hi0) = (self.lo[0], self.hi[0]);
+        self.lo[0] = base_x;
+        self.hi[0] = base_x;
+        let s0 = ArmSolution {
+            base_x,
+            q_arm: warm,
+            pos_err_m: f64::INFINITY,
+            rot_err_rad: f64::INFINITY,
+        };
+        let s = self.iterate(s0, pos, rot, hand);
+        self.lo[0] = lo0;
+        self.hi[0] = hi0;
+        s
+    }
+
     /// Is `g` reachable (pre-grasp, then grasp)? Deterministic. IK runs from several starts
     /// (elbow and wrist variants of the home posture); each accepted pre-grasp solution without
     /// an unintended contact is tried as the warm start of the grasp, whose own solutions are
@@ -470,7 +496,12 @@ impl Reacher {
                 l.arm_qvel[4],
             ];
             let mut j = Matrix6::<f64>::zeros();
+            // A base held in place (`track`) contributes no column.
+            let skip_base = self.lo[0] == self.hi[0];
             for (c, &v) in cols.iter().enumerate() {
+                if c == 0 && skip_base {
+                    continue;
+                }
                 for r in 0..3 {
                     j[(r, c)] = jp[r * nv + v];
                     j[(r + 3, c)] = jr[r * nv + v] * p.rot_weight_m;

@@ -9,6 +9,7 @@ pub mod harness;
 pub mod keyframes;
 pub mod objects;
 pub mod reach_coverage;
+pub mod reach_follower;
 pub mod report;
 pub mod shard;
 pub mod shard_file;

@@ -101,3 +101,59 @@ fn dataset_guidance_hands_out_a_reachable_grasp() {
         d.norm()
     );
 }
+
+/// The reach follower plans on reachable guidance: at reset it solves g's reach, and its
+/// first action drives the base at full speed with the arm leaving home for the raised
+/// pre-grasp; without a reachable g it plans nothing and holds the arm at home.
+#[test]
+fn reach_follower_plans_on_reachable_guidance() {
+    use fastgrasp_eval::controller::{Controller, EpisodeContext, PointCloudKind, StateView};
+    use fastgrasp_eval::reach_follower::{ReachFollower, ReachFollowerParams};
+    let objects: Vec<_> = fastgrasp_eval::objects::load_objects("test", 0)
+        .unwrap()
+        .into_iter()
+        .filter(|o| o.id == "bottle_011")
+        .collect();
+    let cfg = EnvConfig {
+        randomization: fastgrasp_env::randomization::RandomizationConfig::none(),
+        ..Default::default()
+    };
+    let bank =
+        Arc::new(ModelBank::for_robot(objects.clone(), Default::default(), &cfg.robot).unwrap());
+    let grasps = fastgrasp_eval::dataset_guidance::load_dataset(dataset(), &objects, 0).unwrap();
+    let provider = Arc::new(
+        ReachableDatasetGuidance::new(bank.clone(), grasps, cfg.clone(), ReachParams::default())
+            .unwrap(),
+    );
+    let mut env = fastgrasp_env::FastGraspEnv::new(
+        Arc::new(cfg.clone()),
+        bank,
+        provider.clone(),
+        0,
+        0,
+        fastgrasp_env::ObjectSchedule::Fixed(0),
+    );
+    let mut obs = vec![0f32; fastgrasp_env::OBS_DIM];
+    env.reset(&mut obs).unwrap();
+    let mut c = ReachFollower::new(ReachFollowerParams::default());
+    let g = *env.guidance();
+    let ctx = EpisodeContext {
+        trial: 0,
+        seed: 0,
+        object: &objects[0],
+        env_config: &cfg,
+        guidance: &g,
+        point_cloud: PointCloudKind::Full,
+        state: StateView::new(&env),
+    };
+    c.reset(&ctx);
+    use std::sync::atomic::Ordering::Relaxed;
+    let reachable = provider.reachable.load(Relaxed) == 1;
+    // Seed 0's placement of the bottle has a reachable dataset grasp.
+    assert!(reachable, "no reachable guidance at this placement");
+    assert_eq!(c.planned, 1);
+    let a = c.act(&obs, &StateView::new(&env));
+    assert!(a[0] > 0.99, "base command {} of full speed", a[0]);
+    let arm_moves = a[2..7].iter().any(|v| v.abs() > 1e-3);
+    assert_eq!(arm_moves, reachable, "arm action {:?}", &a[2..7]);
+}

@@ -79,7 +79,7 @@ pub enum EvalCommand {
 
 #[derive(clap::Args, Debug)]
 pub struct RunArgs {
-    /// burgess (the reactive QP baseline) | zero | random.
+    /// burgess (the reactive QP baseline) | reach-follower (follows g's reach solution) | zero | random.
     #[arg(long, default_value = "burgess")]
     pub controller: String,
     /// Checkpoint (or run) folder of a learned policy (`fastgrasp train`); replaces
@@ -326,9 +326,16 @@ pub fn factory_by_name(
             };
             Box::new(BurgessFactory { params })
         }
+        // The reach-following demonstrator (follows g's reach solution; give it reachable
+        // guidance, e.g. --guidance dataset:DIR).
+        "reach-follower" => {
+            Box::new(fastgrasp_eval::reach_follower::ReachFollowerFactory::default())
+        }
         "zero" => Box::new(ZeroFactory),
         "random" => Box::new(RandomFactory),
-        other => anyhow::bail!("unknown controller `{other}`: use burgess, zero or random"),
+        other => anyhow::bail!(
+            "unknown controller `{other}`: use burgess, reach-follower, zero or random"
+        ),
     })
 }
 

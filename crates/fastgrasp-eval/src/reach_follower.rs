@@ -1,0 +1,271 @@
+//! The reach-following demonstrator (`--controller reach-follower`): a guided scripted
+//! controller that follows the whole-body reach solution of the episode's guidance g
+//! (`fastgrasp_env::reach`) in joint space instead of a Cartesian velocity target. At reset it
+//! solves g's pre-grasp and grasp configurations (base x on its path + 5 arm joints); it drives
+//! the arm to the pre-grasp configuration while the base approaches, slows the base near the
+//! grasp, then each control step re-solves the arm IK for g's palm pose with the base where it
+//! is (the arm compensates the base's motion), closes the hand to g's joints plus a squeeze, and
+//! lifts. Without a reachable g it drives past with the arm at home.
+
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+use fastgrasp_env::{ACT_DIM, GraspPose, ReachParams, Reacher, model_bank::CompiledScene};
+
+use crate::controller::{Controller, ControllerFactory, EpisodeContext, StateView};
+
+/// Gains, speeds and triggers of the reach follower (m, s, rad, fractions of the limits).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ReachFollowerParams {
+    /// Base speed while approaching, as a fraction of `robot.max_forward_speed`.
+    pub approach_fraction: f64,
+    /// Base speed while descending, closing and at the start of the lift (fraction).
+    pub slow_fraction: f64,
+    /// The base starts slowing this far (m) before the grasp's base x.
+    pub slow_distance_m: f64,
+    /// Descend when the arm is within this (rad, largest joint error) of the pre-grasp
+    /// configuration and the base within `slow_distance_m` of the grasp.
+    pub pregrasp_joint_tol_rad: f64,
+    /// Close when the palm is within this distance of g's palm position (m) or a touch fires.
+    pub close_distance_m: f64,
+    /// Keep tracking g while closing this long before lifting (s).
+    pub close_s: f64,
+    /// Lift height of the palm above g (m).
+    pub lift_m: f64,
+    /// While the base approaches, the palm sweeps in this far above the pre-grasp pose plus
+    /// the object's height (m), so it passes over the object; then it lowers to the pre-grasp.
+    pub approach_clearance_m: f64,
+    /// Added to g's flexion joints (all but the abductions and the thumb's axial) when closing
+    /// (rad), as the guided Burgess demonstrator does.
+    pub squeeze_rad: f64,
+    /// The reach check and the tracking IK.
+    pub reach: ReachParams,
+}
+
+impl Default for ReachFollowerParams {
+    fn default() -> Self {
+        ReachFollowerParams {
+            approach_fraction: 1.0,
+            slow_fraction: 0.1,
+            slow_distance_m: 0.6,
+            pregrasp_joint_tol_rad: 0.15,
+            close_distance_m: 0.02,
+            close_s: 0.6,
+            lift_m: 0.15,
+            approach_clearance_m: 0.03,
+            squeeze_rad: 0.35,
+            reach: ReachParams::default(),
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Phase {
+    Approach,
+    PreGrasp,
+    Descend,
+    Closing,
+    Lift,
+}
+
+/// The reach solution the follower tracks.
+#[derive(Debug, Clone, Copy)]
+struct Plan {
+    /// Arm joints (rad) and base x (m) of the pre-grasp solution.
+    q_pre: [f64; 5],
+    x_pre: f64,
+    /// Base x of the grasp solution (m).
+    x_grasp: f64,
+    /// The pre-grasp palm position (world, m) and the approach raise above it (m).
+    pre_pos: Vector3<f64>,
+    raise: f64,
+}
+
+/// One episode's state.
+pub struct ReachFollower {
+    p: ReachFollowerParams,
+    reacher: Option<Reacher>,
+    /// g's palm pose and the closing posture.
+    grasp: Option<(GraspPose, [f64; 16])>,
+    /// The episode's plan (a reachable g).
+    pre: Option<Plan>,
+    phase: Phase,
+    t: f64,
+    t_close: f64,
+    /// Episodes since creation whose g was reachable.
+    pub planned: u64,
+}
+
+impl ReachFollower {
+    pub fn new(p: ReachFollowerParams) -> Self {
+        ReachFollower {
+            p,
+            reacher: None,
+            grasp: None,
+            pre: None,
+            phase: Phase::Approach,
+            t: 0.0,
+            t_close: 0.0,
+            planned: 0,
+        }
+    }
+}
+
+fn flexion(i: usize) -> bool {
+    !matches!(i, 1 | 5 | 9 | 13)
+}
+
+impl Controller for ReachFollower {
+    fn reset(&mut self, ctx: &EpisodeContext<'_>) {
+        let s = &ctx.state;
+        self.phase = Phase::Approach;
+        self.t = 0.0;
+        self.pre = None;
+        self.grasp = None;
+        let scene = CompiledScene {
+            model: s.data().model().clone(),
+            layout: s.layout().clone(),
+        };
+        self.reacher = Reacher::new(&scene, s.config(), s.table_top(), self.p.reach.clone()).ok();
+        let Some(reacher) = self.reacher.as_mut() else {
+            return;
+        };
+        let g = ctx.guidance;
+        let pose = GraspPose {
+            pos: Vector3::from(g.pos),
+            rot: fastgrasp_core::matrix_from_euler(g.rot),
+            qpos: g.qpos,
+        };
+        let r = reacher.check(&pose);
+        if let (true, Some(pre), Some(gr)) = (r.reachable, r.pregrasp, r.grasp) {
+            let mut close = g.qpos;
+            for (i, q) in close.iter_mut().enumerate() {
+                if flexion(i) {
+                    *q += self.p.squeeze_rad;
+                }
+            }
+            self.grasp = Some((pose, close));
+            let pre_pos = pose.pos + pose.rot.column(2) * self.p.reach.pregrasp_standoff_m;
+            let raise = ctx.object.dims_m[2] + self.p.approach_clearance_m;
+            self.pre = Some(Plan {
+                q_pre: pre.q_arm,
+                x_pre: pre.base_x,
+                x_grasp: gr.base_x,
+                pre_pos,
+                raise,
+            });
+            self.planned += 1;
+        }
+    }
+
+    fn act(&mut self, _obs: &[f32], s: &StateView<'_>) -> [f32; ACT_DIM] {
+        let cfg = s.config();
+        let dt = cfg.control.policy_dt();
+        let v_max = cfg.robot.max_forward_speed;
+        let x = s.base_pose()[0];
+        let q = s.arm_q();
+        let mut arm = cfg.robot.arm_home;
+        let mut hand = [0.0; 16];
+        let mut v = self.p.approach_fraction * v_max;
+        if let (Some((pose, close)), Some(plan), Some(reacher)) =
+            (self.grasp, self.pre, self.reacher.as_mut())
+        {
+            let Plan {
+                q_pre,
+                x_pre,
+                x_grasp: x_g,
+                pre_pos,
+                raise,
+            } = plan;
+            let v_slow = self.p.slow_fraction * v_max;
+            // Slow down linearly over the last `slow_distance_m` before the grasp's base x.
+            let ramp = ((x_g - x) / self.p.slow_distance_m).clamp(0.0, 1.0);
+            let v_approach = v_slow + (self.p.approach_fraction * v_max - v_slow) * ramp;
+            let lead = x + v_slow * dt;
+            let palm = Vector3::from(s.data().xpos()[s.layout().body_palm]);
+            let touched = s.touch().iter().any(|&b| b);
+            match self.phase {
+                Phase::Approach => {
+                    // The raised pre-grasp, solved for the base at the pre-grasp's x: the palm
+                    // sweeps in over the object as the base comes.
+                    let up = pre_pos + Vector3::z() * raise;
+                    let sol = reacher.track(&up, &pose.rot, &[0.0; 16], x_pre, q_pre);
+                    arm = sol.q_arm;
+                    v = v_approach;
+                    let err = (0..5).map(|i| (q[i] - arm[i]).abs()).fold(0.0, f64::max);
+                    if (err < self.p.pregrasp_joint_tol_rad && x_g - x < self.p.slow_distance_m)
+                        || touched
+                    {
+                        self.phase = Phase::PreGrasp;
+                    }
+                }
+                Phase::PreGrasp => {
+                    arm = reacher
+                        .track(&pre_pos, &pose.rot, &[0.0; 16], lead, q)
+                        .q_arm;
+                    v = v_slow;
+                    if (palm - pre_pos).norm() < 2.0 * self.p.close_distance_m || touched {
+                        self.phase = Phase::Descend;
+                    }
+                }
+                Phase::Descend => {
+                    arm = reacher
+                        .track(&pose.pos, &pose.rot, &[0.0; 16], lead, q)
+                        .q_arm;
+                    v = v_slow;
+                    if (palm - pose.pos).norm() < self.p.close_distance_m || touched {
+                        self.phase = Phase::Closing;
+                        self.t_close = self.t;
+                    }
+                }
+                Phase::Closing => {
+                    arm = reacher.track(&pose.pos, &pose.rot, &close, lead, q).q_arm;
+                    hand = close;
+                    v = v_slow;
+                    if self.t - self.t_close >= self.p.close_s {
+                        self.phase = Phase::Lift;
+                    }
+                }
+                Phase::Lift => {
+                    let up = pose.pos + Vector3::z() * self.p.lift_m;
+                    let rot: Matrix3<f64> = pose.rot;
+                    arm = reacher.track(&up, &rot, &close, lead, q).q_arm;
+                    hand = close;
+                    v = v_slow;
+                }
+            }
+        }
+        self.t += dt;
+        let l = s.layout();
+        let mut a = [0f32; ACT_DIM];
+        a[0] = (v / v_max).clamp(0.0, 1.0) as f32;
+        for i in 0..5 {
+            a[2 + i] = ((arm[i] - cfg.robot.arm_home[i]) / cfg.robot.arm_action_half_range[i])
+                .clamp(-1.0, 1.0) as f32;
+        }
+        for i in 0..16 {
+            let [lo, hi] = l.hand_range[i];
+            a[7 + i] = (2.0 * (hand[i] - lo) / (hi - lo) - 1.0).clamp(-1.0, 1.0) as f32;
+        }
+        a
+    }
+}
+
+/// Factory of [`ReachFollower`]s.
+#[derive(Debug, Clone, Default)]
+pub struct ReachFollowerFactory {
+    pub params: ReachFollowerParams,
+}
+
+impl ControllerFactory for ReachFollowerFactory {
+    fn name(&self) -> String {
+        "reach-follower".into()
+    }
+    fn params(&self) -> serde_json::Value {
+        serde_json::to_value(&self.params).expect("params serialize")
+    }
+    fn make(&self) -> Box<dyn Controller> {
+        Box::new(ReachFollower::new(self.params.clone()))
+    }
+}
