@@ -49,6 +49,25 @@ pub fn decode_action(a: &[f32], cfg: &RobotConfig, layout: &RobotLayout) -> Comm
     }
 }
 
+/// The action that [`decode_action`] maps to `c` (its inverse inside the limits), for
+/// scripted controllers: a₀ = v_f / v_max (≥ 0 unless reverse is allowed), a₁ = v_y / ω_max,
+/// arm (q − home) / half_range, hand 2 (q − lo) / (hi − lo) − 1, each clipped to [−1, 1].
+pub fn encode_action(c: &Commands, cfg: &RobotConfig, layout: &RobotLayout) -> [f32; ACT_DIM] {
+    let mut a = [0f32; ACT_DIM];
+    let v = (c.v_f / cfg.max_forward_speed).clamp(-1.0, 1.0);
+    a[0] = if cfg.allow_reverse { v } else { v.max(0.0) } as f32;
+    a[1] = (c.v_y / cfg.max_yaw_rate).clamp(-1.0, 1.0) as f32;
+    for i in 0..5 {
+        a[2 + i] =
+            ((c.arm[i] - cfg.arm_home[i]) / cfg.arm_action_half_range[i]).clamp(-1.0, 1.0) as f32;
+    }
+    for i in 0..16 {
+        let [lo, hi] = layout.hand_range[i];
+        a[7 + i] = (2.0 * (c.hand[i] - lo) / (hi - lo) - 1.0).clamp(-1.0, 1.0) as f32;
+    }
+    a
+}
+
 /// Which absolute-target action blocks get a residual pass-through of their measured joint
 /// positions in the policy (`[pipeline] residual_actions`; docs/decisions.md "Residual
 /// action heads"). The env's action meaning is unchanged: the policy's network outputs the

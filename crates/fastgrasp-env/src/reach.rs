@@ -462,7 +462,16 @@ impl Reacher {
         hand: &[f64; 16],
     ) -> ArmSolution {
         let p = self.params.clone();
-        let l = self.layout.clone();
+        // The ids this loop reads, copied once (no per-call clone of the layout's vectors).
+        let body_palm = self.layout.body_palm;
+        let cols = [
+            self.layout.base_qvel[0],
+            self.layout.arm_qvel[0],
+            self.layout.arm_qvel[1],
+            self.layout.arm_qvel[2],
+            self.layout.arm_qvel[3],
+            self.layout.arm_qvel[4],
+        ];
         let nv = self.data.qvel().len();
         let mut last = f64::INFINITY;
         let mut stalled = 0;
@@ -485,16 +494,8 @@ impl Reacher {
                 stalled = 0;
             }
             last = last.min(score);
-            let palm = self.data.xpos()[l.body_palm];
-            let (jp, jr) = self.data.jac(true, true, &palm, l.body_palm);
-            let cols = [
-                l.base_qvel[0],
-                l.arm_qvel[0],
-                l.arm_qvel[1],
-                l.arm_qvel[2],
-                l.arm_qvel[3],
-                l.arm_qvel[4],
-            ];
+            let palm = self.data.xpos()[body_palm];
+            let (jp, jr) = self.data.jac(true, true, &palm, body_palm);
             let mut j = Matrix6::<f64>::zeros();
             // A base held in place (`track`) contributes no column.
             let skip_base = self.lo[0] == self.hi[0];

@@ -237,18 +237,13 @@ impl Controller for ReachFollower {
             }
         }
         self.t += dt;
-        let l = s.layout();
-        let mut a = [0f32; ACT_DIM];
-        a[0] = (v / v_max).clamp(0.0, 1.0) as f32;
-        for i in 0..5 {
-            a[2 + i] = ((arm[i] - cfg.robot.arm_home[i]) / cfg.robot.arm_action_half_range[i])
-                .clamp(-1.0, 1.0) as f32;
-        }
-        for i in 0..16 {
-            let [lo, hi] = l.hand_range[i];
-            a[7 + i] = (2.0 * (hand[i] - lo) / (hi - lo) - 1.0).clamp(-1.0, 1.0) as f32;
-        }
-        a
+        let c = fastgrasp_env::actions::Commands {
+            v_f: v,
+            v_y: 0.0,
+            arm,
+            hand,
+        };
+        fastgrasp_env::actions::encode_action(&c, &cfg.robot, s.layout())
     }
 }
 

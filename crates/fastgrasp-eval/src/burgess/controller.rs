@@ -355,23 +355,18 @@ impl Controller for BurgessController {
             // so a blocked joint cannot wind the target up.
             self.q_cmd[i] = (self.q_cmd[i] + u[2 + i] * dt).clamp(q[i] - 0.3, q[i] + 0.3);
         }
-        let mut a = [0f32; ACT_DIM];
-        a[0] = (u[0] / cfg.robot.max_forward_speed).clamp(0.0, 1.0) as f32;
-        a[1] = (u[1] / cfg.robot.max_yaw_rate).clamp(-1.0, 1.0) as f32;
-        for i in 0..NA {
-            a[2 + i] = ((self.q_cmd[i] - cfg.robot.arm_home[i])
-                / cfg.robot.arm_action_half_range[i])
-                .clamp(-1.0, 1.0) as f32;
-        }
         let hand = match (self.phase, &self.guided) {
             (Phase::Approach | Phase::Grasp, _) => &self.p.preshape,
             (Phase::Closing | Phase::Lift, Some((_, _, close))) => close,
             (Phase::Closing | Phase::Lift, None) => &self.p.close_posture,
         };
-        for i in 0..16 {
-            let [lo, hi] = l.hand_range[i];
-            a[7 + i] = (2.0 * (hand[i] - lo) / (hi - lo) - 1.0).clamp(-1.0, 1.0) as f32;
-        }
+        let c = fastgrasp_env::actions::Commands {
+            v_f: u[0],
+            v_y: u[1],
+            arm: self.q_cmd,
+            hand: *hand,
+        };
+        let a = fastgrasp_env::actions::encode_action(&c, &cfg.robot, l);
         self.t += dt;
         a
     }
