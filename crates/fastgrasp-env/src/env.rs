@@ -99,6 +99,9 @@ pub struct FastGraspEnv {
     data: Option<MjData<Box<MjModel>>>,
     rng_reset: ChaCha8Rng,
     rng_noise: ChaCha8Rng,
+    /// Arm joint-target noise in radians (`randomization.arm_noise_units = "rad"`): its own
+    /// stream, so the other noise draws are those of the normalised rule.
+    rng_arm_noise: ChaCha8Rng,
     filter: CommandFilter,
     desired: Commands,
     guidance: Guidance,
@@ -149,6 +152,7 @@ impl FastGraspEnv {
             data: None,
             rng_reset: seeded_rng(seed, SeedStream::Reset, index as u64),
             rng_noise: seeded_rng(seed, SeedStream::Noise, index as u64),
+            rng_arm_noise: seeded_rng(seed, SeedStream::Noise, (1u64 << 40) | index as u64),
             filter: CommandFilter::default(),
             desired: Commands::default(),
             guidance: Guidance {
@@ -398,6 +402,7 @@ impl FastGraspEnv {
         let scene = self.scene.clone().expect("reset first");
         let layout = &scene.layout;
         // Action noise (domain randomization) and non-finite rejection.
+        let arm_rad = cfg.randomization.arm_noise_units == crate::randomization::ArmNoiseUnits::Rad;
         let mut a = [0f32; ACT_DIM];
         let mut action_sq = 0.0;
         for i in 0..ACT_DIM {
@@ -409,11 +414,23 @@ impl FastGraspEnv {
             v = v.clamp(-1.0, 1.0);
             action_sq += (v as f64) * (v as f64);
             if cfg.randomization.action_noise > 0.0 {
-                v += (cfg.randomization.action_noise * gaussian(&mut self.rng_noise)) as f32;
+                let n = gaussian(&mut self.rng_noise);
+                // Arm entries (2..7) take radians after decoding under `arm_noise_units = "rad"`;
+                // the draw is made either way so the other entries' noise is unchanged.
+                if !(arm_rad && (2..7).contains(&i)) {
+                    v += (cfg.randomization.action_noise * n) as f32;
+                }
             }
             a[i] = v;
         }
         self.desired = decode_action(&a, &self.robot, layout);
+        if arm_rad && cfg.randomization.arm_action_noise_rad > 0.0 {
+            for i in 0..5 {
+                let r = layout.arm_range[i];
+                let n = cfg.randomization.arm_action_noise_rad * gaussian(&mut self.rng_arm_noise);
+                self.desired.arm[i] = (self.desired.arm[i] + n).clamp(r[0], r[1]);
+            }
+        }
         let mj_dt = cfg.control.mj_dt();
         let phys_dt = 1.0 / cfg.control.physics_hz;
         let mut end: Option<EndReason> = None;
@@ -617,6 +634,12 @@ impl FastGraspEnv {
         let d = self.data();
         let yaw = d.qpos()[layout.base_qpos[2]];
         d.qvel()[layout.base_qvel[0]] * yaw.cos() + d.qvel()[layout.base_qvel[1]] * yaw.sin()
+    }
+
+    /// The commands the last action decoded to, action noise included (the rate limiter's
+    /// target): arm joint targets in rad, hand joint targets in rad, base speeds in m/s, rad/s.
+    pub fn desired_commands(&self) -> &Commands {
+        &self.desired
     }
 
     /// The commands currently sent to the actuators (after rate limiting).

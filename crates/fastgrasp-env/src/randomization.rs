@@ -36,6 +36,10 @@ impl ScaleRange {
     }
 }
 
+/// Default std of the arm joint-target noise (rad): 0.3°, about 4 mm at the hand at the
+/// arm's reach (decisions.md "arm action noise" has the sweep that chose it).
+pub const DEFAULT_ARM_ACTION_NOISE_RAD: f64 = 0.005;
+
 /// Randomization terms; magnitudes are not given by the paper (docs/decisions.md lists ours).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -58,8 +62,28 @@ pub struct RandomizationConfig {
     pub obs_noise_joint: f64,
     /// Gaussian observation noise on the object position in the camera frame (m).
     pub obs_noise_object: f64,
-    /// Gaussian action noise (std, in normalised action units [-1, 1]).
+    /// Gaussian action noise (std, in normalised action units [-1, 1]) on the base and hand
+    /// commands, and on the arm's when `arm_noise_units = "normalized"`.
     pub action_noise: f64,
+    /// How the arm's joint-target noise is sized (docs/decisions.md "arm action noise"):
+    /// `rad` (default) draws it in radians, `arm_action_noise_rad` on every arm joint, the same
+    /// whatever the action box; `normalized` is the pre-session-12 rule, `action_noise` in
+    /// normalised units, i.e. `action_noise × arm_action_half_range` rad per joint (0.03 rad
+    /// on j1 and 0.063 rad on j6 with today's box: 2–3 cm of hand jitter per control step).
+    pub arm_noise_units: ArmNoiseUnits,
+    /// Gaussian noise on the arm joint targets (std, rad) under `arm_noise_units = "rad"`.
+    pub arm_action_noise_rad: f64,
+}
+
+/// Units of the arm's action noise ([`RandomizationConfig::arm_noise_units`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ArmNoiseUnits {
+    /// `arm_action_noise_rad` radians on each joint target.
+    #[default]
+    Rad,
+    /// `action_noise` normalised units (scaled by each joint's action half-range).
+    Normalized,
 }
 
 impl Default for RandomizationConfig {
@@ -75,6 +99,8 @@ impl Default for RandomizationConfig {
             obs_noise_joint: 0.01,
             obs_noise_object: 0.005,
             action_noise: 0.02,
+            arm_noise_units: ArmNoiseUnits::Rad,
+            arm_action_noise_rad: DEFAULT_ARM_ACTION_NOISE_RAD,
         }
     }
 }
@@ -98,6 +124,8 @@ impl RandomizationConfig {
             obs_noise_joint: 0.0,
             obs_noise_object: 0.0,
             action_noise: 0.0,
+            arm_noise_units: ArmNoiseUnits::Rad,
+            arm_action_noise_rad: 0.0,
         }
     }
 
@@ -121,6 +149,7 @@ impl RandomizationConfig {
             ("obs_noise_joint", self.obs_noise_joint),
             ("obs_noise_object", self.obs_noise_object),
             ("action_noise", self.action_noise),
+            ("arm_action_noise_rad", self.arm_action_noise_rad),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(fastgrasp_core::Error::config(

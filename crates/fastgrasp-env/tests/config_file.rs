@@ -24,6 +24,8 @@ fn legacy_robot_toml_is_the_defaults_with_the_pre_fix_arm() {
     want.robot.joint4_lock = fastgrasp_sim::Joint4Lock::LegacyTilted;
     want.robot.arm_home[4] = std::f64::consts::PI;
     want.robot.arm_action_half_range = [1.5, 1.2, 1.5, 1.5, 1.5];
+    // The arm action noise as every run before the fix drew it (a share of the half-range).
+    want.randomization.arm_noise_units = fastgrasp_env::randomization::ArmNoiseUnits::Normalized;
     assert_eq!(cfg, want);
     assert_eq!(cfg.robot.q4(), -std::f64::consts::FRAC_PI_2);
 }

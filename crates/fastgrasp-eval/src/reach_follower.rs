@@ -4,8 +4,11 @@
 //! solves g's pre-grasp and grasp configurations (base x on its path + 5 arm joints); it drives
 //! the arm to the pre-grasp configuration while the base approaches, slows the base near the
 //! grasp, then each control step re-solves the arm IK for g's palm pose with the base where it
-//! is (the arm compensates the base's motion), closes the hand to g's joints plus a squeeze, and
-//! lifts. Without a reachable g it drives past with the arm at home.
+//! is (the arm compensates the base's motion), closes the hand to g's joints, then to the
+//! squeeze posture the dataset's validation held the object with (each fingertip pad
+//! `squeeze_depth_m` into the object, `fastgrasp_synth::squeeze`), and lifts. The fingers come
+//! in pre-shaped (`preshape_fraction` of g's joints) so that closing wraps rather than sweeps.
+//! Without a reachable g it drives past with the arm at home.
 
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
@@ -33,12 +36,24 @@ pub struct ReachFollowerParams {
     pub close_s: f64,
     /// Lift height of the palm above g (m).
     pub lift_m: f64,
+    /// While lifting, the palm also moves this far toward the base's path (m): the arm folds
+    /// instead of stretching as the base drives on, which keeps the upper arm (link 2) above
+    /// the table's near edge.
+    pub lift_retract_m: f64,
     /// While the base approaches, the palm sweeps in this far above the pre-grasp pose plus
     /// the object's height (m), so it passes over the object; then it lowers to the pre-grasp.
     pub approach_clearance_m: f64,
-    /// Added to g's flexion joints (all but the abductions and the thumb's axial) when closing
-    /// (rad), as the guided Burgess demonstrator does.
+    /// Squeeze depth (m): the closing posture moves each fingertip pad this far into the object
+    /// along the inward surface normal, as the dataset's MuJoCo validation does
+    /// (`validation.squeeze_m`, 0.01 m).
+    pub squeeze_depth_m: f64,
+    /// Fallback when the object's surface cannot be built: added to g's flexion joints (all but
+    /// the abductions) when closing (rad), as the guided Burgess demonstrator does.
     pub squeeze_rad: f64,
+    /// Hand posture while sweeping in and descending: this fraction of g's joints (0 = open).
+    pub preshape_fraction: f64,
+    /// Time to move the fingers from the pre-shape to g's joints before squeezing (s).
+    pub wrap_s: f64,
     /// The reach check and the tracking IK.
     pub reach: ReachParams,
 }
@@ -53,8 +68,12 @@ impl Default for ReachFollowerParams {
             close_distance_m: 0.02,
             close_s: 0.6,
             lift_m: 0.15,
+            lift_retract_m: 0.1,
             approach_clearance_m: 0.03,
+            squeeze_depth_m: 0.01,
             squeeze_rad: 0.35,
+            preshape_fraction: 0.5,
+            wrap_s: 0.3,
             reach: ReachParams::default(),
         }
     }
@@ -86,8 +105,10 @@ struct Plan {
 pub struct ReachFollower {
     p: ReachFollowerParams,
     reacher: Option<Reacher>,
-    /// g's palm pose and the closing posture.
+    /// g's palm pose and the closing (squeeze) posture.
     grasp: Option<(GraspPose, [f64; 16])>,
+    /// The hand model of the squeeze posture (built once per controller).
+    hand: Option<fastgrasp_synth::hand::HandModel>,
     /// The episode's plan (a reachable g).
     pre: Option<Plan>,
     phase: Phase,
@@ -98,11 +119,27 @@ pub struct ReachFollower {
 }
 
 impl ReachFollower {
+    /// The current phase's name (`approach`, `pregrasp`, `descend`, `closing`, `lift`), or
+    /// `unplanned` when the episode's g was not reachable (diagnostics).
+    pub fn phase_name(&self) -> &'static str {
+        if self.pre.is_none() {
+            return "unplanned";
+        }
+        match self.phase {
+            Phase::Approach => "approach",
+            Phase::PreGrasp => "pregrasp",
+            Phase::Descend => "descend",
+            Phase::Closing => "closing",
+            Phase::Lift => "lift",
+        }
+    }
+
     pub fn new(p: ReachFollowerParams) -> Self {
         ReachFollower {
             p,
             reacher: None,
             grasp: None,
+            hand: fastgrasp_synth::hand::HandModel::new().ok(),
             pre: None,
             phase: Phase::Approach,
             t: 0.0,
@@ -114,6 +151,46 @@ impl ReachFollower {
 
 fn flexion(i: usize) -> bool {
     !matches!(i, 1 | 5 | 9 | 13)
+}
+
+impl ReachFollower {
+    /// The squeeze posture of g (world frame) on the episode's object: the dataset
+    /// validation's pad targets `squeeze_depth_m` inside the object; g's joints plus
+    /// `squeeze_rad` on the flexions when the object's surface or the hand model is missing.
+    fn squeeze_posture(&mut self, ctx: &EpisodeContext<'_>, pose: &GraspPose) -> [f64; 16] {
+        let s = &ctx.state;
+        let d = s.data();
+        let b = s.layout().body_object;
+        let c = Vector3::from(d.xpos()[b]);
+        let r = Matrix3::from_row_slice(&d.xmat()[b]);
+        let mut rng = fastgrasp_core::seeded_rng(ctx.seed, fastgrasp_core::SeedStream::Misc, 0);
+        let surf = fastgrasp_synth::surface::ObjectSurface::new(ctx.object, 2048, 0.01, &mut rng);
+        match (self.hand.as_mut(), surf) {
+            (Some(hand), Ok(surf)) => {
+                let g = fastgrasp_grasp::Grasp::<fastgrasp_grasp::ObjectFrame>::from_matrix(
+                    r.transpose() * (pose.pos - c),
+                    &(r.transpose() * pose.rot),
+                    pose.qpos,
+                );
+                fastgrasp_synth::squeeze::squeeze_targets(
+                    hand,
+                    &surf,
+                    &g,
+                    self.p.squeeze_depth_m,
+                    0.01,
+                )
+            }
+            _ => {
+                let mut close = pose.qpos;
+                for (i, q) in close.iter_mut().enumerate() {
+                    if flexion(i) {
+                        *q += self.p.squeeze_rad;
+                    }
+                }
+                close
+            }
+        }
+    }
 }
 
 impl Controller for ReachFollower {
@@ -139,12 +216,7 @@ impl Controller for ReachFollower {
         };
         let r = reacher.check(&pose);
         if let (true, Some(pre), Some(gr)) = (r.reachable, r.pregrasp, r.grasp) {
-            let mut close = g.qpos;
-            for (i, q) in close.iter_mut().enumerate() {
-                if flexion(i) {
-                    *q += self.p.squeeze_rad;
-                }
-            }
+            let close = self.squeeze_posture(ctx, &pose);
             self.grasp = Some((pose, close));
             let pre_pos = pose.pos + pose.rot.column(2) * self.p.reach.pregrasp_standoff_m;
             let raise = ctx.object.dims_m[2] + self.p.approach_clearance_m;
@@ -185,13 +257,16 @@ impl Controller for ReachFollower {
             let lead = x + v_slow * dt;
             let palm = Vector3::from(s.data().xpos()[s.layout().body_palm]);
             let touched = s.touch().iter().any(|&b| b);
+            let pre_hand: [f64; 16] =
+                std::array::from_fn(|i| self.p.preshape_fraction * pose.qpos[i]);
             match self.phase {
                 Phase::Approach => {
                     // The raised pre-grasp, solved for the base at the pre-grasp's x: the palm
                     // sweeps in over the object as the base comes.
                     let up = pre_pos + Vector3::z() * raise;
-                    let sol = reacher.track(&up, &pose.rot, &[0.0; 16], x_pre, q_pre);
+                    let sol = reacher.track(&up, &pose.rot, &pre_hand, x_pre, q_pre);
                     arm = sol.q_arm;
+                    hand = pre_hand;
                     v = v_approach;
                     let err = (0..5).map(|i| (q[i] - arm[i]).abs()).fold(0.0, f64::max);
                     if (err < self.p.pregrasp_joint_tol_rad && x_g - x < self.p.slow_distance_m)
@@ -201,9 +276,8 @@ impl Controller for ReachFollower {
                     }
                 }
                 Phase::PreGrasp => {
-                    arm = reacher
-                        .track(&pre_pos, &pose.rot, &[0.0; 16], lead, q)
-                        .q_arm;
+                    arm = reacher.track(&pre_pos, &pose.rot, &pre_hand, lead, q).q_arm;
+                    hand = pre_hand;
                     v = v_slow;
                     if (palm - pre_pos).norm() < 2.0 * self.p.close_distance_m || touched {
                         self.phase = Phase::Descend;
@@ -211,8 +285,9 @@ impl Controller for ReachFollower {
                 }
                 Phase::Descend => {
                     arm = reacher
-                        .track(&pose.pos, &pose.rot, &[0.0; 16], lead, q)
+                        .track(&pose.pos, &pose.rot, &pre_hand, lead, q)
                         .q_arm;
+                    hand = pre_hand;
                     v = v_slow;
                     if (palm - pose.pos).norm() < self.p.close_distance_m || touched {
                         self.phase = Phase::Closing;
@@ -220,15 +295,26 @@ impl Controller for ReachFollower {
                     }
                 }
                 Phase::Closing => {
-                    arm = reacher.track(&pose.pos, &pose.rot, &close, lead, q).q_arm;
-                    hand = close;
+                    // Pre-shape → g's joints over `wrap_s`, then the squeeze posture.
+                    let tc = self.t - self.t_close;
+                    hand = if tc < self.p.wrap_s {
+                        let w = tc / self.p.wrap_s;
+                        std::array::from_fn(|i| pre_hand[i] + w * (pose.qpos[i] - pre_hand[i]))
+                    } else {
+                        close
+                    };
+                    let sol = reacher.track(&pose.pos, &pose.rot, &hand, lead, q);
+                    arm = sol.q_arm;
                     v = v_slow;
                     if self.t - self.t_close >= self.p.close_s {
                         self.phase = Phase::Lift;
                     }
                 }
                 Phase::Lift => {
-                    let up = pose.pos + Vector3::z() * self.p.lift_m;
+                    let toward_path = Vector3::new(0.0, -pose.pos.y.signum(), 0.0);
+                    let up = pose.pos
+                        + Vector3::z() * self.p.lift_m
+                        + toward_path * self.p.lift_retract_m;
                     let rot: Matrix3<f64> = pose.rot;
                     arm = reacher.track(&up, &rot, &close, lead, q).q_arm;
                     hand = close;

@@ -231,7 +231,12 @@ fn every_shipped_preset_loads_and_ablations_change_only_what_they_say() {
     assert_eq!(r.arm_action_half_range, [1.5, 1.2, 1.5, 1.5, 1.5]);
     assert_eq!(shipped.pipeline.select.forward_cone_deg, 60.0);
     assert!(!shipped.pipeline.select.reach.enabled);
+    assert_eq!(
+        shipped.env.randomization.arm_noise_units,
+        fastgrasp_env::randomization::ArmNoiseUnits::Normalized
+    );
     shipped.env.robot = bc.env.robot.clone();
+    shipped.env.randomization.arm_noise_units = bc.env.randomization.arm_noise_units;
     shipped.pipeline.select.forward_cone_deg = bc.pipeline.select.forward_cone_deg;
     shipped.pipeline.select.reach = bc.pipeline.select.reach.clone();
     assert_eq!(
