@@ -1,6 +1,7 @@
 //! FastGrasp core: rotation conventions, poses, seeded RNG streams and the shared error type.
 
 pub mod error;
+pub mod npy_guard;
 pub mod object_model;
 pub mod rng;
 pub mod rotation;

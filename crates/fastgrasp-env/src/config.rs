@@ -9,6 +9,18 @@ use crate::curriculum::CurriculumConfig;
 use crate::randomization::RandomizationConfig;
 use crate::rewards::RewardConfig;
 
+/// Documented range of `control.physics_hz` (Hz): beyond it an episode is millions of
+/// MuJoCo steps (a hang, not a run).
+pub const MIN_PHYSICS_HZ: f64 = 1.0;
+/// Upper end of the `control.physics_hz` range (Hz).
+pub const MAX_PHYSICS_HZ: f64 = 1000.0;
+/// Largest `control.decimation` (physics steps per policy step).
+pub const MAX_DECIMATION: u32 = 100;
+/// Largest `control.substeps` (MuJoCo steps per physics step).
+pub const MAX_SUBSTEPS: u32 = 100;
+/// Largest `episode.time_limit_s` (s).
+pub const MAX_TIME_LIMIT_S: f64 = 600.0;
+
 /// Control timing (paper §V-A Training and Experimental Setup: physics 60 Hz, policy every
 /// 4 physics steps = 15 Hz). MuJoCo integrates each 60 Hz physics step in `substeps`
 /// finer steps for contact stability (docs/decisions.md: substeps).
@@ -235,9 +247,30 @@ impl EnvConfig {
                 Err(Error::config(k, format!("must be finite and > 0, got {v}")))
             }
         };
-        pos("control.physics_hz", self.control.physics_hz)?;
-        if self.control.decimation == 0 || self.control.substeps == 0 {
-            return Err(Error::config("control.decimation/substeps", "must be >= 1"));
+        let (hz, dec, sub) = (
+            self.control.physics_hz,
+            self.control.decimation,
+            self.control.substeps,
+        );
+        if !(hz.is_finite() && (MIN_PHYSICS_HZ..=MAX_PHYSICS_HZ).contains(&hz)) {
+            return Err(Error::config(
+                "control.physics_hz",
+                format!(
+                    "must be in [{MIN_PHYSICS_HZ}, {MAX_PHYSICS_HZ}] Hz (default 60), got {hz}"
+                ),
+            ));
+        }
+        if !(1..=MAX_DECIMATION).contains(&dec) {
+            return Err(Error::config(
+                "control.decimation",
+                format!("must be in [1, {MAX_DECIMATION}] (default 4), got {dec}"),
+            ));
+        }
+        if !(1..=MAX_SUBSTEPS).contains(&sub) {
+            return Err(Error::config(
+                "control.substeps",
+                format!("must be in [1, {MAX_SUBSTEPS}] (default 8), got {sub}"),
+            ));
         }
         pos("robot.max_forward_speed", self.robot.max_forward_speed)?;
         pos("robot.max_yaw_rate", self.robot.max_yaw_rate)?;
@@ -265,7 +298,18 @@ impl EnvConfig {
             }
         }
         pos("episode.time_limit_s", self.episode.time_limit_s)?;
+        if self.episode.time_limit_s > MAX_TIME_LIMIT_S {
+            return Err(Error::config(
+                "episode.time_limit_s",
+                format!(
+                    "must be at most {MAX_TIME_LIMIT_S} s (default 8), got {}",
+                    self.episode.time_limit_s
+                ),
+            ));
+        }
         pos("episode.hold_s", self.episode.hold_s)?;
+        pos("episode.lift_height", self.episode.lift_height)?;
+        pos("episode.drop_margin", self.episode.drop_margin)?;
         pos("episode.touch_threshold_n", self.episode.touch_threshold_n)?;
         pos("episode.max_object_speed", self.episode.max_object_speed)?;
         for (k, r) in [
@@ -279,6 +323,35 @@ impl EnvConfig {
                     format!("must be [lo, hi] with lo <= hi, got {r:?}"),
                 ));
             }
+        }
+        for (k, v) in [
+            ("scene.table_near_edge_y", self.scene.table_near_edge_y),
+            ("scene.object_yaw", self.scene.object_yaw),
+        ] {
+            if !v.is_finite() {
+                return Err(Error::config(
+                    k,
+                    format!("must be a finite number (m or rad), got {v}"),
+                ));
+            }
+        }
+        if self.scene.object_yaw < 0.0 {
+            return Err(Error::config(
+                "scene.object_yaw",
+                format!(
+                    "must be >= 0 rad (uniform in ±value; default π), got {}",
+                    self.scene.object_yaw
+                ),
+            ));
+        }
+        if self.scene.table_height[0] <= 0.0 {
+            return Err(Error::config(
+                "scene.table_height",
+                format!(
+                    "must be > 0 m (default [0.55, 0.70]), got {:?}",
+                    self.scene.table_height
+                ),
+            ));
         }
         if self.scene.object_x[0] < 2.0 {
             return Err(Error::config(
@@ -296,5 +369,50 @@ impl EnvConfig {
         self.randomization.validate()?;
         self.curriculum.validate()?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn err(toml: &str) -> String {
+        EnvConfig::from_toml_str(toml).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn defaults_pass_and_each_bad_value_names_its_key() {
+        EnvConfig::default().validate().unwrap();
+        for (toml, key) in [
+            ("[control]\nphysics_hz = 1e12\n", "control.physics_hz"),
+            ("[control]\nphysics_hz = nan\n", "control.physics_hz"),
+            ("[control]\nsubsteps = 0\n", "control.substeps"),
+            ("[control]\ndecimation = 1000\n", "control.decimation"),
+            (
+                "[scene]\ntable_near_edge_y = nan\n",
+                "scene.table_near_edge_y",
+            ),
+            ("[scene]\nobject_yaw = -0.5\n", "scene.object_yaw"),
+            (
+                "[scene]\ntable_height = [-1.0, 0.7]\n",
+                "scene.table_height",
+            ),
+            ("[episode]\nlift_height = nan\n", "episode.lift_height"),
+            ("[episode]\ndrop_margin = nan\n", "episode.drop_margin"),
+            ("[episode]\ntime_limit_s = 1e9\n", "episode.time_limit_s"),
+            (
+                "[rewards.params]\nalpha_rot = nan\n",
+                "rewards.params.alpha_rot",
+            ),
+            (
+                "[rewards.params]\nalpha_pos = inf\n",
+                "rewards.params.alpha_pos",
+            ),
+        ] {
+            let e = err(toml);
+            assert!(e.contains(key), "{toml}: {e}");
+        }
+        // The range is in the message.
+        assert!(err("[control]\nphysics_hz = 1e12\n").contains("1000"));
     }
 }

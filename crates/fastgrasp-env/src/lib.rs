@@ -30,4 +30,4 @@ pub use guidance::{
 pub use model_bank::ModelBank;
 pub use observation::OBS_DIM;
 pub use reach::{GraspPose, ReachFilter, ReachParams, ReachResult, ReachVerdict, Reacher};
-pub use vec_env::VecFastGrasp;
+pub use vec_env::{MAX_ENVS, VecFastGrasp};

@@ -328,7 +328,19 @@ impl RewardConfig {
             if !(v.is_finite() && v > 0.0) {
                 return Err(fastgrasp_core::Error::config(
                     format!("rewards.params.{k}"),
-                    "must be > 0",
+                    format!("must be finite and > 0 (m), got {v}"),
+                ));
+            }
+        }
+        for (k, v) in [
+            ("alpha_rot", p.alpha_rot),
+            ("alpha_pos", p.alpha_pos),
+            ("reach_speed_cap", p.reach_speed_cap),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(fastgrasp_core::Error::config(
+                    format!("rewards.params.{k}"),
+                    format!("must be finite and >= 0, got {v}"),
                 ));
             }
         }

@@ -25,6 +25,10 @@ pub struct VecFastGrasp {
     curriculum: Option<CurriculumState>,
 }
 
+/// Largest env count of a [`VecFastGrasp`] (each env holds a MuJoCo scene; the paper trains
+/// 48; `runner.num_envs` has the same limit).
+pub const MAX_ENVS: usize = 4096;
+
 impl VecFastGrasp {
     /// `num_envs` envs over `bank` with `threads` rayon workers (0 = rayon's default).
     /// Compiles every scene up front so a reset can never fail mid-run.
@@ -37,8 +41,13 @@ impl VecFastGrasp {
         seed: u64,
     ) -> fastgrasp_core::Result<Self> {
         cfg.validate()?;
-        if num_envs == 0 {
-            return Err(fastgrasp_core::Error::config("envs", "need at least 1 env"));
+        if num_envs == 0 || num_envs > MAX_ENVS {
+            return Err(fastgrasp_core::Error::config(
+                "envs",
+                format!(
+                    "must be in [1, {MAX_ENVS}] (each env holds a MuJoCo scene), got {num_envs}"
+                ),
+            ));
         }
         bank.compile_all()?;
         let cfg = Arc::new(cfg);

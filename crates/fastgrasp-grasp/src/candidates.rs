@@ -97,6 +97,7 @@ pub fn read_candidates<F: Frame>(path: &Path) -> Result<Vec<Grasp<F>>, Candidate
         path: path.display().to_string(),
         source,
     })?;
+    fastgrasp_core::npy_guard::check_npz(path).map_err(|e| fmt_err(path, e))?;
     let mut npz =
         NpzReader::new(file).map_err(|e| fmt_err(path, format!("not a readable .npz ({e})")))?;
     let need = |a: Option<Array2<f64>>, name: &str| {
@@ -176,6 +177,7 @@ pub fn read_points(path: &Path) -> Result<Vec<[f64; 3]>, CandidateIoError> {
         path: path.display().to_string(),
         source,
     })?;
+    fastgrasp_core::npy_guard::check_npy(path).map_err(|e| fmt_err(path, e))?;
     let a: Array2<f64> = match ndarray_npy::ReadNpyExt::read_npy(&file) {
         Ok(a) => a,
         Err(_) => {
@@ -248,6 +250,42 @@ mod tests {
             assert!((a.pos - b.pos).norm() < 1e-15 && a.qpos == b.qpos);
             assert!((a.rotation_matrix() - b.rotation_matrix()).norm() < 1e-12);
         }
+    }
+
+    #[test]
+    fn headers_claiming_more_than_the_file_holds_are_refused_before_reading() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("c.npz");
+        let g: Vec<Grasp<ObjectFrame>> = (0..3)
+            .map(|i| Grasp::new(Vector3::new(i as f64, 0.0, 0.0), [0.0; 3], [0.0; HAND_DOF]))
+            .collect();
+        write_candidates(&path, &g).unwrap();
+        // The guard reads the zip that ndarray-npy writes.
+        fastgrasp_core::npy_guard::check_npz(&path).unwrap();
+        let mut bytes = std::fs::read(&path).unwrap();
+        let at = bytes
+            .windows(6)
+            .position(|w| w == b"(3, 3)")
+            .expect("pos header");
+        bytes[at + 1] = b'9';
+        std::fs::write(&path, &bytes).unwrap();
+        let e = read_candidates::<ObjectFrame>(&path)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("claims shape [9, 3]") && e.contains("c.npz"),
+            "{e}"
+        );
+        // The same for a point cloud .npy.
+        let p = dir.path().join("p.npy");
+        write_points(&p, &[[0.0; 3]; 2]).unwrap();
+        read_points(&p).unwrap();
+        let mut bytes = std::fs::read(&p).unwrap();
+        let at = bytes.windows(6).position(|w| w == b"(2, 3)").unwrap();
+        bytes[at + 1] = b'8';
+        std::fs::write(&p, &bytes).unwrap();
+        let e = read_points(&p).unwrap_err().to_string();
+        assert!(e.contains("claims shape [8, 3]"), "{e}");
     }
 
     #[test]

@@ -1,8 +1,10 @@
 //! Allocation regression: after a warm-up call, `Selector::select` in every mode (ES, GDC, GWC, random, FS)
 //! on 150 candidates and a 1024-point cloud performs zero heap allocations (counted by a global
-//! allocator wrapper), so it can run inside a 15 Hz control loop.
+//! allocator wrapper that counts only the test's own thread: the harness' threads allocate on
+//! their own schedule under load), so it can run inside a 15 Hz control loop.
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use fastgrasp_grasp::{Grasp, HAND_DOF, SelectionMode, SelectionParams, Selector, WorldFrame};
@@ -11,16 +13,27 @@ use nalgebra::Vector3;
 struct Counting;
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    /// Set on the thread whose allocations are counted (select is single-threaded).
+    static COUNTED: Cell<bool> = const { Cell::new(false) };
+}
+
+fn count() {
+    if COUNTED.try_with(Cell::get).unwrap_or(false) {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.alloc(l) }
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
         unsafe { System.dealloc(p, l) }
     }
     unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.realloc(p, l, n) }
     }
 }
@@ -55,6 +68,7 @@ fn select_allocates_nothing_after_warm_up() {
         })
         .collect();
     let mut sel = Selector::new(SelectionParams::default()).unwrap();
+    COUNTED.with(|c| c.set(true));
     let robot = Vector3::new(0.0, -1.0, 0.0);
     for mode in [
         SelectionMode::Es,

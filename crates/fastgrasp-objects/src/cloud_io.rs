@@ -22,6 +22,7 @@ pub fn write_npy(path: &Path, points: &[V3]) -> Result<(), ObjectError> {
 
 /// Read an (N, 3) float32 `.npy` back (m).
 pub fn read_npy(path: &Path) -> Result<Vec<V3>, ObjectError> {
+    fastgrasp_core::npy_guard::check_npy(path).map_err(|e| ObjectError::import(path, e))?;
     let a: Array2<f32> = ndarray_npy::read_npy(path)
         .map_err(|e| ObjectError::import(path, format!("{e}; expected an (N, 3) float32 .npy")))?;
     if a.ncols() != 3 {

@@ -28,6 +28,12 @@ impl Default for FullCloudConfig {
     }
 }
 
+/// Largest point count of a full or partial cloud (the CVAE uses 1024; farthest-point
+/// sampling is quadratic in it, so millions would run for hours).
+pub const MAX_CLOUD_POINTS: usize = 16_384;
+/// Largest `oversample` of a full cloud.
+pub const MAX_OVERSAMPLE: usize = 64;
+
 /// `count` points uniformly distributed (by area) on `mesh`'s surface (m).
 pub fn sample_surface<R: Rng>(mesh: &Mesh, count: usize, rng: &mut R) -> Vec<V3> {
     let mut cum = Vec::with_capacity(mesh.faces.len());
@@ -61,10 +67,19 @@ pub fn full_cloud<R: Rng>(
     cfg: &FullCloudConfig,
     rng: &mut R,
 ) -> Result<Vec<V3>, ObjectError> {
-    if cfg.points == 0 {
+    if cfg.points == 0 || cfg.points > MAX_CLOUD_POINTS {
         return Err(ObjectError::Config {
             key: "points".into(),
-            msg: "must be at least 1".into(),
+            msg: format!(
+                "must be in [1, {MAX_CLOUD_POINTS}] (farthest-point sampling is quadratic in it), got {}",
+                cfg.points
+            ),
+        });
+    }
+    if cfg.oversample > MAX_OVERSAMPLE {
+        return Err(ObjectError::Config {
+            key: "oversample".into(),
+            msg: format!("must be at most {MAX_OVERSAMPLE}, got {}", cfg.oversample),
         });
     }
     let mesh = Mesh::new(object.vertices.clone(), object.faces.clone());

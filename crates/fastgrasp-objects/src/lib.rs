@@ -30,7 +30,9 @@ pub use assemble::{ObjectSpec, assemble, object_mesh};
 pub use cloud_io::{read_npy, write_npy, write_png};
 pub use decompose::DecompositionConfig;
 pub use error::ObjectError;
-pub use full_cloud::{FullCloudConfig, full_cloud, sample_surface, to_object, to_world};
+pub use full_cloud::{
+    FullCloudConfig, MAX_CLOUD_POINTS, full_cloud, sample_surface, to_object, to_world,
+};
 pub use import::{ImportConfig, ImportReport, ScaleMode, import_mesh, load_mesh_folder};
 pub use library::{LibraryConfig, default_set, generate};
 pub use mesh::{Mesh, MeshIssue};

@@ -177,6 +177,9 @@ pub struct DepthCamera {
     lens: Vec<f64>,
 }
 
+/// Largest ray grid `width × height` of a depth camera (1024 × 1024).
+pub const MAX_RAYS: usize = 1 << 20;
+
 impl DepthCamera {
     /// Build the ray grid; errors for a non-positive resolution, FOV or depth range.
     pub fn new(cfg: PartialCloudConfig) -> Result<DepthCamera, crate::error::ObjectError> {
@@ -188,6 +191,25 @@ impl DepthCamera {
         };
         if cfg.width == 0 || cfg.height == 0 {
             return bad("width/height", "the ray grid needs at least 1 × 1 rays");
+        }
+        if cfg.width.saturating_mul(cfg.height) > MAX_RAYS {
+            return bad(
+                "width/height",
+                &format!(
+                    "the ray grid {} × {} exceeds {MAX_RAYS} rays (default 160 × 96)",
+                    cfg.width, cfg.height
+                ),
+            );
+        }
+        if cfg.points > crate::full_cloud::MAX_CLOUD_POINTS {
+            return bad(
+                "points",
+                &format!(
+                    "must be in [1, {}], got {}",
+                    crate::full_cloud::MAX_CLOUD_POINTS,
+                    cfg.points
+                ),
+            );
         }
         if !(cfg.hfov_deg > 0.0
             && cfg.hfov_deg < 179.0

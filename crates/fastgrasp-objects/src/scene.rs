@@ -217,6 +217,46 @@ impl Default for DemoView {
 }
 
 impl DemoView {
+    /// Check the view before a camera is placed: a finite distance in (0, 10] m, a finite
+    /// elevation in [−89, 89]° (straight up or down leaves no camera roll), a finite azimuth
+    /// and offset. The error names the key and the range.
+    pub fn validate(&self) -> Result<(), ObjectError> {
+        let bad = |key: &str, msg: String| {
+            Err(ObjectError::Config {
+                key: key.into(),
+                msg,
+            })
+        };
+        let d = self.distance_m;
+        if !(d.is_finite() && d > 0.0 && d <= 10.0) {
+            return bad(
+                "distance",
+                format!("camera distance must be in (0, 10] m (default 0.6), got {d}"),
+            );
+        }
+        let e = self.elevation_deg;
+        if !(e.is_finite() && (-89.0..=89.0).contains(&e)) {
+            return bad(
+                "elevation",
+                format!("camera elevation must be in [-89, 89] deg (default 40), got {e}"),
+            );
+        }
+        let a = self.azimuth_deg;
+        if !a.is_finite() {
+            return bad(
+                "azimuth",
+                format!("camera azimuth must be a finite angle (deg; default 210), got {a}"),
+            );
+        }
+        if self.target_offset_m.iter().any(|x| !x.is_finite()) {
+            return bad(
+                "target_offset_m",
+                format!("must be finite (m), got {:?}", self.target_offset_m),
+            );
+        }
+        Ok(())
+    }
+
     /// The camera pose looking at `centre` (m, world).
     pub fn camera(&self, centre: V3) -> CameraPose {
         let (el, az) = (
@@ -252,6 +292,7 @@ pub fn capture_demo<R: Rng>(
     cloud: &PartialCloudConfig,
     rng: &mut R,
 ) -> Result<DemoCapture, ObjectError> {
+    view.validate()?;
     let scene = table_scene(&[object], &TableSceneConfig::default())?;
     let m = compile(&scene.xml, &object.id)?;
     let geoms = body_geoms(&m, "object")?;
@@ -266,4 +307,49 @@ pub fn capture_demo<R: Rng>(
         object_pos: scene.spawn[0],
         object_rot: scene.rot,
     })
+}
+
+#[cfg(test)]
+mod view_tests {
+    use super::*;
+
+    #[test]
+    fn bad_camera_views_are_refused_by_key() {
+        DemoView::default().validate().unwrap();
+        for (v, key) in [
+            (
+                DemoView {
+                    distance_m: 0.0,
+                    ..Default::default()
+                },
+                "distance",
+            ),
+            (
+                DemoView {
+                    elevation_deg: f64::NAN,
+                    ..Default::default()
+                },
+                "elevation",
+            ),
+            (
+                DemoView {
+                    elevation_deg: 90.0,
+                    ..Default::default()
+                },
+                "elevation",
+            ),
+            (
+                DemoView {
+                    azimuth_deg: f64::INFINITY,
+                    ..Default::default()
+                },
+                "azimuth",
+            ),
+        ] {
+            match v.validate() {
+                Err(ObjectError::Config { key: k, .. }) => assert_eq!(k, key),
+                other => panic!("{key}: {other:?}"),
+            }
+        }
+    }
 }

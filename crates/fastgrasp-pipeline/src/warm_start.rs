@@ -137,6 +137,9 @@ impl WarmStartConfig {
     /// Errors name the key.
     pub fn validate(&self) -> Result<(), String> {
         self.factory()?;
+        self.burgess
+            .validate()
+            .map_err(|e| format!("warm_start.burgess: {e}"))?;
         if self.enabled && self.episodes == 0 {
             return Err("warm_start.episodes must be ≥ 1 when warm_start.enabled".into());
         }

@@ -8,6 +8,13 @@ use fastgrasp_core::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+/// Largest `runner.num_envs` (envs are built only after validation; the paper uses 48).
+pub const MAX_NUM_ENVS: usize = 4096;
+/// Largest `runner.num_steps_per_env`.
+pub const MAX_STEPS_PER_ENV: usize = 100_000;
+/// Largest rollout per iteration, `num_envs·num_steps_per_env` (transitions).
+pub const MAX_BATCH: usize = 1_000_000;
+
 /// Everything the runner needs; sections map to `[runner]`, `[algorithm]`, `[policy]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(default, deny_unknown_fields)]
@@ -224,11 +231,25 @@ impl TrainConfig {
                 Err(Error::config(key, msg))
             }
         };
-        check(r.num_envs >= 1, "runner.num_envs", "must be ≥ 1")?;
+        let num_envs_msg = format!("must be in [1, {MAX_NUM_ENVS}], got {}", r.num_envs);
         check(
-            r.num_steps_per_env >= 1,
+            (1..=MAX_NUM_ENVS).contains(&r.num_envs),
+            "runner.num_envs",
+            &num_envs_msg,
+        )?;
+        let steps_msg = format!(
+            "must be in [1, {MAX_STEPS_PER_ENV}], got {}",
+            r.num_steps_per_env
+        );
+        check(
+            (1..=MAX_STEPS_PER_ENV).contains(&r.num_steps_per_env),
             "runner.num_steps_per_env",
-            "must be ≥ 1",
+            &steps_msg,
+        )?;
+        check(
+            r.obs_clip.is_finite() && r.obs_clip >= 0.0,
+            "runner.obs_clip",
+            "must be a finite number ≥ 0 (0 = no clip)",
         )?;
         check(r.stats_window >= 1, "runner.stats_window", "must be ≥ 1")?;
         check(
@@ -246,17 +267,37 @@ impl TrainConfig {
             "algorithm.lam",
             "must be in [0, 1]",
         )?;
+        let fin = |v: f64| v.is_finite();
         check(
-            a.learning_rate > 0.0,
+            fin(a.learning_rate) && a.learning_rate > 0.0 && a.learning_rate <= 1.0,
             "algorithm.learning_rate",
-            "must be > 0",
+            "must be a finite number in (0, 1] (rsl_rl: 1e-3)",
         )?;
         check(
-            a.min_lr > 0.0 && a.min_lr <= a.max_lr,
+            fin(a.min_lr) && fin(a.max_lr) && a.min_lr > 0.0 && a.min_lr <= a.max_lr,
             "algorithm.min_lr",
-            "need 0 < min_lr ≤ max_lr",
+            "need finite 0 < min_lr ≤ max_lr",
         )?;
-        check(a.desired_kl > 0.0, "algorithm.desired_kl", "must be > 0")?;
+        check(
+            fin(a.desired_kl) && a.desired_kl > 0.0,
+            "algorithm.desired_kl",
+            "must be a finite number > 0",
+        )?;
+        check(
+            fin(a.entropy_coef) && a.entropy_coef >= 0.0,
+            "algorithm.entropy_coef",
+            "must be a finite number ≥ 0 (rsl_rl: 0.005)",
+        )?;
+        check(
+            fin(a.value_loss_coef) && a.value_loss_coef >= 0.0,
+            "algorithm.value_loss_coef",
+            "must be a finite number ≥ 0 (rsl_rl: 1)",
+        )?;
+        check(
+            fin(a.max_grad_norm),
+            "algorithm.max_grad_norm",
+            "must be a finite number (≤ 0 disables the clip; rsl_rl: 1)",
+        )?;
         check(
             p.log_std_scale.is_finite() && p.log_std_scale > 0.0,
             "policy.log_std_scale",
@@ -268,12 +309,20 @@ impl TrainConfig {
             "must be ≥ 1",
         )?;
         let batch = r.num_envs * r.num_steps_per_env;
+        let batch_msg = format!(
+            "num_envs·num_steps_per_env = {batch} transitions per iteration; at most {MAX_BATCH}"
+        );
+        check(batch <= MAX_BATCH, "runner.num_steps_per_env", &batch_msg)?;
         check(
             a.num_mini_batches >= 1 && a.num_mini_batches <= batch,
             "algorithm.num_mini_batches",
             "must be in [1, num_envs·num_steps_per_env]",
         )?;
-        check(a.adam_eps > 0.0, "algorithm.adam_eps", "must be > 0")?;
+        check(
+            fin(a.adam_eps) && a.adam_eps > 0.0,
+            "algorithm.adam_eps",
+            "must be a finite number > 0",
+        )?;
         check(
             a.bc_coef.is_finite() && a.bc_coef >= 0.0,
             "algorithm.bc_coef",
@@ -295,9 +344,9 @@ impl TrainConfig {
             "widths must be ≥ 1",
         )?;
         check(
-            p.init_noise_std > 0.0,
+            fin(p.init_noise_std) && p.init_noise_std > 0.0,
             "policy.init_noise_std",
-            "must be > 0",
+            "must be a finite number > 0",
         )?;
         Ok(())
     }
@@ -320,5 +369,82 @@ mod tests {
         assert!(TrainConfig::from_toml_str("[algorithm]\nclip_param = 2.0\n").is_err());
         let round = TrainConfig::from_toml_str(&TrainConfig::default().to_toml_string()).unwrap();
         assert_eq!(round, TrainConfig::default());
+    }
+
+    #[test]
+    fn non_finite_and_oversized_values_name_their_key() {
+        for (toml, key) in [
+            (
+                "[runner]
+num_envs = 1000000000
+",
+                "runner.num_envs",
+            ),
+            (
+                "[runner]
+num_steps_per_env = 1000000
+",
+                "runner.num_steps_per_env",
+            ),
+            (
+                "[runner]
+num_envs = 4096
+num_steps_per_env = 1000
+",
+                "runner.num_steps_per_env",
+            ),
+            (
+                "[runner]
+obs_clip = nan
+",
+                "runner.obs_clip",
+            ),
+            (
+                "[algorithm]
+learning_rate = inf
+",
+                "algorithm.learning_rate",
+            ),
+            (
+                "[algorithm]
+entropy_coef = inf
+",
+                "algorithm.entropy_coef",
+            ),
+            (
+                "[algorithm]
+max_grad_norm = nan
+",
+                "algorithm.max_grad_norm",
+            ),
+            (
+                "[algorithm]
+value_loss_coef = nan
+",
+                "algorithm.value_loss_coef",
+            ),
+            (
+                "[algorithm]
+adam_eps = inf
+",
+                "algorithm.adam_eps",
+            ),
+            (
+                "[policy]
+init_noise_std = nan
+",
+                "policy.init_noise_std",
+            ),
+        ] {
+            let e = TrainConfig::from_toml_str(toml).unwrap_err().to_string();
+            assert!(e.contains(key), "{toml}: {e}");
+        }
+        // max_grad_norm ≤ 0 still disables the clip.
+        TrainConfig::from_toml_str(
+            "[algorithm]
+max_grad_norm = 0.0
+",
+        )
+        .unwrap();
     }
 }

@@ -34,7 +34,10 @@ pub mod storage;
 pub use actor_critic::ActorCritic;
 pub use bc_anchor::{ANCHOR_FILE, BcBatches, load_anchor, save_anchor};
 pub use behaviour_cloning::{BcConfig, BcStats, Demonstrations};
-pub use config::{Activation, LrSchedule, PolicyConfig, PpoConfig, RunnerConfig, TrainConfig};
+pub use config::{
+    Activation, LrSchedule, MAX_BATCH, MAX_NUM_ENVS, MAX_STEPS_PER_ENV, PolicyConfig, PpoConfig,
+    RunnerConfig, TrainConfig,
+};
 pub use evaluate::{EvalResult, evaluate};
 pub use normalizer::RunningNormalizer;
 pub use policy::Policy;

@@ -57,6 +57,39 @@ impl RunningNormalizer {
         self
     }
 
+    /// Check statistics read from a file against the `dim` features they normalise: mean and
+    /// var of length `dim`, finite, var ≥ 0, eps finite > 0, clip > 0 (or none). The message
+    /// names the field, the allowed range and what was found.
+    pub fn validate(&self, dim: usize) -> Result<(), String> {
+        for (k, v) in [("mean", &self.mean), ("var", &self.var)] {
+            if v.len() != dim {
+                return Err(format!(
+                    "`{k}` has {} entries, the observation has {dim}",
+                    v.len()
+                ));
+            }
+            if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+                return Err(format!("`{k}[{i}]` = {x}: must be finite"));
+            }
+        }
+        if let Some((i, x)) = self.var.iter().enumerate().find(|(_, x)| **x < 0.0) {
+            return Err(format!("`var[{i}]` = {x}: a variance must be >= 0"));
+        }
+        if !(self.eps.is_finite() && self.eps > 0.0) {
+            return Err(format!(
+                "`eps` = {}: must be a finite number > 0 (rsl_rl: 0.01)",
+                self.eps
+            ));
+        }
+        if self.clip.is_nan() || self.clip <= 0.0 {
+            return Err(format!(
+                "`clip` = {}: must be > 0 (or null: no clip)",
+                self.clip
+            ));
+        }
+        Ok(())
+    }
+
     /// Feature count.
     pub fn dim(&self) -> usize {
         self.mean.len()
@@ -100,11 +133,22 @@ impl RunningNormalizer {
 
     /// Normalise `x` (B·dim) into `out`.
     pub fn normalize_into(&self, x: &[f32], out: &mut [f32]) {
-        let d = self.dim();
+        let d = self.dim().min(self.var.len());
+        if d == 0 {
+            out.iter_mut().zip(x).for_each(|(o, &v)| *o = v);
+            return;
+        }
+        // A clip that is not > 0 (only possible in a hand-edited struct: `with_clip` and
+        // `validate` refuse it) means no clip rather than a panic in `f64::clamp`.
+        let clip = if self.clip > 0.0 {
+            self.clip
+        } else {
+            f64::INFINITY
+        };
         for (row, orow) in x.chunks_exact(d).zip(out.chunks_exact_mut(d)) {
             for i in 0..d {
                 let z = (row[i] as f64 - self.mean[i]) / (self.var[i].sqrt() + self.eps);
-                orow[i] = z.clamp(-self.clip, self.clip) as f32;
+                orow[i] = z.clamp(-clip, clip) as f32;
             }
         }
     }
@@ -151,6 +195,31 @@ mod tests {
             (one[0] - 1.0).abs() < 1e-5,
             "x = mean + std + eps maps to 1"
         );
+    }
+
+    #[test]
+    fn bad_statistics_are_refused_and_never_panic() {
+        let good = RunningNormalizer::new(3).with_clip(5.0);
+        good.validate(3).unwrap();
+        let e = good.validate(4).unwrap_err();
+        assert!(e.contains("mean") && e.contains('4'), "{e}");
+        let mut n = good.clone();
+        n.clip = -1.0;
+        assert!(n.validate(3).unwrap_err().contains("clip"));
+        // normalize does not panic on it (clamp with min > max would).
+        assert_eq!(n.normalize(&[0.0, 0.0, 0.0]).len(), 3);
+        n.clip = f64::NAN;
+        assert!(n.validate(3).unwrap_err().contains("clip"));
+        let mut n = good.clone();
+        n.var.pop();
+        assert!(n.validate(3).unwrap_err().contains("var"));
+        assert_eq!(n.normalize(&[1.0, 2.0]).len(), 2, "no index out of bounds");
+        let mut n = good.clone();
+        n.var[1] = -2.0;
+        assert!(n.validate(3).unwrap_err().contains("var[1]"));
+        let mut n = good;
+        n.eps = 0.0;
+        assert!(n.validate(3).unwrap_err().contains("eps"));
     }
 
     #[test]

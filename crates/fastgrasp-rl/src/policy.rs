@@ -121,6 +121,15 @@ impl Policy {
             .into_data()
             .try_to_vec::<f32>()
             .map_err(|e| Error::Other(format!("{e:?}")))?;
+        if mean.iter().any(|m| !m.is_finite()) {
+            return Err(Error::NonFinite {
+                what: "policy action".into(),
+                msg: "the network returned NaN or infinite actions for finite observations: \
+                      the checkpoint's weights or normaliser are damaged (retrain, or use an \
+                      earlier checkpoint)"
+                    .into(),
+            });
+        }
         Ok(mean.into_iter().map(|m| m.clamp(-1.0, 1.0)).collect())
     }
 }

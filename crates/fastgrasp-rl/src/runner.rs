@@ -697,6 +697,7 @@ impl Runner {
         );
         self.model = Some(model);
         let update_s = t1.elapsed().as_secs_f64();
+        check_finite_update(&stats, self.state.iteration)?;
 
         self.state.iteration += 1;
         let total = rollout_s + update_s;
@@ -783,5 +784,65 @@ fn push_window(v: &mut VecDeque<f64>, x: f64, w: usize) {
     v.push_back(x);
     while v.len() > w {
         v.pop_front();
+    }
+}
+
+/// A NaN or infinite loss, gradient norm or learning rate ends the run with an error (the
+/// update that produced it is not checkpointed; the last checkpoint stays the last good one).
+fn check_finite_update(stats: &UpdateStats, iteration: usize) -> Result<()> {
+    let bad: Vec<String> = [
+        ("value_loss", stats.value_loss),
+        ("policy_loss", stats.policy_loss),
+        ("entropy", stats.entropy),
+        ("grad_norm", stats.grad_norm),
+        ("learning_rate", stats.learning_rate),
+        ("action_std", stats.action_std),
+    ]
+    .iter()
+    .filter(|(_, v)| !v.is_finite())
+    .map(|(k, v)| format!("{k} = {v}"))
+    .collect();
+    if bad.is_empty() {
+        return Ok(());
+    }
+    Err(Error::NonFinite {
+        what: format!("the PPO update of iteration {}", iteration + 1),
+        msg: format!(
+            "{}; training stopped (nothing of this iteration was saved). Lower \
+             algorithm.learning_rate / entropy_coef, check the rewards and observations for \
+             NaN, or resume from an earlier checkpoint",
+            bad.join(", ")
+        ),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_nan_loss_stops_training_with_the_term_named() {
+        let ok = UpdateStats {
+            value_loss: 1.0,
+            policy_loss: -0.1,
+            entropy: 0.5,
+            grad_norm: 2.0,
+            learning_rate: 1e-3,
+            action_std: 0.8,
+            ..Default::default()
+        };
+        check_finite_update(&ok, 0).unwrap();
+        let bad = UpdateStats {
+            value_loss: f64::NAN,
+            learning_rate: f64::INFINITY,
+            ..ok
+        };
+        let e = check_finite_update(&bad, 4).unwrap_err().to_string();
+        assert!(
+            e.contains("value_loss = NaN")
+                && e.contains("learning_rate = inf")
+                && e.contains("iteration 5"),
+            "{e}"
+        );
     }
 }

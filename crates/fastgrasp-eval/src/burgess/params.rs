@@ -130,3 +130,104 @@ impl BurgessParams {
         toml::from_str(s).map_err(|e| e.to_string())
     }
 }
+
+impl BurgessParams {
+    /// Check every value before a controller is built: all finite; gains, speeds and weights
+    /// in their ranges. The error names the key, the allowed range and the value.
+    pub fn validate(&self) -> Result<(), String> {
+        let positive = [
+            ("k_pos", self.k_pos),
+            ("k_rot", self.k_rot),
+            ("max_ee_speed", self.max_ee_speed),
+            ("max_ee_rot_speed", self.max_ee_rot_speed),
+            ("joint_speed_fraction", self.joint_speed_fraction),
+            ("max_recovery_speed", self.max_recovery_speed),
+        ];
+        for (k, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("burgess `{k}` = {v}: must be a finite number > 0"));
+            }
+        }
+        let non_negative = [
+            ("base_speed_fraction", self.base_speed_fraction),
+            ("base_min_fraction", self.base_min_fraction),
+            ("w_base_speed", self.w_base_speed),
+            ("w_yaw", self.w_yaw),
+            ("w_joint", self.w_joint),
+            ("w_slack_pos", self.w_slack_pos),
+            ("w_slack_rot", self.w_slack_rot),
+            ("manipulability_gain", self.manipulability_gain),
+            ("damper_influence", self.damper_influence),
+            ("damper_stop", self.damper_stop),
+            ("damper_gain", self.damper_gain),
+            ("table_damper_gain", self.table_damper_gain),
+            ("pregrasp_switch", self.pregrasp_switch),
+            ("close_distance", self.close_distance),
+            ("close_track_s", self.close_track_s),
+        ];
+        for (k, v) in non_negative {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("burgess `{k}` = {v}: must be a finite number >= 0"));
+            }
+        }
+        let finite = [
+            ("palm_table_clearance", self.palm_table_clearance),
+            ("tip_table_clearance", self.tip_table_clearance),
+            ("pregrasp_standoff", self.pregrasp_standoff),
+            ("grasp_offset", self.grasp_offset),
+            ("lift_height", self.lift_height),
+            (
+                "guided_palm_table_clearance",
+                self.guided_palm_table_clearance,
+            ),
+            (
+                "guided_tip_table_clearance",
+                self.guided_tip_table_clearance,
+            ),
+            ("guided_squeeze", self.guided_squeeze),
+            (
+                "relabel_reopen_distance",
+                self.relabel_reopen_distance.unwrap_or(0.0),
+            ),
+        ];
+        for (k, v) in finite {
+            if !v.is_finite() {
+                return Err(format!("burgess `{k}` = {v}: must be a finite number"));
+            }
+        }
+        for (k, a) in [
+            ("close_posture", &self.close_posture),
+            ("preshape", &self.preshape),
+        ] {
+            if let Some((i, v)) = a.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                return Err(format!(
+                    "burgess `{k}` entry {i} = {v}: every joint angle must be finite (rad)"
+                ));
+            }
+        }
+        if self.damper_stop >= self.damper_influence && self.damper_gain > 0.0 {
+            return Err(format!(
+                "burgess `damper_stop` = {} must be below `damper_influence` = {}",
+                self.damper_stop, self.damper_influence
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod validate_tests {
+    use super::*;
+
+    #[test]
+    fn defaults_pass_and_nan_or_negative_gains_are_named() {
+        BurgessParams::default().validate().unwrap();
+        let bad = BurgessParams::from_toml_str("k_pos = nan").unwrap();
+        assert!(bad.validate().unwrap_err().contains("k_pos"));
+        let bad = BurgessParams::from_toml_str("w_yaw = -1.0").unwrap();
+        assert!(bad.validate().unwrap_err().contains("w_yaw"));
+        let mut p = BurgessParams::default();
+        p.preshape[3] = f64::INFINITY;
+        assert!(p.validate().unwrap_err().contains("preshape"));
+    }
+}

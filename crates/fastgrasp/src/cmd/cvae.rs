@@ -58,6 +58,9 @@ pub enum CvaeCommand {
         /// Continue the run in --out from its latest checkpoint.
         #[arg(long)]
         resume: bool,
+        /// Replace what --out holds (its checkpoints, metrics and summary) with a new run.
+        #[arg(long)]
+        force: bool,
         /// Hide the progress bar.
         #[arg(long)]
         no_progress: bool,
@@ -172,15 +175,20 @@ fn library_object(id: &str, seed: u64) -> anyhow::Result<fastgrasp_core::ObjectM
     })
 }
 
-fn refuse_existing(path: &std::path::Path, force: bool, flag: &str) -> anyhow::Result<()> {
-    if path.exists() && !force {
-        bail!(
-            "{flag} {} already exists; pass --force to replace it or choose another path",
-            path.display()
-        );
-    }
-    Ok(())
-}
+use super::refuse_existing;
+
+/// Largest `-n` of `cvae sample` / `cvae eval` (candidates per cloud; the pipeline uses 150).
+pub const MAX_SAMPLES: usize = 100_000;
+
+/// Files `cvae train` writes into `--out` (a run folder or a shipped model folder).
+const CVAE_OUT_FILES: &[&str] = &[
+    "checkpoints",
+    "state.json",
+    "model.bpk",
+    "metrics.csv",
+    "summary.md",
+    "loss_curve.png",
+];
 
 /// Run `fastgrasp cvae ...`.
 pub fn run(args: Args) -> anyhow::Result<Output> {
@@ -193,9 +201,38 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             seed,
             partial,
             resume,
+            force,
             no_progress,
             json,
         } => {
+            if resume {
+                if force {
+                    bail!(
+                        "--resume with --force: --resume continues the run in --out, --force replaces it; pass one"
+                    );
+                }
+                if !out.join("checkpoints").join("latest").exists() {
+                    bail!(
+                        "--resume: --out {} holds no training checkpoints (checkpoints/latest) to continue; drop --resume to start a run",
+                        out.display()
+                    );
+                }
+            } else {
+                super::refuse_existing_dir(
+                    &out,
+                    CVAE_OUT_FILES,
+                    force,
+                    "--out",
+                    "a CVAE model or run",
+                )
+                .map_err(|e| {
+                    if out.join("checkpoints").join("latest").exists() {
+                        e.context("it holds a training run: pass --resume to continue it")
+                    } else {
+                        e
+                    }
+                })?;
+            }
             let mut cfg = match &config {
                 Some(p) => CvaeConfig::load(p)?,
                 None => CvaeConfig::from_toml_str(SHIPPED_CONFIG, "configs/cvae.toml")?,
@@ -215,6 +252,19 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
                 ds.num_grasps(),
                 ds.skipped.len()
             );
+            if force && !resume {
+                for f in CVAE_OUT_FILES {
+                    let p = out.join(f);
+                    if p.is_dir() {
+                        std::fs::remove_dir_all(&p)
+                    } else if p.exists() {
+                        std::fs::remove_file(&p)
+                    } else {
+                        Ok(())
+                    }
+                    .with_context(|| format!("--force: removing {}", p.display()))?;
+                }
+            }
             let s = train(
                 &ds,
                 &cfg,
@@ -264,6 +314,11 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             force,
             json,
         } => {
+            if n == 0 || n > MAX_SAMPLES {
+                bail!(
+                    "-n {n}: the number of candidates must be in [1, {MAX_SAMPLES}] (default 150)"
+                );
+            }
             refuse_existing(&out, force, "--out")?;
             let mut sampler = CvaeSampler::load(&ckpt)?;
             if no_standoff_correction {
@@ -296,6 +351,21 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
                 let mut r = Refiner::new(model, &rcfg, &ValidationParams::default())?;
                 grasps = r.refine_all(&grasps).into_iter().map(|r| r.grasp).collect();
                 refine_ms = Some(t.elapsed().as_secs_f64() * 1e3);
+            }
+            let non_finite = grasps
+                .iter()
+                .filter(|g| {
+                    !(g.pos.iter().all(|x| x.is_finite())
+                        && g.rot.iter().all(|x| x.is_finite())
+                        && g.qpos.iter().all(|x| x.is_finite()))
+                })
+                .count();
+            if non_finite > 0 {
+                bail!(
+                    "--ckpt {}: {non_finite} of {} sampled grasps are NaN or infinite (damaged weights or statistics); nothing was written to --out. Retrain or use another checkpoint",
+                    ckpt.display(),
+                    grasps.len()
+                );
             }
             let tmp = out.with_extension("tmp.npz");
             write_candidates(&tmp, &grasps).with_context(|| "--out".to_string())?;
@@ -373,6 +443,16 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             };
             if n == 0 || trials == 0 {
                 bail!("-n and --trials must be at least 1");
+            }
+            if n > MAX_SAMPLES {
+                bail!(
+                    "-n {n}: the number of candidates must be in [1, {MAX_SAMPLES}] (default 150)"
+                );
+            }
+            if let Some(o) = standoff_offset_m
+                && !o.is_finite()
+            {
+                bail!("--standoff-offset-m {o}: must be a finite distance (m)");
             }
             let mut sampler = CvaeSampler::load(&ckpt)?;
             if no_standoff_correction {
@@ -485,6 +565,7 @@ mod tests {
                 seed: None,
                 partial: false,
                 resume,
+                force: false,
                 no_progress: true,
                 json: true,
             },
@@ -494,7 +575,8 @@ mod tests {
         assert!(out.value["train_loss"].as_f64().unwrap().is_finite());
         // An existing run is not overwritten.
         let e = run(train_args(false)).err().unwrap();
-        assert!(format!("{e:#}").contains("--resume"), "{e:#}");
+        let e = format!("{e:#}");
+        assert!(e.contains("--resume") && e.contains("--force"), "{e}");
 
         let pc = tmp.path().join("pc.npy");
         fastgrasp_grasp::write_points(&pc, &objs[0].cloud).unwrap();

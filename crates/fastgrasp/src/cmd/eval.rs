@@ -319,8 +319,12 @@ pub fn factory_by_name(
                 Some(p) => {
                     let s = std::fs::read_to_string(p)
                         .with_context(|| format!("cannot read {}", p.display()))?;
-                    BurgessParams::from_toml_str(&s)
-                        .map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?
+                    let params = BurgessParams::from_toml_str(&s)
+                        .map_err(|e| anyhow::anyhow!("--burgess-config {}: {e}", p.display()))?;
+                    params
+                        .validate()
+                        .map_err(|e| anyhow::anyhow!("--burgess-config {}: {e}", p.display()))?;
+                    params
                 }
                 None => BurgessParams::default(),
             };

@@ -14,6 +14,40 @@ pub mod synth;
 pub mod tables;
 pub mod train;
 
+/// The one overwrite rule of every command (README "Existing outputs"): a command never
+/// replaces a file or a result folder it did not make in the same run unless `--force` is
+/// given (continuing a run with `--resume` is the other way in). `flag` names the option.
+pub fn refuse_existing(path: &std::path::Path, force: bool, flag: &str) -> anyhow::Result<()> {
+    if path.exists() && !force {
+        anyhow::bail!(
+            "{flag} {} already exists; pass --force to replace it or choose another path",
+            path.display()
+        );
+    }
+    Ok(())
+}
+
+/// The same for a result folder: refused when it holds any of `markers` (the files the
+/// command writes there).
+pub fn refuse_existing_dir(
+    dir: &std::path::Path,
+    markers: &[&str],
+    force: bool,
+    flag: &str,
+    what: &str,
+) -> anyhow::Result<()> {
+    if force {
+        return Ok(());
+    }
+    if let Some(m) = markers.iter().find(|m| dir.join(m).exists()) {
+        anyhow::bail!(
+            "{flag} {} already holds {what} ({m}); pass --force to replace it or choose another folder",
+            dir.display()
+        );
+    }
+    Ok(())
+}
+
 /// What a subcommand returns: a human summary (stderr) and the JSON object (last stdout line).
 pub struct Output {
     pub json: bool,

@@ -8,12 +8,15 @@ use anyhow::{Context, bail};
 use fastgrasp_core::{ObjectModel, SeedStream, seeded_rng};
 use fastgrasp_objects::library::{LibraryConfig, build, plan};
 use fastgrasp_objects::{
-    DemoView, FullCloudConfig, ImportConfig, PartialCloudConfig, ScaleMode, capture_demo,
-    full_cloud, load_mesh_folder, load_set, split_counts, table_scene, to_object, to_world,
-    write_npy, write_png, write_set,
+    DemoView, FullCloudConfig, ImportConfig, MAX_CLOUD_POINTS, PartialCloudConfig, ScaleMode,
+    capture_demo, full_cloud, load_mesh_folder, load_set, split_counts, table_scene, to_object,
+    to_world, write_npy, write_png, write_set,
 };
 
 use super::Output;
+
+/// Files an object set folder holds (`generate` and `import` write them).
+const SET_FILES: &[&str] = &["manifest.json", "summary.md"];
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -48,6 +51,9 @@ pub enum ObjectsCommand {
         out: PathBuf,
         #[arg(long, default_value_t = 0)]
         seed: u64,
+        /// Replace the object set --out holds.
+        #[arg(long)]
+        force: bool,
         #[arg(long)]
         json: bool,
     },
@@ -68,6 +74,9 @@ pub enum ObjectsCommand {
         /// Accept meshes with holes (their convex hull is used).
         #[arg(long)]
         allow_open: bool,
+        /// Replace the object set --out holds.
+        #[arg(long)]
+        force: bool,
         #[arg(long)]
         json: bool,
     },
@@ -110,6 +119,9 @@ pub enum ObjectsCommand {
         /// Partial: switch the D435i depth noise off.
         #[arg(long)]
         no_noise: bool,
+        /// Replace an existing --out / --png file.
+        #[arg(long)]
+        force: bool,
         #[arg(long)]
         json: bool,
     },
@@ -117,15 +129,33 @@ pub enum ObjectsCommand {
 
 pub fn run(args: Args) -> anyhow::Result<Output> {
     match args.command {
-        ObjectsCommand::Generate { out, seed, json } => generate(out, seed, json),
+        ObjectsCommand::Generate {
+            out,
+            seed,
+            force,
+            json,
+        } => {
+            super::refuse_existing_dir(&out, SET_FILES, force, "--out", "an object set")?;
+            generate(out, seed, json)
+        }
         ObjectsCommand::Import {
             dir,
             out,
             scale,
             density,
             allow_open,
+            force,
             json,
         } => {
+            if let Some(s) = scale
+                && !(s.is_finite() && s > 0.0)
+            {
+                bail!("--scale {s}: must be a finite factor > 0 (e.g. 0.001 for mm files)");
+            }
+            if !(density.is_finite() && density > 0.0) {
+                bail!("--density {density}: must be a finite density > 0 (kg/m^3; default 500)");
+            }
+            super::refuse_existing_dir(&out, SET_FILES, force, "--out", "an object set")?;
             let cfg = ImportConfig {
                 scale: scale
                     .map(ScaleMode::Factor)
@@ -174,8 +204,18 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             width,
             height,
             no_noise,
+            force,
             json,
         } => {
+            if points == 0 || points > MAX_CLOUD_POINTS {
+                bail!(
+                    "--points {points}: must be in [1, {MAX_CLOUD_POINTS}] (default 1024; farthest-point sampling is quadratic in it)"
+                );
+            }
+            super::refuse_existing(&out, force, "--out")?;
+            if let Some(p) = &png {
+                super::refuse_existing(p, force, "--png")?;
+            }
             let o = find_object(&object, set.as_ref(), seed)?;
             let mut rng = seeded_rng(seed, SeedStream::Misc, 0);
             let view = DemoView {
@@ -211,7 +251,12 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
                         noise: !no_noise,
                         ..Default::default()
                     };
-                    let cap = capture_demo(&o, &view, &cfg, &mut rng)?;
+                    let cap = capture_demo(&o, &view, &cfg, &mut rng).map_err(|e| match e {
+                        fastgrasp_objects::ObjectError::Config { key, msg } => {
+                            anyhow::anyhow!("--{key}: {msg}")
+                        }
+                        other => other.into(),
+                    })?;
                     let pts = match frame {
                         Frame::Object => {
                             to_object(&cap.cloud.points, cap.object_pos, &cap.object_rot)

@@ -41,6 +41,9 @@ pub enum PpoCommand {
         /// Episodes of the deterministic evaluation after training (0: skip).
         #[arg(long, default_value_t = 48)]
         eval_episodes: usize,
+        /// Replace the run --out holds (its checkpoints and metrics.csv) instead of refusing.
+        #[arg(long)]
+        force: bool,
         /// Hide the progress bar.
         #[arg(long)]
         no_progress: bool,
@@ -68,6 +71,17 @@ pub enum PpoCommand {
     },
 }
 
+/// Largest `--episodes` / `--eval-episodes` of the deterministic evaluation.
+pub const MAX_EVAL_EPISODES: usize = 100_000;
+
+/// Whether the checkpoint path `resume` lies inside the run folder `out` (resuming it).
+fn same_run(resume: &std::path::Path, out: &std::path::Path) -> bool {
+    match (resume.canonicalize(), out.canonicalize()) {
+        (Ok(r), Ok(o)) => r.starts_with(&o),
+        _ => false,
+    }
+}
+
 /// The shipped preset of `task` (TOML text).
 pub fn shipped_config(task: &str) -> Option<&'static str> {
     match task {
@@ -89,10 +103,44 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             iterations,
             resume,
             eval_episodes,
+            force,
             no_progress,
             json,
         } => {
             let info = fastgrasp_tasks::task_info(&task)?;
+            // The overwrite rule (README "Existing outputs"), as `fastgrasp train` has it: a
+            // folder holding a run is continued with --resume from that run or replaced with
+            // --force, never rewritten silently.
+            let resumes_out = resume.as_ref().is_some_and(|r| same_run(r, &out));
+            if !resumes_out {
+                if force {
+                    for f in ["checkpoints", "metrics.csv"] {
+                        let p = out.join(f);
+                        if p.is_dir() {
+                            std::fs::remove_dir_all(&p)
+                        } else if p.exists() {
+                            std::fs::remove_file(&p)
+                        } else {
+                            Ok(())
+                        }
+                        .with_context(|| format!("--force: removing {}", p.display()))?;
+                    }
+                } else if let Some(m) = ["checkpoints", "metrics.csv"]
+                    .iter()
+                    .find(|m| out.join(m).exists())
+                {
+                    anyhow::bail!(
+                        "--out {} already holds a PPO run ({m}); continue it with --resume {}, pass --force to replace it, or choose another --out",
+                        out.display(),
+                        out.display()
+                    );
+                }
+            }
+            if eval_episodes > MAX_EVAL_EPISODES {
+                anyhow::bail!(
+                    "--eval-episodes {eval_episodes}: must be in [0, {MAX_EVAL_EPISODES}] (default 48)"
+                );
+            }
             let mut cfg = match &config {
                 Some(p) => TrainConfig::load(p)?,
                 None => TrainConfig::from_toml_str(
@@ -178,7 +226,13 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             json,
         } => {
             let info = fastgrasp_tasks::task_info(&task)?;
-            let policy = Policy::load(&checkpoint)?;
+            if episodes == 0 || episodes > MAX_EVAL_EPISODES {
+                anyhow::bail!(
+                    "--episodes {episodes}: must be in [1, {MAX_EVAL_EPISODES}] (default 48)"
+                );
+            }
+            let policy = Policy::load(&checkpoint)
+                .with_context(|| format!("--checkpoint {}", checkpoint.display()))?;
             let mut env = fastgrasp_tasks::make_eval(&task, episodes.clamp(1, 48))?;
             anyhow::ensure!(
                 policy.obs_dim() == env.obs_dim() && policy.act_dim() == env.act_dim(),

@@ -133,6 +133,27 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
     }
 }
 
+/// Largest `--episodes` of `sim rollout`.
+pub const MAX_ROLLOUT_EPISODES: usize = 1_000_000;
+/// Largest `--threads`.
+pub const MAX_THREADS: usize = 1024;
+/// Largest `--size` of `sim snapshot` (pixels per side of each view).
+pub const MAX_SNAPSHOT_SIZE: u32 = 4096;
+/// Largest `--seconds` of `sim bench`.
+pub const MAX_BENCH_SECONDS: f64 = 3600.0;
+
+/// `--envs` in [1, fastgrasp_env::MAX_ENVS] and `--threads` in [0, MAX_THREADS] (0: all cores).
+fn check_envs(envs: usize, threads: usize) -> anyhow::Result<()> {
+    let max = fastgrasp_env::MAX_ENVS;
+    if envs == 0 || envs > max {
+        anyhow::bail!("--envs {envs}: must be in [1, {max}] (each env holds a MuJoCo scene)");
+    }
+    if threads > MAX_THREADS {
+        anyhow::bail!("--threads {threads}: must be in [0, {MAX_THREADS}] (0: all cores)");
+    }
+    Ok(())
+}
+
 fn rollout(
     envs: usize,
     episodes: usize,
@@ -140,6 +161,10 @@ fn rollout(
     threads: usize,
     opts: &EnvOpts,
 ) -> anyhow::Result<Output> {
+    check_envs(envs, threads)?;
+    if episodes == 0 || episodes > MAX_ROLLOUT_EPISODES {
+        anyhow::bail!("--episodes {episodes}: must be in [1, {MAX_ROLLOUT_EPISODES}]");
+    }
     if !["random", "zero", "forward"].contains(&policy) {
         anyhow::bail!("unknown --policy `{policy}`: use random, zero or forward");
     }
@@ -212,8 +237,9 @@ fn rollout(
 }
 
 fn bench(envs: usize, threads: usize, seconds: f64, opts: &EnvOpts) -> anyhow::Result<Output> {
-    if !(seconds.is_finite() && seconds > 0.0) {
-        anyhow::bail!("--seconds must be > 0");
+    check_envs(envs, threads)?;
+    if !(seconds.is_finite() && seconds > 0.0 && seconds <= MAX_BENCH_SECONDS) {
+        anyhow::bail!("--seconds {seconds}: must be in (0, {MAX_BENCH_SECONDS}] s");
     }
     let cfg = load_env_config(&opts.config)?;
     let mut env = VecFastGrasp::new(
@@ -238,6 +264,9 @@ fn bench(envs: usize, threads: usize, seconds: f64, opts: &EnvOpts) -> anyhow::R
 }
 
 fn snapshot(out: &std::path::Path, size: u32, opts: &EnvOpts) -> anyhow::Result<Output> {
+    if !(16..=MAX_SNAPSHOT_SIZE).contains(&size) {
+        anyhow::bail!("--size {size}: must be in [16, {MAX_SNAPSHOT_SIZE}] pixels (default 480)");
+    }
     let cfg = load_env_config(&opts.config)?;
     let paths = fastgrasp_env::snapshot::scene_and_grasp_pictures(
         cfg,
