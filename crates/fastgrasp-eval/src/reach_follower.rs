@@ -8,6 +8,8 @@
 //! squeeze posture the dataset's validation held the object with (each fingertip pad
 //! `squeeze_depth_m` into the object, `fastgrasp_synth::squeeze`), and lifts. The fingers come
 //! in pre-shaped (`preshape_fraction` of g's joints) so that closing wraps rather than sweeps.
+//! The lift target moves with the base (the held object is carried along): a world-fixed lift
+//! target falls behind the moving base and the stretching arm pulls the object back down.
 //! Without a reachable g it drives past with the arm at home.
 
 use nalgebra::{Matrix3, Vector3};
@@ -44,8 +46,10 @@ pub struct ReachFollowerParams {
     /// the object's height (m), so it passes over the object; then it lowers to the pre-grasp.
     pub approach_clearance_m: f64,
     /// Squeeze depth (m): the closing posture moves each fingertip pad this far into the object
-    /// along the inward surface normal, as the dataset's MuJoCo validation does
-    /// (`validation.squeeze_m`, 0.01 m).
+    /// along the inward surface normal, as the dataset's MuJoCo validation does. The
+    /// validation uses 0.01 m on an object at rest in zero gravity; while the base moves and
+    /// the object must be carried against gravity, 0.02 m held more (base stopped, no noise,
+    /// 96 test objects × 1: 20 successes against 13 at 0.01 m; 0.03–0.06 m: 18–19).
     pub squeeze_depth_m: f64,
     /// Fallback when the object's surface cannot be built: added to g's flexion joints (all but
     /// the abductions) when closing (rad), as the guided Burgess demonstrator does.
@@ -70,7 +74,7 @@ impl Default for ReachFollowerParams {
             lift_m: 0.15,
             lift_retract_m: 0.1,
             approach_clearance_m: 0.03,
-            squeeze_depth_m: 0.01,
+            squeeze_depth_m: 0.02,
             squeeze_rad: 0.35,
             preshape_fraction: 0.5,
             wrap_s: 0.3,
@@ -114,6 +118,8 @@ pub struct ReachFollower {
     phase: Phase,
     t: f64,
     t_close: f64,
+    /// Base x when the lift began (m): the held object is carried along with the base.
+    x_lift: f64,
     /// Episodes since creation whose g was reachable.
     pub planned: u64,
 }
@@ -144,6 +150,7 @@ impl ReachFollower {
             phase: Phase::Approach,
             t: 0.0,
             t_close: 0.0,
+            x_lift: 0.0,
             planned: 0,
         }
     }
@@ -198,6 +205,7 @@ impl Controller for ReachFollower {
         let s = &ctx.state;
         self.phase = Phase::Approach;
         self.t = 0.0;
+        self.x_lift = 0.0;
         self.pre = None;
         self.grasp = None;
         let scene = CompiledScene {
@@ -308,11 +316,17 @@ impl Controller for ReachFollower {
                     v = v_slow;
                     if self.t - self.t_close >= self.p.close_s {
                         self.phase = Phase::Lift;
+                        self.x_lift = x;
                     }
                 }
                 Phase::Lift => {
+                    // Lifted in the base's frame: once held, the object travels with the
+                    // base (a world-fixed lift target falls behind the base and the arm,
+                    // stretching after it, pulls the object back down onto the table).
                     let toward_path = Vector3::new(0.0, -pose.pos.y.signum(), 0.0);
+                    let carried = Vector3::x() * (lead - self.x_lift);
                     let up = pose.pos
+                        + carried
                         + Vector3::z() * self.p.lift_m
                         + toward_path * self.p.lift_retract_m;
                     let rot: Matrix3<f64> = pose.rot;
