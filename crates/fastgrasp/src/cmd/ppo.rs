@@ -47,6 +47,10 @@ pub enum PpoCommand {
         /// Hide the progress bar.
         #[arg(long)]
         no_progress: bool,
+        /// Worker threads for env stepping and the network's kernels (0 = all cores; the
+        /// results do not depend on it, the speed does).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
         #[arg(long)]
         json: bool,
     },
@@ -61,6 +65,9 @@ pub enum PpoCommand {
         episodes: usize,
         #[arg(long, default_value_t = 1000)]
         seed: u64,
+        /// Worker threads (0 = all cores).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
         #[arg(long)]
         json: bool,
     },
@@ -93,7 +100,29 @@ pub fn shipped_config(task: &str) -> Option<&'static str> {
     }
 }
 
+/// A rayon pool of `threads` workers (0: all cores) that every parallel part of a PPO
+/// command (env stepping, flex's matmul kernels) runs in; errors name `--threads`.
+fn thread_pool(threads: usize) -> anyhow::Result<rayon::ThreadPool> {
+    let max = super::sim::MAX_THREADS;
+    if threads > max {
+        anyhow::bail!("--threads {threads}: must be in [0, {max}] (0: all cores)");
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .context("--threads: building the thread pool")
+}
+
 pub fn run(args: Args) -> anyhow::Result<Output> {
+    let threads = match &args.command {
+        PpoCommand::Train { threads, .. } | PpoCommand::Eval { threads, .. } => *threads,
+        PpoCommand::Tasks { .. } => 1,
+    };
+    let pool = thread_pool(threads)?;
+    pool.install(|| run_in_pool(args))
+}
+
+fn run_in_pool(args: Args) -> anyhow::Result<Output> {
     match args.command {
         PpoCommand::Train {
             task,
@@ -105,6 +134,7 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             eval_episodes,
             force,
             no_progress,
+            threads: _,
             json,
         } => {
             let info = fastgrasp_tasks::task_info(&task)?;
@@ -180,6 +210,7 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
                 "ok": true,
                 "task": task,
                 "seed": runner.config().runner.seed,
+                "threads": rayon::current_num_threads(),
                 "iterations": s.iterations,
                 "env_steps": s.env_steps,
                 "final_mean_return": s.final_mean_return,
@@ -223,6 +254,7 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             checkpoint,
             episodes,
             seed,
+            threads: _,
             json,
         } => {
             let info = fastgrasp_tasks::task_info(&task)?;
