@@ -279,6 +279,12 @@ impl TrainConfig {
             "need finite 0 < min_lr ≤ max_lr",
         )?;
         check(
+            a.schedule != LrSchedule::Adaptive || (a.min_lr..=a.max_lr).contains(&a.learning_rate),
+            "algorithm.learning_rate",
+            "must lie in [min_lr, max_lr] with schedule = \"adaptive\" (the schedule only \
+             clamps when it moves the rate, so a start above max_lr would stay above it)",
+        )?;
+        check(
             fin(a.desired_kl) && a.desired_kl > 0.0,
             "algorithm.desired_kl",
             "must be a finite number > 0",
@@ -407,6 +413,13 @@ learning_rate = inf
             ),
             (
                 "[algorithm]
+learning_rate = 1e-3
+max_lr = 3e-4
+",
+                "algorithm.learning_rate",
+            ),
+            (
+                "[algorithm]
 entropy_coef = inf
 ",
                 "algorithm.entropy_coef",
@@ -439,6 +452,15 @@ init_noise_std = nan
             let e = TrainConfig::from_toml_str(toml).unwrap_err().to_string();
             assert!(e.contains(key), "{toml}: {e}");
         }
+        // A fixed schedule ignores the adaptive range.
+        TrainConfig::from_toml_str(
+            "[algorithm]
+schedule = \"fixed\"
+learning_rate = 1e-3
+max_lr = 3e-4
+",
+        )
+        .unwrap();
         // max_grad_norm ≤ 0 still disables the clip.
         TrainConfig::from_toml_str(
             "[algorithm]
