@@ -34,6 +34,8 @@ pub struct EpisodeResult {
     pub cloud_points: usize,
     /// The guidance (world / odometry frame).
     pub guidance: Guidance,
+    /// Cloud capture + guidance computation at the episode's start (ms, wall clock).
+    pub guidance_ms: f64,
 }
 
 /// What a run reports (the `fastgrasp deploy --json` object).
@@ -54,10 +56,19 @@ pub struct LoopReport {
     pub tactile_tightenings: u64,
     /// Control ticks (with an active episode).
     pub ticks: u64,
-    /// Compute time per tick: sensors → observation → policy → filters → publish (ms).
+    /// Compute time per tick: sensors → observation → policy → filters → publish (ms),
+    /// including, on an episode's first tick, the cloud capture and guidance computation.
     pub p50_step_ms: f64,
     pub p99_step_ms: f64,
     pub max_step_ms: f64,
+    /// The control tick alone (measurements → observation → policy → filters → clamp →
+    /// publish, ms): what the 15 Hz budget is spent on while an episode runs.
+    pub p50_control_ms: f64,
+    pub p99_control_ms: f64,
+    pub max_control_ms: f64,
+    /// Cloud capture + guidance computation, once per episode (ms): mean and largest.
+    pub guidance_ms: f64,
+    pub max_guidance_ms: f64,
     /// Tick start jitter against the schedule (ms, loop clock; 0 on simulated time).
     pub jitter_p50_ms: f64,
     pub jitter_p99_ms: f64,
@@ -91,6 +102,7 @@ struct Active {
     start_t: f64,
     ticks: u64,
     cloud_points: usize,
+    guidance_s: f64,
 }
 
 /// The newest sample of every required stream, and the oldest arrival time among them.
@@ -143,6 +155,11 @@ impl DeployLoop<'_> {
             p50_step_ms: 0.0,
             p99_step_ms: 0.0,
             max_step_ms: 0.0,
+            p50_control_ms: 0.0,
+            p99_control_ms: 0.0,
+            max_control_ms: 0.0,
+            guidance_ms: 0.0,
+            max_guidance_ms: 0.0,
             jitter_p50_ms: 0.0,
             jitter_p99_ms: 0.0,
             jitter_max_ms: 0.0,
@@ -186,6 +203,7 @@ impl DeployLoop<'_> {
                         ticks: a.ticks,
                         cloud_points: a.cloud_points,
                         guidance: a.guidance,
+                        guidance_ms: a.guidance_s * 1e3,
                     });
                     last_finished = Some(a.id);
                     active = None;
@@ -202,6 +220,7 @@ impl DeployLoop<'_> {
                     .as_ref()
                     .filter(|s| !s.done && Some(s.id) != last_finished);
                 if let Some(s) = ready.filter(|_| read_measurements(sensors.as_mut()).is_some()) {
+                    let g0 = Instant::now();
                     match sensors.capture_cloud() {
                         Ok(cloud) => {
                             let g = match self.guidance.guidance_from_cloud(&cloud, toward) {
@@ -210,6 +229,8 @@ impl DeployLoop<'_> {
                                     break Err(format!("guidance ({}): {e}", report.guidance));
                                 }
                             };
+                            let guidance_s = g0.elapsed().as_secs_f64();
+                            timing.guidance_s.push(guidance_s);
                             self.controller.reset();
                             stacks.reset(model);
                             last = ([0.0; 2], arm0, hand0);
@@ -219,6 +240,7 @@ impl DeployLoop<'_> {
                                 start_t: t,
                                 ticks: 0,
                                 cloud_points: cloud.len(),
+                                guidance_s,
                             });
                         }
                         Err(e) => cloud_error = e,
@@ -237,6 +259,7 @@ impl DeployLoop<'_> {
                 }
             }
             // Control.
+            let c0 = Instant::now();
             let sent = match active.as_mut() {
                 Some(a) => {
                     let cmd = match read_measurements(sensors.as_mut()) {
@@ -278,6 +301,7 @@ impl DeployLoop<'_> {
                     report.ticks += 1;
                     let sent = stacks.send(t, cmd.0, cmd.1, cmd.2);
                     last = cmd;
+                    timing.control_s.push(c0.elapsed().as_secs_f64());
                     timing.record(w0.elapsed().as_secs_f64(), late, period);
                     sent
                 }
@@ -319,6 +343,12 @@ impl DeployLoop<'_> {
         report.p50_step_ms = ms(percentile(&timing.step_s, 0.5));
         report.p99_step_ms = ms(percentile(&timing.step_s, 0.99));
         report.max_step_ms = ms(percentile(&timing.step_s, 1.0));
+        report.p50_control_ms = ms(percentile(&timing.control_s, 0.5));
+        report.p99_control_ms = ms(percentile(&timing.control_s, 0.99));
+        report.max_control_ms = ms(percentile(&timing.control_s, 1.0));
+        let n_g = timing.guidance_s.len().max(1) as f64;
+        report.guidance_ms = ms(timing.guidance_s.iter().sum::<f64>() / n_g);
+        report.max_guidance_ms = ms(percentile(&timing.guidance_s, 1.0));
         report.jitter_p50_ms = ms(percentile(&timing.jitter_s, 0.5));
         report.jitter_p99_ms = ms(percentile(&timing.jitter_s, 0.99));
         report.jitter_max_ms = ms(percentile(&timing.jitter_s, 1.0));

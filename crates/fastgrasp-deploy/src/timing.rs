@@ -4,8 +4,13 @@
 /// Accumulated timing of a run.
 #[derive(Debug, Clone, Default)]
 pub struct LoopTiming {
-    /// Compute time of each control tick (s, wall clock).
+    /// Compute time of each control tick (s, wall clock), an episode's start included.
     pub step_s: Vec<f64>,
+    /// The control part of each tick alone (s): measurements → observation → policy →
+    /// filters → clamp → publish, without the once-per-episode cloud capture and guidance.
+    pub control_s: Vec<f64>,
+    /// Cloud capture + guidance computation of each episode start (s).
+    pub guidance_s: Vec<f64>,
     /// |actual tick start − scheduled start| of each tick (s, loop clock).
     pub jitter_s: Vec<f64>,
     /// Ticks whose compute time exceeded the period, or that started more than a period late.

@@ -1,18 +1,16 @@
 //! The loop's safety on dummy robot pieces (no simulator): a controller emitting NaN never
 //! reaches the robot (the NaN guard holds the last good command, counted), the loop ends an
 //! episode the robot never closes at `loop.episode_timeout_s`, and every base command respects
-//! the 1.3 m/s / 1.0 rad/s clamp.
+//! the 1.3 m/s / 1.0 rad/s clamp; the control tick's time is reported apart from the
+//! once-per-episode guidance time.
 
 use fastgrasp_deploy::dummy::DummySensors;
 use fastgrasp_deploy::sensors::EpisodeStatus;
 use fastgrasp_deploy::*;
 use fastgrasp_env::{EnvConfig, HeuristicGuidance};
 
-#[test]
-fn nan_actions_are_rejected_and_commands_stay_in_limits() {
-    let mut cfg = DeployConfig::default();
-    cfg.control.episode_timeout_s = 2.0;
-    let model = RobotModel::from_env_config(&EnvConfig::default()).unwrap();
+/// Dummy sinks and sensors with a two-point object cloud and episode 1 running.
+fn dummy_robot() -> RobotIo {
     let sensors = DummySensors {
         cloud: vec![[2.2, 0.6, 0.7], [2.25, 0.62, 0.75]],
         episode: EpisodeStatus {
@@ -21,6 +19,21 @@ fn nan_actions_are_rejected_and_commands_stay_in_limits() {
         },
         ..Default::default()
     };
+    RobotIo {
+        sinks: RobotSinks {
+            base: Box::new(DummySink::<2>::default()),
+            arm: Box::new(DummySink::<5>::default()),
+            hand: Box::new(DummySink::<16>::default()),
+        },
+        sensors: Box::new(sensors),
+    }
+}
+
+#[test]
+fn nan_actions_are_rejected_and_commands_stay_in_limits() {
+    let mut cfg = DeployConfig::default();
+    cfg.control.episode_timeout_s = 2.0;
+    let model = RobotModel::from_env_config(&EnvConfig::default()).unwrap();
     let mut k = 0u32;
     let mut ctl = (
         "nan-every-3rd".to_string(),
@@ -30,14 +43,7 @@ fn nan_actions_are_rejected_and_commands_stay_in_limits() {
             Ok(())
         },
     );
-    let io = RobotIo {
-        sinks: RobotSinks {
-            base: Box::new(DummySink::<2>::default()),
-            arm: Box::new(DummySink::<5>::default()),
-            hand: Box::new(DummySink::<16>::default()),
-        },
-        sensors: Box::new(sensors),
-    };
+    let io = dummy_robot();
     let r = DeployLoop {
         cfg: &cfg,
         model: &model,
@@ -64,4 +70,54 @@ fn nan_actions_are_rejected_and_commands_stay_in_limits() {
         );
     }
     assert_eq!(r.watchdog_trips, 0);
+}
+
+/// A guidance that takes 40 ms (a CVAE + selection stand-in) around the heuristic one.
+struct SlowGuidance;
+impl fastgrasp_env::CloudGuidance for SlowGuidance {
+    fn name(&self) -> &str {
+        "slow"
+    }
+    fn guidance_from_cloud(
+        &mut self,
+        cloud: &[[f64; 3]],
+        toward: [f64; 3],
+    ) -> Result<fastgrasp_env::Guidance, String> {
+        std::thread::sleep(std::time::Duration::from_millis(40));
+        HeuristicGuidance.guidance_from_cloud(cloud, toward)
+    }
+}
+
+#[test]
+fn control_tick_time_is_reported_apart_from_the_guidance_time() {
+    let mut cfg = DeployConfig::default();
+    cfg.control.episode_timeout_s = 1.0;
+    let model = RobotModel::from_env_config(&EnvConfig::default()).unwrap();
+    let mut ctl = ("hold".to_string(), |_: &[f32], a: &mut [f32]| {
+        a.fill(0.0);
+        Ok(())
+    });
+    let io = dummy_robot();
+    let r = DeployLoop {
+        cfg: &cfg,
+        model: &model,
+        controller: &mut ctl,
+        guidance: &mut SlowGuidance,
+        record: false,
+    }
+    .run(io)
+    .unwrap();
+    assert_eq!(r.episodes, 1);
+    // The 40 ms guidance is counted once per episode, in the episode's result too.
+    assert!(r.guidance_ms >= 40.0, "guidance {} ms", r.guidance_ms);
+    assert!(r.max_guidance_ms >= 40.0);
+    assert!(r.results[0].guidance_ms >= 40.0);
+    // The whole-tick maximum holds it (the start tick), the control tick never does.
+    assert!(r.max_step_ms >= 40.0, "max step {} ms", r.max_step_ms);
+    assert!(
+        r.max_control_ms < 40.0,
+        "control tick max {} ms includes the guidance",
+        r.max_control_ms
+    );
+    assert!(r.p50_control_ms > 0.0 && r.p50_control_ms <= r.p99_control_ms);
 }

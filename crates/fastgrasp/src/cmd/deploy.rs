@@ -145,13 +145,15 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
     value["guidance"] = json!(guidance_name);
     value["ok"] = json!(true);
     let human = format!(
-        "deploy ({transport}, {}): {}/{} successes, {} deadline misses, {} watchdog trips, step p50 {:.3} ms p99 {:.3} ms",
+        "deploy ({transport}, {}): {}/{} successes, {} deadline misses, {} watchdog trips, control tick p50 {:.3} ms p99 {:.3} ms, guidance {:.1} ms per episode (whole tick p99 {:.3} ms)",
         report.controller,
         report.successes,
         report.episodes,
         report.deadline_misses,
         report.watchdog_trips,
-        report.p50_step_ms,
+        report.p50_control_ms,
+        report.p99_control_ms,
+        report.guidance_ms,
         report.p99_step_ms
     );
     Ok(Output {
