@@ -42,8 +42,9 @@ pub fn is_convex(mesh: &Mesh, tol: f64) -> bool {
 }
 
 /// Convex parts of `mesh` (each a validated hull, m): the hull itself for a convex mesh, else
-/// VHACD's exact hulls; parts below 0.1 % of the mesh volume are dropped. `Err` says why no
-/// decomposition came out (no hull, VHACD failure or no usable part).
+/// VHACD's exact hulls, parts below 0.1 % of the mesh volume dropped, then merged down to at
+/// most `max_hulls` by [`merge_parts`] (parry's VHACD may return more than it was asked for).
+/// `Err` says why no decomposition came out (no hull, VHACD failure or no usable part).
 pub fn convex_parts(mesh: &Mesh, cfg: &DecompositionConfig) -> Result<Vec<Mesh>, String> {
     let hull = convex_hull(&mesh.vertices).map_err(|e| format!("no convex hull ({e})"))?;
     if mesh.signed_volume() >= (1.0 - cfg.convex_tolerance) * hull.signed_volume() {
@@ -88,5 +89,202 @@ pub fn convex_parts(mesh: &Mesh, cfg: &DecompositionConfig) -> Result<Vec<Mesh>,
     if parts.is_empty() {
         return Err("VHACD produced no part above 0.1 % of the volume; try a higher decomposition resolution".into());
     }
-    Ok(parts)
+    Ok(merge_parts(parts, cfg.max_hulls.max(1) as usize))
+}
+
+/// Merge convex parts until at most `max_parts` remain, each time the pair whose joint hull
+/// adds the least volume (`vol(hull(A ∪ B)) − vol(A) − vol(B)`, m³): parts on either side of a
+/// cavity are merged last, so a cup keeps its inside as long as the budget allows.
+pub fn merge_parts(mut parts: Vec<Mesh>, max_parts: usize) -> Vec<Mesh> {
+    let max_parts = max_parts.max(1);
+    if parts.len() <= max_parts {
+        return parts;
+    }
+    let merged = |a: &Mesh, b: &Mesh| -> Option<(Mesh, f64)> {
+        let mut pts = a.vertices.clone();
+        pts.extend_from_slice(&b.vertices);
+        let h = convex_hull(&pts).ok()?;
+        let cost = h.signed_volume() - a.signed_volume() - b.signed_volume();
+        Some((h, cost))
+    };
+    // Pair cache: (i, j) -> (hull, added volume).
+    let mut cache: std::collections::HashMap<(usize, usize), Option<(Mesh, f64)>> =
+        std::collections::HashMap::new();
+    let mut alive: Vec<Option<Mesh>> = parts.drain(..).map(Some).collect();
+    let mut count = alive.len();
+    while count > max_parts {
+        let ids: Vec<usize> = (0..alive.len()).filter(|&i| alive[i].is_some()).collect();
+        let mut best: Option<(usize, usize, f64)> = None;
+        for (x, &i) in ids.iter().enumerate() {
+            for &j in &ids[x + 1..] {
+                let entry = cache.entry((i, j)).or_insert_with(|| {
+                    merged(alive[i].as_ref().unwrap(), alive[j].as_ref().unwrap())
+                });
+                if let Some((_, cost)) = entry
+                    && best.is_none_or(|(_, _, c)| *cost < c)
+                {
+                    best = Some((i, j, *cost));
+                }
+            }
+        }
+        let Some((i, j, _)) = best else { break };
+        let (hull, _) = cache.remove(&(i, j)).flatten().expect("cached pair");
+        alive[i] = None;
+        alive[j] = None;
+        cache.retain(|&(a, b), _| a != i && a != j && b != i && b != j);
+        alive.push(Some(hull));
+        count -= 1;
+    }
+    alive.into_iter().flatten().collect()
+}
+
+/// Volume of the union of convex `parts` (m³), what MuJoCo collides with: on a grid of
+/// vertical lines (`cells` along the longer horizontal extent), each part's exact z-interval on
+/// a line (its upward faces give the top, its downward faces the bottom, found by rasterising
+/// the faces), the intervals' union length summed times the cell area. Overlaps count once;
+/// the error is about one cell row of the outline.
+pub fn union_volume(parts: &[Mesh], cells: usize) -> f64 {
+    let all: Vec<[f64; 3]> = parts
+        .iter()
+        .flat_map(|p| p.vertices.iter().copied())
+        .collect();
+    let Some(bb) = crate::geometry::Aabb::of(&all) else {
+        return 0.0;
+    };
+    let size = bb.size();
+    let h = size[0].max(size[1]) / cells.max(1) as f64;
+    if h <= 0.0 {
+        return 0.0;
+    }
+    let (nx, ny) = (
+        ((size[0] / h).ceil() as usize).max(1),
+        ((size[1] / h).ceil() as usize).max(1),
+    );
+    // spans[line] = every part's (bottom, top) on that line.
+    let mut spans: Vec<Vec<(f64, f64)>> = vec![Vec::new(); nx * ny];
+    let mut lo = vec![f64::NAN; nx * ny];
+    let mut hi = vec![f64::NAN; nx * ny];
+    let mut touched: Vec<usize> = Vec::new();
+    for p in parts {
+        for f in 0..p.faces.len() {
+            let t = p.tri(f);
+            let n = crate::geometry::cross(
+                crate::geometry::sub(t[1], t[0]),
+                crate::geometry::sub(t[2], t[0]),
+            );
+            if n[2].abs() <= 1e-300 {
+                continue; // vertical face: no line crosses it inside
+            }
+            let (x0, x1) = (
+                t.iter().map(|v| v[0]).fold(f64::INFINITY, f64::min),
+                t.iter().map(|v| v[0]).fold(f64::NEG_INFINITY, f64::max),
+            );
+            let (y0, y1) = (
+                t.iter().map(|v| v[1]).fold(f64::INFINITY, f64::min),
+                t.iter().map(|v| v[1]).fold(f64::NEG_INFINITY, f64::max),
+            );
+            let ia = (((x0 - bb.min[0]) / h - 0.5).ceil().max(0.0)) as usize;
+            let ib = (((x1 - bb.min[0]) / h - 0.5).floor() as isize).min(nx as isize - 1);
+            let ja = (((y0 - bb.min[1]) / h - 0.5).ceil().max(0.0)) as usize;
+            let jb = (((y1 - bb.min[1]) / h - 0.5).floor() as isize).min(ny as isize - 1);
+            if ib < ia as isize || jb < ja as isize {
+                continue;
+            }
+            let d = crate::geometry::dot(n, t[0]);
+            let area2 = (t[1][0] - t[0][0]) * (t[2][1] - t[0][1])
+                - (t[2][0] - t[0][0]) * (t[1][1] - t[0][1]);
+            for i in ia..=ib as usize {
+                let x = bb.min[0] + (i as f64 + 0.5) * h;
+                for j in ja..=jb as usize {
+                    let y = bb.min[1] + (j as f64 + 0.5) * h;
+                    // 2-D inside test (edges included) by signed areas against the face's sign.
+                    let e = |a: [f64; 3], b: [f64; 3]| {
+                        ((b[0] - a[0]) * (y - a[1]) - (x - a[0]) * (b[1] - a[1])) * area2.signum()
+                    };
+                    if e(t[0], t[1]) < 0.0 || e(t[1], t[2]) < 0.0 || e(t[2], t[0]) < 0.0 {
+                        continue;
+                    }
+                    let z = (d - n[0] * x - n[1] * y) / n[2];
+                    let k = i * ny + j;
+                    if lo[k].is_nan() && hi[k].is_nan() {
+                        touched.push(k);
+                    }
+                    if n[2] > 0.0 {
+                        hi[k] = if hi[k].is_nan() { z } else { hi[k].max(z) };
+                    } else {
+                        lo[k] = if lo[k].is_nan() { z } else { lo[k].min(z) };
+                    }
+                }
+            }
+        }
+        for &k in &touched {
+            if lo[k] < hi[k] {
+                spans[k].push((lo[k], hi[k]));
+            }
+            lo[k] = f64::NAN;
+            hi[k] = f64::NAN;
+        }
+        touched.clear();
+    }
+    let mut total = 0.0;
+    for line in &mut spans {
+        line.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut cur: Option<(f64, f64)> = None;
+        for &(a, b) in line.iter() {
+            cur = match cur {
+                Some((ca, cb)) if a <= cb => Some((ca, cb.max(b))),
+                Some((ca, cb)) => {
+                    total += cb - ca;
+                    Some((a, b))
+                }
+                None => Some((a, b)),
+            };
+        }
+        if let Some((ca, cb)) = cur {
+            total += cb - ca;
+        }
+    }
+    total * h * h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tessellate::box_mesh;
+
+    fn shifted_box(half: [f64; 3], at: [f64; 3]) -> Mesh {
+        let mut m = box_mesh(half);
+        m.translate(at);
+        m
+    }
+
+    #[test]
+    fn union_volume_counts_an_overlap_once() {
+        // Two 2 cm cubes overlapping by half: 8 + 8 - 4 = 12 cm^3.
+        let a = shifted_box([0.01; 3], [0.0, 0.0, 0.0]);
+        let b = shifted_box([0.01; 3], [0.01, 0.0, 0.0]);
+        let v = union_volume(&[a, b], 60);
+        assert!((v - 12e-6).abs() < 0.03 * 12e-6, "{v:e} m^3");
+    }
+
+    #[test]
+    fn merging_respects_the_budget_and_joins_neighbours_before_far_parts() {
+        // Four 1 cm cubes in a row with a 10 cm gap after the second: to 2 parts, the gap stays.
+        let parts = vec![
+            shifted_box([0.005; 3], [0.0, 0.0, 0.0]),
+            shifted_box([0.005; 3], [0.01, 0.0, 0.0]),
+            shifted_box([0.005; 3], [0.12, 0.0, 0.0]),
+            shifted_box([0.005; 3], [0.13, 0.0, 0.0]),
+        ];
+        let merged = merge_parts(parts, 2);
+        assert_eq!(merged.len(), 2);
+        // Each merged pair is a 2 x 1 x 1 cm box: 2 cm^3 each, nothing added across the gap.
+        for m in &merged {
+            assert!(
+                (m.signed_volume() - 2e-6).abs() < 1e-12,
+                "{:e}",
+                m.signed_volume()
+            );
+        }
+    }
 }

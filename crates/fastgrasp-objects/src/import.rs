@@ -1,18 +1,21 @@
-//! Import of user meshes (OBJ, ASCII/binary STL) as objects: weld, watertightness check,
-//! scale normalisation, recentring, convex decomposition, mass from density; and loading a
-//! folder of such files as an object set.
+//! Import of user meshes (OBJ, ASCII/binary STL) as objects: shape-preserving repair,
+//! watertightness check, scale normalisation, recentring, convex decomposition, mass from
+//! density or a given mass, difficulty by geometric complexity; and loading a folder of such
+//! files as an object set, every file's outcome reported.
 
 use std::path::{Path, PathBuf};
 
 use fastgrasp_core::{Difficulty, ObjectModel, Split};
 
-use crate::decompose::{DecompositionConfig, convex_parts, is_convex};
+use crate::decompose::{DecompositionConfig, convex_parts, union_volume};
 use crate::error::ObjectError;
 use crate::geometry::scale;
 use crate::hull::convex_hull;
+use crate::import_manifest::ImportManifest;
 use crate::mesh::{Mesh, Watertightness};
 use crate::mjcf::{OBJECT_GEOM_ATTRS, PIECE_RGBA, mesh_asset, num};
 use crate::obj::parse_obj;
+use crate::repair::{RepairReport, repair_mesh};
 use crate::stl::parse_stl;
 
 /// How file units become metres.
@@ -36,10 +39,12 @@ pub struct ImportConfig {
     pub allow_open: bool,
     /// Convex decomposition of non-convex meshes.
     pub decomposition: DecompositionConfig,
-    /// Difficulty label; `None`: easy for convex meshes, hard for non-convex ones.
+    /// Difficulty label; `None`: by [`difficulty_by_complexity`].
     pub difficulty: Option<Difficulty>,
     /// Split label of imported objects (user objects are usually evaluated).
     pub split: Split,
+    /// Object mass (kg); when set it replaces `density_kg_m3 × volume`.
+    pub mass_kg: Option<f64>,
 }
 
 impl Default for ImportConfig {
@@ -51,15 +56,21 @@ impl Default for ImportConfig {
             decomposition: DecompositionConfig::default(),
             difficulty: None,
             split: Split::Test,
+            mass_kg: None,
         }
     }
 }
 
-/// What import found out about a mesh.
+/// What import found out about a mesh and what it changed.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct ImportReport {
     pub path: PathBuf,
+    /// What the shape-preserving repair changed (see [`repair_mesh`]).
+    pub repairs: RepairReport,
+    /// Edge check after the repair.
     pub watertightness: Watertightness,
+    /// Mesh volume / convex hull volume (1 for a convex solid).
+    pub solidity: f64,
     pub convex: bool,
     /// Convex parts used for collision.
     pub parts: usize,
@@ -67,6 +78,36 @@ pub struct ImportReport {
     pub scale: f64,
     /// Volume after scaling (m³).
     pub volume_m3: f64,
+    /// Volume of the union of the collision parts (m³), on 128 × 128 vertical lines.
+    pub collision_volume_m3: f64,
+    /// `collision_volume_m3 / volume_m3`: how much the physics fills in (a hollow cup whose
+    /// parts close its cavity shows well above 1).
+    pub collision_ratio: f64,
+    pub difficulty: Difficulty,
+    pub mass_kg: f64,
+    /// Wall-clock time of this import (s).
+    pub seconds: f64,
+}
+
+/// Smallest bounding-box extent (m) below which an object counts as hard: thin plates, rods
+/// and small parts leave the LEAP Hand little to close on (the procedural library's `plate`,
+/// `disc`, `rod` and `small` categories are hard for the same reason).
+pub const HARD_MIN_EXTENT_M: f64 = 0.03;
+/// Solidity (mesh volume / hull volume) below which an object counts as hard: cavities,
+/// handles, arms and arcs (the library's `mug`, `l_shape`, `t_shape`, `banana`).
+pub const HARD_SOLIDITY: f64 = 0.87;
+
+/// Difficulty by geometric complexity (paper §V-A splits the test objects into easy and hard
+/// "based on geometric complexity" without a rule; ours, in docs/decisions.md): hard when the
+/// solidity is below [`HARD_SOLIDITY`] or the smallest extent below [`HARD_MIN_EXTENT_M`],
+/// easy otherwise. `dims_m`: bounding box (m).
+pub fn difficulty_by_complexity(solidity: f64, dims_m: [f64; 3]) -> Difficulty {
+    let min_extent = dims_m.iter().cloned().fold(f64::INFINITY, f64::min);
+    if solidity < HARD_SOLIDITY || min_extent < HARD_MIN_EXTENT_M {
+        Difficulty::Hard
+    } else {
+        Difficulty::Easy
+    }
 }
 
 /// Read a mesh file (by extension: `.obj`, `.stl`) into a triangle mesh in file units.
@@ -137,8 +178,8 @@ pub fn import_mesh_data(
     if ext <= 0.0 {
         return Err(fail("all vertices coincide; the mesh has no extent".into()));
     }
-    mesh.weld(1e-7 * ext);
-    mesh.drop_degenerate_faces();
+    let t0 = std::time::Instant::now();
+    let repairs = repair_mesh(&mut mesh, 1e-7 * ext);
     if mesh.faces.len() < 4 {
         return Err(fail(format!(
             "only {} non-degenerate triangles; a solid needs at least 4",
@@ -147,14 +188,10 @@ pub fn import_mesh_data(
     }
     let water = mesh.watertightness();
     if !water.is_watertight() && !cfg.allow_open {
-        return Err(fail(format!(
-            "mesh is not watertight ({} boundary, {} non-manifold, {} misoriented edges); close its holes \
-             (e.g. a mesh repair tool) or set allow_open to use its convex hull",
-            water.boundary_edges, water.nonmanifold_edges, water.misoriented_edges
-        )));
+        return Err(fail(not_watertight_message(&water, &repairs)));
     }
     if water.is_watertight() && mesh.signed_volume() < 0.0 {
-        mesh.flip(); // inside-out file
+        mesh.flip(); // inside-out file the per-shell orientation could not settle
     }
     // Scale to metres, then recentre on the bounding box.
     let size = mesh.aabb().expect("non-empty").size();
@@ -173,27 +210,33 @@ pub fn import_mesh_data(
     mesh.translate(scale(c, -1.0));
     let hull = convex_hull(&mesh.vertices)
         .map_err(|issue| fail(format!("{issue}; the mesh is flat or degenerate")))?;
+    let hull_volume = hull.signed_volume();
     let (volume, convex, parts) = if water.is_watertight() {
         mesh.validate()
             .map_err(|issue| fail(format!("{issue}; repair the mesh")))?;
-        let convex = is_convex(&mesh, cfg.decomposition.convex_tolerance);
+        let volume = mesh.signed_volume();
+        let convex = volume >= (1.0 - cfg.decomposition.convex_tolerance) * hull_volume;
         let parts = convex_parts(&mesh, &cfg.decomposition)
             .map_err(|e| fail(format!("convex decomposition: {e}")))?;
-        (mesh.signed_volume(), convex, parts)
+        (volume, convex, parts)
     } else {
-        (hull.signed_volume(), true, vec![hull.clone()])
+        (hull_volume, true, vec![hull.clone()])
     };
+    let solidity = (volume / hull_volume).clamp(0.0, 1.0);
     if parts.is_empty() {
         return Err(fail(
             "convex decomposition produced no part; repair the mesh".into(),
         ));
     }
-    let mass_kg = cfg.density_kg_m3 * volume;
+    let mass_kg = cfg.mass_kg.unwrap_or(cfg.density_kg_m3 * volume);
     if !(mass_kg.is_finite() && mass_kg > 0.0) {
-        return Err(fail(format!(
-            "mass {mass_kg} kg from density {} kg/m^3 is not positive",
-            cfg.density_kg_m3
-        )));
+        return Err(fail(match cfg.mass_kg {
+            Some(m) => format!("mass_kg {m} must be finite and > 0"),
+            None => format!(
+                "mass {mass_kg} kg from density {} kg/m^3 is not positive",
+                cfg.density_kg_m3
+            ),
+        }));
     }
     let part_volumes: Vec<f64> = parts.iter().map(|p| p.signed_volume()).collect();
     let total: f64 = part_volumes.iter().sum();
@@ -211,11 +254,10 @@ pub fn import_mesh_data(
         geoms_xml.push('\n');
     }
     let dims = mesh.aabb().expect("non-empty").size();
-    let difficulty = cfg.difficulty.unwrap_or(if convex {
-        Difficulty::Easy
-    } else {
-        Difficulty::Hard
-    });
+    let difficulty = cfg
+        .difficulty
+        .unwrap_or_else(|| difficulty_by_complexity(solidity, dims));
+    let collision_volume = union_volume(&parts, 128);
     let object = ObjectModel {
         id: id.into(),
         category: "imported".into(),
@@ -231,22 +273,82 @@ pub fn import_mesh_data(
     };
     let report = ImportReport {
         path: path.into(),
+        repairs,
         watertightness: water,
+        solidity,
         convex,
         parts: parts.len(),
         scale: factor,
         volume_m3: volume,
+        collision_volume_m3: collision_volume,
+        collision_ratio: collision_volume / volume,
+        difficulty,
+        mass_kg,
+        seconds: t0.elapsed().as_secs_f64(),
     };
     Ok((object, report))
 }
 
-/// Import every `.obj` / `.stl` file of `dir` (sorted by name) as an object set; ids come from
-/// file stems (made unique with `_2`, `_3`, …). The first broken file stops the load with an
-/// error naming it.
-pub fn load_mesh_folder(
-    dir: &Path,
-    cfg: &ImportConfig,
-) -> Result<Vec<(ObjectModel, ImportReport)>, ObjectError> {
+/// The error text for a mesh still open or non-manifold after [`repair_mesh`]: what is wrong,
+/// in the terms of this case, and the fix that works for it.
+fn not_watertight_message(w: &Watertightness, repairs: &RepairReport) -> String {
+    let mut what = Vec::new();
+    if w.boundary_edges > 0 {
+        what.push(format!(
+            "{} boundary edges (holes: edges with one triangle)",
+            w.boundary_edges
+        ));
+    }
+    if w.nonmanifold_edges > 0 {
+        what.push(format!(
+            "{} non-manifold edges (shared by more than two triangles: shells that touch or cross)",
+            w.nonmanifold_edges
+        ));
+    }
+    if w.misoriented_edges > 0 {
+        what.push(format!(
+            "{} edges whose triangles cannot be oriented consistently (a one-sided surface)",
+            w.misoriented_edges
+        ));
+    }
+    let done = repairs.describe();
+    let done = if done.is_empty() {
+        String::new()
+    } else {
+        format!(" after the automatic repair ({done})")
+    };
+    let fix = if w.boundary_edges > 0 {
+        "close its holes in a mesh tool (e.g. MeshLab's 'Close Holes' or Blender's 3D-Print \
+         toolbox)"
+    } else {
+        "separate or union the touching shells in a mesh tool (e.g. Blender's 3D-Print toolbox \
+         'Make Manifold')"
+    };
+    format!(
+        "mesh is not watertight: {}{done}; {fix}, or pass --allow-open (ImportConfig::allow_open) to collide with its convex \
+         hull (that fills every cavity and concavity, so mass and contacts change)",
+        what.join(", ")
+    )
+}
+
+/// One file that did not import, with the reason (the error names the file and the fix).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ImportFailure {
+    pub path: PathBuf,
+    pub id: String,
+    pub error: String,
+}
+
+/// Every file's outcome of a folder import.
+#[derive(Debug, Clone)]
+pub struct FolderImport {
+    pub imported: Vec<(ObjectModel, ImportReport)>,
+    pub failed: Vec<ImportFailure>,
+}
+
+/// The `.obj` / `.stl` files of `dir`, sorted by name, each with a unique id from its stem
+/// (`_2`, `_3`, … on clashes).
+pub fn mesh_files(dir: &Path) -> Result<Vec<(PathBuf, String)>, ObjectError> {
     let entries = std::fs::read_dir(dir).map_err(|e| ObjectError::io(dir, e))?;
     let mut files: Vec<PathBuf> = entries
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -265,16 +367,74 @@ pub fn load_mesh_folder(
         ));
     }
     let mut seen = std::collections::HashSet::new();
-    let mut out = Vec::new();
-    for f in files {
-        let base = id_from_path(&f);
-        let mut id = base.clone();
-        let mut k = 2;
-        while !seen.insert(id.clone()) {
-            id = format!("{base}_{k}");
-            k += 1;
+    Ok(files
+        .into_iter()
+        .map(|f| {
+            let base = id_from_path(&f);
+            let mut id = base.clone();
+            let mut k = 2;
+            while !seen.insert(id.clone()) {
+                id = format!("{base}_{k}");
+                k += 1;
+            }
+            (f, id)
+        })
+        .collect())
+}
+
+/// Import every mesh file of `dir` (see [`mesh_files`]) with `cfg`, a manifest's per-object
+/// entries applied. `keep_going`: a broken file is recorded in `failed` and the rest still
+/// import; otherwise the first one stops the import with its error. `progress(done, total,
+/// file)` is called before each file. A manifest id that names no file is an error.
+pub fn import_mesh_folder(
+    dir: &Path,
+    cfg: &ImportConfig,
+    manifest: Option<&ImportManifest>,
+    keep_going: bool,
+    mut progress: impl FnMut(usize, usize, &Path),
+) -> Result<FolderImport, ObjectError> {
+    let files = mesh_files(dir)?;
+    if let Some(m) = manifest {
+        let ids: Vec<String> = files.iter().map(|(_, id)| id.clone()).collect();
+        let unknown = m.unknown_ids(&ids);
+        if !unknown.is_empty() {
+            return Err(ObjectError::import(
+                dir,
+                format!(
+                    "the manifest names objects with no mesh file here: {}; ids are file stems \
+                     (e.g. 024_bowl for 024_bowl.stl)",
+                    unknown.join(", ")
+                ),
+            ));
         }
-        out.push(import_mesh(&f, &id, cfg)?);
+    }
+    let mut out = FolderImport {
+        imported: Vec::new(),
+        failed: Vec::new(),
+    };
+    let total = files.len();
+    for (k, (f, id)) in files.into_iter().enumerate() {
+        progress(k, total, &f);
+        let c = manifest.map_or(*cfg, |m| m.config_for(&id, cfg));
+        match import_mesh(&f, &id, &c) {
+            Ok(o) => out.imported.push(o),
+            Err(e) if keep_going => out.failed.push(ImportFailure {
+                path: f,
+                id,
+                error: e.to_string(),
+            }),
+            Err(e) => return Err(e),
+        }
     }
     Ok(out)
+}
+
+/// Import every `.obj` / `.stl` file of `dir` (sorted by name) as an object set; ids come from
+/// file stems (made unique with `_2`, `_3`, …). The first broken file stops the load with an
+/// error naming it (see [`import_mesh_folder`] to go on past it).
+pub fn load_mesh_folder(
+    dir: &Path,
+    cfg: &ImportConfig,
+) -> Result<Vec<(ObjectModel, ImportReport)>, ObjectError> {
+    Ok(import_mesh_folder(dir, cfg, None, false, |_, _, _| {})?.imported)
 }

@@ -1,5 +1,5 @@
 //! FastGrasp objects: the procedural easy/hard library (paper §V-A), OBJ/STL import with
-//! convex decomposition, full point clouds (surface sampling + farthest-point sampling) and
+//! shape-preserving repair and convex decomposition, full point clouds (surface sampling + farthest-point sampling) and
 //! partial clouds from the wrist depth camera (MuJoCo ray casts, D435i model).
 
 pub mod assemble;
@@ -14,12 +14,14 @@ pub mod geometry;
 pub mod hard;
 pub mod hull;
 pub mod import;
+pub mod import_manifest;
 pub mod library;
 pub mod mesh;
 pub mod mjcf;
 pub mod obj;
 pub mod partial_cloud;
 pub mod piece;
+pub mod repair;
 pub mod scene;
 pub mod set_io;
 pub mod stl;
@@ -33,11 +35,16 @@ pub use error::ObjectError;
 pub use full_cloud::{
     FullCloudConfig, MAX_CLOUD_POINTS, full_cloud, sample_surface, to_object, to_world,
 };
-pub use import::{ImportConfig, ImportReport, ScaleMode, import_mesh, load_mesh_folder};
+pub use import::{
+    FolderImport, ImportConfig, ImportFailure, ImportReport, ScaleMode, difficulty_by_complexity,
+    import_mesh, import_mesh_folder, load_mesh_folder,
+};
+pub use import_manifest::{ImportManifest, ObjectEntry};
 pub use library::{LibraryConfig, default_set, generate};
 pub use mesh::{Mesh, MeshIssue};
 pub use partial_cloud::{
     CameraPose, CloudError, DepthCamera, PartialCloud, PartialCloudConfig, capture_partial_cloud,
 };
+pub use repair::{RepairReport, repair_mesh};
 pub use scene::{DemoView, TableSceneConfig, capture_demo, table_scene};
 pub use set_io::{Manifest, load_set, split_counts, write_set};

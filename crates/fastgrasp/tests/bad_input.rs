@@ -556,6 +556,46 @@ fn bad_point_cloud_views_and_sizes_are_refused() {
         &["--density"],
     );
     refused(
+        &[
+            "objects",
+            "import",
+            "--dir",
+            ".",
+            "--out",
+            o,
+            "--max-hulls",
+            "0",
+        ],
+        &["--max-hulls"],
+    );
+    refused(
+        &[
+            "objects",
+            "import",
+            "--dir",
+            ".",
+            "--out",
+            o,
+            "--resolution",
+            "4096",
+        ],
+        &["--resolution"],
+    );
+    let bad_manifest = write(d.path(), "objects.toml", "[objects.x]\nmass_kg = -2.0\n");
+    refused(
+        &[
+            "objects",
+            "import",
+            "--dir",
+            ".",
+            "--out",
+            o,
+            "--manifest",
+            &bad_manifest,
+        ],
+        &["objects.toml", "objects.x.mass_kg"],
+    );
+    refused(
         &["objects", "import", "--dir", ".", "--out", o, "--scale=-1"],
         &["--scale"],
     );

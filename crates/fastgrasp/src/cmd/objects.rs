@@ -8,9 +8,9 @@ use anyhow::{Context, bail};
 use fastgrasp_core::{ObjectModel, SeedStream, seeded_rng};
 use fastgrasp_objects::library::{LibraryConfig, build, plan};
 use fastgrasp_objects::{
-    DemoView, FullCloudConfig, ImportConfig, MAX_CLOUD_POINTS, PartialCloudConfig, ScaleMode,
-    capture_demo, full_cloud, load_mesh_folder, load_set, split_counts, table_scene, to_object,
-    to_world, write_npy, write_png, write_set,
+    DemoView, FolderImport, FullCloudConfig, ImportConfig, ImportManifest, MAX_CLOUD_POINTS,
+    PartialCloudConfig, ScaleMode, capture_demo, full_cloud, import_mesh_folder, load_set,
+    split_counts, table_scene, to_object, to_world, write_npy, write_png, write_set,
 };
 
 use super::Output;
@@ -74,6 +74,19 @@ pub enum ObjectsCommand {
         /// Accept meshes with holes (their convex hull is used).
         #[arg(long)]
         allow_open: bool,
+        /// Most convex collision parts per non-convex mesh.
+        #[arg(long, default_value_t = 16)]
+        max_hulls: u32,
+        /// VHACD voxel resolution along the longest axis (thin walls need more).
+        #[arg(long, default_value_t = 64)]
+        resolution: u32,
+        /// Per-object difficulty, split, mass/density and scale (TOML, keyed by file stem;
+        /// docs/objects.md § Manifest).
+        #[arg(long)]
+        manifest: Option<PathBuf>,
+        /// Stop at the first file that does not import (default: report it and go on).
+        #[arg(long)]
+        strict: bool,
         /// Replace the object set --out holds.
         #[arg(long)]
         force: bool,
@@ -144,6 +157,10 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             scale,
             density,
             allow_open,
+            max_hulls,
+            resolution,
+            manifest,
+            strict,
             force,
             json,
         } => {
@@ -155,8 +172,19 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             if !(density.is_finite() && density > 0.0) {
                 bail!("--density {density}: must be a finite density > 0 (kg/m^3; default 500)");
             }
+            if !(1..=256).contains(&max_hulls) {
+                bail!("--max-hulls {max_hulls}: must lie in 1..=256 (default 16)");
+            }
+            if !(16..=512).contains(&resolution) {
+                bail!("--resolution {resolution}: must lie in 16..=512 voxels (default 64)");
+            }
             super::refuse_existing_dir(&out, SET_FILES, force, "--out", "an object set")?;
             let cfg = ImportConfig {
+                decomposition: fastgrasp_objects::DecompositionConfig {
+                    max_hulls,
+                    resolution,
+                    ..Default::default()
+                },
                 scale: scale
                     .map(ScaleMode::Factor)
                     .unwrap_or(ScaleMode::FitLargestExtent(0.12)),
@@ -164,29 +192,67 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
                 allow_open,
                 ..Default::default()
             };
+            let manifest = manifest.map(|p| ImportManifest::load(&p)).transpose()?;
             let t = Instant::now();
-            let imported = load_mesh_folder(&dir, &cfg)?;
-            let reports: Vec<_> = imported
+            let total = fastgrasp_objects::import::mesh_files(&dir)?.len();
+            let bar = super::progress(total as u64, "meshes");
+            let result = import_mesh_folder(&dir, &cfg, manifest.as_ref(), !strict, |k, _, f| {
+                bar.set_position(k as u64);
+                bar.set_message(
+                    f.file_name()
+                        .map(|n| n.to_string_lossy().into_owned())
+                        .unwrap_or_default(),
+                );
+            })?;
+            bar.finish_and_clear();
+            if result.imported.is_empty() {
+                let first = &result.failed[0];
+                bail!(
+                    "no mesh of {} imported ({} failed; nothing written); the first: {}",
+                    dir.display(),
+                    result.failed.len(),
+                    first.error
+                );
+            }
+            for f in &result.failed {
+                eprintln!("skipped {}: {}", f.path.display(), f.error);
+            }
+            let reports: Vec<_> = result
+                .imported
                 .iter()
                 .map(|(_, r)| serde_json::to_value(r).expect("report serialises"))
                 .collect();
-            let objects: Vec<ObjectModel> = imported.into_iter().map(|(o, _)| o).collect();
+            let table = import_table(&result);
+            let objects: Vec<ObjectModel> =
+                result.imported.iter().map(|(o, _)| o.clone()).collect();
             write_set(
                 &out,
                 &objects,
-                serde_json::json!({"imported_from": dir, "import": cfg}),
+                serde_json::json!({"imported_from": dir, "import": cfg, "manifest": manifest, "failed": result.failed}),
             )?;
+            std::fs::write(out.join("import.md"), table)
+                .with_context(|| format!("writing {}", out.join("import.md").display()))?;
             let c = split_counts(&objects);
+            let repaired = result
+                .imported
+                .iter()
+                .filter(|(_, r)| r.repairs.changed_shape_data())
+                .count();
             Ok(Output {
                 json,
                 human: format!(
-                    "imported {} meshes from {} into {}",
+                    "imported {} of {} meshes from {} into {} ({} repaired, {} failed; per file: {})",
                     c.objects,
+                    total,
                     dir.display(),
-                    out.display()
+                    out.display(),
+                    repaired,
+                    result.failed.len(),
+                    out.join("import.md").display()
                 ),
                 value: serde_json::json!({"objects": c.objects, "train": c.train, "test": c.test, "test_easy": c.test_easy,
-                    "test_hard": c.test_hard, "seconds": t.elapsed().as_secs_f64(), "out": out, "reports": reports}),
+                    "test_hard": c.test_hard, "files": total, "failed": result.failed.len(), "repaired": repaired,
+                    "seconds": t.elapsed().as_secs_f64(), "out": out, "reports": reports, "failures": result.failed}),
             })
         }
         ObjectsCommand::Pointcloud {
@@ -361,4 +427,45 @@ fn find_object(id: &str, set: Option<&PathBuf>, seed: u64) -> anyhow::Result<Obj
         )
     };
     Ok(build(&cfg, &entry)?)
+}
+
+/// `import.md`: one row per file (imported or not) with what import found and changed.
+fn import_table(r: &FolderImport) -> String {
+    let mut t = String::from(
+        "# Import report\n\n| file | id | outcome | difficulty | mass (g) | parts | solidity | collision / mesh volume | repairs | s |\n|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for (o, rep) in &r.imported {
+        let fixes = rep.repairs.describe();
+        t.push_str(&format!(
+            "| {} | {} | imported | {:?} | {:.1} | {} | {:.3} | {:.2} | {} | {:.2} |\n",
+            rep.path
+                .file_name()
+                .map(|n| n.to_string_lossy())
+                .unwrap_or_default(),
+            o.id,
+            o.difficulty,
+            o.mass_kg * 1e3,
+            rep.parts,
+            rep.solidity,
+            rep.collision_ratio,
+            if fixes.is_empty() {
+                "none".into()
+            } else {
+                fixes
+            },
+            rep.seconds
+        ));
+    }
+    for f in &r.failed {
+        t.push_str(&format!(
+            "| {} | {} | failed: {} | | | | | | | |\n",
+            f.path
+                .file_name()
+                .map(|n| n.to_string_lossy())
+                .unwrap_or_default(),
+            f.id,
+            f.error.replace('|', "/")
+        ));
+    }
+    t
 }

@@ -1,0 +1,137 @@
+//! Real scans as users download them (data/objects/ycb-dev: YCB `google_16k`, CC BY 4.0): the
+//! tuna can's coincident back-to-back triangles are repaired and reported, not rejected; a
+//! clean convex lemon is one easy part; thin-walled cups stay within the part budget and their
+//! collision fill is measured; a folder with a broken file imports the rest and names the
+//! broken one; a manifest sets difficulty and mass per object.
+
+use std::path::{Path, PathBuf};
+
+use fastgrasp_core::{Difficulty, Split};
+use fastgrasp_objects::decompose::DecompositionConfig;
+use fastgrasp_objects::stl::write_binary_stl;
+use fastgrasp_objects::tessellate::box_mesh;
+use fastgrasp_objects::{ImportConfig, ImportManifest, ScaleMode, import_mesh, import_mesh_folder};
+
+fn scan(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/objects/ycb-dev")
+        .join(format!("{name}.stl"))
+}
+
+fn metres() -> ImportConfig {
+    ImportConfig {
+        scale: ScaleMode::Factor(1.0),
+        ..Default::default()
+    }
+}
+
+#[test]
+fn a_scan_with_back_to_back_triangles_is_repaired_and_keeps_its_volume() {
+    let (o, r) = import_mesh(&scan("007_tuna_fish_can"), "tuna", &metres()).unwrap();
+    assert!(r.repairs.back_to_back_pairs >= 1, "{:?}", r.repairs);
+    assert!(r.watertightness.is_watertight());
+    // The can is about 8.6 cm across and 3.3 cm tall.
+    assert!((o.dims_m[0] - 0.086).abs() < 0.005, "{:?}", o.dims_m);
+    assert!((o.dims_m[2] - 0.033).abs() < 0.005, "{:?}", o.dims_m);
+    // Mass = 500 kg/m^3 x the repaired mesh's volume; the repair drops only zero-volume pairs,
+    // so the volume is that of a 8.6 x 3.3 cm can within 25 % (pi r^2 h = 192 cm^3).
+    assert!((o.mass_kg - 500.0 * r.volume_m3).abs() < 1e-12);
+    assert!(
+        (r.volume_m3 - 1.92e-4).abs() < 0.25 * 1.92e-4,
+        "{} m^3",
+        r.volume_m3
+    );
+    assert!(r.repairs.describe().contains("back-to-back"));
+}
+
+#[test]
+fn a_clean_convex_scan_is_one_easy_part() {
+    let (o, r) = import_mesh(&scan("014_lemon"), "lemon", &metres()).unwrap();
+    assert!(!r.repairs.changed_shape_data(), "{:?}", r.repairs);
+    assert_eq!(r.parts, 1);
+    assert_eq!(o.difficulty, Difficulty::Easy);
+    // One hull around a convex scan: collision volume within 3 % of the mesh volume.
+    assert!(
+        (r.collision_ratio - 1.0).abs() < 0.03,
+        "{}",
+        r.collision_ratio
+    );
+    // A 16k-triangle scan imports in well under a second (about 0.1 s measured, release).
+    assert!(r.seconds < 5.0, "{} s", r.seconds);
+}
+
+#[test]
+fn thin_walled_cups_respect_the_part_budget_and_their_fill_is_measured() {
+    for max_hulls in [16, 6] {
+        let cfg = ImportConfig {
+            decomposition: DecompositionConfig {
+                max_hulls,
+                ..Default::default()
+            },
+            ..metres()
+        };
+        let (o, r) = import_mesh(&scan("065-a_cups"), "cups", &cfg).unwrap();
+        assert!(
+            r.parts as u32 <= max_hulls,
+            "{} parts > {max_hulls}",
+            r.parts
+        );
+        assert_eq!(
+            o.difficulty,
+            Difficulty::Hard,
+            "a cup's solidity is {}",
+            r.solidity
+        );
+        assert!(o.geoms_xml.matches("<geom").count() == r.parts);
+        // Collision fill measured at 16 parts: 2.02x the 1-2 mm wall's volume (the goal of
+        // 1.5x is not met, docs/objects.md); more than the hull (1/solidity = 5.3x) never.
+        assert!(r.collision_ratio >= 1.0, "{}", r.collision_ratio);
+        assert!(
+            r.collision_ratio < 1.0 / r.solidity,
+            "{} vs hull",
+            r.collision_ratio
+        );
+        if max_hulls == 16 {
+            assert!(r.collision_ratio < 2.3, "{}", r.collision_ratio);
+        }
+    }
+}
+
+#[test]
+fn a_folder_goes_on_past_a_broken_file_and_a_manifest_sets_difficulty_and_mass() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(scan("014_lemon"), dir.path().join("lemon.stl")).unwrap();
+    let cube = write_binary_stl(&box_mesh([0.025; 3]));
+    std::fs::write(dir.path().join("cube.stl"), &cube).unwrap();
+    std::fs::write(dir.path().join("cut.stl"), &cube[..cube.len() - 30]).unwrap();
+    let m: ImportManifest = toml::from_str(
+        "[objects.lemon]\ndifficulty = \"hard\"\nmass_kg = 0.05\nsplit = \"train\"\n",
+    )
+    .unwrap();
+    let r = import_mesh_folder(dir.path(), &metres(), Some(&m), true, |_, _, _| {}).unwrap();
+    let ids: Vec<_> = r.imported.iter().map(|(o, _)| o.id.as_str()).collect();
+    assert_eq!(ids, ["cube", "lemon"]);
+    assert_eq!(r.failed.len(), 1);
+    assert_eq!(r.failed[0].id, "cut");
+    assert!(r.failed[0].error.contains("cut.stl") && r.failed[0].error.contains("truncated"));
+    let lemon = &r.imported[1].0;
+    assert_eq!(lemon.difficulty, Difficulty::Hard);
+    assert_eq!(lemon.split, Split::Train);
+    assert!((lemon.mass_kg - 0.05).abs() < 1e-12);
+    // 5 cm cube x 500 kg/m^3 = 62.5 g, from the default density.
+    assert!(
+        (r.imported[0].0.mass_kg - 0.0625).abs() < 1e-6,
+        "f32 STL corners"
+    );
+    // Without keep-going the broken file stops the import with its error.
+    let e = import_mesh_folder(dir.path(), &metres(), None, false, |_, _, _| {})
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("cut.stl"), "{e}");
+    // A manifest id with no file is refused (a typo would silently do nothing).
+    let typo: ImportManifest = toml::from_str("[objects.lemno]\nmass_kg = 0.05\n").unwrap();
+    let e = import_mesh_folder(dir.path(), &metres(), Some(&typo), true, |_, _, _| {})
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("lemno"), "{e}");
+}
