@@ -75,8 +75,9 @@ impl RepairReport {
 /// 3. among triangles on the same three corners, cancel opposite-winding pairs (both dropped)
 ///    and keep one of any same-winding copies;
 /// 4. per shell (triangles connected through edges shared by exactly two triangles), reverse
-///    windings so neighbours agree, then make the shell's signed volume positive, or negative
-///    for a shell nested inside an odd number of others (a closed inner cavity).
+///    windings so neighbours agree; then a closed shell gets a positive signed volume, or a
+///    negative one when nested inside an odd number of other closed shells (an inner cavity),
+///    and an open shell keeps the winding most of its triangles had.
 pub fn repair_mesh(mesh: &mut Mesh, weld_tol: f64) -> RepairReport {
     let mut r = RepairReport::default();
     let before = mesh.vertices.len();
@@ -182,22 +183,41 @@ fn orient_shells(mesh: &mut Mesh) -> (usize, usize) {
         }
         shells.push(members);
     }
-    // Outward per shell: positive volume, negative for a shell nested an odd number of times.
+    // A shell is closed when each of its edges has exactly two of its triangles.
+    let closed: Vec<bool> = shells
+        .iter()
+        .map(|m| {
+            m.iter().all(|&fi| {
+                let f = mesh.faces[fi];
+                (0..3).all(|k| {
+                    let (a, b) = (f[k], f[(k + 1) % 3]);
+                    edge_faces[&(a.min(b), a.max(b))].len() == 2
+                })
+            })
+        })
+        .collect();
+    // Closed shells face outward: positive volume, negative for a shell nested inside an odd
+    // number of other closed shells. An open shell has no inside: it keeps the winding most
+    // of its triangles had.
     let volumes: Vec<f64> = shells
         .iter()
         .map(|m| m.iter().map(|&f| tri_volume(mesh, f)).sum())
         .collect();
     for (s, members) in shells.iter().enumerate() {
-        let depth = if shells.len() > 1 {
+        let flip = if closed[s] {
             let p = mesh.vertices[mesh.faces[members[0]][0] as usize];
-            (0..shells.len())
-                .filter(|&o| o != s && volumes[o].abs() > 0.0 && inside_shell(mesh, &shells[o], p))
-                .count()
+            let depth = (0..shells.len())
+                .filter(|&o| o != s && closed[o] && inside_shell(mesh, &shells[o], p))
+                .count();
+            (volumes[s] >= 0.0) != (depth % 2 == 0)
         } else {
-            0
+            let changed = members
+                .iter()
+                .filter(|&&f| mesh.faces[f] != original[f])
+                .count();
+            2 * changed > members.len()
         };
-        let want_positive = depth % 2 == 0;
-        if (volumes[s] >= 0.0) != want_positive {
+        if flip {
             for &f in members {
                 mesh.faces[f].swap(1, 2);
             }
@@ -307,6 +327,16 @@ mod tests {
         assert_eq!(r.reoriented_faces, 12);
         // 1000 cm^3 - 64 cm^3 of cavity.
         assert!((m.signed_volume() - (1e-3 - 6.4e-5)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn an_open_shell_keeps_its_majority_winding() {
+        let mut m = box_mesh([0.05, 0.05, 0.05]);
+        m.faces.pop(); // a hole: the shell has no inside
+        m.faces[2].swap(1, 2);
+        let r = repair_mesh(&mut m, 1e-9);
+        assert_eq!(r.reoriented_faces, 1, "only the odd one out is reversed");
+        assert_eq!(m.watertightness().misoriented_edges, 0);
     }
 
     #[test]

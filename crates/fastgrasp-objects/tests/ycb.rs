@@ -4,6 +4,8 @@
 //! collision fill is measured; a folder with a broken file imports the rest and names the
 //! broken one; a manifest sets difficulty and mass per object.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use fastgrasp_core::{Difficulty, Split};
@@ -134,4 +136,39 @@ fn a_folder_goes_on_past_a_broken_file_and_a_manifest_sets_difficulty_and_mass()
         .unwrap_err()
         .to_string();
     assert!(e.contains("lemno"), "{e}");
+}
+
+#[test]
+fn a_hollow_mug_keeps_its_cavity_within_one_and_a_half_times_its_volume() {
+    // A mug-sized cup: 8 cm across, 10 cm tall, 5 mm walls and a 6 mm base (ceramic), as a
+    // closed surface of revolution with 48 segments.
+    let (ro, ri, h, b) = (0.04, 0.035, 0.10, 0.006);
+    let cup = common::lathe(
+        &[(0.0, 0.0), (ro, 0.0), (ro, h), (ri, h), (ri, b), (0.0, b)],
+        48,
+    );
+    assert!(cup.watertightness().is_watertight());
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("mug.stl");
+    std::fs::write(&p, write_binary_stl(&cup)).unwrap();
+    let (o, r) = import_mesh(&p, "mug", &metres()).unwrap();
+    // Wall + base: pi (ro^2 - ri^2)(h - b) + pi ro^2 b = 140 cm^3 (48-gon: 0.3 % less).
+    let exact = std::f64::consts::PI * ((ro * ro - ri * ri) * (h - b) + ro * ro * b);
+    assert!(
+        (r.volume_m3 - exact).abs() < 0.01 * exact,
+        "{} m^3",
+        r.volume_m3
+    );
+    assert_eq!(o.difficulty, Difficulty::Hard, "solidity {}", r.solidity);
+    assert!(r.parts <= 16);
+    eprintln!(
+        "mug: {} parts, collision / mesh volume {:.3}, solidity {:.3}, {:.2} s",
+        r.parts, r.collision_ratio, r.solidity, r.seconds
+    );
+    assert!(
+        r.collision_ratio < 1.5,
+        "collision parts fill the cavity: {:.2}x the mug's volume ({} parts)",
+        r.collision_ratio,
+        r.parts
+    );
 }

@@ -87,3 +87,46 @@ pub fn l_prism(arm: f64, h: f64) -> Mesh {
     }
     Mesh::new(v, f)
 }
+
+/// A closed surface of revolution about z (m): the profile `(r, z)` is a closed polygon in
+/// the r ≥ 0 half-plane listed counter-clockwise in the (r, z) plane; points with r = 0 lie on
+/// the axis and become single poles. `segments` around.
+pub fn lathe(profile: &[(f64, f64)], segments: usize) -> Mesh {
+    let mut vertices: Vec<V3> = Vec::new();
+    // ring[i][k]: vertex index of profile point i at angle k (a pole repeats one index).
+    let mut ring: Vec<Vec<u32>> = Vec::new();
+    for &(r, z) in profile {
+        if r <= 0.0 {
+            vertices.push([0.0, 0.0, z]);
+            ring.push(vec![(vertices.len() - 1) as u32; segments]);
+        } else {
+            let mut idx = Vec::with_capacity(segments);
+            for k in 0..segments {
+                let a = std::f64::consts::TAU * k as f64 / segments as f64;
+                vertices.push([r * a.cos(), r * a.sin(), z]);
+                idx.push((vertices.len() - 1) as u32);
+            }
+            ring.push(idx);
+        }
+    }
+    let n = profile.len();
+    let mut faces = Vec::new();
+    for i in 0..n {
+        let j = (i + 1) % n;
+        for k in 0..segments {
+            let l = (k + 1) % segments;
+            let (a, b, c, d) = (ring[i][k], ring[i][l], ring[j][l], ring[j][k]);
+            // Quad a-b-c-d; outward for a counter-clockwise (r, z) profile.
+            for t in [[a, d, c], [a, c, b]] {
+                if t[0] != t[1] && t[1] != t[2] && t[0] != t[2] {
+                    faces.push(t);
+                }
+            }
+        }
+    }
+    let mut m = Mesh::new(vertices, faces);
+    if m.signed_volume() < 0.0 {
+        m.flip();
+    }
+    m
+}
