@@ -15,6 +15,7 @@ use crate::import_manifest::ImportManifest;
 use crate::mesh::{Mesh, Watertightness};
 use crate::mjcf::{OBJECT_GEOM_ATTRS, PIECE_RGBA, mesh_asset, num};
 use crate::obj::parse_obj;
+use crate::part_cache;
 use crate::repair::{RepairReport, repair_mesh};
 use crate::stl::parse_stl;
 
@@ -28,7 +29,7 @@ pub enum ScaleMode {
 }
 
 /// Mesh import parameters.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ImportConfig {
     /// Unit handling; default: fit the largest extent to 0.12 m (a hand-sized object).
     pub scale: ScaleMode,
@@ -45,6 +46,9 @@ pub struct ImportConfig {
     pub split: Split,
     /// Object mass (kg); when set it replaces `density_kg_m3 × volume`.
     pub mass_kg: Option<f64>,
+    /// Folder of cached convex decompositions (`part_cache`); `None`: always decompose.
+    #[serde(default)]
+    pub cache_dir: Option<PathBuf>,
 }
 
 impl Default for ImportConfig {
@@ -57,6 +61,7 @@ impl Default for ImportConfig {
             difficulty: None,
             split: Split::Test,
             mass_kg: None,
+            cache_dir: None,
         }
     }
 }
@@ -85,6 +90,8 @@ pub struct ImportReport {
     pub collision_ratio: f64,
     pub difficulty: Difficulty,
     pub mass_kg: f64,
+    /// Whether the convex parts came from the decomposition cache.
+    pub cached: bool,
     /// Wall-clock time of this import (s).
     pub seconds: f64,
 }
@@ -211,13 +218,37 @@ pub fn import_mesh_data(
     let hull = convex_hull(&mesh.vertices)
         .map_err(|issue| fail(format!("{issue}; the mesh is flat or degenerate")))?;
     let hull_volume = hull.signed_volume();
+    let mut from_cache = false;
     let (volume, convex, parts) = if water.is_watertight() {
         mesh.validate()
             .map_err(|issue| fail(format!("{issue}; repair the mesh")))?;
         let volume = mesh.signed_volume();
         let convex = volume >= (1.0 - cfg.decomposition.convex_tolerance) * hull_volume;
-        let parts = convex_parts(&mesh, &cfg.decomposition)
-            .map_err(|e| fail(format!("convex decomposition: {e}")))?;
+        let key = cfg
+            .cache_dir
+            .as_ref()
+            .map(|_| part_cache::cache_key(&mesh, &cfg.decomposition));
+        let cached = match (&cfg.cache_dir, &key) {
+            (Some(dir), Some(k)) => part_cache::load(dir, k),
+            _ => None,
+        };
+        from_cache = cached.is_some();
+        let parts = match cached {
+            Some(p) => p,
+            None => {
+                let p = convex_parts(&mesh, &cfg.decomposition)
+                    .map_err(|e| fail(format!("convex decomposition: {e}")))?;
+                if let (Some(dir), Some(k)) = (&cfg.cache_dir, &key)
+                    && let Err(e) = part_cache::store(dir, k, &p)
+                {
+                    eprintln!(
+                        "note: decomposition cache {}: {e} (the import goes on without it)",
+                        dir.display()
+                    );
+                }
+                p
+            }
+        };
         (volume, convex, parts)
     } else {
         (hull_volume, true, vec![hull.clone()])
@@ -284,6 +315,7 @@ pub fn import_mesh_data(
         collision_ratio: collision_volume / volume,
         difficulty,
         mass_kg,
+        cached: from_cache,
         seconds: t0.elapsed().as_secs_f64(),
     };
     Ok((object, report))
@@ -415,7 +447,7 @@ pub fn import_mesh_folder(
     let total = files.len();
     for (k, (f, id)) in files.into_iter().enumerate() {
         progress(k, total, &f);
-        let c = manifest.map_or(*cfg, |m| m.config_for(&id, cfg));
+        let c = manifest.map_or_else(|| cfg.clone(), |m| m.config_for(&id, cfg));
         match import_mesh(&f, &id, &c) {
             Ok(o) => out.imported.push(o),
             Err(e) if keep_going => out.failed.push(ImportFailure {

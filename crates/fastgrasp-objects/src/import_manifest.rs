@@ -93,7 +93,7 @@ impl ImportManifest {
 
     /// The import settings of object `id`: `base` with this manifest's entry applied.
     pub fn config_for(&self, id: &str, base: &ImportConfig) -> ImportConfig {
-        let mut c = *base;
+        let mut c = base.clone();
         if let Some(e) = self.objects.get(id) {
             if e.difficulty.is_some() {
                 c.difficulty = e.difficulty;

@@ -19,6 +19,7 @@ pub mod library;
 pub mod mesh;
 pub mod mjcf;
 pub mod obj;
+pub mod part_cache;
 pub mod partial_cloud;
 pub mod piece;
 pub mod repair;

@@ -87,6 +87,13 @@ pub enum ObjectsCommand {
         /// Stop at the first file that does not import (default: report it and go on).
         #[arg(long)]
         strict: bool,
+        /// Folder of cached convex decompositions (default: $XDG_CACHE_HOME/fastgrasp/parts or
+        /// ~/.cache/fastgrasp/parts); a re-import of the same file reads its parts back.
+        #[arg(long)]
+        cache: Option<PathBuf>,
+        /// Decompose every mesh again, reading and writing no cache.
+        #[arg(long)]
+        no_cache: bool,
         /// Replace the object set --out holds.
         #[arg(long)]
         force: bool,
@@ -161,6 +168,8 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             resolution,
             manifest,
             strict,
+            cache,
+            no_cache,
             force,
             json,
         } => {
@@ -190,6 +199,11 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
                     .unwrap_or(ScaleMode::FitLargestExtent(0.12)),
                 density_kg_m3: density,
                 allow_open,
+                cache_dir: if no_cache {
+                    None
+                } else {
+                    cache.or_else(default_part_cache)
+                },
                 ..Default::default()
             };
             let manifest = manifest.map(|p| ImportManifest::load(&p)).transpose()?;
@@ -238,6 +252,7 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
                 .iter()
                 .filter(|(_, r)| r.repairs.changed_shape_data())
                 .count();
+            let cached = result.imported.iter().filter(|(_, r)| r.cached).count();
             Ok(Output {
                 json,
                 human: format!(
@@ -251,7 +266,7 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
                     out.join("import.md").display()
                 ),
                 value: serde_json::json!({"objects": c.objects, "train": c.train, "test": c.test, "test_easy": c.test_easy,
-                    "test_hard": c.test_hard, "files": total, "failed": result.failed.len(), "repaired": repaired,
+                    "test_hard": c.test_hard, "files": total, "failed": result.failed.len(), "repaired": repaired, "cached": cached,
                     "seconds": t.elapsed().as_secs_f64(), "out": out, "reports": reports, "failures": result.failed}),
             })
         }
@@ -427,6 +442,16 @@ fn find_object(id: &str, set: Option<&PathBuf>, seed: u64) -> anyhow::Result<Obj
         )
     };
     Ok(build(&cfg, &entry)?)
+}
+
+/// The default decomposition cache: `$XDG_CACHE_HOME/fastgrasp/parts`, else
+/// `$HOME/.cache/fastgrasp/parts`; `None` (no cache) when neither is set.
+fn default_part_cache() -> Option<PathBuf> {
+    let base = std::env::var_os("XDG_CACHE_HOME")
+        .filter(|v| !v.is_empty())
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))?;
+    Some(base.join("fastgrasp").join("parts"))
 }
 
 /// `import.md`: one row per file (imported or not) with what import found and changed.
