@@ -11,4 +11,4 @@ pub use error::{Error, Result};
 pub use object_model::{Difficulty, OBJECT_GEOM_ATTRS, ObjectModel, Split};
 pub use rng::{SeedStream, seeded_rng};
 pub use rotation::{euler_from_matrix, matrix_from_euler, matrix_from_rot6d, rot6d_from_matrix};
-pub use vec_env::{EpisodeInfo, StepOut, VecEnv};
+pub use vec_env::{DIVERGED, EpisodeInfo, StepOut, VecEnv};

@@ -5,6 +5,11 @@
 //! `terminal_obs` holds the last observation of the finished episode (PPO bootstraps
 //! time-outs from it; time-outs are not failures).
 
+/// [`EpisodeInfo::reason`] of an episode ended because the simulation diverged (NaN or
+/// infinite state, MuJoCo instability): every env and task uses this one string, so learners
+/// and reports can count such episodes ([`EpisodeInfo::diverged`]).
+pub const DIVERGED: &str = "diverged";
+
 /// Per-episode summary reported when an episode ends.
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EpisodeInfo {
@@ -25,6 +30,13 @@ pub struct EpisodeInfo {
     pub object: String,
     /// Hand–object offset distance HO.D. (cm) when the task measures it.
     pub hod_cm: Option<f64>,
+}
+
+impl EpisodeInfo {
+    /// Whether the episode ended because the simulation diverged ([`DIVERGED`]).
+    pub fn diverged(&self) -> bool {
+        self.reason == DIVERGED
+    }
 }
 
 /// Output buffers of one batched step. Shapes: `obs`/`terminal_obs` (N·obs_dim),

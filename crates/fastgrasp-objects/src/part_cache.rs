@@ -11,11 +11,14 @@ use crate::mesh::Mesh;
 /// so that old entries are not read.
 const CACHE_VERSION: u64 = 1;
 
+/// One convex part: vertices (m) and triangles.
+type Part = (Vec<[f64; 3]>, Vec<[u32; 3]>);
+
 #[derive(serde::Serialize, serde::Deserialize)]
 struct Entry {
     version: u64,
     key: String,
-    parts: Vec<(Vec<[f64; 3]>, Vec<[u32; 3]>)>,
+    parts: Vec<Part>,
 }
 
 /// FNV-1a (64 bit) over bytes: stable across builds and platforms, unlike std's hasher.

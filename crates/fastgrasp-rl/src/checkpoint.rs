@@ -56,6 +56,12 @@ pub struct RunnerState {
     /// Success (1) or not (0) of the recent episodes.
     #[serde(default)]
     pub ep_success: VecDeque<f64>,
+    /// Training episodes finished since the run began, and how many of them diverged
+    /// ([`fastgrasp_core::EpisodeInfo::diverged`]).
+    #[serde(default)]
+    pub episodes_total: u64,
+    #[serde(default)]
+    pub diverged_total: u64,
     pub history: Vec<HistoryPoint>,
     /// Training wall time so far (s).
     pub elapsed_s: f64,

@@ -60,6 +60,10 @@ pub struct TrainSummary {
     pub final_mean_length: Option<f64>,
     /// Success rate of the last `stats_window` training episodes.
     pub final_success_rate: Option<f64>,
+    /// Training episodes finished since the run began (resumes included), and how many of
+    /// them ended because the simulation diverged.
+    pub episodes: u64,
+    pub diverged_episodes: u64,
     /// Wall time of this call (s) and its split.
     pub wall_s: f64,
     pub rollout_s: f64,
@@ -167,6 +171,8 @@ impl Runner {
             ep_lengths: VecDeque::new(),
             ep_terms: VecDeque::new(),
             ep_success: VecDeque::new(),
+            episodes_total: 0,
+            diverged_total: 0,
             history: Vec::new(),
             elapsed_s: 0.0,
             curriculum: env.curriculum(),
@@ -488,6 +494,8 @@ impl Runner {
             final_mean_return: ret,
             final_mean_length: len,
             final_success_rate: mean(&self.state.ep_success),
+            episodes: self.state.episodes_total,
+            diverged_episodes: self.state.diverged_total,
             wall_s: wall,
             rollout_s,
             env_s,
@@ -639,6 +647,8 @@ impl Runner {
             );
             let w = self.cfg.runner.stats_window;
             for e in &out.episodes {
+                self.state.episodes_total += 1;
+                self.state.diverged_total += e.diverged() as u64;
                 push_window(&mut self.state.ep_returns, e.ret, w);
                 push_window(&mut self.state.ep_lengths, e.length as f64, w);
                 push_window(&mut self.state.ep_success, e.success as u8 as f64, w);

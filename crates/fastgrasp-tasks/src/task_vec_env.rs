@@ -155,7 +155,7 @@ fn step_slot<T: Task>(
         .chain(slot.data.qvel())
         .any(|x| !x.is_finite());
     let failure = if unstable {
-        Some("unstable")
+        Some(fastgrasp_core::DIVERGED)
     } else {
         task.failure(&slot.data)
     };

@@ -3,7 +3,8 @@
 //! `ppo train --task pendulum` uses the task's shipped preset (`configs/ppo/<task>.toml`,
 //! embedded in the binary) unless `--config` names another file; `--seed` overrides the
 //! config's seed. The last stdout line (with `--json`) carries `final_mean_return`,
-//! `solved_return`, `solved`, `env_steps`, `steps_per_s` and the timing split.
+//! `solved_return`, `solved`, `env_steps`, `episodes`, `diverged_episodes`, `steps_per_s` and the
+//! timing split.
 
 use super::Output;
 use anyhow::Context;
@@ -220,6 +221,9 @@ fn run_in_pool(args: Args) -> anyhow::Result<Output> {
                 "eval_mean_return": eval.as_ref().map(|e| e.mean_return),
                 "eval_min_return": eval.as_ref().map(|e| e.min_return),
                 "eval_episodes": eval.as_ref().map(|e| e.episodes),
+                "eval_diverged": eval.as_ref().map(|e| e.diverged),
+                "episodes": s.episodes,
+                "diverged_episodes": s.diverged_episodes,
                 "wall_s": s.wall_s,
                 "steps_per_s": s.steps_per_s,
                 "rollout_steps_per_s": s.rollout_steps_per_s,
@@ -246,7 +250,7 @@ fn run_in_pool(args: Args) -> anyhow::Result<Output> {
                     .unwrap_or_else(|| "-".into()),
                 info.solved_return,
                 if solved { " — solved" } else { "" }
-            );
+            ) + &diverged_warning(s.diverged_episodes, s.episodes);
             Ok(Output { json, human, value })
         }
         PpoCommand::Eval {
@@ -279,14 +283,20 @@ fn run_in_pool(args: Args) -> anyhow::Result<Output> {
             )?;
             let value = serde_json::json!({
                 "ok": true, "task": task, "episodes": e.episodes, "mean_return": e.mean_return,
-                "min_return": e.min_return, "mean_length": e.mean_length,
+                "min_return": e.min_return, "mean_length": e.mean_length, "diverged": e.diverged,
                 "solved_return": info.solved_return, "solved": e.mean_return >= info.solved_return,
             });
             Ok(Output {
                 json,
                 human: format!(
-                    "{task}: mean return {:.1} over {} episodes",
-                    e.mean_return, e.episodes
+                    "{task}: mean return {:.1} over {} episodes{}",
+                    e.mean_return,
+                    e.episodes,
+                    if e.diverged > 0 {
+                        format!(" ({} diverged)", e.diverged)
+                    } else {
+                        String::new()
+                    }
                 ),
                 value,
             })
@@ -303,4 +313,16 @@ fn run_in_pool(args: Args) -> anyhow::Result<Output> {
             })
         }
     }
+}
+
+/// The human report's line for diverged training episodes (empty when none diverged).
+pub fn diverged_warning(diverged: u64, episodes: u64) -> String {
+    if diverged == 0 {
+        return String::new();
+    }
+    format!(
+        "\n  warning: {diverged} of {episodes} training episodes ended because the simulation \
+         diverged (NaN or unstable state) and count in the returns above; check the action \
+         scale, the gains and the model's timestep"
+    )
 }

@@ -5,7 +5,8 @@
 //! `reward_curve.png`, `checkpoints/` and `summary.json`. `--resume` continues the run in
 //! `--out` from its latest checkpoint (across sessions). The JSON last line carries `preset`,
 //! `out`, `iterations`, `env_steps`, `steps_per_s`, `wall_s`, `final_mean_return`,
-//! `final_success_rate`, `guidance`, `pipeline_errors`, `last_checkpoint`.
+//! `final_success_rate`, `episodes`, `diverged_episodes`, `guidance`, `pipeline_errors`,
+//! `last_checkpoint`.
 
 use super::Output;
 use fastgrasp_pipeline::TrainPreset;
@@ -107,7 +108,7 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
             _ => String::new(),
         },
         out.display()
-    );
+    ) + &super::ppo::diverged_warning(s.diverged_episodes, s.episodes);
     Ok(Output {
         json: a.json,
         human,
@@ -125,6 +126,8 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
             "final_mean_return": s.final_mean_return,
             "final_mean_length": s.final_mean_length,
             "final_success_rate": s.final_success_rate,
+            "episodes": s.episodes,
+            "diverged_episodes": s.diverged_episodes,
             "pipeline": o.pipeline,
             "pipeline_errors": o.pipeline.map(|p| p.errors).unwrap_or(0),
             "last_checkpoint": s.last_checkpoint,
