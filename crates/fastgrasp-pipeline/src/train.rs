@@ -123,6 +123,11 @@ pub struct TrainOutcome {
     pub objects: usize,
     pub guidance: String,
     pub resumed_from: Option<PathBuf>,
+    /// The resume could not restore the env's episodes (the FastGrasp env saves no episode
+    /// state): model, optimiser, normalisers, RNG and curriculum level are restored, and the
+    /// envs start fresh episodes, so the run differs from an uninterrupted one from the first
+    /// resumed iteration on.
+    pub resumed_inexactly: bool,
     pub summary: TrainSummary,
     pub pipeline: Option<PipelineStats>,
     pub pipeline_last_error: Option<String>,
@@ -234,6 +239,7 @@ pub fn train(preset: &TrainPreset, opts: &TrainOptions) -> anyhow::Result<TrainO
         out: opts.out.clone(),
         objects: n_objects,
         guidance,
+        resumed_inexactly: resumed_from.is_some() && runner.resumed_inexactly,
         resumed_from,
         summary,
         pipeline: pipeline.as_ref().map(|p| p.stats()),

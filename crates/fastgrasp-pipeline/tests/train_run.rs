@@ -90,6 +90,8 @@ fn smoke_run_warm_starts_trains_and_resumes() {
     .unwrap();
     assert!(r.warm_start.is_none());
     assert!(r.resumed_from.is_some());
+    // The FastGrasp env saves no episode state: the resume says it is not exact.
+    assert!(r.resumed_inexactly);
     assert!(out.join("checkpoints/iter_000003").is_dir());
     // Without its anchor a BC-regularised run cannot resume: the error names the file.
     std::fs::remove_file(out.join(fastgrasp_rl::ANCHOR_FILE)).unwrap();

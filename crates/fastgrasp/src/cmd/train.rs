@@ -5,7 +5,8 @@
 //! `reward_curve.png`, `checkpoints/` and `summary.json`. `--resume` continues the run in
 //! `--out` from its latest checkpoint (across sessions). The JSON last line carries `preset`,
 //! `out`, `iterations`, `env_steps`, `steps_per_s`, `wall_s`, `final_mean_return`,
-//! `final_success_rate`, `episodes`, `diverged_episodes`, `guidance`, `pipeline_errors`,
+//! `final_success_rate`, `episodes`, `diverged_episodes`, `resumed_inexactly`, `guidance`,
+//! `pipeline_errors`,
 //! `last_checkpoint`.
 
 use super::Output;
@@ -108,7 +109,14 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
             _ => String::new(),
         },
         out.display()
-    ) + &super::ppo::diverged_warning(s.diverged_episodes, s.episodes);
+    ) + &super::ppo::diverged_warning(s.diverged_episodes, s.episodes)
+        + if o.resumed_inexactly {
+            "\n  note: resumed inexactly: the env saves no episode state, so the envs started fresh \
+             episodes (model, optimiser, normalisers, RNG and curriculum level were restored); \
+             the run differs from an uninterrupted one from the first resumed iteration on"
+        } else {
+            ""
+        };
     Ok(Output {
         json: a.json,
         human,
@@ -118,6 +126,7 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
             "objects": o.objects,
             "guidance": o.guidance,
             "resumed_from": o.resumed_from,
+            "resumed_inexactly": o.resumed_inexactly,
             "iterations": s.iterations,
             "env_steps": s.env_steps,
             "steps_per_s": s.steps_per_s,
