@@ -96,6 +96,14 @@ pub struct ImportReport {
     pub seconds: f64,
 }
 
+/// Largest coordinate magnitude a mesh file may hold, in its own unit (1e12 m in mm): beyond
+/// it areas and volumes overflow and no real object is described.
+pub const MAX_FILE_COORDINATE: f64 = 1e15;
+
+/// Largest bounding-box extent (m) an imported object may have after scaling: anything larger
+/// is a unit mistake (a millimetre file read as metres is 1000x too big).
+pub const MAX_OBJECT_EXTENT_M: f64 = 10.0;
+
 /// Smallest bounding-box extent (m) below which an object counts as hard: thin plates, rods
 /// and small parts leave the LEAP Hand little to close on (the procedural library's `plate`,
 /// `disc`, `rod` and `small` categories are hard for the same reason).
@@ -178,6 +186,16 @@ pub fn import_mesh_data(
             "vertex {i} has a NaN or infinite coordinate; repair the mesh"
         )));
     }
+    if let Some((i, x)) = mesh.vertices.iter().enumerate().find_map(|(i, v)| {
+        v.iter()
+            .find(|x| x.abs() > MAX_FILE_COORDINATE)
+            .map(|x| (i, *x))
+    }) {
+        return Err(fail(format!(
+            "vertex {i} has the coordinate {x:e}, beyond {MAX_FILE_COORDINATE:e} in any unit; the \
+             file is corrupt or was exported with a wrong unit: export it again"
+        )));
+    }
     let ext = mesh
         .aabb()
         .map(|b| crate::geometry::norm(b.size()))
@@ -213,6 +231,20 @@ pub fn import_mesh_data(
         });
     }
     mesh.scale(factor);
+    let largest = mesh
+        .aabb()
+        .expect("non-empty")
+        .size()
+        .iter()
+        .cloned()
+        .fold(0.0, f64::max);
+    if !(largest.is_finite() && largest <= MAX_OBJECT_EXTENT_M) {
+        return Err(fail(format!(
+            "the mesh is {largest:e} m across after scaling by {factor:e}; a graspable object is \
+             at most {MAX_OBJECT_EXTENT_M} m: give the file's unit with --scale (0.001 for mm, \
+             0.0254 for inches) or leave --scale out to fit it to 12 cm"
+        )));
+    }
     let c = mesh.aabb().expect("non-empty").center();
     mesh.translate(scale(c, -1.0));
     let hull = convex_hull(&mesh.vertices)

@@ -5,6 +5,8 @@ use crate::mesh::Mesh;
 
 /// Parse OBJ `text`; `Err` holds a message saying what is wrong and how to fix it.
 pub fn parse_obj(text: &str) -> Result<Mesh, String> {
+    // A UTF-8 byte-order mark (some Windows exporters write one) is not part of the first record.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut m = Mesh::default();
     let mut polys: Vec<(usize, Vec<i64>)> = Vec::new();
     for (ln, line) in text.lines().enumerate() {
