@@ -33,10 +33,16 @@ impl Default for DecompositionConfig {
     }
 }
 
+/// Whether a closed solid of `volume` is convex within `tol` against its hull's volume (both
+/// m³): the relative volume deficit to the hull is at most `tol`.
+pub fn convex_within(volume: f64, hull_volume: f64, tol: f64) -> bool {
+    volume >= (1.0 - tol) * hull_volume
+}
+
 /// Whether a closed outward mesh is convex within `tol` (relative volume deficit to its hull).
 pub fn is_convex(mesh: &Mesh, tol: f64) -> bool {
     match convex_hull(&mesh.vertices) {
-        Ok(h) => mesh.signed_volume() >= (1.0 - tol) * h.signed_volume(),
+        Ok(h) => convex_within(mesh.signed_volume(), h.signed_volume(), tol),
         Err(_) => false,
     }
 }
@@ -47,7 +53,21 @@ pub fn is_convex(mesh: &Mesh, tol: f64) -> bool {
 /// `Err` says why no decomposition came out (no hull, VHACD failure or no usable part).
 pub fn convex_parts(mesh: &Mesh, cfg: &DecompositionConfig) -> Result<Vec<Mesh>, String> {
     let hull = convex_hull(&mesh.vertices).map_err(|e| format!("no convex hull ({e})"))?;
-    if mesh.signed_volume() >= (1.0 - cfg.convex_tolerance) * hull.signed_volume() {
+    convex_parts_with_hull(mesh, hull, cfg)
+}
+
+/// [`convex_parts`] for a caller that already holds `hull`, the convex hull of `mesh`'s
+/// vertices (the importer computes it first), so it is not built twice.
+pub fn convex_parts_with_hull(
+    mesh: &Mesh,
+    hull: Mesh,
+    cfg: &DecompositionConfig,
+) -> Result<Vec<Mesh>, String> {
+    if convex_within(
+        mesh.signed_volume(),
+        hull.signed_volume(),
+        cfg.convex_tolerance,
+    ) {
         return Ok(vec![hull]);
     }
     let pts: Vec<Vector> = mesh

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use fastgrasp_core::{Difficulty, ObjectModel, Split};
 
-use crate::decompose::{DecompositionConfig, convex_parts, union_volume};
+use crate::decompose::{DecompositionConfig, convex_parts_with_hull, convex_within, union_volume};
 use crate::error::ObjectError;
 use crate::geometry::scale;
 use crate::hull::convex_hull;
@@ -255,7 +255,7 @@ pub fn import_mesh_data(
         mesh.validate()
             .map_err(|issue| fail(format!("{issue}; repair the mesh")))?;
         let volume = mesh.signed_volume();
-        let convex = volume >= (1.0 - cfg.decomposition.convex_tolerance) * hull_volume;
+        let convex = convex_within(volume, hull_volume, cfg.decomposition.convex_tolerance);
         let key = cfg
             .cache_dir
             .as_ref()
@@ -268,7 +268,7 @@ pub fn import_mesh_data(
         let parts = match cached {
             Some(p) => p,
             None => {
-                let p = convex_parts(&mesh, &cfg.decomposition)
+                let p = convex_parts_with_hull(&mesh, hull.clone(), &cfg.decomposition)
                     .map_err(|e| fail(format!("convex decomposition: {e}")))?;
                 if let (Some(dir), Some(k)) = (&cfg.cache_dir, &key)
                     && let Err(e) = part_cache::store(dir, k, &p)

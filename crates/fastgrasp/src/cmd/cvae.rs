@@ -253,17 +253,7 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
                 ds.skipped.len()
             );
             if force && !resume {
-                for f in CVAE_OUT_FILES {
-                    let p = out.join(f);
-                    if p.is_dir() {
-                        std::fs::remove_dir_all(&p)
-                    } else if p.exists() {
-                        std::fs::remove_file(&p)
-                    } else {
-                        Ok(())
-                    }
-                    .with_context(|| format!("--force: removing {}", p.display()))?;
-                }
+                super::remove_outputs(&out, CVAE_OUT_FILES)?;
             }
             let s = train(
                 &ds,

@@ -48,6 +48,24 @@ pub fn refuse_existing_dir(
     Ok(())
 }
 
+/// `--force`: remove each of `names` (files or folders) under `dir` that exists, so the run
+/// about to start replaces the old one's outputs instead of mixing with them.
+pub fn remove_outputs(dir: &std::path::Path, names: &[&str]) -> anyhow::Result<()> {
+    use anyhow::Context;
+    for f in names {
+        let p = dir.join(f);
+        if p.is_dir() {
+            std::fs::remove_dir_all(&p)
+        } else if p.exists() {
+            std::fs::remove_file(&p)
+        } else {
+            Ok(())
+        }
+        .with_context(|| format!("--force: removing {}", p.display()))?;
+    }
+    Ok(())
+}
+
 /// What a subcommand returns: a human summary (stderr) and the JSON object (last stdout line).
 pub struct Output {
     pub json: bool,

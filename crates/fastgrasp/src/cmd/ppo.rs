@@ -145,17 +145,7 @@ fn run_in_pool(args: Args) -> anyhow::Result<Output> {
             let resumes_out = resume.as_ref().is_some_and(|r| same_run(r, &out));
             if !resumes_out {
                 if force {
-                    for f in ["checkpoints", "metrics.csv"] {
-                        let p = out.join(f);
-                        if p.is_dir() {
-                            std::fs::remove_dir_all(&p)
-                        } else if p.exists() {
-                            std::fs::remove_file(&p)
-                        } else {
-                            Ok(())
-                        }
-                        .with_context(|| format!("--force: removing {}", p.display()))?;
-                    }
+                    super::remove_outputs(&out, &["checkpoints", "metrics.csv"])?;
                 } else if let Some(m) = ["checkpoints", "metrics.csv"]
                     .iter()
                     .find(|m| out.join(m).exists())
