@@ -1,7 +1,7 @@
 //! The deployment loop's per-tick work and its 15 Hz pacing (issue 9): observation assembly
 //! (`observation_parts` + `assemble_observation`) + a policy of the trained size (actor
 //! 58 → 512 → 256 → 128 → 23, ELU, burn flex) + action decoding + tactile adaptation + the
-//! three safety stacks (NaN guard, eq. 7 LPF, clamp, rate limit, watchdog, e-stop). Prints the
+//! three safety stacks (NaN guard, eq. 6 LPF, clamp, rate limit, watchdog, e-stop). Prints the
 //! per-tick p50/p99 over 3000 ticks, then paces that work at 15 Hz with the wall clock for
 //! 150 ticks (10 s) and prints the start jitter. Run on one core:
 //! `taskset -c 0 cargo bench -p fastgrasp-deploy --bench step`.

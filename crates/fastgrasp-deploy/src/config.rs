@@ -1,4 +1,4 @@
-//! The deployment configuration (TOML, `configs/deploy.toml`): loop rate, eq. 7 low-pass,
+//! The deployment configuration (TOML, `configs/deploy.toml`): loop rate, eq. 6 low-pass,
 //! command limits, watchdog, tactile adaptation, ROS 2 topic names, simulator settings.
 //!
 //! Every field has a unit and a default; a test keeps `configs/deploy.toml` equal to
@@ -56,13 +56,13 @@ impl LoopConfig {
     }
 }
 
-/// The first-order low-pass filter of paper §V-D eq. (7) on every base, arm and hand command.
+/// The first-order low-pass filter of paper §V-D eq. (6) on every base, arm and hand command.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct LowPassConfig {
     /// Off = the Table III "w/o LPF" ablation (α = 0).
     pub enabled: bool,
-    /// Smoothing coefficient α of eq. (7) (paper: 0.3), in [0, 1).
+    /// Smoothing coefficient α of eq. (6) (paper: 0.3), in [0, 1).
     pub alpha: f64,
 }
 

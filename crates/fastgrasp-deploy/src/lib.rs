@@ -5,7 +5,7 @@
 //! simulator bridge node.
 //!
 //! Decorator order, outermost first (what a policy command passes through):
-//! [`NanGuard`] → [`LowPass`] (eq. 7) → [`Clamp`] → [`RateLimit`] → [`Watchdog`] → [`EStop`] → robot.
+//! [`NanGuard`] → [`LowPass`] (eq. 6) → [`Clamp`] → [`RateLimit`] → [`Watchdog`] → [`EStop`] → robot.
 //! Non-finite commands never reach the filter state; the filter smooths in-range commands; the
 //! clamp bounds what the filter emits; the rate limit bounds steps; the watchdog and e-stop act
 //! last so nothing can override them. Tactile adaptation acts on the decoded hand targets before

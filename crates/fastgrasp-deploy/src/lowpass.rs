@@ -1,13 +1,13 @@
-//! The first-order low-pass filter of paper §V-D eq. (7) on every base, arm and hand command.
+//! The first-order low-pass filter of paper §V-D eq. (6) on every base, arm and hand command.
 
 use crate::command::CommandSink;
 
-/// One step of eq. (7), paper §V-D: c_f[t] = α·c_f[t−1] + (1−α)·c_raw[t].
+/// One step of eq. (6), paper §V-D: c_f[t] = α·c_f[t−1] + (1−α)·c_raw[t].
 pub fn low_pass_step(prev: f64, raw: f64, alpha: f64) -> f64 {
     alpha * prev + (1.0 - alpha) * raw
 }
 
-/// Decorator applying eq. (7) per channel; the first command passes through unchanged
+/// Decorator applying eq. (6) per channel; the first command passes through unchanged
 /// (the filter starts at the first command, not at zero).
 pub struct LowPass<S, const N: usize> {
     inner: S,

@@ -1,5 +1,5 @@
 //! The three command channels, each wrapped in the safety decorators in the documented order
-//! (outermost first): NaN guard → low-pass (eq. 7) → clamp → rate limit → watchdog → e-stop →
+//! (outermost first): NaN guard → low-pass (eq. 6) → clamp → rate limit → watchdog → e-stop →
 //! robot. Built from the config and the robot model's joint ranges.
 
 use crate::command::{ARM_DIM, BASE_DIM, CommandSink, HAND_DIM};

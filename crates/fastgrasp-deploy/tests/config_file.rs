@@ -1,4 +1,4 @@
-//! `configs/deploy.toml` lists every deployment parameter (loop, eq. 7 low-pass, limits,
+//! `configs/deploy.toml` lists every deployment parameter (loop, eq. 6 low-pass, limits,
 //! watchdog, tactile adaptation, ROS 2 topic names, simulator) with its default value; it must
 //! parse and equal `DeployConfig::default()` so the documented file never drifts from the code.
 //! `FASTGRASP_WRITE_DEPLOY_TOML=1` regenerates it.

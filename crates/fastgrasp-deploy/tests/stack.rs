@@ -1,5 +1,5 @@
 //! The decorators stack in the documented order: a base command passes NaN rejection, the
-//! eq. (7) low-pass filter (α = 0.3), the 1.3 m/s / 1.0 rad/s clamp, a rate limit and the
+//! eq. (6) low-pass filter (α = 0.3), the 1.3 m/s / 1.0 rad/s clamp, a rate limit and the
 //! watchdog before it reaches the robot.
 
 use fastgrasp_deploy::watchdog::SafeAction;

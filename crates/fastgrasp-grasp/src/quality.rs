@@ -1,5 +1,5 @@
-//! Envelopment quality of §IV-C (Grasp Guidance Selection): Grasp Width Coverage (eq. 3), Grasp
-//! Depth Coverage (eq. 4) and their combination (eq. 5).
+//! Envelopment quality of §IV-C (Grasp Guidance Selection): Grasp Width Coverage (eq. 2), Grasp
+//! Depth Coverage (eq. 3) and their combination (eq. 4).
 //!
 //! Every score is an interval-coverage ratio `|I_hand ∩ I_obj| / |I_obj|` in 1-D projected space.
 //! Degenerate inputs have defined values, never NaN:
@@ -36,7 +36,7 @@ pub fn interval_coverage(a: f64, b: f64, lo: f64, hi: f64) -> f64 {
     (overlap / len).clamp(0.0, 1.0)
 }
 
-/// Eq. (3), §IV-C: `GWC_k = |[f_k^w, f_thumb^w] ∩ [p_min, p_max]| / |[p_min, p_max]|`.
+/// Eq. (2), §IV-C: `GWC_k = |[f_k^w, f_thumb^w] ∩ [p_min, p_max]| / |[p_min, p_max]|`.
 ///
 /// Inputs are scalar projections on the unit grasp axis `w_k` (from finger k's tip to the thumb tip,
 /// so `f_k^w ≤ f_thumb^w`); `[p_min, p_max]` is the extent of the object cloud on `w_k` (m).
@@ -44,7 +44,7 @@ pub fn gwc(f_k_w: f64, f_thumb_w: f64, p_min: f64, p_max: f64) -> f64 {
     interval_coverage(f_k_w.min(f_thumb_w), f_k_w.max(f_thumb_w), p_min, p_max)
 }
 
-/// Eq. (4), §IV-C: `GDC_k = |[d_palm, d_k] ∩ [d_min, d_max]| / |[d_min, d_max]|`.
+/// Eq. (3), §IV-C: `GDC_k = |[d_palm, d_k] ∩ [d_min, d_max]| / |[d_min, d_max]|`.
 ///
 /// Depths are scalar projections on the unit palm normal `n_palm`: `d_palm = n·palm_center`,
 /// `d_k = n·f_k`, `[d_min, d_max]` the object cloud's extent on `n` (m). `d_k < d_palm` is the empty
@@ -53,7 +53,7 @@ pub fn gdc(d_palm: f64, d_k: f64, d_min: f64, d_max: f64) -> f64 {
     interval_coverage(d_palm, d_k, d_min, d_max)
 }
 
-/// Eq. (5), §IV-C: `Quality = (Σ_{k=1..3} GWC_k · GDC_k) · GDC_thumb`, in [0, 3].
+/// Eq. (4), §IV-C: `Quality = (Σ_{k=1..3} GWC_k · GDC_k) · GDC_thumb`, in [0, 3].
 pub fn quality(gwc: &[f64; 3], gdc: &[f64; 3], gdc_thumb: f64) -> f64 {
     (gwc[0] * gdc[0] + gwc[1] * gdc[1] + gwc[2] * gdc[2]) * gdc_thumb
 }
@@ -67,7 +67,7 @@ pub struct EnvelopmentScores {
     pub gdc: [f64; 3],
     /// GDC of the thumb tip (in [0, 1]).
     pub gdc_thumb: f64,
-    /// Eq. (5) (in [0, 3]).
+    /// Eq. (4) (in [0, 3]).
     pub quality: f64,
 }
 
@@ -161,14 +161,14 @@ mod tests {
 
     #[test]
     fn equations_on_scalars() {
-        // eq. 3: hand [0, 0.1] on object [0.02, 0.06] → overlap 0.04/0.04 = 1; [0.04, 0.1] → 0.5.
+        // eq. 2: hand [0, 0.1] on object [0.02, 0.06] → overlap 0.04/0.04 = 1; [0.04, 0.1] → 0.5.
         assert_eq!(gwc(0.0, 0.1, 0.02, 0.06), 1.0);
         assert!((gwc(0.04, 0.1, 0.02, 0.06) - 0.5).abs() < 1e-12);
         assert_eq!(gwc(0.07, 0.1, 0.02, 0.06), 0.0);
-        // eq. 4: depth [0, 0.03] on object depth [0.01, 0.05] → 0.02/0.04 = 0.5; reversed → 0.
+        // eq. 3: depth [0, 0.03] on object depth [0.01, 0.05] → 0.02/0.04 = 0.5; reversed → 0.
         assert!((gdc(0.0, 0.03, 0.01, 0.05) - 0.5).abs() < 1e-12);
         assert_eq!(gdc(0.03, 0.0, 0.01, 0.05), 0.0);
-        // eq. 5: (1·0.5 + 0.5·1 + 0·1)·0.8 = 0.8.
+        // eq. 4: (1·0.5 + 0.5·1 + 0·1)·0.8 = 0.8.
         assert!((quality(&[1.0, 0.5, 0.0], &[0.5, 1.0, 1.0], 0.8) - 0.8).abs() < 1e-12);
     }
 

@@ -21,11 +21,11 @@ use crate::quality::{self, EnvelopmentScores};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum SelectionMode {
-    /// Ours: filters, then eq. (5) `(Σ GWC_k·GDC_k)·GDC_thumb`.
+    /// Ours: filters, then eq. (4) `(Σ GWC_k·GDC_k)·GDC_thumb`.
     Es,
-    /// Ablation "w/o GWC": filters, then `(Σ GDC_k)·GDC_thumb` (eq. 5 with GWC_k = 1).
+    /// Ablation "w/o GWC": filters, then `(Σ GDC_k)·GDC_thumb` (eq. 4 with GWC_k = 1).
     GdcOnly,
-    /// Ablation "w/o GDC": filters, then `Σ GWC_k` (eq. 5 with GDC_k = GDC_thumb = 1).
+    /// Ablation "w/o GDC": filters, then `Σ GWC_k` (eq. 4 with GDC_k = GDC_thumb = 1).
     GwcOnly,
     /// No filter, no score: a uniformly random candidate (seeded).
     Random,
@@ -568,7 +568,7 @@ mod tests {
     }
 
     #[test]
-    fn ablation_scores_follow_eq5_with_factors_set_to_one() {
+    fn ablation_scores_follow_eq4_with_factors_set_to_one() {
         let s = EnvelopmentScores {
             gwc: [0.5, 0.2, 0.0],
             gdc: [1.0, 0.5, 0.25],

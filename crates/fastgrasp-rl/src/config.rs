@@ -79,11 +79,11 @@ pub enum LrSchedule {
     Adaptive,
 }
 
-/// PPO update hyperparameters (rsl_rl `PPO`; paper §IV-D, eq. 6).
+/// PPO update hyperparameters (rsl_rl `PPO`; paper §IV-D, eq. 5).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PpoConfig {
-    /// Surrogate clip range ε of eq. 6 (ratio kept in [1−ε, 1+ε]).
+    /// Surrogate clip range ε of eq. 5 (ratio kept in [1−ε, 1+ε]).
     pub clip_param: f64,
     /// Discount factor γ per policy step.
     pub gamma: f64,

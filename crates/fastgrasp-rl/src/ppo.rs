@@ -1,6 +1,6 @@
 //! The PPO update (rsl_rl `PPO.update`), reading top to bottom: for each epoch and minibatch,
 //! evaluate the policy, adapt the learning rate from the KL, form the clipped surrogate
-//! (paper eq. 6), the clipped value loss and the entropy bonus, back-propagate, clip the
+//! (paper eq. 5), the clipped value loss and the entropy bonus, back-propagate, clip the
 //! global gradient norm, and take an Adam step. Logged with CleanRL's keys.
 
 use crate::actor_critic::ActorCritic;
@@ -15,7 +15,7 @@ use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-/// Negative clipped surrogate objective of PPO — paper eq. 6 (§IV-D, Policy Optimization):
+/// Negative clipped surrogate objective of PPO — paper eq. 5 (§IV-D, Policy Optimization):
 /// `L^CLIP(θ) = E_t[min(r_t(θ)·Â_t, clip(r_t(θ), 1−ε, 1+ε)·Â_t)]`, with the probability
 /// ratio `r_t = π_θ(a_t|s_t) / π_θold(a_t|s_t)` and GAE advantages `Â_t`. Returns
 /// `−L^CLIP` (the quantity minimised). # Shapes: `ratio`, `advantages` [B] → [1].
@@ -182,7 +182,7 @@ pub fn ppo_update(
                 .float()
                 .mean();
 
-            // 3. Losses: clipped surrogate (eq. 6), clipped value loss, entropy bonus.
+            // 3. Losses: clipped surrogate (eq. 5), clipped value loss, entropy bonus.
             let policy_loss = clipped_surrogate_loss(ratio, advantages, cfg.clip_param);
             let v_loss = value_loss(
                 values,

@@ -27,7 +27,7 @@ enum Command {
     Sim(cmd::sim::Args),
     /// LEAP hand kinematics: `hand fk --qpos ...`.
     Hand(cmd::grasp::HandArgs),
-    /// Envelopment quality (GWC, GDC, eq. 5) of one hand pose on a point cloud.
+    /// Envelopment quality (GWC, GDC, eq. 4) of one hand pose on a point cloud.
     Quality(cmd::grasp::QualityArgs),
     /// Grasp guidance selection among candidates (es | gdc | gwc | fs | random).
     Select(cmd::grasp::SelectArgs),
