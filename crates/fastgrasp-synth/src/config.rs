@@ -152,6 +152,11 @@ pub struct OptimizerParams {
     /// RMSProp step can jump a finger link into a thin object, where the penetration
     /// gradient cannot pull it back out.
     pub reject_uphill: bool,
+    /// Finite-difference probes reuse the current state's evaluation (`energy::evaluate_near`:
+    /// unchanged boxes keep their penetration terms, moved ones scan only the surface samples
+    /// recorded near them). Same energies bit for bit, ~N× fewer operations; `false` evaluates
+    /// every probe in full (the reference the test and the benchmark compare against).
+    pub fd_reuse: bool,
 }
 
 impl Default for OptimizerParams {
@@ -165,6 +170,7 @@ impl Default for OptimizerParams {
             rmsprop_beta: 0.9,
             fd_eps: 1e-5,
             reject_uphill: false,
+            fd_reuse: true,
         }
     }
 }

@@ -17,7 +17,7 @@ use crate::config::SynthConfig;
 use crate::energy::ENERGY_TERMS;
 use crate::error::SynthError;
 use crate::shard::{ShardData, read_shard, tmp_path, write_shard};
-use crate::synth_object::synth_object;
+use crate::synth_object::{StageSeconds, synth_object_timed};
 use crate::validation::FailReason;
 
 /// Dataset format tag.
@@ -69,6 +69,12 @@ pub struct Totals {
     pub core_seconds: f64,
     /// Valid grasps of the computed objects per core-second.
     pub valid_grasps_per_core_s: f64,
+    /// The same figure under the name the synthesis issue reads (`valid_per_core_s`).
+    #[serde(default)]
+    pub valid_per_core_s: f64,
+    /// Wall seconds per pipeline stage summed over the computed objects (the profile).
+    #[serde(default)]
+    pub stage_s: StageSeconds,
 }
 
 /// Use `n` worker threads for the object loop (0 = rayon's default, all cores); only the
@@ -195,6 +201,7 @@ pub fn run(
         &serde_json::to_string_pretty(&run_json(cfg, objects)).expect("json"),
     )?;
     let timing: Mutex<(usize, usize, f64, usize)> = Mutex::new((0, 0, 0.0, 0));
+    let stages: Mutex<StageSeconds> = Mutex::new(StageSeconds::default());
     let results: Vec<Result<(), SynthError>> = objects
         .par_iter()
         .map(|o| {
@@ -207,7 +214,8 @@ pub fn run(
             let _ = std::fs::remove_file(tmp_path(&path));
             let c0 = thread_cpu_s();
             let w0 = std::time::Instant::now();
-            let d = synth_object(&o.object, o.index, cfg, on_proposal)?;
+            let (d, st) = synth_object_timed(&o.object, o.index, cfg, on_proposal)?;
+            stages.lock().expect("lock").add(&st);
             let secs = match (c0, thread_cpu_s()) {
                 (Some(a), Some(b)) if b > a => b - a,
                 _ => w0.elapsed().as_secs_f64(),
@@ -236,6 +244,8 @@ pub fn run(
     } else {
         0.0
     };
+    totals.valid_per_core_s = totals.valid_grasps_per_core_s;
+    totals.stage_s = *stages.lock().expect("lock");
     write_manifest_with(objects, cfg, out, &totals)?;
     Ok(totals)
 }
@@ -262,6 +272,8 @@ fn write_manifest_with(
         objects_resumed: timing.objects_resumed,
         core_seconds: timing.core_seconds,
         valid_grasps_per_core_s: timing.valid_grasps_per_core_s,
+        valid_per_core_s: timing.valid_per_core_s,
+        stage_s: timing.stage_s,
         ..Default::default()
     };
     let (mut pen_sum, mut pen_n, mut pen_v_sum) = (0.0, 0usize, 0.0);
@@ -370,6 +382,19 @@ fn summary_md(entries: &[ObjectEntry], t: &Totals) -> String {
             "- valid grasps per core-second: {:.3} ({} objects computed in {:.1} core-s, {} taken from existing shards)\n",
             t.valid_grasps_per_core_s, t.objects_computed, t.core_seconds, t.objects_resumed
         ));
+        let total = t.stage_s.total();
+        if total > 0.0 {
+            let parts: Vec<String> = t
+                .stage_s
+                .named()
+                .iter()
+                .map(|(n, v)| format!("{n} {v:.1} s ({:.0} %)", 100.0 * v / total))
+                .collect();
+            s.push_str(&format!(
+                "- profile (wall s per stage): {}\n",
+                parts.join(", ")
+            ));
+        }
     }
     s.push_str("\n## Failure reasons\n\n| reason | proposals | share |\n|---|---|---|\n");
     for (k, v) in &t.fail_counts {

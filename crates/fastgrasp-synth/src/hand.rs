@@ -41,11 +41,42 @@ pub const HAND_GEOMS: [(&str, usize); 20] = [
 /// Indices into [`HAND_GEOMS`] of the four fingertip boxes (index, middle, ring, thumb).
 pub const TIP_GEOMS: [usize; 4] = [5, 10, 15, 19];
 
+/// Self-penetration split into parts (each `(sum, deepest)` in m): the six finger pairs
+/// (index–middle, index–ring, index–thumb, middle–ring, middle–thumb, ring–thumb) and the ten
+/// curling geoms against the palm. The energy's `spen` is [`Self::sum`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SelfPenetration {
+    /// Per finger pair: (Σ overlap, deepest overlap) of their sphere proxies (m).
+    pub pairs: [(f64, f64); 6],
+    /// Per curling geom: (Σ, deepest) depth of its proxies inside the palm box (m).
+    pub curl: [(f64, f64); 10],
+}
+
+impl SelfPenetration {
+    /// Σ over the parts in a fixed order (m).
+    pub fn sum(&self) -> f64 {
+        self.pairs.iter().map(|p| p.0).sum::<f64>() + self.curl.iter().map(|p| p.0).sum::<f64>()
+    }
+
+    /// The deepest overlap (m).
+    pub fn max(&self) -> f64 {
+        self.pairs
+            .iter()
+            .chain(&self.curl)
+            .map(|p| p.1)
+            .fold(0.0, f64::max)
+    }
+}
+
+/// Upper bound on the number of sphere proxies of the finger geoms (checked in
+/// [`HandModel::new`]).
+const MAX_PROXIES: usize = 128;
+
 /// Geoms that may curl into the palm (distal and middle links): tested against `palm_col`.
 const CURLING: [usize; 10] = [3, 4, 5, 8, 9, 10, 13, 14, 15, 19];
 
 /// An oriented box in the palm frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct BoxPose {
     /// Centre (m).
     pub center: Vector3<f64>,
@@ -71,10 +102,11 @@ impl BoxPose {
 }
 
 /// The hand's boxes for one joint configuration (palm frame), order [`HAND_GEOMS`].
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct HandShape {
-    /// Box poses, order [`HAND_GEOMS`].
-    pub boxes: Vec<BoxPose>,
+    /// Box poses, order [`HAND_GEOMS`] (a fixed array: the optimiser builds ~5 000 shapes per
+    /// proposal).
+    pub boxes: [BoxPose; HAND_GEOMS.len()],
 }
 
 /// A fingertip pad: centre of the tip box face that moves toward the object when the finger
@@ -138,7 +170,14 @@ impl HandModel {
             .name_to_id(MjtObjBase::mjOBJ_BODY, "palm")
             .ok_or_else(|| missing("body", "palm"))?;
         let data = MjData::new(model.clone());
-        let spheres = halves.iter().map(sphere_proxies).collect();
+        let spheres: Vec<Vec<(Vector3<f64>, f64)>> = halves.iter().map(sphere_proxies).collect();
+        let proxies: usize = spheres.iter().map(Vec::len).sum();
+        if proxies > MAX_PROXIES {
+            return Err(SynthError::Model {
+                name: "leap_right_hand".into(),
+                msg: format!("{proxies} sphere proxies, more than the {MAX_PROXIES} supported"),
+            });
+        }
         let mut hm = HandModel {
             data,
             qpos_adr,
@@ -213,22 +252,17 @@ impl HandModel {
         self.data.kinematics();
         let pp = Vector3::from(self.data.xpos()[self.palm_body]);
         let prt = Matrix3::from_row_slice(&self.data.xmat()[self.palm_body]).transpose();
-        let boxes = self
-            .geom_ids
-            .iter()
-            .enumerate()
-            .map(|(k, &g)| {
-                let s = self.data.model().geom_size()[g];
-                BoxPose {
-                    center: prt * (Vector3::from(self.data.geom_xpos()[g]) - pp),
-                    rot: prt * Matrix3::from_row_slice(&self.data.geom_xmat()[g]),
-                    half: {
-                        let _ = k;
-                        Vector3::new(s[0], s[1], s[2])
-                    },
-                }
-            })
-            .collect();
+        let geom_size = self.data.model().geom_size();
+        let (xpos, xmat) = (self.data.geom_xpos(), self.data.geom_xmat());
+        let boxes = std::array::from_fn(|k| {
+            let g = self.geom_ids[k];
+            let s = geom_size[g];
+            BoxPose {
+                center: prt * (Vector3::from(xpos[g]) - pp),
+                rot: prt * Matrix3::from_row_slice(&xmat[g]),
+                half: Vector3::new(s[0], s[1], s[2]),
+            }
+        });
         HandShape { boxes }
     }
 
@@ -244,57 +278,104 @@ impl HandModel {
     pub fn sample_points(&self, shape: &HandShape, out: &mut Vec<Vector3<f64>>) {
         out.clear();
         for b in &shape.boxes {
-            for c in 0..8 {
-                let s = |k: usize| if c & (1 << k) == 0 { -1.0 } else { 1.0 };
-                out.push(b.local(&Vector3::new(
-                    s(0) * b.half.x,
-                    s(1) * b.half.y,
-                    s(2) * b.half.z,
-                )));
-            }
-            for axis in 0..3 {
-                for s in [-1.0, 1.0] {
-                    let mut l = Vector3::zeros();
-                    l[axis] = s * b.half[axis];
-                    out.push(b.local(&l));
-                }
-            }
+            out.extend_from_slice(&box_points(b));
         }
     }
 
     /// Self-penetration depth sum (m): overlapping sphere proxies of boxes on different fingers,
     /// plus distal/middle-link proxies inside the palm box; also returns the deepest overlap (m).
     pub fn self_penetration(&self, shape: &HandShape) -> (f64, f64) {
-        let mut world: Vec<(usize, Vector3<f64>, f64)> = Vec::with_capacity(64);
-        for (g, sph) in self.spheres.iter().enumerate() {
-            let finger = HAND_GEOMS[g].1;
-            if finger == 4 {
-                continue;
-            }
-            let b = &shape.boxes[g];
-            for (c, r) in sph {
-                world.push((finger, b.local(c), *r));
+        let p = self.self_penetration_parts(shape, None);
+        (p.sum(), p.max())
+    }
+
+    /// [`Self::self_penetration`] split by finger pair and curling geom. With `reuse` =
+    /// (a shape, its parts), the parts whose boxes are unchanged in `shape` are copied instead of
+    /// recomputed (same values bit for bit). A pair of fingers whose bounding spheres do not
+    /// overlap is skipped whole: none of its proxy pairs can overlap.
+    pub fn self_penetration_parts(
+        &self,
+        shape: &HandShape,
+        reuse: Option<(&HandShape, &SelfPenetration)>,
+    ) -> SelfPenetration {
+        // Which fingers (0..4) and which geoms kept their box poses.
+        let mut same_geom = [false; 20];
+        let mut same_finger = [false; 5];
+        if let Some((old, _)) = reuse {
+            same_finger = [true; 5];
+            for (g, same) in same_geom.iter_mut().enumerate() {
+                *same = old.boxes[g] == shape.boxes[g];
+                if !*same {
+                    same_finger[HAND_GEOMS[g].1] = false;
+                }
             }
         }
-        let mut sum = 0.0;
-        let mut max: f64 = 0.0;
-        for i in 0..world.len() {
-            for j in i + 1..world.len() {
-                let (fa, ca, ra) = world[i];
-                let (fb, cb, rb) = world[j];
-                if fa == fb {
+        let mut out = SelfPenetration::default();
+        let mut world = [(Vector3::zeros(), 0.0); MAX_PROXIES];
+        // Per finger 0..4: [start, end) into `world`, bounding sphere centre and radius.
+        let mut block = [(0usize, 0usize, Vector3::zeros(), 0.0f64); 4];
+        let mut n = 0;
+        for (f, blk) in block.iter_mut().enumerate() {
+            blk.0 = n;
+            for (g, sph) in self.spheres.iter().enumerate() {
+                if HAND_GEOMS[g].1 != f {
                     continue;
                 }
-                let d = ra + rb - (ca - cb).norm();
-                if d > 0.0 {
-                    sum += d;
-                    max = max.max(d);
+                let b = &shape.boxes[g];
+                for (c, r) in sph {
+                    world[n] = (b.local(c), *r);
+                    n += 1;
                 }
+            }
+            blk.1 = n;
+            let pts = &world[blk.0..blk.1];
+            let c = pts.iter().map(|p| p.0).sum::<Vector3<f64>>() / pts.len().max(1) as f64;
+            blk.2 = c;
+            blk.3 = pts
+                .iter()
+                .map(|p| (p.0 - c).norm() + p.1)
+                .fold(0.0, f64::max);
+        }
+        let mut k = 0;
+        for fa in 0..4 {
+            for fb in fa + 1..4 {
+                let slot = k;
+                k += 1;
+                if let Some((_, old)) = reuse
+                    && same_finger[fa]
+                    && same_finger[fb]
+                {
+                    out.pairs[slot] = old.pairs[slot];
+                    continue;
+                }
+                let (a, b) = (&block[fa], &block[fb]);
+                if (a.2 - b.2).norm() >= a.3 + b.3 {
+                    continue;
+                }
+                let (mut sum, mut max) = (0.0, 0.0f64);
+                for &(ca, ra) in &world[a.0..a.1] {
+                    for &(cb, rb) in &world[b.0..b.1] {
+                        let d = ra + rb - (ca - cb).norm();
+                        if d > 0.0 {
+                            sum += d;
+                            max = max.max(d);
+                        }
+                    }
+                }
+                out.pairs[slot] = (sum, max);
             }
         }
         let palm = &shape.boxes[0];
-        for &g in &CURLING {
+        for (slot, &g) in CURLING.iter().enumerate() {
+            if let Some((_, old)) = reuse
+                && same_geom[0]
+                && same_geom[g]
+            {
+                out.curl[slot] = old.curl[slot];
+                continue;
+            }
             let b = &shape.boxes[g];
+            let (mut sum, mut max) = (0.0, 0.0f64);
             for (c, r) in &self.spheres[g] {
                 let d = r - palm.sdf(&b.local(c));
                 if d > 0.0 {
@@ -302,8 +383,9 @@ impl HandModel {
                     max = max.max(d);
                 }
             }
+            out.curl[slot] = (sum, max);
         }
-        (sum, max)
+        out
     }
 
     /// Clamp joint angles into their limits (rad).
@@ -330,6 +412,28 @@ impl HandModel {
         }
         out
     }
+}
+
+/// The 14 sample points of one box (8 corners, then the 6 face centres −x, +x, −y, +y, −z, +z),
+/// in the box's frame.
+pub fn box_points(b: &BoxPose) -> [Vector3<f64>; 14] {
+    let mut out = [Vector3::zeros(); 14];
+    for (c, o) in out.iter_mut().take(8).enumerate() {
+        let s = |k: usize| if c & (1 << k) == 0 { -1.0 } else { 1.0 };
+        *o = b.local(&Vector3::new(
+            s(0) * b.half.x,
+            s(1) * b.half.y,
+            s(2) * b.half.z,
+        ));
+    }
+    for axis in 0..3 {
+        for (i, s) in [-1.0, 1.0].into_iter().enumerate() {
+            let mut l = Vector3::zeros();
+            l[axis] = s * b.half[axis];
+            out[8 + 2 * axis + i] = b.local(&l);
+        }
+    }
+    out
 }
 
 /// Spheres of radius = smallest half extent along the longest box axis, covering it.

@@ -9,7 +9,9 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 use rand::Rng;
 
 use crate::config::SynthConfig;
-use crate::energy::{EnergyObject, EnergyTerms, Scratch, evaluate};
+use crate::energy::{
+    EnergyObject, EnergyTerms, EvalCache, Scratch, evaluate, evaluate_near, evaluate_recording,
+};
 use crate::hand::HandModel;
 use crate::init::initial_pose;
 
@@ -114,19 +116,37 @@ fn descend(
     // rejected step, grown back ×1.25 (to 1) after an accepted one.
     let mut local = 1.0f64;
     let mut have_grad = false;
+    // The evaluation of the current state, recorded for the finite-difference probes.
+    let mut cache = EvalCache::default();
+    let mut cache_fresh = false;
     for _ in 0..o.iterations {
         let eps = o.fd_eps;
+        if !have_grad && o.fd_reuse && !cache_fresh {
+            // Same terms as `terms` (bit for bit); only records what the probes reuse.
+            evaluate_recording(hand, &shape, &q, &r, &t, obj, &mut scratch, &mut cache);
+        }
+        let mut probe = |hand: &HandModel,
+                         shape: &crate::hand::HandShape,
+                         q: &[f64; HAND_DOF],
+                         r: &Matrix3<f64>,
+                         t: &Vector3<f64>| {
+            if o.fd_reuse {
+                evaluate_near(hand, shape, q, r, t, obj, &mut scratch, &cache).total(w)
+            } else {
+                evaluate(hand, shape, q, r, t, obj, &mut scratch).total(w)
+            }
+        };
         for k in 0..3 {
             if have_grad {
                 break;
             }
             let mut tk = t;
             tk[k] += eps;
-            g[k] = (evaluate(hand, &shape, &q, &r, &tk, obj, &mut scratch).total(w) - e) / eps;
+            g[k] = (probe(hand, &shape, &q, &r, &tk) - e) / eps;
             let mut wk = Vector3::zeros();
             wk[k] = eps;
             let rk = rotate(&r, &wk);
-            g[3 + k] = (evaluate(hand, &shape, &q, &rk, &t, obj, &mut scratch).total(w) - e) / eps;
+            g[3 + k] = (probe(hand, &shape, &q, &rk, &t) - e) / eps;
         }
         for j in 0..HAND_DOF {
             if have_grad {
@@ -135,7 +155,7 @@ fn descend(
             let mut qj = q;
             qj[j] += eps;
             let sj = hand.shape(&qj);
-            g[6 + j] = (evaluate(hand, &sj, &qj, &r, &t, obj, &mut scratch).total(w) - e) / eps;
+            g[6 + j] = (probe(hand, &sj, &qj, &r, &t) - e) / eps;
         }
         let mut step = [0.0f64; NV];
         for k in 0..NV {
@@ -160,7 +180,12 @@ fn descend(
         }
         hand.clamp(&mut nq);
         let nshape = hand.shape(&nq);
-        let nterms = evaluate(hand, &nshape, &nq, &nr, &nt, obj, &mut scratch);
+        let nterms = if o.fd_reuse {
+            evaluate_recording(hand, &nshape, &nq, &nr, &nt, obj, &mut scratch, &mut cache)
+        } else {
+            evaluate(hand, &nshape, &nq, &nr, &nt, obj, &mut scratch)
+        };
+        cache_fresh = o.fd_reuse;
         let ne = nterms.total(w);
         scale *= o.decay;
         if o.reject_uphill && ne > e {

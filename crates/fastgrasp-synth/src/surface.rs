@@ -206,19 +206,22 @@ impl ObjectSurface {
         (0..3).all(|k| x[k] >= self.aabb[0][k] - pad && x[k] <= self.aabb[1][k] + pad)
     }
 
-    /// Call `f(index)` for every sample in the buckets overlapping the cube of half-width `r`
-    /// around `c` (a superset of the samples within `r`).
-    pub fn for_each_near(&self, c: &Vector3<f64>, r: f64, mut f: impl FnMut(usize)) {
-        let lo = self.cell_of(&(c - Vector3::repeat(r)));
-        let hi = self.cell_of(&(c + Vector3::repeat(r)));
+    /// Call `f(index)` for every sample in the buckets overlapping the axis-aligned box of half
+    /// extents `half` (m) around `c`, in one fixed global order (cells lexicographically, then
+    /// insertion order), so that sums over any subset visit it in the same order.
+    pub fn for_each_in_box(&self, c: &Vector3<f64>, half: &Vector3<f64>, mut f: impl FnMut(u32)) {
+        let lo = self.cell_of(&(c - half));
+        let hi = self.cell_of(&(c + half));
         for i in lo[0]..=hi[0] {
             for j in lo[1]..=hi[1] {
-                for k in lo[2]..=hi[2] {
-                    let key = self.key(&[i, j, k]);
-                    for &pi in &self.order[self.starts[key] as usize..self.starts[key + 1] as usize]
-                    {
-                        f(pi as usize);
-                    }
+                let row = self.key(&[i, j, 0]);
+                let (a, b) = (
+                    self.starts[row + lo[2]] as usize,
+                    self.starts[row + hi[2] + 1] as usize,
+                );
+                // Cells (i, j, lo2..=hi2) are contiguous in `order`.
+                for &pi in &self.order[a..b] {
+                    f(pi);
                 }
             }
         }
@@ -226,6 +229,13 @@ impl ObjectSurface {
 
     /// Nearest sample to `x` (exact, by expanding rings of buckets).
     pub fn nearest(&self, x: &Vector3<f64>) -> SurfaceHit {
+        self.nearest_with_gap(x, 0.0).0
+    }
+
+    /// [`Self::nearest`] and a lower bound on how much farther than the nearest sample every
+    /// other sample is (m), searched up to `gap_cap` (the bound is ≥ `min(gap, gap_cap)`; 0 with
+    /// `gap_cap` = 0). A point moved by δ with 2δ < gap has the same nearest sample.
+    pub fn nearest_with_gap(&self, x: &Vector3<f64>, gap_cap: f64) -> (SurfaceHit, f64) {
         let c = self.cell_of(x);
         // Distance from x to the clamped cell box (x may lie outside the grid).
         let mut outside = 0.0f64;
@@ -236,12 +246,19 @@ impl ObjectSurface {
             outside += d * d;
         }
         let outside = outside.sqrt();
+        // Best and second-best squared distances.
         let mut best = (f64::INFINITY, 0usize);
+        let mut second = f64::INFINITY;
         let maxr = self.dims.iter().copied().max().unwrap_or(1);
+        let mut reach = f64::INFINITY;
         for r in 0..=maxr {
             // every point in ring r is at least (r − 1)·cell + outside away
             let ring_min = outside + (r as f64 - 1.0).max(0.0) * self.cell;
-            if best.0.sqrt() < ring_min {
+            let b = best.0.sqrt();
+            if b < ring_min
+                && (gap_cap <= 0.0 || b + gap_cap < ring_min || second.sqrt() < ring_min)
+            {
+                reach = ring_min;
                 break;
             }
             let r = r as isize;
@@ -261,14 +278,28 @@ impl ObjectSurface {
                         {
                             let d2 = (self.points[pi as usize] - x).norm_squared();
                             if d2 < best.0 {
+                                second = best.0;
                                 best = (d2, pi as usize);
+                            } else if d2 < second {
+                                second = d2;
                             }
                         }
                     }
                 }
             }
         }
-        let (d2, index) = best;
+        let gap = if gap_cap > 0.0 {
+            second.sqrt().min(reach) - best.0.sqrt()
+        } else {
+            0.0
+        };
+        (self.hit_at(x, best.1), gap.max(0.0))
+    }
+
+    /// The signed distance of `x` to sample `index` ([`Self::nearest`]'s result when `index`
+    /// is the nearest sample; sign from the sample's outward normal).
+    pub fn hit_at(&self, x: &Vector3<f64>, index: usize) -> SurfaceHit {
+        let d2 = (self.points[index] - x).norm_squared();
         let s = (x - self.points[index]).dot(&self.normals[index]);
         let d = d2.sqrt();
         SurfaceHit {

@@ -24,6 +24,53 @@ pub fn stream(index: usize, j: usize) -> u64 {
     (1u64 << 48) | ((index as u64 & 0xFF_FFFF) << 24) | (j as u64 & 0xFF_FFFF)
 }
 
+/// Wall time (s) one object spent in each stage of the pipeline (the synthesis profile:
+/// `fastgrasp synth --json` key `stage_s`, `summary.md`).
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct StageSeconds {
+    /// Surface samples, cloud, validation scene and hand model.
+    pub setup: f64,
+    /// The energy descent ([`optimize`]).
+    pub optimize: f64,
+    /// Finger closing ([`close_fingers`]).
+    pub close: f64,
+    /// Penetration resolution ([`resolve_penetration`]) and the final energy terms.
+    pub resolve: f64,
+    /// The physics validation (squeeze, six directional tests, support depth).
+    pub validate: f64,
+    /// Diversity selection.
+    pub diversity: f64,
+}
+
+impl StageSeconds {
+    /// Add `other` stage by stage.
+    pub fn add(&mut self, other: &StageSeconds) {
+        self.setup += other.setup;
+        self.optimize += other.optimize;
+        self.close += other.close;
+        self.resolve += other.resolve;
+        self.validate += other.validate;
+        self.diversity += other.diversity;
+    }
+
+    /// The sum over the stages (s).
+    pub fn total(&self) -> f64 {
+        self.setup + self.optimize + self.close + self.resolve + self.validate + self.diversity
+    }
+
+    /// `(name, seconds)` per stage, pipeline order.
+    pub fn named(&self) -> [(&'static str, f64); 6] {
+        [
+            ("setup", self.setup),
+            ("optimize", self.optimize),
+            ("close", self.close),
+            ("resolve", self.resolve),
+            ("validate", self.validate),
+            ("diversity", self.diversity),
+        ]
+    }
+}
+
 /// Run the whole per-object pipeline; `on_proposal` is called after each validated proposal.
 pub fn synth_object(
     object: &ObjectModel,
@@ -31,6 +78,23 @@ pub fn synth_object(
     cfg: &SynthConfig,
     on_proposal: &(dyn Fn() + Sync),
 ) -> Result<ShardData, SynthError> {
+    synth_object_timed(object, index, cfg, on_proposal).map(|(d, _)| d)
+}
+
+/// [`synth_object`], also returning the wall time of each stage.
+pub fn synth_object_timed(
+    object: &ObjectModel,
+    index: usize,
+    cfg: &SynthConfig,
+    on_proposal: &(dyn Fn() + Sync),
+) -> Result<(ShardData, StageSeconds), SynthError> {
+    let mut st = StageSeconds::default();
+    let mut clock = std::time::Instant::now();
+    let mut lap = |slot: &mut f64| {
+        let now = std::time::Instant::now();
+        *slot += (now - clock).as_secs_f64();
+        clock = now;
+    };
     check_mesh(object)?;
     fastgrasp_sim::robot_mjcf::validate_object(object)
         .map_err(|e| SynthError::object(&object.id, e.to_string()))?;
@@ -53,6 +117,7 @@ pub fn synth_object(
         clearance: cfg.surface.clearance_m,
         support_z: cfg.surface.support_plane.then_some(-object.rest_z),
     };
+    lap(&mut st.setup);
     let k = cfg.dataset.grasps_per_object;
     let mut d = ShardData {
         cloud,
@@ -66,12 +131,14 @@ pub fn synth_object(
             let mut prng = seeded_rng(cfg.seed, SeedStream::Misc, stream(index, j));
             j += 1;
             let mut p = optimize(&mut hand, &eobj, cfg, &mut prng);
+            lap(&mut st.optimize);
             if cfg.close.enabled {
                 let c = close_fingers(&mut hand, &mut validator, &surface, &p.grasp, &cfg.close);
                 if c.passes > 0 {
                     p.grasp = c.grasp;
                 }
             }
+            lap(&mut st.close);
             if cfg.resolve.enabled {
                 let res = resolve_penetration(&mut hand, &mut validator, &p.grasp, &cfg.resolve);
                 if res.passes > 0 {
@@ -81,6 +148,7 @@ pub fn synth_object(
             // Energy terms of the grasp as validated (the stages above may have moved it).
             p.terms = grasp_terms(&mut hand, &eobj, &p.grasp);
             p.energy = p.terms.total(&cfg.energy);
+            lap(&mut st.resolve);
             let mut v = validator.validate(&p.grasp);
             if let Some(z0) = eobj.support_z {
                 // The table: a hand point deeper below it than the penetration bound fails.
@@ -104,9 +172,11 @@ pub fn synth_object(
             d.penetration_mm.push(v.penetration_mm);
             d.max_displacement_mm.push(v.max_displacement_mm);
             cands.push((p.grasp, p.energy, v.valid));
+            lap(&mut st.validate);
             on_proposal();
         }
         kept = select_diverse(&cands, k, &cfg.diversity);
+        lap(&mut st.diversity);
         if kept.len() >= k {
             break;
         }
@@ -115,5 +185,5 @@ pub fn synth_object(
     for i in kept {
         d.kept[i] = 1;
     }
-    Ok(d)
+    Ok((d, st))
 }

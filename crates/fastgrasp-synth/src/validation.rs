@@ -209,6 +209,8 @@ pub struct HandContact {
 pub struct Validator {
     params: ValidationParams,
     data: MjData<Arc<MjModel>>,
+    /// The state at the end of the settling phase, shared by the six directional tests.
+    settled: MjData<Arc<MjModel>>,
     hand: HandModel,
     surface: ObjectSurface,
     hand_qpos: [usize; HAND_DOF],
@@ -282,9 +284,11 @@ impl Validator {
             ));
         }
         let data = MjData::new(model.clone());
+        let settled = MjData::new(model.clone());
         Ok(Validator {
             params: params.clone(),
             data,
+            settled,
             hand: HandModel::new()?,
             surface,
             hand_qpos,
@@ -403,29 +407,70 @@ impl Validator {
         ctrl: &[f64; HAND_DOF],
         dir_world: &Vector3<f64>,
     ) -> Option<(f64, f64)> {
-        self.set_state(g, ctrl);
-        let mut settled = 0.0;
-        let start = Vector3::from(self.data.xpos()[self.object_body]);
+        let (start, settled) = self.settle(g, ctrl)?;
+        self.hold(&start, dir_world).map(|d| (d, settled))
+    }
+
+    /// Physics steps of the settling and of the force phase.
+    fn phase_steps(&self) -> (usize, usize) {
         let dt = self.data.model().opt().timestep;
-        let settle = (self.params.settle_s / dt).round() as usize;
-        let hold = (self.params.hold_s / dt).round() as usize;
-        let f = dir_world * (self.mass * self.params.accel_m_s2);
-        for k in 0..settle + hold {
-            if k == settle {
-                settled = (Vector3::from(self.data.xpos()[self.object_body]) - start).norm();
-                self.data.xfrc_applied_mut()[self.object_body] = [f.x, f.y, f.z, 0.0, 0.0, 0.0];
-            }
+        (
+            (self.params.settle_s / dt).round() as usize,
+            (self.params.hold_s / dt).round() as usize,
+        )
+    }
+
+    /// Whether the object's velocity is still finite and below 50 (m/s, rad/s).
+    fn sane(&self) -> bool {
+        let v = &self.data.qvel()[self.object_qvel..self.object_qvel + 6];
+        !v.iter().any(|x| !x.is_finite() || x.abs() > 50.0)
+    }
+
+    /// The settling phase of every directional test (it is the same for all six): the grasp's
+    /// initial state, `settle_s` under the squeeze targets `ctrl`, the end state kept in
+    /// `self.settled`. Returns the object's start position (world, m) and how far it moved
+    /// (m), or `None` when the state diverged.
+    fn settle(
+        &mut self,
+        g: &Grasp<ObjectFrame>,
+        ctrl: &[f64; HAND_DOF],
+    ) -> Option<(Vector3<f64>, f64)> {
+        self.set_state(g, ctrl);
+        let start = Vector3::from(self.data.xpos()[self.object_body]);
+        let (settle, _) = self.phase_steps();
+        for k in 0..settle {
             self.data.step();
-            if k % 48 == 0 {
-                let v = &self.data.qvel()[self.object_qvel..self.object_qvel + 6];
-                if v.iter().any(|x| !x.is_finite() || x.abs() > 50.0) {
-                    return None;
-                }
+            if k % 48 == 0 && !self.sane() {
+                return None;
+            }
+        }
+        let settled = (Vector3::from(self.data.xpos()[self.object_body]) - start).norm();
+        self.data
+            .copy_to(&mut self.settled)
+            .expect("validator data of one model");
+        Some((start, settled))
+    }
+
+    /// The force phase of one directional test from the settled state: `hold_s` with the
+    /// external force m·a along `dir_world`; the object's end displacement from `start` (m) or
+    /// `None` when the state diverged. Bit for bit the same as running the settling again
+    /// (`mj_copyData` copies the whole state, warm start included).
+    fn hold(&mut self, start: &Vector3<f64>, dir_world: &Vector3<f64>) -> Option<f64> {
+        self.settled
+            .copy_to(&mut self.data)
+            .expect("validator data of one model");
+        let (settle, hold) = self.phase_steps();
+        let f = dir_world * (self.mass * self.params.accel_m_s2);
+        self.data.xfrc_applied_mut()[self.object_body] = [f.x, f.y, f.z, 0.0, 0.0, 0.0];
+        for k in settle..settle + hold {
+            self.data.step();
+            if k % 48 == 0 && !self.sane() {
+                return None;
             }
         }
         let end = Vector3::from(self.data.xpos()[self.object_body]);
         let d = (end - start).norm();
-        d.is_finite().then_some((d, settled))
+        d.is_finite().then_some(d)
     }
 
     /// Fingers (0 index, 1 middle, 2 ring, 3 thumb, 4 palm) touching the object in the
@@ -524,20 +569,24 @@ impl Validator {
         }
         let r_o: Matrix3<f64> = g.rotation_matrix().transpose();
         let mut max_d: f64 = 0.0;
+        // One settling phase for the six tests (each starts from its end state).
+        let Some((start, settled)) = self.settle(g, &squeeze) else {
+            res.fail_reason = FailReason::Diverged;
+            return res;
+        };
+        res.settle_displacement_mm = settled * 1e3;
         for d in 0..6u8 {
             let mut axis = Vector3::zeros();
             axis[(d / 2) as usize] = if d % 2 == 0 { 1.0 } else { -1.0 };
             let dir = r_o * axis;
-            match self.shake(g, &squeeze, &dir) {
+            match self.hold(&start, &dir) {
                 None => {
                     res.fail_reason = FailReason::Diverged;
                     res.max_displacement_mm = if max_d > 0.0 { max_d * 1e3 } else { f64::NAN };
                     return res;
                 }
-                Some((disp, settled)) => {
+                Some(disp) => {
                     max_d = max_d.max(disp);
-                    res.settle_displacement_mm =
-                        (settled * 1e3).max(res.settle_displacement_mm.max(0.0));
                     if disp > self.params.max_displacement_m {
                         res.fail_reason = FailReason::Slip(d);
                         res.max_displacement_mm = max_d * 1e3;

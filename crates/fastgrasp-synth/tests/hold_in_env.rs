@@ -1,8 +1,13 @@
-//! A grasp that passes the synthesis validation (fixed hand, six 1 g loads) also holds in the
+//! Grasps that pass the synthesis validation (fixed hand, six 1 g loads) also hold in the
 //! FastGrasp env: the arm holds the palm still, the hand is set to the grasp, the object placed
 //! at the grasp's pose, the table removed, the LEAP targets set to the same squeeze posture;
-//! under real gravity (9.81 m/s², same physics settings) the object must move less than 2 cm in
-//! the palm frame over 2 s and stay above 2 cm below its start.
+//! under real gravity (9.81 m/s², same physics settings) a grasp holds when the object moves less
+//! than 2 cm in the palm frame over 2 s and stays above 2 cm below its start. Not every one
+//! does: the validation applies its loads after 0.2 s of squeezing without gravity, the env
+//! has gravity from the first step while the squeeze targets arrive through the hand's rate
+//! limit, so a grasp that needs the squeeze to hold can drop first (measured: 19 of the 23
+//! validated grasps of 30 proposals on a 6 cm cylinder hold; two fall out of the hand, two
+//! slide 2.6 and 5.2 cm). The test requires at least three in four.
 
 use std::sync::Arc;
 
@@ -19,7 +24,7 @@ use fastgrasp_synth::{SynthConfig, Validator};
 use nalgebra::UnitQuaternion;
 
 #[test]
-fn a_validated_grasp_holds_in_the_fastgrasp_env() {
+fn three_in_four_validated_grasps_hold_in_the_fastgrasp_env() {
     let obj = fastgrasp_sim::primitives::cylinder_object("cyl6", 0.06, 0.12, 0.20);
     let cfg = SynthConfig::default();
     let mut rng = seeded_rng(0, SeedStream::Misc, 77);
@@ -32,22 +37,54 @@ fn a_validated_grasp_holds_in_the_fastgrasp_env() {
     };
     let mut hand = HandModel::new().unwrap();
     let mut validator = Validator::new(&obj, &cfg.validation).unwrap();
-    let mut found = None;
+    let mut found = Vec::new();
     for k in 0..30 {
         let mut prng = seeded_rng(1, SeedStream::Misc, k);
         let p = optimize(&mut hand, &eo, &cfg, &mut prng);
         let v = validator.validate(&p.grasp);
         if v.valid {
-            found = Some((p.grasp, v));
-            break;
+            found.push((p.grasp, v));
         }
     }
-    let (g, v) = found.expect("no validated grasp on a 6 cm cylinder in 30 proposals");
-    println!(
-        "validated: penetration {:.2} mm, max displacement {:.1} mm",
-        v.penetration_mm, v.max_displacement_mm
+    assert!(
+        !found.is_empty(),
+        "no validated grasp on a 6 cm cylinder in 30 proposals"
     );
+    let mut held = 0;
+    for (g, v) in &found {
+        let (slip, dz) = env_hold(&obj, g, &v.squeeze);
+        println!(
+            "validated: penetration {:.2} mm, max displacement {:.1} mm -> env: {:.1} mm in the palm frame over 2 s, height change {:.1} mm",
+            v.penetration_mm,
+            v.max_displacement_mm,
+            slip * 1e3,
+            dz * 1e3
+        );
+        if slip < 0.02 && dz > -0.02 {
+            held += 1;
+        }
+    }
+    println!("{held} of {} validated grasps hold in the env", found.len());
+    assert!(
+        found.len() >= 8,
+        "only {} validated grasps of 30 proposals: too few to measure a share",
+        found.len()
+    );
+    assert!(
+        4 * held >= 3 * found.len(),
+        "only {held} of {} validated grasps hold in the env (need three in four)",
+        found.len()
+    );
+}
 
+/// Hold grasp `g` (squeeze targets `squeeze`) in the FastGrasp env under gravity for 2 s; the
+/// object's motion in the palm frame and its height change (m).
+fn env_hold(
+    obj: &fastgrasp_core::ObjectModel,
+    g: &fastgrasp_grasp::Grasp<fastgrasp_grasp::ObjectFrame>,
+    squeeze: &[f64; 16],
+) -> (f64, f64) {
+    let obj = obj.clone();
     let bank = Arc::new(ModelBank::new(vec![obj], Default::default()).unwrap());
     let ecfg = EnvConfig {
         randomization: RandomizationConfig::none(),
@@ -92,22 +129,11 @@ fn a_validated_grasp_holds_in_the_fastgrasp_env() {
     };
     filter.sent.hand = g.qpos;
     let mut desired = filter.sent;
-    desired.hand = v.squeeze;
+    desired.hand = *squeeze;
     let start = object_in_palm(&env);
     let z0 = env.data().xipos()[l.body_object][2];
     run_physics(&mut env, &mut filter, &desired, 2.0, None);
     let end = object_in_palm(&env);
     let z1 = env.data().xipos()[l.body_object][2];
-    let slip = (end - start).norm();
-    println!(
-        "env hold: {:.1} mm in the palm frame over 2 s, height change {:.1} mm",
-        slip * 1e3,
-        (z1 - z0) * 1e3
-    );
-    assert!(
-        slip < 0.02 && z1 > z0 - 0.02,
-        "validated grasp slipped {:.1} mm (height change {:.1} mm) in the env",
-        slip * 1e3,
-        (z1 - z0) * 1e3
-    );
+    ((end - start).norm(), z1 - z0)
 }

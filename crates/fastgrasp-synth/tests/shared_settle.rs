@@ -1,0 +1,66 @@
+//! The validation runs the settling phase once and starts the six directional tests from a copy
+//! of its end state (`mj_copyData`). That must equal re-simulating the settling before every
+//! test, which `Validator::diagnose` still does: each test's end displacement (m) and the
+//! settling displacement must agree bit for bit, on valid and on slipping grasps.
+
+use fastgrasp_core::{SeedStream, seeded_rng};
+use fastgrasp_synth::energy::EnergyObject;
+use fastgrasp_synth::hand::HandModel;
+use fastgrasp_synth::optimize::optimize;
+use fastgrasp_synth::surface::ObjectSurface;
+use fastgrasp_synth::{FailReason, SynthConfig, Validator};
+
+#[test]
+fn six_tests_from_one_settling_equal_six_settlings() {
+    let obj = fastgrasp_sim::primitives::cylinder_object("cyl6", 0.06, 0.12, 0.20);
+    let cfg = SynthConfig::default();
+    let mut rng = seeded_rng(0, SeedStream::Misc, 77);
+    let surf = ObjectSurface::new(&obj, 4096, 0.01, &mut rng).unwrap();
+    let eo = EnergyObject {
+        surface: &surf,
+        sample_weight: surf.sample_area_cm2(),
+        clearance: cfg.surface.clearance_m,
+        support_z: None,
+    };
+    let mut hand = HandModel::new().unwrap();
+    let mut validator = Validator::new(&obj, &cfg.validation).unwrap();
+    let (mut valid, mut slipped) = (0, 0);
+    for k in 0..16 {
+        let p = optimize(
+            &mut hand,
+            &eo,
+            &cfg,
+            &mut seeded_rng(1, SeedStream::Misc, k),
+        );
+        let v = validator.validate(&p.grasp);
+        let last = match v.fail_reason {
+            FailReason::Valid => 5,
+            FailReason::Slip(d) => d as usize,
+            _ => continue,
+        };
+        let d = validator.diagnose(&p.grasp);
+        let max = d.displacement_m[..=last]
+            .iter()
+            .fold(0.0f64, |a, &b| a.max(b));
+        assert_eq!(
+            v.max_displacement_mm.to_bits(),
+            (max * 1e3).to_bits(),
+            "proposal {k}: {:?} vs six settlings {:?}",
+            v.max_displacement_mm,
+            d.displacement_m
+        );
+        assert_eq!(
+            v.settle_displacement_mm.to_bits(),
+            (d.settle_m * 1e3).to_bits()
+        );
+        if v.valid {
+            valid += 1;
+        } else {
+            slipped += 1;
+        }
+    }
+    assert!(
+        valid >= 2 && slipped >= 1,
+        "{valid} valid, {slipped} slipped of 16: need both"
+    );
+}
