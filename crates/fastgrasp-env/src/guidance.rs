@@ -1,8 +1,10 @@
 //! The grasp guidance g (paper §IV-D Observation): palm position (3), Euler rotation (3) and
 //! hand joints (16), an episode input given by the caller through [`GuidanceProvider`].
 //!
-//! Until the grasp pipeline (CVAE + selection) provides it, [`HeuristicGuidance`] is used:
-//! a forward grasp at the object's centre with an open-hand posture — named as such in logs.
+//! The paper's guidance comes from the grasp pipeline (CVAE candidates + selection,
+//! `fastgrasp_pipeline::GraspPipeline`); other providers are a synthesized dataset
+//! (`fastgrasp_eval::dataset_guidance`) and [`HeuristicGuidance`], a forward grasp at the
+//! object's centre with an open hand for tests and baselines — each named in logs.
 
 use fastgrasp_core::{ObjectModel, matrix_from_euler};
 use nalgebra::{Matrix3, Vector3};

@@ -264,7 +264,8 @@ impl SynthConfig {
                 format!("not a valid synth config ({e}); compare with configs/synth.toml"),
             )
         })?;
-        cfg.validate()?;
+        cfg.validate()
+            .map_err(|e| SynthError::io(path, format!("{e}; fix the value in this file")))?;
         Ok(cfg)
     }
 

@@ -803,3 +803,64 @@ fn training_presets_with_bad_values_are_refused() {
         assert!(!out.exists());
     }
 }
+
+// ---------------------------------------------------------------------------------------
+// Synthesis config (`synth --config`): every range check names its key and the file, and the
+// output folder is not created.
+
+#[test]
+fn synth_config_values_out_of_range_are_refused() {
+    let d = tmp();
+    let cases: &[(&str, &str)] = &[
+        ("[optimizer]\nfd_eps = nan\n", "optimizer.fd_eps"),
+        (
+            "[optimizer]\niterations = 1000000\n",
+            "optimizer.iterations",
+        ),
+        ("[optimizer]\ndecay = 1.5\n", "optimizer.decay"),
+        (
+            "[optimizer]\nrmsprop_beta = 1.0\n",
+            "optimizer.rmsprop_beta",
+        ),
+        ("[optimizer]\nfd_reuse = 3\n", "fd_reuse"),
+        ("[optimizer]\nfd_cache = true\n", "fd_cache"),
+        ("[surface]\nsamples = 10\n", "surface.samples"),
+        ("[surface]\nclearance_m = 0.5\n", "surface.clearance_m"),
+        ("[surface]\ncell_m = 0.0001\n", "surface.cell_m"),
+        ("[energy]\npen = -1.0\n", "energy.pen"),
+        (
+            "[init]\napproach_axis = [0.0, 0.0, 0.0]\n",
+            "init.approach_axis",
+        ),
+        ("[close]\nstep_m = 1.0\n", "close.step_m"),
+        ("[resolve]\ntarget_m = nan\n", "resolve.target_m"),
+        ("[diversity]\npos_m = -0.1\n", "diversity.pos_m"),
+        (
+            "[dataset]\ngrasps_per_object = 0\n",
+            "dataset.grasps_per_object",
+        ),
+    ];
+    for (i, (toml, key)) in cases.iter().enumerate() {
+        let p = write(d.path(), &format!("synth{i}.toml"), toml);
+        let out = d.path().join(format!("out{i}"));
+        refused(
+            &[
+                "synth",
+                "--objects",
+                "train",
+                "--limit",
+                "1",
+                "--config",
+                &p,
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            &[key, &p],
+        );
+        assert!(
+            !out.exists(),
+            "{key}: the refused run created {}",
+            out.display()
+        );
+    }
+}
