@@ -63,6 +63,20 @@ pub struct EnergyObject<'a> {
     pub support_z: Option<f64>,
 }
 
+impl<'a> EnergyObject<'a> {
+    /// The energy's view of `surface`: one sample weighs its share of the area (cm²),
+    /// `clearance` (m) counts as penetration, `support_z` = the support plane's object-frame
+    /// height (m) when the object rests on a table.
+    pub fn new(surface: &'a ObjectSurface, clearance: f64, support_z: Option<f64>) -> Self {
+        EnergyObject {
+            surface,
+            sample_weight: surface.sample_area_cm2(),
+            clearance,
+            support_z,
+        }
+    }
+}
+
 /// Deepest hand box point (corners and face centres) below the support plane `z0` (object
 /// frame, m; 0 when none is below) for the hand `shape` at palm pose (`r`, `t`).
 pub fn support_depth(

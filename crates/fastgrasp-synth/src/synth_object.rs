@@ -111,12 +111,11 @@ pub fn synth_object_timed(
     .map_err(|e| SynthError::object(&object.id, e.to_string()))?;
     let mut validator = Validator::new(object, &cfg.validation)?;
     let mut hand = HandModel::new()?;
-    let eobj = EnergyObject {
-        surface: &surface,
-        sample_weight: surface.sample_area_cm2(),
-        clearance: cfg.surface.clearance_m,
-        support_z: cfg.surface.support_plane.then_some(-object.rest_z),
-    };
+    let eobj = EnergyObject::new(
+        &surface,
+        cfg.surface.clearance_m,
+        cfg.surface.support_plane.then_some(-object.rest_z),
+    );
     lap(&mut st.setup);
     let k = cfg.dataset.grasps_per_object;
     let mut d = ShardData {

@@ -3,6 +3,8 @@
 //! fingers touching and no contact deeper than the validation's 2 mm bound; a grasp that
 //! already touches everywhere stays (nearly) where it is.
 
+mod common;
+
 use fastgrasp_core::{SeedStream, seeded_rng};
 use fastgrasp_grasp::{Grasp, ObjectFrame};
 use fastgrasp_synth::close::{CloseParams, close_fingers};
@@ -39,16 +41,9 @@ fn gaps(hand: &mut HandModel, surf: &ObjectSurface, g: &Grasp<ObjectFrame>) -> (
 
 #[test]
 fn an_opened_backed_off_grasp_is_closed_onto_the_object() {
-    let obj = fastgrasp_sim::primitives::cylinder_object("cyl6", 0.06, 0.12, 0.20);
+    let (obj, surf) = common::cylinder6(77);
     let cfg = SynthConfig::default();
-    let mut rng = seeded_rng(0, SeedStream::Misc, 77);
-    let surf = ObjectSurface::new(&obj, 4096, 0.01, &mut rng).unwrap();
-    let eo = EnergyObject {
-        surface: &surf,
-        sample_weight: surf.sample_area_cm2(),
-        clearance: cfg.surface.clearance_m,
-        support_z: None,
-    };
+    let eo = EnergyObject::new(&surf, cfg.surface.clearance_m, None);
     let mut hand = HandModel::new().unwrap();
     let mut validator = Validator::new(&obj, &cfg.validation).unwrap();
     let p = CloseParams::default();

@@ -4,6 +4,8 @@
 //! ε, and for moves larger than the candidate margin (scanned in full) — and a whole proposal
 //! must come out identical with and without the reuse.
 
+mod common;
+
 use fastgrasp_core::{SeedStream, seeded_rng};
 use fastgrasp_synth::SynthConfig;
 use fastgrasp_synth::energy::{
@@ -13,22 +15,14 @@ use fastgrasp_synth::energy::{
 use fastgrasp_synth::hand::HandModel;
 use fastgrasp_synth::init::initial_pose;
 use fastgrasp_synth::optimize::optimize;
-use fastgrasp_synth::surface::ObjectSurface;
 use nalgebra::{Rotation3, Vector3};
 
 #[test]
 fn near_evaluation_equals_full() {
     // A 6 cm cylinder on a table (the support plane on), hands started inside and around it.
-    let obj = fastgrasp_sim::primitives::cylinder_object("cyl6", 0.06, 0.12, 0.20);
+    let (obj, surf) = common::cylinder6(5);
     let cfg = SynthConfig::default();
-    let mut rng = seeded_rng(0, SeedStream::Misc, 5);
-    let surf = ObjectSurface::new(&obj, 4096, 0.01, &mut rng).unwrap();
-    let eo = EnergyObject {
-        surface: &surf,
-        sample_weight: surf.sample_area_cm2(),
-        clearance: cfg.surface.clearance_m,
-        support_z: Some(-obj.rest_z),
-    };
+    let eo = EnergyObject::new(&surf, cfg.surface.clearance_m, Some(-obj.rest_z));
     let mut hand = HandModel::new().unwrap();
     let mut scratch = Scratch::default();
     let (mut probes, mut penetrating) = (0, 0);
@@ -80,17 +74,10 @@ fn near_evaluation_equals_full() {
 
 #[test]
 fn a_proposal_is_identical_with_and_without_reuse() {
-    let obj = fastgrasp_sim::primitives::cylinder_object("cyl6", 0.06, 0.12, 0.20);
+    let (_, surf) = common::cylinder6(77);
     let mut cfg = SynthConfig::default();
     cfg.optimizer.iterations = 120;
-    let mut rng = seeded_rng(0, SeedStream::Misc, 77);
-    let surf = ObjectSurface::new(&obj, 4096, 0.01, &mut rng).unwrap();
-    let eo = EnergyObject {
-        surface: &surf,
-        sample_weight: surf.sample_area_cm2(),
-        clearance: cfg.surface.clearance_m,
-        support_z: None,
-    };
+    let eo = EnergyObject::new(&surf, cfg.surface.clearance_m, None);
     let mut hand = HandModel::new().unwrap();
     for k in 0..3 {
         let mut with = cfg.clone();

@@ -9,6 +9,8 @@
 //! validated grasps of 30 proposals on a 6 cm cylinder hold; two fall out of the hand, two
 //! slide 2.6 and 5.2 cm). The test requires at least three in four.
 
+mod common;
+
 use std::sync::Arc;
 
 use fastgrasp_core::{SeedStream, seeded_rng};
@@ -19,22 +21,14 @@ use fastgrasp_env::*;
 use fastgrasp_synth::energy::EnergyObject;
 use fastgrasp_synth::hand::HandModel;
 use fastgrasp_synth::optimize::optimize;
-use fastgrasp_synth::surface::ObjectSurface;
 use fastgrasp_synth::{SynthConfig, Validator};
 use nalgebra::UnitQuaternion;
 
 #[test]
 fn three_in_four_validated_grasps_hold_in_the_fastgrasp_env() {
-    let obj = fastgrasp_sim::primitives::cylinder_object("cyl6", 0.06, 0.12, 0.20);
+    let (obj, surf) = common::cylinder6(77);
     let cfg = SynthConfig::default();
-    let mut rng = seeded_rng(0, SeedStream::Misc, 77);
-    let surf = ObjectSurface::new(&obj, 4096, 0.01, &mut rng).unwrap();
-    let eo = EnergyObject {
-        surface: &surf,
-        sample_weight: surf.sample_area_cm2(),
-        clearance: cfg.surface.clearance_m,
-        support_z: None,
-    };
+    let eo = EnergyObject::new(&surf, cfg.surface.clearance_m, None);
     let mut hand = HandModel::new().unwrap();
     let mut validator = Validator::new(&obj, &cfg.validation).unwrap();
     let mut found = Vec::new();

@@ -2,13 +2,14 @@
 //! brought back below the validation's bound (and below the stage's target); a grasp already
 //! clear of the object is returned unchanged and still validates.
 
+mod common;
+
 use fastgrasp_core::{SeedStream, seeded_rng};
 use fastgrasp_grasp::{Grasp, ObjectFrame};
 use fastgrasp_synth::energy::EnergyObject;
 use fastgrasp_synth::hand::HandModel;
 use fastgrasp_synth::optimize::optimize;
 use fastgrasp_synth::resolve::{ResolveParams, resolve_penetration};
-use fastgrasp_synth::surface::ObjectSurface;
 use fastgrasp_synth::{FailReason, SynthConfig, Validator};
 use nalgebra::Vector3;
 
@@ -21,16 +22,9 @@ fn max_depth(v: &mut Validator, g: &Grasp<ObjectFrame>) -> f64 {
 
 /// A validated, resolved grasp on a 6 cm cylinder, with its validator and hand model.
 fn validated_grasp() -> (Grasp<ObjectFrame>, Validator, HandModel, SynthConfig) {
-    let obj = fastgrasp_sim::primitives::cylinder_object("cyl6", 0.06, 0.12, 0.20);
+    let (obj, surf) = common::cylinder6(77);
     let cfg = SynthConfig::default();
-    let mut rng = seeded_rng(0, SeedStream::Misc, 77);
-    let surf = ObjectSurface::new(&obj, 4096, 0.01, &mut rng).unwrap();
-    let eo = EnergyObject {
-        surface: &surf,
-        sample_weight: surf.sample_area_cm2(),
-        clearance: cfg.surface.clearance_m,
-        support_z: None,
-    };
+    let eo = EnergyObject::new(&surf, cfg.surface.clearance_m, None);
     let mut hand = HandModel::new().unwrap();
     let mut validator = Validator::new(&obj, &cfg.validation).unwrap();
     for k in 0..30 {

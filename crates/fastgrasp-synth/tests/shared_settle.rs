@@ -3,25 +3,19 @@
 //! test, which `Validator::diagnose` still does: each test's end displacement (m) and the
 //! settling displacement must agree bit for bit, on valid and on slipping grasps.
 
+mod common;
+
 use fastgrasp_core::{SeedStream, seeded_rng};
 use fastgrasp_synth::energy::EnergyObject;
 use fastgrasp_synth::hand::HandModel;
 use fastgrasp_synth::optimize::optimize;
-use fastgrasp_synth::surface::ObjectSurface;
 use fastgrasp_synth::{FailReason, SynthConfig, Validator};
 
 #[test]
 fn six_tests_from_one_settling_equal_six_settlings() {
-    let obj = fastgrasp_sim::primitives::cylinder_object("cyl6", 0.06, 0.12, 0.20);
+    let (obj, surf) = common::cylinder6(77);
     let cfg = SynthConfig::default();
-    let mut rng = seeded_rng(0, SeedStream::Misc, 77);
-    let surf = ObjectSurface::new(&obj, 4096, 0.01, &mut rng).unwrap();
-    let eo = EnergyObject {
-        surface: &surf,
-        sample_weight: surf.sample_area_cm2(),
-        clearance: cfg.surface.clearance_m,
-        support_z: None,
-    };
+    let eo = EnergyObject::new(&surf, cfg.surface.clearance_m, None);
     let mut hand = HandModel::new().unwrap();
     let mut validator = Validator::new(&obj, &cfg.validation).unwrap();
     let (mut valid, mut slipped) = (0, 0);
