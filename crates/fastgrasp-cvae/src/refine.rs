@@ -256,6 +256,7 @@ impl Refiner {
                 &self.surface,
                 &cur,
                 &self.cfg.close,
+                None,
             );
             if c.passes > 0 {
                 cur = c.grasp;

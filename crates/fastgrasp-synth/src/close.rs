@@ -10,12 +10,16 @@
 //! surface sample by damped least squares on its 4 joints (as `squeeze.rs`, depth 0); a finger
 //! stops when any of its boxes touches, when its pad reaches the surface or when its joints no
 //! longer move. The touching depth is at most about one step; [`crate::resolve`] runs after it.
-//! The validation is unchanged.
+//! With a support plane (the object on a table), neither a palm step nor a finger motion may
+//! take a hand point deeper below the table than `max_depth_m` (or than it was before the
+//! stage): unaware of the table, the stage closed fingers around small objects into it in 57
+//! of 120 table-aware proposals (examples/table_depth.rs). The validation is unchanged.
 
 use fastgrasp_grasp::{Grasp, ObjectFrame};
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
+use crate::energy::support_depth;
 use crate::hand::{HAND_GEOMS, HandModel};
 use crate::resolve::finger_out;
 use crate::surface::ObjectSurface;
@@ -75,18 +79,22 @@ pub struct Closed {
     pub passes: usize,
 }
 
-/// Close the fingers of grasp `g` until they touch the object (see the module docs).
+/// Close the fingers of grasp `g` until they touch the object (see the module docs);
+/// `support_z` = the object-frame height of the table plane when the object rests on one (m).
 pub fn close_fingers(
     hand: &mut HandModel,
     validator: &mut Validator,
     surf: &ObjectSurface,
     g: &Grasp<ObjectFrame>,
     p: &CloseParams,
+    support_z: Option<f64>,
 ) -> Closed {
     let r = g.rotation_matrix();
-    let (pos, mut q, mut passes) = approach_palm(hand, validator, g, p);
+    let table0 = table_depth(hand, g, support_z);
+    let (pos, mut q, mut passes) = approach_palm(hand, validator, g, p, support_z, table0);
     let g: &Grasp<ObjectFrame> = &Grasp::from_matrix(pos, &r, q);
     let spen0 = max_spen(hand, &q);
+    let table_limit = p.max_depth_m.max(table0);
     let mut done = [false; 4];
     let mut touching = [false; 4];
     for pass in 0..=p.max_passes {
@@ -138,7 +146,8 @@ pub fn close_fingers(
                 }
             }
             let spen = max_spen(hand, &q);
-            if spen > p.max_depth_m.max(spen0) {
+            let table = table_depth(hand, &Grasp::from_matrix(g.pos, &r, q), support_z);
+            if spen > p.max_depth_m.max(spen0) || table > table_limit {
                 q = before;
                 done[f] = true;
             } else if moved < 1e-5 {
@@ -169,6 +178,8 @@ fn approach_palm(
     validator: &mut Validator,
     g: &Grasp<ObjectFrame>,
     p: &CloseParams,
+    support_z: Option<f64>,
+    table0: f64,
 ) -> (Vector3<f64>, [f64; fastgrasp_grasp::HAND_DOF], usize) {
     let r = g.rotation_matrix();
     let (mut pos, mut q) = (g.pos, g.qpos);
@@ -206,7 +217,11 @@ fn approach_palm(
         }
         let depth = contacts.iter().map(|c| c.depth).fold(0.0, f64::max);
         let spen = max_spen(hand, &cq);
-        if depth > p.max_depth_m || spen > p.max_depth_m.max(spen0) {
+        let table = table_depth(hand, &Grasp::from_matrix(cand_pos, &r, cq), support_z);
+        if depth > p.max_depth_m
+            || spen > p.max_depth_m.max(spen0)
+            || table > p.max_depth_m.max(table0)
+        {
             return (pos, q, k);
         }
         (pos, q) = (cand_pos, cq);
@@ -215,6 +230,14 @@ fn approach_palm(
         }
     }
     (pos, q, p.palm_steps)
+}
+
+/// Deepest hand point below the support plane `support_z` for grasp `g` (m; 0 without a plane).
+fn table_depth(hand: &mut HandModel, g: &Grasp<ObjectFrame>, support_z: Option<f64>) -> f64 {
+    support_z.map_or(0.0, |z0| {
+        let s = hand.shape(&g.qpos);
+        support_depth(hand, &s, &g.rotation_matrix(), &g.pos, z0)
+    })
 }
 
 /// Deepest self-penetration of the sphere proxies at joints `q` (m).

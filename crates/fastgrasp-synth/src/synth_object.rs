@@ -132,7 +132,14 @@ pub fn synth_object_timed(
             let mut p = optimize(&mut hand, &eobj, cfg, &mut prng);
             lap(&mut st.optimize);
             if cfg.close.enabled {
-                let c = close_fingers(&mut hand, &mut validator, &surface, &p.grasp, &cfg.close);
+                let c = close_fingers(
+                    &mut hand,
+                    &mut validator,
+                    &surface,
+                    &p.grasp,
+                    &cfg.close,
+                    eobj.support_z,
+                );
                 if c.passes > 0 {
                     p.grasp = c.grasp;
                 }

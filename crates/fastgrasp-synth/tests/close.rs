@@ -51,13 +51,13 @@ fn an_opened_backed_off_grasp_is_closed_onto_the_object() {
     for k in 0..30 {
         let mut prng = seeded_rng(1, SeedStream::Misc, k);
         let o = optimize(&mut hand, &eo, &cfg, &mut prng);
-        let c = close_fingers(&mut hand, &mut validator, &surf, &o.grasp, &p).grasp;
+        let c = close_fingers(&mut hand, &mut validator, &surf, &o.grasp, &p, None).grasp;
         let g = resolve_penetration(&mut hand, &mut validator, &c, &cfg.resolve).grasp;
         if !validator.validate(&g).valid {
             continue;
         }
         // A grasp that already touches: the stage moves the fingers by at most a few steps.
-        let again = close_fingers(&mut hand, &mut validator, &surf, &g, &p);
+        let again = close_fingers(&mut hand, &mut validator, &surf, &g, &p, None);
         let moved = (again.grasp.pos - g.pos).norm();
         assert!(
             moved <= p.palm_step_m * 3.0 + 1e-9,
@@ -72,7 +72,7 @@ fn an_opened_backed_off_grasp_is_closed_onto_the_object() {
         }
         let open = Grasp::from_matrix(g.pos + r * Vector3::new(0.0, 0.0, 0.006), &r, q);
         let (pads0, palm0) = gaps(&mut hand, &surf, &open);
-        let res = close_fingers(&mut hand, &mut validator, &surf, &open, &p);
+        let res = close_fingers(&mut hand, &mut validator, &surf, &open, &p, None);
         let (pads1, palm1) = gaps(&mut hand, &surf, &res.grasp);
         let depth = max_depth(&mut validator, &res.grasp);
         let touching = res.touching.iter().filter(|t| **t).count();
