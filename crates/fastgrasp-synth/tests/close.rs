@@ -1,7 +1,8 @@
 //! The finger-closing stage (`close.rs`): a validated grasp whose palm is backed 6 mm off the
 //! object and whose fingers are opened comes back with the palm gap closed, at least three
 //! fingers touching and no contact deeper than the validation's 2 mm bound; a grasp that
-//! already touches everywhere stays (nearly) where it is.
+//! already touches everywhere stays (nearly) where it is; on a table the closing keeps the hand
+//! above it.
 
 mod common;
 
@@ -104,4 +105,64 @@ fn an_opened_backed_off_grasp_is_closed_onto_the_object() {
         }
     }
     panic!("fewer than 2 validated grasps on a 6 cm cylinder in 30 proposals");
+}
+
+/// On a table (the support plane of a 6 cm box resting on it), top-down and pitched proposals
+/// closed with the plane keep every hand point within 1 mm below the table (or no deeper than
+/// before the stage); closed without it, fingers wrap under the box into the table.
+#[test]
+fn closing_on_a_table_keeps_the_hand_above_it() {
+    use fastgrasp_synth::energy::support_depth;
+    let obj = fastgrasp_sim::primitives::box_object("box6", [0.077, 0.057, 0.059], 0.2);
+    let mut cfg = SynthConfig::default();
+    cfg.init.approach_cone_deg = 70.0;
+    cfg.surface.support_plane = true;
+    let mut rng = seeded_rng(0, SeedStream::Misc, 9);
+    let surf = ObjectSurface::new(&obj, 4096, 0.01, &mut rng).unwrap();
+    let z0 = -obj.rest_z;
+    let eo = EnergyObject::new(&surf, cfg.surface.clearance_m, Some(z0));
+    let mut hand = HandModel::new().unwrap();
+    let mut validator = Validator::new(&obj, &cfg.validation).unwrap();
+    let depth = |hand: &mut HandModel, g: &Grasp<ObjectFrame>| {
+        let s = hand.shape(&g.qpos);
+        support_depth(hand, &s, &g.rotation_matrix(), &g.pos, z0)
+    };
+    let (mut unaware_deep, mut aware_deep) = (0, 0);
+    for k in 0..10 {
+        let p = optimize(
+            &mut hand,
+            &eo,
+            &cfg,
+            &mut seeded_rng(2, SeedStream::Misc, k),
+        );
+        let before = depth(&mut hand, &p.grasp);
+        let with = close_fingers(
+            &mut hand,
+            &mut validator,
+            &surf,
+            &p.grasp,
+            &cfg.close,
+            Some(z0),
+        );
+        let without = close_fingers(&mut hand, &mut validator, &surf, &p.grasp, &cfg.close, None);
+        let (dw, dn) = (
+            depth(&mut hand, &with.grasp),
+            depth(&mut hand, &without.grasp),
+        );
+        assert!(
+            dw <= cfg.close.max_depth_m.max(before) + 1e-9,
+            "proposal {k}: closed {:.1} mm below the table (before {:.1} mm)",
+            dw * 1e3,
+            before * 1e3
+        );
+        aware_deep += usize::from(dw > cfg.validation.max_penetration_m);
+        unaware_deep += usize::from(dn > cfg.validation.max_penetration_m);
+    }
+    println!(
+        "deeper than 2 mm below the table: {aware_deep} with the plane, {unaware_deep} without"
+    );
+    assert!(
+        unaware_deep >= 2,
+        "the table-unaware closing should reach into the table on this box: {unaware_deep} / 10"
+    );
 }
