@@ -2,6 +2,9 @@
 //! 4 physics steps of 60 Hz (each integrated in MuJoCo substeps), observation, the ten reward
 //! terms, terminations (unintended collision, drop, divergence), success and HO.D.
 
+use crate::terminations::{
+    Phase, TICK_TERMINATIONS, TickState, ejected, held, lifted, success_at_time_limit, time_limit,
+};
 use std::sync::Arc;
 
 use fastgrasp_core::{SeedStream, euler_from_matrix, seeded_rng};
@@ -458,39 +461,53 @@ impl FastGraspEnv {
                     cfg.episode.finger_table_allowed,
                 ),
             );
-            if let Some((p1, p2)) = cs.unintended {
-                self.last_detail = format!("{}-{}", part_name(p1), part_name(p2));
-                end = Some(EndReason::Collision);
+            let oz = data.xipos()[layout.body_object][2];
+            let ep = &cfg.episode;
+            let tick = |hold_time, ever_held| TickState {
+                contacts: &cs,
+                object_z: oz,
+                rest_z: self.obj_rest_z,
+                table_top: self.table_top,
+                hold_time,
+                ever_held,
+            };
+            // The termination table (`terminations.rs`): checks before the hold update …
+            let before = tick(self.hold_time, self.ever_held);
+            if let Some(t) = TICK_TERMINATIONS
+                .iter()
+                .find(|t| t.phase == Phase::BeforeHold && (t.check)(&before, ep))
+            {
+                if let Some((p1, p2)) = cs.unintended {
+                    self.last_detail = format!("{}-{}", part_name(p1), part_name(p2));
+                }
+                end = Some(t.reason);
                 break 'outer;
             }
             if cs.hand_object > 0 && self.contact_palm.is_none() {
                 self.contact_palm = Some(Self::object_in_palm(data, layout));
             }
-            let oz = data.xipos()[layout.body_object][2];
-            let lifted = oz > self.obj_rest_z + cfg.episode.lift_height;
-            let held =
-                cs.hand_object >= cfg.episode.min_hold_contacts && !cs.object_support && lifted;
-            if held {
+            if held(&cs, lifted(oz, self.obj_rest_z, ep), ep) {
                 self.hold_time += phys_dt;
                 self.ever_held = true;
             } else {
                 self.hold_time = 0.0;
             }
-            if oz < self.table_top - cfg.episode.drop_margin
-                || cs.object_floor
-                || (self.ever_held && cs.object_support)
+            // … and after it.
+            let after = tick(self.hold_time, self.ever_held);
+            if let Some(t) = TICK_TERMINATIONS
+                .iter()
+                .find(|t| t.phase == Phase::AfterHold && (t.check)(&after, ep))
             {
-                end = Some(EndReason::Drop);
-                break 'outer;
-            }
-            if cfg.episode.end_on_success && self.hold_time >= cfg.episode.hold_s - 1e-9 {
-                end = Some(EndReason::Success);
+                end = Some(t.reason);
                 break 'outer;
             }
         }
         if end.is_none() {
             let v = &data.qvel()[layout.object_qvel..layout.object_qvel + 3];
-            if (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt() > cfg.episode.max_object_speed {
+            if ejected(
+                (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt(),
+                &cfg.episode,
+            ) {
                 self.last_detail = "object ejected".into();
                 end = Some(EndReason::Diverged);
                 self.diverged_total += 1;
@@ -501,16 +518,12 @@ impl FastGraspEnv {
             self.diverged_total += 1;
         }
         self.steps += 1;
-        if end.is_none()
-            && self.steps as f64 * cfg.control.policy_dt() >= cfg.episode.time_limit_s - 1e-9
-        {
-            end = Some(
-                if !cfg.episode.end_on_success && self.hold_time >= cfg.episode.hold_s - 1e-9 {
-                    EndReason::Success
-                } else {
-                    EndReason::TimeLimit
-                },
-            );
+        if end.is_none() && time_limit(self.steps, cfg.control.policy_dt(), &cfg.episode) {
+            end = Some(if success_at_time_limit(self.hold_time, &cfg.episode) {
+                EndReason::Success
+            } else {
+                EndReason::TimeLimit
+            });
         }
         let diverged = end == Some(EndReason::Diverged);
         let mut res = StepResult {

@@ -18,6 +18,7 @@ pub mod registry;
 pub mod rewards;
 #[cfg(feature = "render")]
 pub mod snapshot;
+pub mod terminations;
 pub mod vec_env;
 
 pub use actions::{ACT_DIM, ResidualActions, ResidualMap, residual_maps};
