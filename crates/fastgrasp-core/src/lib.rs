@@ -7,6 +7,10 @@ pub mod rng;
 pub mod rotation;
 pub mod vec_env;
 
+/// Number of LEAP hand joints (qpos order: if(mcp,rot,pip,dip), mf(..), rf(..), th(cmc,axl,mcp,ipl)):
+/// the one source of the 16 for every crate (`fastgrasp_grasp::HAND_DOF` re-exports it).
+pub const HAND_DOF: usize = 16;
+
 pub use error::{Error, Result};
 pub use object_model::{Difficulty, OBJECT_GEOM_ATTRS, ObjectModel, Split};
 pub use rng::{SeedStream, seeded_rng};

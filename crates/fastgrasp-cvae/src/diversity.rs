@@ -75,14 +75,18 @@ pub fn coverage<F: Frame>(samples: &[Grasp<F>], reference: &[Grasp<F>]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use fastgrasp_core::HAND_DOF;
     use fastgrasp_grasp::ObjectFrame;
     use nalgebra::Vector3;
 
     #[test]
     fn distances_and_coverage() {
-        let a: Grasp<ObjectFrame> = Grasp::new(Vector3::zeros(), [0.0; 3], [0.0; 16]);
-        let b: Grasp<ObjectFrame> =
-            Grasp::new(Vector3::new(0.03, 0.04, 0.0), [0.0, 0.0, 1.0], [0.0; 16]);
+        let a: Grasp<ObjectFrame> = Grasp::new(Vector3::zeros(), [0.0; 3], [0.0; HAND_DOF]);
+        let b: Grasp<ObjectFrame> = Grasp::new(
+            Vector3::new(0.03, 0.04, 0.0),
+            [0.0, 0.0, 1.0],
+            [0.0; HAND_DOF],
+        );
         let (p, r) = pose_parts(&a, &b);
         assert!((p - 0.05).abs() < 1e-12 && (r - 1.0).abs() < 1e-9);
         assert!((pose_distance(&a, &b) - 0.15).abs() < 1e-9);

@@ -52,8 +52,11 @@ mod tests {
 
     #[test]
     fn encode_decode_round_trip_and_yaw_matches_frame_rotation() {
-        let g: Grasp<ObjectFrame> =
-            Grasp::new(Vector3::new(0.1, -0.05, 0.02), [0.3, -0.4, 1.2], [0.1; 16]);
+        let g: Grasp<ObjectFrame> = Grasp::new(
+            Vector3::new(0.1, -0.05, 0.02),
+            [0.3, -0.4, 1.2],
+            [0.1; HAND_DOF],
+        );
         let c = Vector3::new(0.01, 0.02, 0.03);
         let v = encode(&g, &c);
         let back: Grasp<ObjectFrame> = decode(&v, &c);

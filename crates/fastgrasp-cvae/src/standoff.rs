@@ -95,8 +95,11 @@ mod tests {
         // Palm z axis = −x so the normal (palm −z) is +x.
         let r = Matrix3::from_columns(&[Vector3::z(), Vector3::y(), -Vector3::x()]);
         let pc = Vector3::zeros();
-        let mut g: Grasp<ObjectFrame> =
-            Grasp::from_matrix(Vector3::new(0.04, 0.0, 0.0), &r, [0.0; 16]);
+        let mut g: Grasp<ObjectFrame> = Grasp::from_matrix(
+            Vector3::new(0.04, 0.0, 0.0),
+            &r,
+            [0.0; fastgrasp_grasp::HAND_DOF],
+        );
         assert!((standoff(&g, &pc, &cloud, 0.01).unwrap() - 0.01).abs() < 1e-12);
         assert!(correct(&mut g, &pc, &cloud, 0.01, 0.03));
         assert!((g.pos.x - 0.02).abs() < 1e-12);

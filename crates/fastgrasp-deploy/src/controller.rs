@@ -2,6 +2,7 @@
 //! `fastgrasp_rl::Policy`) or the scripted baseline. The deploy crate does not depend on the RL
 //! crate (ARCHITECTURE.md boundaries).
 
+use fastgrasp_core::HAND_DOF;
 use fastgrasp_env::observation::idx;
 use fastgrasp_env::{ACT_DIM, OBS_DIM};
 
@@ -54,8 +55,8 @@ pub struct ScriptedBaseline {
     pub params: ScriptedParams,
     /// Hand actions of the open hand (q = 0) and of the power grasp
     /// (`fastgrasp_env::hand_posture::POWER_GRASP`), through the inverse of the action mapping.
-    hand_open: [f32; 16],
-    hand_closed: [f32; 16],
+    hand_open: [f32; HAND_DOF],
+    hand_closed: [f32; HAND_DOF],
     closed: bool,
 }
 

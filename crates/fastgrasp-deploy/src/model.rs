@@ -2,6 +2,7 @@
 //! the policy's action mapping and the simulator use), the action mapping config and the
 //! observation switches the policy was trained with.
 
+use fastgrasp_core::HAND_DOF;
 use std::sync::Arc;
 
 use fastgrasp_env::config::{ObservationConfig, RobotConfig};
@@ -41,11 +42,11 @@ impl RobotModel {
         self.layout.arm_range
     }
     /// Hand joint ranges (rad), rows [lo, hi].
-    pub fn hand_range(&self) -> [[f64; 2]; 16] {
+    pub fn hand_range(&self) -> [[f64; 2]; HAND_DOF] {
         self.layout.hand_range
     }
     /// The initial targets: arm at home, hand open (0 clamped to the range), as the env resets.
-    pub fn initial_targets(&self) -> ([f64; 5], [f64; 16]) {
+    pub fn initial_targets(&self) -> ([f64; 5], [f64; HAND_DOF]) {
         let h = self.hand_range();
         (
             self.robot.arm_home,

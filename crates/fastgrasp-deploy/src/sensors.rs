@@ -3,6 +3,7 @@
 //! tracked object, base odometry, the episode signal and the e-stop input. Every sample carries
 //! the time (s, the loop's [`crate::Clock`]) it arrived, which the watchdog checks.
 
+use fastgrasp_core::HAND_DOF;
 /// A sample and the time it arrived (s, on the loop's clock).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Stamped<T> {
@@ -16,7 +17,7 @@ pub struct JointPositions {
     /// Arm joints j1 j2 j3 j5 j6 (rad).
     pub arm: [f64; 5],
     /// Hand joints, LEAP order (rad).
-    pub hand: [f64; 16],
+    pub hand: [f64; HAND_DOF],
 }
 
 /// The tracked object, as the policy sees it (paper §IV-D Observation o_t).

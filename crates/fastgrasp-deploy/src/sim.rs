@@ -4,6 +4,7 @@
 //! from the depth-camera ray model of `fastgrasp_objects::partial_cloud`, commands go back into
 //! the env through the inverse of its action mapping (the env then applies its own rate limits).
 
+use fastgrasp_core::HAND_DOF;
 use std::cell::RefCell;
 use std::rc::Rc;
 use std::sync::Arc;
@@ -27,7 +28,7 @@ use crate::stack::RobotSinks;
 pub fn encode_commands(
     base: [f64; 2],
     arm: [f64; 5],
-    hand: [f64; 16],
+    hand: [f64; HAND_DOF],
     cfg: &fastgrasp_env::config::RobotConfig,
     layout: &RobotLayout,
     action: &mut [f32; ACT_DIM],
@@ -38,7 +39,7 @@ pub fn encode_commands(
     for i in 0..5 {
         action[2 + i] = c((arm[i] - cfg.arm_home[i]) / cfg.arm_action_half_range[i]);
     }
-    for i in 0..16 {
+    for i in 0..HAND_DOF {
         let [lo, hi] = layout.hand_range[i];
         action[7 + i] = c(2.0 * (hand[i] - lo) / (hi - lo) - 1.0);
     }
@@ -55,7 +56,7 @@ pub struct SimCore {
     pub env_obs_log: Option<Vec<Vec<f32>>>,
     base: [f64; 2],
     arm: [f64; 5],
-    hand: [f64; 16],
+    hand: [f64; HAND_DOF],
     meas: Measurements,
     t: f64,
     status: EpisodeStatus,
@@ -160,7 +161,7 @@ impl SimCore {
         &self.status
     }
     /// The last commands received (base, arm, hand).
-    pub fn commands(&self) -> ([f64; 2], [f64; 5], [f64; 16]) {
+    pub fn commands(&self) -> ([f64; 2], [f64; 5], [f64; HAND_DOF]) {
         (self.base, self.arm, self.hand)
     }
     /// Receive commands (the bridge's subscribers, the in-process sinks).
@@ -170,7 +171,7 @@ impl SimCore {
     pub fn set_arm(&mut self, v: [f64; 5]) {
         self.arm = v;
     }
-    pub fn set_hand(&mut self, v: [f64; 16]) {
+    pub fn set_hand(&mut self, v: [f64; HAND_DOF]) {
         self.hand = v;
     }
     /// The env (tests, rendering).
@@ -262,7 +263,7 @@ impl SimRobot {
             env_obs_log: None,
             base: [0.0; 2],
             arm: [0.0; 5],
-            hand: [0.0; 16],
+            hand: [0.0; HAND_DOF],
             meas: Measurements::default(),
             t: 0.0,
             status: EpisodeStatus::default(),
@@ -322,7 +323,7 @@ impl CommandSink<5> for SimArm {
     }
 }
 impl CommandSink<16> for SimHand {
-    fn send(&mut self, _t: f64, cmd: [f64; 16]) -> [f64; 16] {
+    fn send(&mut self, _t: f64, cmd: [f64; HAND_DOF]) -> [f64; HAND_DOF] {
         self.0.core().set_hand(cmd);
         cmd
     }

@@ -7,6 +7,7 @@ use crate::config::DeployConfig;
 use crate::model::RobotModel;
 use crate::watchdog::SafeAction;
 use crate::{Clamp, EStop, LowPass, NanGuard, RateLimit, Watchdog};
+use fastgrasp_core::HAND_DOF;
 
 /// One channel's decorator stack over a robot sink.
 pub type Stack<const N: usize> =
@@ -130,7 +131,7 @@ impl SafetyStacks {
     }
 
     /// Send one tick's commands through the three stacks; returns what reached the robot.
-    pub fn send(&mut self, t: f64, base: [f64; 2], arm: [f64; 5], hand: [f64; 16]) -> Sent {
+    pub fn send(&mut self, t: f64, base: [f64; 2], arm: [f64; 5], hand: [f64; HAND_DOF]) -> Sent {
         Sent {
             base: self.base.send(t, base),
             arm: self.arm.send(t, arm),

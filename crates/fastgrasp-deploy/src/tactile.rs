@@ -3,6 +3,7 @@
 //! Table III ablation (`tactile.enabled`).
 
 use crate::config::TactileConfig;
+use fastgrasp_core::HAND_DOF;
 
 /// For each finger (index, middle, ring, thumb): its touch bits (indices into the 9 bits:
 /// palm, if md/ds, mf md/ds, rf md/ds, th px/ds) and its flexion joints (LEAP order; finger
@@ -19,9 +20,9 @@ pub const FINGERS: [([usize; 2], &[usize]); 4] = [
 /// clamped to `range`. Returns the number of fingers tightened. Disabled: no change.
 pub fn tighten(
     cfg: &TactileConfig,
-    hand: &mut [f64; 16],
+    hand: &mut [f64; HAND_DOF],
     touch: &[bool; 9],
-    range: &[[f64; 2]; 16],
+    range: &[[f64; 2]; HAND_DOF],
 ) -> usize {
     if !cfg.enabled || cfg.tighten_rad == 0.0 {
         return 0;
@@ -48,8 +49,8 @@ mod tests {
             enabled: true,
             tighten_rad: 0.1,
         };
-        let range = [[-0.5, 1.0]; 16];
-        let mut hand = [0.0; 16];
+        let range = [[-0.5, 1.0]; HAND_DOF];
+        let mut hand = [0.0; HAND_DOF];
         hand[15] = 0.95;
         let mut touch = [false; 9];
         touch[2] = true; // index distal
@@ -65,8 +66,8 @@ mod tests {
             enabled: false,
             ..cfg
         };
-        let mut h2 = [0.0; 16];
+        let mut h2 = [0.0; HAND_DOF];
         assert_eq!(tighten(&off, &mut h2, &touch, &range), 0);
-        assert_eq!(h2, [0.0; 16]);
+        assert_eq!(h2, [0.0; HAND_DOF]);
     }
 }

@@ -2,6 +2,7 @@
 //! Action), and the rate limits of paper §III Robot Setup applied at every MuJoCo step.
 
 use crate::config::RobotConfig;
+use fastgrasp_core::HAND_DOF;
 use fastgrasp_sim::RobotLayout;
 
 /// Action size: base (v_f, v_y) 2 + arm 5 + hand 16.
@@ -16,7 +17,7 @@ pub struct Commands {
     /// Arm joint targets (rad), joints j1 j2 j3 j5 j6.
     pub arm: [f64; 5],
     /// Hand joint targets (rad), LEAP order.
-    pub hand: [f64; 16],
+    pub hand: [f64; HAND_DOF],
 }
 
 /// Map a clipped action to desired commands (paper §IV-D Action): v_f = max(a₀,0)·v_max
@@ -36,8 +37,8 @@ pub fn decode_action(a: &[f32], cfg: &RobotConfig, layout: &RobotLayout) -> Comm
         let r = layout.arm_range[i];
         arm[i] = (cfg.arm_home[i] + c(a[2 + i]) * cfg.arm_action_half_range[i]).clamp(r[0], r[1]);
     }
-    let mut hand = [0.0; 16];
-    for i in 0..16 {
+    let mut hand = [0.0; HAND_DOF];
+    for i in 0..HAND_DOF {
         let r = layout.hand_range[i];
         hand[i] = r[0] + 0.5 * (c(a[7 + i]) + 1.0) * (r[1] - r[0]);
     }
@@ -61,7 +62,7 @@ pub fn encode_action(c: &Commands, cfg: &RobotConfig, layout: &RobotLayout) -> [
         a[2 + i] =
             ((c.arm[i] - cfg.arm_home[i]) / cfg.arm_action_half_range[i]).clamp(-1.0, 1.0) as f32;
     }
-    for i in 0..16 {
+    for i in 0..HAND_DOF {
         let [lo, hi] = layout.hand_range[i];
         a[7 + i] = (2.0 * (c.hand[i] - lo) / (hi - lo) - 1.0).clamp(-1.0, 1.0) as f32;
     }
@@ -116,7 +117,7 @@ pub fn residual_maps(
         }
     }
     if mode == ResidualActions::ArmHand {
-        for i in 0..16 {
+        for i in 0..HAND_DOF {
             let [lo, hi] = layout.hand_range[i];
             let g = 2.0 / (hi - lo);
             out.push(ResidualMap {
@@ -157,7 +158,7 @@ impl CommandFilter {
         for i in 0..5 {
             s.arm[i] = rate_limit(s.arm[i], desired.arm[i], arm_rate, dt);
         }
-        for i in 0..16 {
+        for i in 0..HAND_DOF {
             s.hand[i] = rate_limit(s.hand[i], desired.hand[i], hand_rate, dt);
         }
     }
@@ -170,7 +171,7 @@ impl CommandFilter {
         for i in 0..5 {
             ctrl[layout.act_arm[i]] = self.sent.arm[i];
         }
-        for i in 0..16 {
+        for i in 0..HAND_DOF {
             ctrl[layout.act_hand[i]] = self.sent.hand[i];
         }
     }

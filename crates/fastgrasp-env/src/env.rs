@@ -5,6 +5,7 @@
 use crate::terminations::{
     Phase, TICK_TERMINATIONS, TickState, ejected, held, lifted, success_at_time_limit, time_limit,
 };
+use fastgrasp_core::HAND_DOF;
 use std::sync::Arc;
 
 use fastgrasp_core::{SeedStream, euler_from_matrix, seeded_rng};
@@ -161,7 +162,7 @@ impl FastGraspEnv {
             guidance: Guidance {
                 pos: [0.0; 3],
                 rot: [0.0; 3],
-                qpos: [0.0; 16],
+                qpos: [0.0; HAND_DOF],
             },
             table_top: 0.0,
             obj_rest_z: 0.0,
@@ -333,7 +334,7 @@ impl FastGraspEnv {
             arm: cfg.robot.arm_home,
             ..Default::default()
         };
-        for i in 0..16 {
+        for i in 0..HAND_DOF {
             sent.hand[i] = 0.0f64.clamp(layout.hand_range[i][0], layout.hand_range[i][1]);
             data.qpos_mut()[layout.hand_qpos[i]] = sent.hand[i];
         }
@@ -581,8 +582,8 @@ impl FastGraspEnv {
         let (vx, vy) = (qv[layout.base_qvel[0]], qv[layout.base_qvel[1]]);
         let v_f = vx * yaw.cos() + vy * yaw.sin();
         let q = data.qpos();
-        let mut q_hand = [0.0; 16];
-        for i in 0..16 {
+        let mut q_hand = [0.0; HAND_DOF];
+        for i in 0..HAND_DOF {
             q_hand[i] = q[layout.hand_qpos[i]];
         }
         let touch = self.last_touch;

@@ -6,6 +6,7 @@
 //! (`fastgrasp_eval::dataset_guidance`) and [`HeuristicGuidance`], a forward grasp at the
 //! object's centre with an open hand for tests and baselines — each named in logs.
 
+use fastgrasp_core::HAND_DOF;
 use fastgrasp_core::{ObjectModel, matrix_from_euler};
 use nalgebra::{Matrix3, Vector3};
 
@@ -17,7 +18,7 @@ pub struct Guidance {
     /// Palm orientation, fixed-axis XYZ Euler (world, rad).
     pub rot: [f64; 3],
     /// Hand joint targets (rad), LEAP order.
-    pub qpos: [f64; 16],
+    pub qpos: [f64; HAND_DOF],
 }
 
 /// What a provider sees when it must choose the guidance of an episode.
@@ -86,7 +87,7 @@ pub fn heuristic_at(centre: [f64; 3], dims: [f64; 3], toward_robot: [f64; 3]) ->
     Guidance {
         pos: [pos.x, pos.y, pos.z],
         rot,
-        qpos: [0.0; 16],
+        qpos: [0.0; HAND_DOF],
     }
 }
 

@@ -5,6 +5,7 @@
 //! placement (`cargo test -p fastgrasp-env --test physics_sanity search_grasp -- --ignored`),
 //! minimising the worst in-palm slip of a 5 cm cube and a 6 cm cylinder over a 2 s hold.
 
+use fastgrasp_core::HAND_DOF;
 use nalgebra::{Matrix3, Vector3};
 
 use crate::actions::{CommandFilter, Commands};
@@ -12,7 +13,7 @@ use crate::env::FastGraspEnv;
 
 /// Closed power grasp (rad, LEAP order): fingers mcp = pip = 1.1, dip = 0.77, no abduction;
 /// thumb cmc 2.0, axl 0.0, mcp 1.0, ipl 0.0.
-pub const POWER_GRASP: [f64; 16] = [
+pub const POWER_GRASP: [f64; HAND_DOF] = [
     1.1, 0.0, 1.1, 0.77, 1.1, 0.0, 1.1, 0.77, 1.1, 0.0, 1.1, 0.77, 2.0, 0.0, 1.0, 0.0,
 ];
 
@@ -70,7 +71,7 @@ pub fn run_physics(
 pub fn close_on_object(
     env: &mut FastGraspEnv,
     half: f64,
-    posture: [f64; 16],
+    posture: [f64; HAND_DOF],
     close_s: f64,
 ) -> (CommandFilter, Commands) {
     let l = env.layout().clone();

@@ -4,6 +4,7 @@
 //! ([`assemble_observation`]). The simulator env and the deployment runtime call the same three
 //! functions, so there is no train/deploy skew.
 
+use fastgrasp_core::HAND_DOF;
 use fastgrasp_core::{euler_from_matrix, matrix_from_euler};
 use fastgrasp_sim::RobotLayout;
 use fastgrasp_sim::mujoco_rs::prelude::*;
@@ -34,7 +35,7 @@ pub mod idx {
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct ObsParts {
     pub q_arm: [f64; 5],
-    pub q_hand: [f64; 16],
+    pub q_hand: [f64; HAND_DOF],
     pub v_f: f64,
     pub v_y: f64,
     /// Object position in the wrist-camera frame (m).
@@ -45,7 +46,7 @@ pub struct ObsParts {
     /// Guidance palm position and Euler rotation in the current robot base frame.
     pub g_pos: [f64; 3],
     pub g_rot: [f64; 3],
-    pub g_qpos: [f64; 16],
+    pub g_qpos: [f64; HAND_DOF],
 }
 
 /// What the robot measures at one control step, before any observation noise (paper §IV-D
@@ -56,7 +57,7 @@ pub struct Measurements {
     /// Arm joint positions (rad), j1 j2 j3 j5 j6.
     pub q_arm: [f64; 5],
     /// Hand joint positions (rad), LEAP order.
-    pub q_hand: [f64; 16],
+    pub q_hand: [f64; HAND_DOF],
     /// Measured base forward velocity (m/s) and yaw rate (rad/s).
     pub v_f: f64,
     pub v_y: f64,
@@ -86,7 +87,7 @@ pub fn measure<M: ModelType>(
     for i in 0..5 {
         m.q_arm[i] = q[layout.arm_qpos[i]];
     }
-    for i in 0..16 {
+    for i in 0..HAND_DOF {
         m.q_hand[i] = q[layout.hand_qpos[i]];
     }
     let yaw = q[layout.base_qpos[2]];
@@ -127,7 +128,7 @@ pub fn observation_parts(
     for i in 0..5 {
         p.q_arm[i] = m.q_arm[i] + noise(sigma.joint);
     }
-    for i in 0..16 {
+    for i in 0..HAND_DOF {
         p.q_hand[i] = m.q_hand[i] + noise(sigma.joint);
     }
     p.v_f = m.v_f;

@@ -16,6 +16,7 @@
 //! `finger_table_depth_m` at the grasp (docs/decisions.md "reach"). The object is moved out of
 //! the scene: touching it is what a grasp does.
 
+use fastgrasp_core::HAND_DOF;
 use fastgrasp_sim::mujoco_rs::prelude::*;
 use fastgrasp_sim::mujoco_rs::wrappers::mj_model::MjtObjBase;
 use fastgrasp_sim::{Part, RobotLayout};
@@ -111,7 +112,7 @@ impl ReachParams {
 pub struct GraspPose {
     pub pos: Vector3<f64>,
     pub rot: Matrix3<f64>,
-    pub qpos: [f64; 16],
+    pub qpos: [f64; HAND_DOF],
 }
 
 /// Why a grasp is not reachable (or that it is).
@@ -244,7 +245,7 @@ impl Reacher {
     pub fn posed(
         &mut self,
         sol: &ArmSolution,
-        hand: &[f64; 16],
+        hand: &[f64; HAND_DOF],
         object_pos: [f64; 3],
         object_quat: [f64; 4],
     ) -> &mut MjData<Box<MjModel>> {
@@ -264,7 +265,7 @@ impl Reacher {
         &mut self,
         pos: &Vector3<f64>,
         rot: &Matrix3<f64>,
-        hand: &[f64; 16],
+        hand: &[f64; HAND_DOF],
         base_x: f64,
         warm: [f64; 5],
     ) -> ArmSolution {
@@ -291,7 +292,7 @@ impl Reacher {
         let p = self.params.clone();
         // Pre-grasp: back along the palm normal (the grasp normal is −z of the palm frame).
         let pre_pos = g.pos + g.rot.column(2) * p.pregrasp_standoff_m;
-        let open = [0.0; 16];
+        let open = [0.0; HAND_DOF];
         let mut best_pre: Option<ArmSolution> = None;
         let mut first_contact: Option<(ReachVerdict, ArmSolution, Option<ArmSolution>, String)> =
             None;
@@ -381,7 +382,7 @@ impl Reacher {
         &mut self,
         pos: &Vector3<f64>,
         rot: &Matrix3<f64>,
-        hand: &[f64; 16],
+        hand: &[f64; HAND_DOF],
         warm: Option<&ArmSolution>,
     ) -> Vec<ArmSolution> {
         let mut starts: Vec<ArmSolution> = Vec::with_capacity(16);
@@ -428,7 +429,7 @@ impl Reacher {
     }
 
     /// Write base x, the arm joints and the hand joints into qpos and run the kinematics.
-    fn set_config(&mut self, s: &ArmSolution, hand: &[f64; 16]) {
+    fn set_config(&mut self, s: &ArmSolution, hand: &[f64; HAND_DOF]) {
         let l = &self.layout;
         let q = self.data.qpos_mut();
         q[l.base_qpos[0]] = s.base_x;
@@ -437,7 +438,7 @@ impl Reacher {
         for i in 0..5 {
             q[l.arm_qpos[i]] = s.q_arm[i];
         }
-        for i in 0..16 {
+        for i in 0..HAND_DOF {
             let r = l.hand_range[i];
             q[l.hand_qpos[i]] = hand[i].clamp(r[0], r[1]);
         }
@@ -459,7 +460,7 @@ impl Reacher {
         mut s: ArmSolution,
         pos: &Vector3<f64>,
         rot: &Matrix3<f64>,
-        hand: &[f64; 16],
+        hand: &[f64; HAND_DOF],
     ) -> ArmSolution {
         let p = self.params.clone();
         // The ids this loop reads, copied once (no per-call clone of the layout's vectors).

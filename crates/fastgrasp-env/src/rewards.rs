@@ -3,6 +3,7 @@
 //!
 //! Per-step values are *not* multiplied by dt; weights carry the scale (docs/decisions.md).
 
+use fastgrasp_core::HAND_DOF;
 use serde::{Deserialize, Serialize};
 
 /// Everything a reward term may read, computed once per policy step (world frame, m, rad, s).
@@ -32,11 +33,11 @@ pub struct RewardInputs {
     /// Object position (centre of mass).
     pub pos_obj: [f64; 3],
     /// Hand joint positions (rad, 16).
-    pub q_hand: [f64; 16],
+    pub q_hand: [f64; HAND_DOF],
     /// Guidance: palm position, Euler rotation, hand joints.
     pub pos_g: [f64; 3],
     pub rot_g: [f64; 3],
-    pub q_g: [f64; 16],
+    pub q_g: [f64; HAND_DOF],
     /// Binary contacts: palm and the 8 finger segments.
     pub c_palm: bool,
     pub c_fingers: [bool; 8],

@@ -3,6 +3,7 @@
 //! resting at the centre of the scene's placement ranges, over several object yaws; summed per
 //! object-height bin ([`crate::report::HEIGHT_BINS_CM`]). `fastgrasp grasp reach --dataset`.
 
+use fastgrasp_core::HAND_DOF;
 use std::collections::BTreeMap;
 
 use fastgrasp_core::{Difficulty, ObjectModel};
@@ -17,7 +18,7 @@ use crate::report::HEIGHT_BINS_CM;
 pub struct ObjectGrasp {
     pub pos: Vector3<f64>,
     pub rot: Matrix3<f64>,
-    pub qpos: [f64; 16],
+    pub qpos: [f64; HAND_DOF],
 }
 
 /// Coverage of one object.

@@ -12,6 +12,7 @@
 //! target falls behind the moving base and the stretching arm pulls the object back down.
 //! Without a reachable g it drives past with the arm at home.
 
+use fastgrasp_core::HAND_DOF;
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -110,7 +111,7 @@ pub struct ReachFollower {
     p: ReachFollowerParams,
     reacher: Option<Reacher>,
     /// g's palm pose and the closing (squeeze) posture.
-    grasp: Option<(GraspPose, [f64; 16])>,
+    grasp: Option<(GraspPose, [f64; HAND_DOF])>,
     /// The hand model of the squeeze posture (built once per controller).
     hand: Option<fastgrasp_synth::hand::HandModel>,
     /// The episode's plan (a reachable g).
@@ -164,7 +165,7 @@ impl ReachFollower {
     /// The squeeze posture of g (world frame) on the episode's object: the dataset
     /// validation's pad targets `squeeze_depth_m` inside the object; g's joints plus
     /// `squeeze_rad` on the flexions when the object's surface or the hand model is missing.
-    fn squeeze_posture(&mut self, ctx: &EpisodeContext<'_>, pose: &GraspPose) -> [f64; 16] {
+    fn squeeze_posture(&mut self, ctx: &EpisodeContext<'_>, pose: &GraspPose) -> [f64; HAND_DOF] {
         let s = &ctx.state;
         let d = s.data();
         let b = s.layout().body_object;
@@ -246,7 +247,7 @@ impl Controller for ReachFollower {
         let x = s.base_pose()[0];
         let q = s.arm_q();
         let mut arm = cfg.robot.arm_home;
-        let mut hand = [0.0; 16];
+        let mut hand = [0.0; HAND_DOF];
         let mut v = self.p.approach_fraction * v_max;
         if let (Some((pose, close)), Some(plan), Some(reacher)) =
             (self.grasp, self.pre, self.reacher.as_mut())
@@ -265,7 +266,7 @@ impl Controller for ReachFollower {
             let lead = x + v_slow * dt;
             let palm = Vector3::from(s.data().xpos()[s.layout().body_palm]);
             let touched = s.touch().iter().any(|&b| b);
-            let pre_hand: [f64; 16] =
+            let pre_hand: [f64; HAND_DOF] =
                 std::array::from_fn(|i| self.p.preshape_fraction * pose.qpos[i]);
             match self.phase {
                 Phase::Approach => {

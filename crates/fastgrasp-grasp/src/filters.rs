@@ -176,6 +176,7 @@ mod tests {
     use super::*;
     use crate::grasp::{Grasp, WorldFrame};
     use crate::hand_kinematics::HandKinematics;
+    use fastgrasp_core::HAND_DOF;
     use std::f64::consts::{FRAC_PI_2, PI};
 
     fn robot_dir() -> Vector3<f64> {
@@ -246,8 +247,11 @@ mod tests {
         let p = CollisionParams::default();
         // Top-down grasp (palm normal −z) with the palm centre 2 cm above the top face: rot = 0.
         // The q = 0 tips are 1.95–2.2 cm below the palm origin, palm centre 3.5 cm below.
-        let above =
-            Grasp::<WorldFrame>::new(Vector3::new(0.02, 0.52, 0.79 + 0.055), [0.0; 3], [0.0; 16]);
+        let above = Grasp::<WorldFrame>::new(
+            Vector3::new(0.02, 0.52, 0.79 + 0.055),
+            [0.0; 3],
+            [0.0; HAND_DOF],
+        );
         let c = collision(&k.keypoints(&above).unwrap(), low, &up, &p);
         assert!(
             c.pass,
@@ -258,7 +262,7 @@ mod tests {
         let below = Grasp::<WorldFrame>::new(
             Vector3::new(0.02, 0.52, 0.79 + 0.055 - 0.10),
             [0.0; 3],
-            [0.0; 16],
+            [0.0; HAND_DOF],
         );
         let c = collision(&k.keypoints(&below).unwrap(), low, &up, &p);
         assert!(
@@ -271,7 +275,7 @@ mod tests {
         let side = Grasp::<WorldFrame>::new(
             Vector3::new(0.02, 0.47, 0.77),
             [FRAC_PI_2, 0.0, 0.0],
-            [0.0; 16],
+            [0.0; HAND_DOF],
         );
         let kp = k.keypoints(&side).unwrap();
         let strict = CollisionParams {

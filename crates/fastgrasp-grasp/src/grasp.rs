@@ -14,8 +14,8 @@ use fastgrasp_core::rotation::{
 };
 use nalgebra::{Matrix3, Vector3};
 
-/// Number of LEAP hand joints (qpos order: if(mcp,rot,pip,dip), mf(..), rf(..), th(cmc,axl,mcp,ipl)).
-pub const HAND_DOF: usize = 16;
+/// Number of LEAP hand joints (defined in `fastgrasp_core`, re-exported here).
+pub use fastgrasp_core::HAND_DOF;
 
 /// The hand joint names in qpos order (the MJCF's joint names).
 pub const HAND_JOINT_NAMES: [&str; HAND_DOF] = [

@@ -308,7 +308,7 @@ mod tests {
         let g = Grasp::<ObjectFrame>::new(
             Vector3::new(1.0, 2.0, 3.0),
             [0.0, 0.0, std::f64::consts::FRAC_PI_2],
-            [0.0; 16],
+            [0.0; HAND_DOF],
         );
         let kp = k.keypoints(&g).unwrap();
         let expect = Vector3::new(

@@ -3,6 +3,7 @@
 //! the one the selection chose, with the pipeline's own per-episode seed — so for a learned
 //! policy the chosen candidate is exactly the guidance the policy observed.
 
+use fastgrasp_core::HAND_DOF;
 use fastgrasp_core::matrix_from_euler;
 use fastgrasp_env::guidance::PALM_CENTER_IN_PALM;
 use fastgrasp_env::{Guidance, GuidanceProvider, GuidanceRequest};
@@ -27,12 +28,12 @@ pub struct HandPose {
     /// Fixed-axis XYZ Euler angles of the palm (rad).
     pub rot: [f64; 3],
     /// Hand joint targets (rad).
-    pub qpos: [f64; 16],
+    pub qpos: [f64; HAND_DOF],
 }
 
 impl HandPose {
     /// The pose of a palm at `pos` with Euler angles `rot` and joints `qpos`.
-    pub fn new(pos: [f64; 3], rot: [f64; 3], qpos: [f64; 16]) -> Self {
+    pub fn new(pos: [f64; 3], rot: [f64; 3], qpos: [f64; HAND_DOF]) -> Self {
         let r = matrix_from_euler(rot);
         let c = Vector3::from(pos) + r * Vector3::from(PALM_CENTER_IN_PALM);
         let n = -r.column(2).into_owned();
@@ -115,7 +116,7 @@ mod tests {
 
     #[test]
     fn hand_pose_of_the_identity_palm() {
-        let h = HandPose::new([1.0, 2.0, 3.0], [0.0; 3], [0.0; 16]);
+        let h = HandPose::new([1.0, 2.0, 3.0], [0.0; 3], [0.0; HAND_DOF]);
         assert_eq!(h.approach, [0.0, 0.0, -1.0]);
         for k in 0..3 {
             assert!((h.centre[k] - ([1.0, 2.0, 3.0][k] + PALM_CENTER_IN_PALM[k])).abs() < 1e-12);

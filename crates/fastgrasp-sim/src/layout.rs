@@ -1,6 +1,7 @@
 //! Robot layout: the MuJoCo ids and addresses of every joint, actuator, sensor, site and
 //! geom group the task uses, resolved once per model by name (no magic indices elsewhere).
 
+use fastgrasp_core::HAND_DOF;
 use fastgrasp_core::{Error, Result};
 use mujoco_rs::prelude::*;
 use mujoco_rs::wrappers::mj_model::MjtObjBase;
@@ -8,7 +9,7 @@ use mujoco_rs::wrappers::mj_model::MjtObjBase;
 /// Arm joints that are actuated (CR5 joint 4 is locked, paper §III Robot Setup).
 pub const ARM_JOINTS: [&str; 5] = ["j1", "j2", "j3", "j5", "j6"];
 /// LEAP joints in qpos/actuator order (FACTS §2.1).
-pub const HAND_JOINTS: [&str; 16] = [
+pub const HAND_JOINTS: [&str; HAND_DOF] = [
     "if_mcp", "if_rot", "if_pip", "if_dip", "mf_mcp", "mf_rot", "mf_pip", "mf_dip", "rf_mcp",
     "rf_rot", "rf_pip", "rf_dip", "th_cmc", "th_axl", "th_mcp", "th_ipl",
 ];
@@ -40,15 +41,15 @@ pub struct RobotLayout {
     pub base_qvel: [usize; 3],
     pub arm_qpos: [usize; 5],
     pub arm_qvel: [usize; 5],
-    pub hand_qpos: [usize; 16],
-    pub hand_qvel: [usize; 16],
+    pub hand_qpos: [usize; HAND_DOF],
+    pub hand_qvel: [usize; HAND_DOF],
     /// Joint ranges (rad) of the arm and hand joints, in the order above.
     pub arm_range: [[f64; 2]; 5],
-    pub hand_range: [[f64; 2]; 16],
+    pub hand_range: [[f64; 2]; HAND_DOF],
     /// Actuator ids: base forward, lateral, yaw rate.
     pub act_base: [usize; 3],
     pub act_arm: [usize; 5],
-    pub act_hand: [usize; 16],
+    pub act_hand: [usize; HAND_DOF],
     /// sensordata addresses of the 9 touch sensors.
     pub touch_adr: [usize; 9],
     pub site_tips: [usize; 4],
@@ -117,10 +118,10 @@ impl RobotLayout {
             arm_range[i] = r;
             act_arm[i] = id(m, MjtObjBase::mjOBJ_ACTUATOR, &format!("a_{n}"))?;
         }
-        let mut hand_qpos = [0; 16];
-        let mut hand_qvel = [0; 16];
-        let mut hand_range = [[0.0; 2]; 16];
-        let mut act_hand = [0; 16];
+        let mut hand_qpos = [0; HAND_DOF];
+        let mut hand_qvel = [0; HAND_DOF];
+        let mut hand_range = [[0.0; 2]; HAND_DOF];
+        let mut act_hand = [0; HAND_DOF];
         for (i, n) in HAND_JOINTS.iter().enumerate() {
             let (q, v, r) = joint_adr(m, n)?;
             hand_qpos[i] = q;

@@ -3,6 +3,7 @@
 //! reference it follows (DexGraspNet = Wang et al., ICRA 2023; BODex = Chen et al., ICRA 2025
 //! (arXiv 2024); DexGraspBench = Chen et al. 2025).
 
+use fastgrasp_core::HAND_DOF;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
@@ -23,7 +24,7 @@ pub struct InitParams {
     /// Largest angle between the palm normal and the inward surface normal (rad), uniform cone.
     pub normal_jitter_rad: f64,
     /// Open pre-shape the joints start from (rad, LEAP order), jittered by `joint_jitter_rad`.
-    pub preshape: [f64; 16],
+    pub preshape: [f64; HAND_DOF],
     /// Uniform joint jitter half-width around `preshape` (rad).
     pub joint_jitter_rad: f64,
     /// Collision-free start (DexGraspNet initialises the hand outside the object's inflated

@@ -53,12 +53,15 @@ pub fn select_diverse(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use fastgrasp_core::HAND_DOF;
     use nalgebra::Vector3;
 
     #[test]
     fn duplicates_are_dropped_and_distinct_grasps_kept() {
         let p = DiversityParams::default();
-        let g = |x: f64| Grasp::<ObjectFrame>::new(Vector3::new(x, 0.0, 0.0), [0.0; 3], [0.0; 16]);
+        let g = |x: f64| {
+            Grasp::<ObjectFrame>::new(Vector3::new(x, 0.0, 0.0), [0.0; 3], [0.0; HAND_DOF])
+        };
         // 0 and 1 are 2 mm apart (duplicates), 2 is 5 cm away.
         let c = vec![
             (g(0.0), 1.0, true),

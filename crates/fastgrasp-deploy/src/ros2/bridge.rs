@@ -4,6 +4,7 @@
 //! newest commands received. Physics starts with the first command (so discovery time does
 //! not eat into the episode).
 
+use fastgrasp_core::HAND_DOF;
 use ros2_client::{Node, Publisher, Subscription};
 
 use super::msgs;
@@ -138,7 +139,7 @@ pub fn run_bridge(cfg: &DeployConfig, opts: BridgeOptions) -> Result<BridgeRepor
             }
             while let Ok(Some((m, _))) = hand_sub.take() {
                 report.commands_received += 1;
-                match <[f64; 16]>::try_from(m.position.as_slice()) {
+                match <[f64; HAND_DOF]>::try_from(m.position.as_slice()) {
                     Ok(v) if v.iter().all(|x| x.is_finite()) => core.set_hand(v),
                     _ => report.commands_rejected += 1,
                 }

@@ -8,6 +8,7 @@
 //! lifts. No learning. The arm joint velocities are integrated into the joint position targets
 //! the env action expects.
 
+use fastgrasp_core::HAND_DOF;
 use nalgebra::{Matrix3, Rotation3, SMatrix, Vector3};
 
 use fastgrasp_env::ACT_DIM;
@@ -42,7 +43,7 @@ pub struct BurgessController {
     r_home: Matrix3<f64>,
     /// Guided mode: the grasp point at g (world, m), g's palm normal (unit, world) and the
     /// closing posture g's joints + squeeze (rad).
-    guided: Option<(Vector3<f64>, Vector3<f64>, [f64; 16])>,
+    guided: Option<(Vector3<f64>, Vector3<f64>, [f64; HAND_DOF])>,
     /// Time since reset (s).
     t: f64,
     t_trigger: f64,

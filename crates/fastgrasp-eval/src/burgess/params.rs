@@ -1,5 +1,6 @@
 //! Parameters of the Burgess et al. baseline (documented units, TOML-loadable, `Default`).
 
+use fastgrasp_core::HAND_DOF;
 use serde::{Deserialize, Serialize};
 
 /// The reactive whole-body controller's gains, weights, limits and grasp trigger.
@@ -58,9 +59,9 @@ pub struct BurgessParams {
     /// Lift height of the palm above its height at the trigger (m).
     pub lift_height: f64,
     /// Closing posture (rad, LEAP order); default `fastgrasp_env::hand_posture::POWER_GRASP`.
-    pub close_posture: [f64; 16],
+    pub close_posture: [f64; HAND_DOF],
     /// Open pre-shape (rad, LEAP order).
-    pub preshape: [f64; 16],
+    pub preshape: [f64; HAND_DOF],
     /// Follow the episode's guidance g instead of the object point (off = the paper's
     /// baseline, which sees the object as a point). On: the grasp point is driven to where it
     /// sits at g (pre-grasp `pregrasp_standoff` back along g's palm normal first), the palm
@@ -114,7 +115,7 @@ impl Default for BurgessParams {
             close_track_s: 0.7,
             lift_height: 0.15,
             close_posture: fastgrasp_env::hand_posture::POWER_GRASP,
-            preshape: [0.0; 16],
+            preshape: [0.0; HAND_DOF],
             follow_guidance: false,
             guided_palm_table_clearance: 0.01,
             guided_tip_table_clearance: 0.008,

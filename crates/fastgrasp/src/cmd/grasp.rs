@@ -284,7 +284,7 @@ mod tests {
             ("rf_tip", [0.1321, -0.0832, -0.0195]),
             ("th_tip", [-0.0823, 0.1367, -0.0219]),
         ];
-        let qpos = vec!["0"; 16].join(",");
+        let qpos = vec!["0"; HAND_DOF].join(",");
         let out = run_hand(HandArgs {
             command: HandCommand::Fk { qpos, json: true },
         })
@@ -383,12 +383,12 @@ mod tests {
         let good = Grasp::<WorldFrame>::new(
             Vector3::new(0.05, 0.45, 0.80),
             [std::f64::consts::FRAC_PI_2, 0.0, 0.0],
-            [0.3; 16],
+            [0.3; HAND_DOF],
         );
         let rear = Grasp::<WorldFrame>::new(
             Vector3::new(0.05, 0.60, 0.80),
             [-std::f64::consts::FRAC_PI_2, 0.0, 0.0],
-            [0.3; 16],
+            [0.3; HAND_DOF],
         );
         let c = dir.path().join("c.npz");
         write_candidates(&c, &[rear, good]).unwrap();

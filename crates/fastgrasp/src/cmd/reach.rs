@@ -3,6 +3,7 @@
 //! and per height bin, how many validated grasps the robot reaches (library:
 //! `fastgrasp_env::reach`, `fastgrasp_eval::reach_coverage`; docs/robot.md "reach").
 
+use fastgrasp_core::HAND_DOF;
 use std::path::{Path, PathBuf};
 
 use std::sync::Arc;
@@ -154,7 +155,7 @@ fn reach(a: ReachArgs) -> anyhow::Result<Output> {
     let r = super::grasp::parse_floats("rot", rot, 3)?;
     let q = match &a.qpos {
         Some(q) => super::grasp::parse_floats("qpos", q, 16)?,
-        None => vec![0.0; 16],
+        None => vec![0.0; HAND_DOF],
     };
     let table_top = a
         .table_top
