@@ -6,7 +6,7 @@ pub const BASE_DIM: usize = 2;
 /// Arm joint position command size: j1 j2 j3 j5 j6 (rad; joint 4 is locked).
 pub const ARM_DIM: usize = 5;
 /// Hand joint position command size: the 16 LEAP joints (rad).
-pub const HAND_DIM: usize = 16;
+pub const HAND_DIM: usize = fastgrasp_core::HAND_DOF;
 
 /// A channel that accepts fixed-size commands at time `t` (s).
 pub trait CommandSink<const N: usize> {

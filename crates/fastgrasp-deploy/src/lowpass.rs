@@ -55,7 +55,7 @@ mod tests {
     use crate::command::DummySink;
 
     #[test]
-    fn step_response_follows_eq_7() {
+    fn step_response_follows_eq_6() {
         // From 0 to a unit step with α = 0.3: c[k] = 1 − 0.3^k.
         let mut f = LowPass::new(DummySink::<1>::default(), 0.3);
         f.send(0.0, [0.0]);
