@@ -5,7 +5,7 @@
 //! checkpoint resumes to the same trial records.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 fn root() -> PathBuf {
@@ -31,6 +31,25 @@ fn synth(cfg: &Path, out: &Path) -> Command {
     .args(["--threads", "1", "--json"])
     .current_dir(root());
     c
+}
+
+/// SIGKILL `child` as soon as `ready()` holds (polled every 5 ms); fails when the child ends
+/// first or nothing is ready within `limit`.
+fn kill_when(child: &mut Child, limit: Duration, ready: impl Fn() -> bool) {
+    let t0 = Instant::now();
+    while !ready() {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run ended before it could be killed"
+        );
+        assert!(
+            t0.elapsed() < limit,
+            "nothing to resume from after {limit:?}"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    let _ = child.wait();
 }
 
 fn shards(dir: &Path) -> Vec<(String, Vec<u8>)> {
@@ -72,30 +91,16 @@ fn synth_killed_mid_run_resumes_to_the_same_shards() {
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
-    let t0 = Instant::now();
-    loop {
-        let n = std::fs::read_dir(cut.join("shards"))
+    kill_when(&mut child, Duration::from_secs(120), || {
+        std::fs::read_dir(cut.join("shards"))
             .map(|r| {
                 r.filter_map(|e| e.ok())
                     .filter(|e| e.path().extension().is_some_and(|x| x == "npz"))
                     .count()
             })
-            .unwrap_or(0);
-        if n >= 1 {
-            break;
-        }
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "the run ended before it could be killed"
-        );
-        assert!(
-            t0.elapsed() < Duration::from_secs(120),
-            "no shard after 120 s"
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    child.kill().unwrap();
-    let _ = child.wait();
+            .unwrap_or(0)
+            >= 1
+    });
     let left = shards(&cut).len();
     println!("killed with {left} of 4 shards written");
     assert!(
@@ -177,20 +182,7 @@ fn eval_killed_after_a_checkpoint_resumes_to_the_same_trials() {
         .spawn()
         .unwrap();
     let shard = cut.join("shard-0000-of-0001.json");
-    let t0 = Instant::now();
-    while !shard.exists() {
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "the run ended before it could be killed"
-        );
-        assert!(
-            t0.elapsed() < Duration::from_secs(300),
-            "no checkpoint after 300 s"
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    child.kill().unwrap();
-    let _ = child.wait();
+    kill_when(&mut child, Duration::from_secs(300), || shard.exists());
     let done = trials(&cut).len();
     println!("killed with {done} of 96 trials checkpointed");
     assert!(done < 96, "the kill came too late to test a resume");
