@@ -80,6 +80,9 @@ pub struct GraspDataset {
     pub objects: Vec<ObjectGrasps>,
     /// Manifest objects skipped because they had no kept grasp (or no shard yet).
     pub skipped: Vec<String>,
+    /// Objects whose shard exists but holds no kept grasp: their cloud only (not trained on;
+    /// `cvae eval` still evaluates the generator on them).
+    pub without_grasps: Vec<ObjectGrasps>,
 }
 
 fn read2(npz: &mut NpzReader<File>, path: &Path, name: &str, cols: usize) -> Result<Array2<f64>> {
@@ -182,6 +185,7 @@ impl GraspDataset {
         }
         let mut objects = Vec::new();
         let mut skipped = Vec::new();
+        let mut without_grasps = Vec::new();
         for m in &man.objects {
             let p = dir.join(&m.shard);
             if !p.exists() {
@@ -191,6 +195,7 @@ impl GraspDataset {
             let o = read_shard(&p, m)?;
             if o.is_empty() {
                 skipped.push(m.id.clone());
+                without_grasps.push(o);
             } else {
                 objects.push(o);
             }
@@ -205,6 +210,7 @@ impl GraspDataset {
             dir: dir.to_path_buf(),
             objects,
             skipped,
+            without_grasps,
         })
     }
 
@@ -216,6 +222,24 @@ impl GraspDataset {
     /// Index of the object with `id`.
     pub fn position(&self, id: &str) -> Option<usize> {
         self.objects.iter().position(|o| o.id == id)
+    }
+
+    /// The object `id` with grasps, else its cloud from [`Self::without_grasps`].
+    pub fn find(&self, id: &str) -> Option<&ObjectGrasps> {
+        self.objects
+            .iter()
+            .chain(&self.without_grasps)
+            .find(|o| o.id == id)
+    }
+
+    /// Ids of every object with a shard (with grasps first, then those without), manifest
+    /// order within each.
+    pub fn all_ids(&self) -> Vec<String> {
+        self.objects
+            .iter()
+            .chain(&self.without_grasps)
+            .map(|o| o.id.clone())
+            .collect()
     }
 }
 

@@ -32,7 +32,21 @@ use fastgrasp_grasp::{Grasp, ObjectFrame, SelectionMode, SelectionParams, Select
 use fastgrasp_synth::{ValidationParams, Validator};
 use nalgebra::Vector3;
 use serde::Serialize;
+use std::sync::Arc;
 use std::time::Instant;
+
+use crate::eval_bins::GroupFigures;
+use crate::eval_reach::ReachEval;
+
+/// Per-object reach counts over the trials.
+#[derive(Default)]
+struct ReachCounts {
+    top1_reachable: usize,
+    top1_valid_reachable: usize,
+    choice_reachable: usize,
+    choice_valid: usize,
+    choice_valid_reachable: usize,
+}
 
 /// Evaluation settings.
 #[derive(Debug, Clone)]
@@ -59,6 +73,15 @@ pub struct EvalParams {
     /// With `refine_top_k` > 1: how the choice among the refined is made
     /// (`[pipeline.select.refine] choose`).
     pub refine_choose: RefinedChoice,
+    /// Whole-body reach check of the choices (`eval_reach.rs`; None: not measured). With it the
+    /// pipeline's choice is the first reachable of the ES ranking's `max_checks` best (the
+    /// ES choice when none is), as `[pipeline.select.reach]` makes it, and the refinement
+    /// starts from that choice.
+    pub reach: Option<Arc<ReachEval>>,
+    /// With `reach` and `refine`: refine the ranking's first `refine_top_k` *reachable*
+    /// candidates and choose among the refined ones that stay reachable
+    /// (`[pipeline.select.refine] reach_aware`).
+    pub refine_reach_aware: bool,
 }
 
 impl Default for EvalParams {
@@ -74,6 +97,8 @@ impl Default for EvalParams {
             refine_all_trials: usize::MAX,
             refine_top_k: 1,
             refine_choose: RefinedChoice::Es,
+            reach: None,
+            refine_reach_aware: false,
         }
     }
 }
@@ -83,6 +108,10 @@ impl Default for EvalParams {
 pub struct ObjectEval {
     pub id: String,
     pub difficulty: String,
+    /// Resting height of the object (m; the library's `dims_m[2]`).
+    pub height_m: f64,
+    /// Raw samples validated (trial 0's `n`).
+    pub samples: usize,
     pub raw_valid_rate: f64,
     /// Valid fraction among trial-0 candidates that passed both filters (None: none passed).
     pub filtered_valid_rate: Option<f64>,
@@ -100,6 +129,17 @@ pub struct ObjectEval {
     pub fail_reasons: Vec<(String, usize)>,
     /// The same figures for the refined samples (when refining).
     pub refined: Option<Figures>,
+    /// Trials whose ES top-1 the whole body reaches (None: no reach check).
+    pub top1_reachable: Option<usize>,
+    /// Trials whose ES top-1 is valid and reachable.
+    pub top1_valid_reachable: Option<usize>,
+    /// Trials in which the pipeline's reach filter found a reachable candidate among the ES
+    /// ranking's `max_checks` best.
+    pub choice_reachable: Option<usize>,
+    /// Trials whose pipeline choice (ES ranking, then the reach filter) is valid.
+    pub choice_valid: Option<usize>,
+    /// Trials whose pipeline choice is valid and reachable.
+    pub choice_valid_reachable: Option<usize>,
 }
 
 /// The validation figures of one object's candidates (used for the refined ones).
@@ -130,6 +170,8 @@ pub struct Figures {
     /// ranking's `refine_top_k` best (the choice first), and with more than one choose again
     /// among the refined ones (`top_k` = 1: the unrefined ES choice refined alone).
     pub choice_refined_valid: usize,
+    /// Trials whose refined choice is valid and reachable (None: no reach check).
+    pub choice_refined_valid_reachable: Option<usize>,
 }
 
 /// The aggregate (object-weighted means).
@@ -171,6 +213,17 @@ pub struct EvalReport {
     pub refine_ms_per_grasp: Option<f64>,
     /// The refinement settings used.
     pub refine: Option<RefineConfig>,
+    /// Whole-body reach (None without the reach check), object-weighted: the ES top-1
+    /// reachable, valid and reachable; the pipeline's choice (reach filter) valid and
+    /// reachable; the refined choice valid and reachable.
+    pub top1_reachable_rate: Option<f64>,
+    pub top1_valid_reachable_rate: Option<f64>,
+    pub choice_valid_reachable_rate: Option<f64>,
+    pub refined_choice_valid_reachable_rate: Option<f64>,
+    /// Every figure with its 95 % interval over all objects (`eval_bins.rs`).
+    pub all: GroupFigures,
+    /// The same per resting-height bin (< 6, 6–9, 9–13, ≥ 13 cm).
+    pub by_height: Vec<GroupFigures>,
 }
 
 #[derive(Default)]
@@ -209,12 +262,12 @@ pub fn evaluate(
     let mut out = Vec::new();
     let mut ds_div = 0.0;
     for (k, id) in ids.iter().enumerate() {
-        let o = &ds.objects[ds.position(id).ok_or_else(|| {
+        let o = ds.find(id).ok_or_else(|| {
             CvaeError::input(
                 "--objects",
-                format!("object `{id}` is not in dataset {}", ds.dir.display()),
+                format!("object `{id}` has no shard in dataset {}", ds.dir.display()),
             )
-        })?];
+        })?;
         let model = models.iter().find(|m| &m.id == id).ok_or_else(|| {
             CvaeError::input(
                 "--library-seed",
@@ -224,12 +277,25 @@ pub fn evaluate(
         let mut validator = Validator::new(model, &p.validation)
             .map_err(|e| CvaeError::Other(format!("validator for {id}: {e}")))?;
         let reference = object_frame(o);
-        ds_div += mean_pairwise(&reference).0;
+        // Objects without dataset grasps have no reference diversity.
+        ds_div += if reference.len() > 1 {
+            mean_pairwise(&reference).0
+        } else {
+            0.0
+        };
+        let mut reacher = match &p.reach {
+            Some(re) => Some(re.object(model)?),
+            None => None,
+        };
+        let mut rc = ReachCounts::default();
         let mut refiner = match &p.refine {
             Some(rc) => Some(Refiner::new(model, rc, &p.validation)?),
             None => None,
         };
-        let mut rf = Figures::default();
+        let mut rf = Figures {
+            choice_refined_valid_reachable: p.reach.as_ref().map(|_| 0),
+            ..Default::default()
+        };
         let mut rf_acc = RefinedAcc::default();
         let mut raw_valid = 0usize;
         let (mut filt_n, mut filt_valid) = (0usize, 0usize);
@@ -257,7 +323,8 @@ pub fn evaluate(
             let passed: Vec<bool> = s.candidates.iter().map(|c| c.passed).collect();
             fell_back += s.fell_back as usize;
             let chosen = s.chosen;
-            let ranked = s.top_k(p.refine_top_k);
+            let mut ranked = s.top_k(p.refine_top_k);
+            let mut top1_ok = None;
             if t == 0 {
                 div = mean_pairwise(&cands);
                 cov = coverage(&cands, &reference);
@@ -275,16 +342,83 @@ pub fn evaluate(
                     }
                     if Some(i) == chosen {
                         top1_valid += r.valid as usize;
+                        top1_ok = Some(r.valid);
                     }
                 }
             } else if let Some(c) = chosen {
-                top1_valid += validator.validate(&cands[c]).valid as usize;
+                let v = validator.validate(&cands[c]).valid;
+                top1_valid += v as usize;
+                top1_ok = Some(v);
+            }
+            // The pipeline's choice with its reach filter (`[pipeline.select.reach]`).
+            let mut memo: Vec<Option<bool>> = vec![None; cands.len()];
+            if let (Some(rch), Some(c)) = (reacher.as_mut(), chosen) {
+                let max_checks = p.reach.as_ref().map_or(1, |r| r.max_checks);
+                let mut reach =
+                    |i: usize| *memo[i].get_or_insert_with(|| rch.reachable(&cands[i], &robot_dir));
+                let top1_reach = reach(c);
+                let found = if top1_reach {
+                    Some(c)
+                } else {
+                    s.top_k(max_checks)
+                        .into_iter()
+                        .filter(|&i| i != c)
+                        .find(|&i| reach(i))
+                };
+                let c_ok = top1_ok.unwrap_or(false);
+                rc.top1_reachable += top1_reach as usize;
+                rc.top1_valid_reachable += (top1_reach && c_ok) as usize;
+                if let Some(f) = found {
+                    let f_ok = if f == c {
+                        c_ok
+                    } else {
+                        validator.validate(&cands[f]).valid
+                    };
+                    rc.choice_reachable += 1;
+                    rc.choice_valid += f_ok as usize;
+                    rc.choice_valid_reachable += f_ok as usize;
+                } else {
+                    rc.choice_valid += c_ok as usize;
+                }
+                // The refinement starts from the reach filter's pick, as in the pipeline; a
+                // reach-aware refinement takes the ranking's first `refine_top_k` reachable.
+                if let Some(f) = found {
+                    if p.refine_reach_aware {
+                        ranked = s
+                            .top_k(max_checks)
+                            .into_iter()
+                            .filter(|&i| reach(i))
+                            .take(p.refine_top_k.max(1))
+                            .collect();
+                    } else {
+                        ranked.retain(|&i| i != f);
+                        ranked.insert(0, f);
+                        ranked.truncate(p.refine_top_k.max(1));
+                    }
+                }
             }
             if let Some(refiner) = refiner.as_mut().filter(|_| !ranked.is_empty()) {
-                let top: Vec<Grasp<ObjectFrame>> = ranked
+                let all: Vec<Grasp<ObjectFrame>> = ranked
                     .iter()
                     .map(|&i| refiner.refine(&cands[i]).grasp)
                     .collect();
+                // Reach-aware: choose among the refined that stay reachable (all when none do).
+                let mut still: Vec<Option<bool>> = vec![None; all.len()];
+                let mut keep: Vec<usize> = (0..all.len()).collect();
+                if let Some(rch) = reacher.as_mut().filter(|_| p.refine_reach_aware) {
+                    for (j, g) in all.iter().enumerate() {
+                        still[j] = Some(rch.reachable(g, &robot_dir));
+                    }
+                    let r: Vec<usize> = keep
+                        .iter()
+                        .copied()
+                        .filter(|&j| still[j] == Some(true))
+                        .collect();
+                    if !r.is_empty() {
+                        keep = r;
+                    }
+                }
+                let top: Vec<Grasp<ObjectFrame>> = keep.iter().map(|&j| all[j]).collect();
                 let pick = match p.refine_choose {
                     _ if top.len() == 1 => 0,
                     RefinedChoice::Es => sel
@@ -296,7 +430,17 @@ pub fn evaluate(
                         lowest_energy(&top.iter().map(|g| refiner.energy(g)).collect::<Vec<_>>())
                     }
                 };
-                rf.choice_refined_valid += validator.validate(&top[pick]).valid as usize;
+                let ok = validator.validate(&top[pick]).valid;
+                rf.choice_refined_valid += ok as usize;
+                if let (Some(rch), Some(n)) =
+                    (reacher.as_mut(), rf.choice_refined_valid_reachable.as_mut())
+                {
+                    let reached = match still[keep[pick]] {
+                        Some(r) => r,
+                        None => rch.reachable(&top[pick], &robot_dir),
+                    };
+                    *n += (ok && reached) as usize;
+                }
             }
             if let Some(refiner) = refiner.as_mut().filter(|_| t < p.refine_all_trials) {
                 rf.top1_trials += 1;
@@ -360,9 +504,17 @@ pub fn evaluate(
             rf.refined_grasps = rf_acc.count;
             rf
         });
+        let measured = |v: usize| reacher.is_some().then_some(v);
         out.push(ObjectEval {
             id: id.clone(),
             difficulty: o.difficulty.clone(),
+            height_m: model.dims_m[2],
+            samples: p.n,
+            top1_reachable: measured(rc.top1_reachable),
+            top1_valid_reachable: measured(rc.top1_valid_reachable),
+            choice_reachable: measured(rc.choice_reachable),
+            choice_valid: measured(rc.choice_valid),
+            choice_valid_reachable: measured(rc.choice_valid_reachable),
             raw_valid_rate: raw_valid as f64 / p.n as f64,
             filtered_valid_rate: (filt_n > 0).then(|| filt_valid as f64 / filt_n as f64),
             filtered_count: filt_n,
@@ -416,7 +568,25 @@ pub fn evaluate(
         .filter(|v| v.is_finite())
         .collect();
     let rcount: usize = refined.iter().map(|r| r.refined_grasps).sum();
+    let omean = |f: &dyn Fn(&ObjectEval) -> Option<usize>| {
+        let v: Option<Vec<f64>> = out
+            .iter()
+            .map(|o| f(o).map(|k| k as f64 / o.top1_trials.max(1) as f64))
+            .collect();
+        v.map(|v| v.iter().sum::<f64>() / m)
+    };
+    let (all, by_height) = crate::eval_bins::summarize(&out, p.seed);
     Ok(EvalReport {
+        top1_reachable_rate: omean(&|o| o.top1_reachable),
+        top1_valid_reachable_rate: omean(&|o| o.top1_valid_reachable),
+        choice_valid_reachable_rate: omean(&|o| o.choice_valid_reachable),
+        refined_choice_valid_reachable_rate: omean(&|o| {
+            o.refined
+                .as_ref()
+                .and_then(|r| r.choice_refined_valid_reachable)
+        }),
+        all,
+        by_height,
         refined_raw_valid_rate: amean(&|r| r.raw_valid_rate),
         refined_filtered_valid_rate: all_refined.then(|| {
             if rfc > 0 {
@@ -450,8 +620,17 @@ pub fn evaluate(
         diversity: mean(&|o| o.diversity_m),
         diversity_pos_m: mean(&|o| o.diversity_pos_m),
         diversity_rot_rad: mean(&|o| o.diversity_rot_rad),
-        coverage: mean(&|o| o.coverage),
-        dataset_diversity: ds_div / m,
+        // Coverage and the dataset's own diversity exist only where the dataset has grasps.
+        coverage: {
+            let w: Vec<f64> = out
+                .iter()
+                .filter(|o| o.dataset_grasps > 0)
+                .map(|o| o.coverage)
+                .collect();
+            w.iter().sum::<f64>() / w.len().max(1) as f64
+        },
+        dataset_diversity: ds_div
+            / out.iter().filter(|o| o.dataset_grasps > 1).count().max(1) as f64,
         n: p.n,
         trials: p.trials,
         raw_grasps: out.len() * p.n,
@@ -461,6 +640,22 @@ pub fn evaluate(
 }
 
 impl EvalReport {
+    /// The 95 % intervals over all objects and per height bin (`eval_bins.rs`).
+    pub fn intervals_markdown(&self) -> String {
+        format!(
+            "## 95 % intervals (bootstrap over objects) and resting-height bins\n\n\
+             Unrefined figures first; reach = the whole-body check of the pipeline's reach \
+             filter with the object at the coverage placement, the robot at each trial's \
+             direction ({}).\n\n{}",
+            if self.top1_reachable_rate.is_some() {
+                "measured"
+            } else {
+                "not measured: --no-reach"
+            },
+            crate::eval_bins::markdown(&self.all, &self.by_height)
+        )
+    }
+
     /// The Markdown report.
     pub fn markdown(&self, title: &str) -> String {
         let mut s = format!(
@@ -476,6 +671,7 @@ impl EvalReport {
              | dataset grasps' own diversity | {:.3} m |\n\
              | coverage of dataset grasps (2 cm, 30°) | {:.1} % |\n\
              | wall time | {:.1} s |\n\n\
+             {}\n\
              | object | difficulty | raw valid | filtered valid (n) | top-1 valid | penetration mm | diversity m | coverage |\n\
              |---|---|---|---|---|---|---|---|\n",
             self.objects.len(),
@@ -491,6 +687,7 @@ impl EvalReport {
             self.dataset_diversity,
             100.0 * self.coverage,
             self.elapsed_s,
+            self.intervals_markdown(),
         );
         for o in &self.objects {
             s.push_str(&format!(

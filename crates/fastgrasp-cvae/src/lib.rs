@@ -21,6 +21,8 @@ pub mod dataset;
 pub mod diversity;
 pub mod error;
 pub mod eval;
+pub mod eval_bins;
+pub mod eval_reach;
 pub mod fixture;
 pub mod grasp_vec;
 pub mod loss;

@@ -49,6 +49,7 @@ fn eval_report_on_a_library_object() {
         dir: "fixture".into(),
         objects: vec![o],
         skipped: vec![],
+        without_grasps: vec![],
     };
     assert_eq!(coverage(&grasps, &grasps), 1.0);
     let mut c = CvaeConfig::default();

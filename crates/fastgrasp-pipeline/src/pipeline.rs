@@ -78,6 +78,19 @@ impl Default for ReachSelectConfig {
     }
 }
 
+impl SelectionConfig {
+    /// The §IV-C filter and selection parameters this table sets (forward cone, collision
+    /// filter, fallback); the rest at `SelectionParams::default()`. `cvae eval` uses the same.
+    pub fn selection_params(&self) -> SelectionParams {
+        let mut params = SelectionParams::default();
+        params.filters.executability.cone_half_angle_rad = self.forward_cone_deg.to_radians();
+        params.filters.collision.include_palm_corners = self.collision.palm_corners;
+        params.filters.collision.margin_m = -self.collision.clearance_m;
+        params.fallback_by_clearance = self.collision.clearance_fallback;
+        params
+    }
+}
+
 impl Default for SelectionConfig {
     fn default() -> Self {
         SelectionConfig {
@@ -235,11 +248,7 @@ impl GraspPipeline {
     ) -> Result<Self, String> {
         cfg.validate()?;
         let mode = cfg.mode()?;
-        let mut params = SelectionParams::default();
-        params.filters.executability.cone_half_angle_rad = cfg.forward_cone_deg.to_radians();
-        params.filters.collision.include_palm_corners = cfg.collision.palm_corners;
-        params.filters.collision.margin_m = -cfg.collision.clearance_m;
-        params.fallback_by_clearance = cfg.collision.clearance_fallback;
+        let params = cfg.selection_params();
         let selectors = (0..slots.max(1))
             .map(|_| {
                 Selector::new(params)

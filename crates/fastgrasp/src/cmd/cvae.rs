@@ -111,9 +111,19 @@ pub enum CvaeCommand {
         /// Dataset directory (default: the one the checkpoint was trained on).
         #[arg(long)]
         dataset: Option<PathBuf>,
-        /// `val` (the checkpoint's held-out objects) or comma-separated object ids.
+        /// `val` (the checkpoint's held-out objects), `all` (every object of --dataset with a
+        /// shard, those without grasps included) or comma-separated object ids.
         #[arg(long, default_value = "val")]
         objects: String,
+        /// Training preset whose `[pipeline.select]` (filters, forward cone, reach filter)
+        /// and `[env]` (robot, joint-4 lock, scene) the evaluation uses (default: the main
+        /// preset's defaults, configs/fastgrasp.toml).
+        #[arg(long)]
+        preset: Option<PathBuf>,
+        /// Skip the whole-body reach check of the choices (the `*reachable*` figures are then
+        /// null and the pipeline's choice is the ES top-1).
+        #[arg(long)]
+        no_reach: bool,
         /// Candidates per cloud.
         #[arg(short = 'n', long = "num", default_value_t = 150)]
         n: usize,
@@ -156,6 +166,11 @@ pub enum CvaeCommand {
         /// default) or `energy` (lowest synthesis energy).
         #[arg(long)]
         refine_choose: Option<String>,
+        /// With --refine and the reach check: refine the ES ranking's first --refine-top-k
+        /// reachable candidates and choose among the refined that stay reachable
+        /// (`[pipeline.select.refine] reach_aware`).
+        #[arg(long)]
+        refine_reach_aware: bool,
         /// Write the Markdown report here (refuses to replace a file without --force).
         #[arg(long)]
         report: Option<PathBuf>,
@@ -391,6 +406,8 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             ckpt,
             dataset,
             objects,
+            preset,
+            no_reach,
             n,
             trials,
             limit,
@@ -404,6 +421,7 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             refine_all_trials,
             refine_top_k,
             refine_choose,
+            refine_reach_aware,
             report,
             force,
             json,
@@ -411,12 +429,18 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             if refine_top_k == Some(0) {
                 bail!("--refine-top-k must be at least 1 (1 = refine the ES choice alone)");
             }
-            if (refine_all_trials.is_some() || refine_top_k.is_some() || refine_choose.is_some())
+            if (refine_all_trials.is_some()
+                || refine_top_k.is_some()
+                || refine_choose.is_some()
+                || refine_reach_aware)
                 && !refine
             {
                 bail!(
-                    "--refine-all-trials, --refine-top-k and --refine-choose are only used with --refine"
+                    "--refine-all-trials, --refine-top-k, --refine-choose and --refine-reach-aware are only used with --refine"
                 );
+            }
+            if refine_reach_aware && no_reach {
+                bail!("--refine-reach-aware needs the reach check; drop --no-reach");
             }
             let refine_choose = match refine_choose.as_deref() {
                 None => fastgrasp_cvae::RefinedChoice::Es,
@@ -459,6 +483,8 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
                 .with_context(|| format!("--dataset (default: the checkpoint's {})", st.dataset))?;
             let mut ids: Vec<String> = if objects == "val" {
                 st.split.val.clone()
+            } else if objects == "all" {
+                ds.all_ids()
             } else {
                 objects.split(',').map(|s| s.trim().to_string()).collect()
             };
@@ -477,15 +503,36 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             if let Some(k) = refine_iterations {
                 rcfg.optimizer_iterations = k;
             }
+            let preset = match &preset {
+                Some(path) => fastgrasp_pipeline::TrainPreset::load(path)
+                    .map_err(anyhow::Error::msg)
+                    .with_context(|| format!("--preset {}", path.display()))?,
+                None => fastgrasp_pipeline::TrainPreset::default(),
+            };
+            let select = &preset.pipeline.select;
+            let reach = if no_reach || !select.reach.enabled {
+                None
+            } else {
+                Some(std::sync::Arc::new(
+                    fastgrasp_cvae::eval_reach::ReachEval::new(
+                        preset.env.clone(),
+                        select.reach.params.clone(),
+                        select.reach.max_checks,
+                    )?,
+                ))
+            };
             let p = EvalParams {
                 n,
                 trials,
                 seed,
                 cloud,
+                selection: select.selection_params(),
+                reach,
                 refine: rcfg.enabled.then_some(rcfg),
                 refine_all_trials: refine_all_trials.unwrap_or(usize::MAX),
                 refine_top_k: refine_top_k.unwrap_or(1),
                 refine_choose,
+                refine_reach_aware,
                 ..Default::default()
             };
             let r = evaluate(&sampler, &ds, &ids, &models, &p, |k, _| {
