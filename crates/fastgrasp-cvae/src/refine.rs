@@ -57,6 +57,11 @@ pub struct RefineConfig {
     pub resolve: ResolveParams,
     /// The closing stage (synthesis `[close]`, same defaults).
     pub close: CloseParams,
+    /// The object rests on a table: its lowest point (object frame z = −`rest_z`) is a
+    /// support plane the optimiser's energy and the closing keep the hand above, as the
+    /// table-aware synthesis does (`[surface] support_plane`). Off: free space (the refined
+    /// fingers may close through the table; docs/decisions.md "table-aware refinement").
+    pub support_plane: bool,
 }
 
 impl Default for RefineConfig {
@@ -74,6 +79,7 @@ impl Default for RefineConfig {
                 ..ResolveParams::default()
             },
             close: CloseParams::default(),
+            support_plane: true,
         }
     }
 }
@@ -166,6 +172,8 @@ pub struct Refiner {
     hand: HandModel,
     contacts: Validator,
     surface: ObjectSurface,
+    /// The support plane in the object frame (m), with `support_plane`.
+    support_z: Option<f64>,
 }
 
 fn max_depth(v: &mut Validator, g: &Grasp<ObjectFrame>) -> f64 {
@@ -209,6 +217,7 @@ impl Refiner {
             contacts: Validator::new(object, validation).map_err(err)?,
             surface,
             synth,
+            support_z: cfg.support_plane.then_some(-object.rest_z),
         })
     }
 
@@ -245,7 +254,7 @@ impl Refiner {
                 surface: &self.surface,
                 sample_weight: self.surface.sample_area_cm2(),
                 clearance: self.synth.surface.clearance_m,
-                support_z: None,
+                support_z: self.support_z,
             };
             cur = optimize_from(&mut self.hand, &eobj, &self.synth, &cur).grasp;
         }
@@ -256,7 +265,7 @@ impl Refiner {
                 &self.surface,
                 &cur,
                 &self.cfg.close,
-                None,
+                self.support_z,
             );
             if c.passes > 0 {
                 cur = c.grasp;
@@ -282,7 +291,7 @@ impl Refiner {
             surface: &self.surface,
             sample_weight: self.surface.sample_area_cm2(),
             clearance: self.synth.surface.clearance_m,
-            support_z: None,
+            support_z: self.support_z,
         };
         let e = grasp_terms(&mut self.hand, &eobj, g).total(&self.synth.energy);
         if e.is_finite() { e } else { f64::INFINITY }

@@ -145,6 +145,34 @@ fn eval_reach_counts_nest() {
     let t = r.all.top1_reachable.unwrap();
     assert!(t.ci95[0] <= t.rate && t.rate <= t.ci95[1] && t.ci95[1] - t.ci95[0] > 0.1);
     assert!(r.markdown("t").contains("resting height"));
+    // Reach-aware refinement of the 2 first reachable: its valid-and-reachable count is at
+    // most its valid count and at most the trials.
+    let ra = evaluate(
+        &sampler,
+        &ds,
+        &ds.all_ids(),
+        std::slice::from_ref(&model),
+        &EvalParams {
+            refine: Some(fastgrasp_cvae::refine::RefineConfig {
+                optimizer_iterations: 0,
+                surface_samples: 256,
+                ..Default::default()
+            }),
+            refine_all_trials: 0,
+            refine_top_k: 2,
+            refine_reach_aware: true,
+            ..p.clone()
+        },
+        |_, _| {},
+    )
+    .unwrap();
+    let f = ra.objects[0].refined.as_ref().unwrap();
+    let vr = f.choice_refined_valid_reachable.unwrap();
+    assert!(
+        vr <= f.choice_refined_valid && f.choice_refined_valid <= 4,
+        "{f:?}"
+    );
+    assert!(ra.all.refined_choice_valid_reachable.is_some());
     // Without the reach check those figures are absent, not zero.
     let no = evaluate(
         &sampler,

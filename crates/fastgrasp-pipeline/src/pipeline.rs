@@ -239,6 +239,15 @@ fn id_hash(id: &str) -> u64 {
     })
 }
 
+/// The reach check's pose of a world-frame grasp.
+fn grasp_pose(g: &Grasp<WorldFrame>) -> fastgrasp_env::GraspPose {
+    fastgrasp_env::GraspPose {
+        pos: g.pos,
+        rot: fastgrasp_core::matrix_from_euler(g.rot),
+        qpos: g.qpos,
+    }
+}
+
 impl GraspPipeline {
     /// A pipeline over `sampler` with `slots` selectors (one per worker thread is enough).
     pub fn new(
@@ -403,6 +412,7 @@ impl GraspPipeline {
         // The refinement needs the object's mesh (training / evaluation only).
         let refiner = self.refiner.as_ref().zip(object);
         let mut ranked = Vec::new();
+        let mut reacher: Option<fastgrasp_env::Reacher> = None;
         let (mut chosen, passed, fell_back) = if self.mode == SelectionMode::Random {
             let mut rng = seeded_rng(seed, SeedStream::Policy, 1);
             let c = rng.random_range(0..cands.len());
@@ -418,17 +428,35 @@ impl GraspPipeline {
             let mut c = s
                 .chosen
                 .ok_or_else(|| "no candidate could be scored".to_string())?;
+            // Reach-aware refinement wants the first `top_k` reachable, else the first.
+            let want = match refiner {
+                Some((r, _)) if r.config().reach_aware => r.config().top_k.max(1),
+                _ => 1,
+            };
+            let mut reachable = Vec::new();
             if let (Some(reach), Some(pose)) = (&self.reach, object.as_ref()) {
-                c = self
-                    .reachable_choice(reach, pose, &cands, &s.top_k(self.cfg.reach.max_checks))?
-                    .unwrap_or(c);
+                let (found, r) = self.reachable_ranked(
+                    reach,
+                    pose,
+                    &cands,
+                    &s.top_k(self.cfg.reach.max_checks),
+                    want,
+                )?;
+                reachable = found;
+                reacher = Some(r);
+                c = reachable.first().copied().unwrap_or(c);
             }
             if let Some((r, _)) = refiner {
-                ranked = s.top_k(r.config().top_k);
-                // The reach filter's pick leads the refinement's list.
-                ranked.retain(|&i| i != c);
-                ranked.insert(0, c);
-                ranked.truncate(r.config().top_k.max(1));
+                if want > 1 || (r.config().reach_aware && !reachable.is_empty()) {
+                    ranked = reachable.clone();
+                }
+                if ranked.is_empty() {
+                    ranked = s.top_k(r.config().top_k);
+                    // The reach filter's pick leads the refinement's list.
+                    ranked.retain(|&i| i != c);
+                    ranked.insert(0, c);
+                    ranked.truncate(r.config().top_k.max(1));
+                }
             }
             (c, s.n_passed, s.fell_back)
         };
@@ -440,17 +468,32 @@ impl GraspPipeline {
         if let Some((r, pose)) = refiner {
             let top: Vec<Grasp<WorldFrame>> = ranked.iter().map(|&i| cands[i]).collect();
             let refined = r.refine(&pose, &top)?;
-            let mut pick = 0;
-            if top.len() > 1 && r.config().choose == RefinedChoice::Energy {
-                pick = lowest_energy(&refined.energy);
-            } else if top.len() > 1 {
+            // Reach-aware: choose among the refined that stay reachable (all when none does).
+            let mut keep: Vec<usize> = (0..top.len()).collect();
+            if let Some(rch) = reacher.as_mut().filter(|_| r.config().reach_aware) {
+                let still: Vec<usize> = keep
+                    .iter()
+                    .copied()
+                    .filter(|&j| rch.check(&grasp_pose(&refined.grasps[j])).reachable)
+                    .collect();
+                if !still.is_empty() {
+                    keep = still;
+                }
+            }
+            let mut pick = keep[0];
+            if keep.len() > 1 && r.config().choose == RefinedChoice::Energy {
+                let e: Vec<f64> = keep.iter().map(|&j| refined.energy[j]).collect();
+                pick = keep[lowest_energy(&e)];
+            } else if keep.len() > 1 {
                 let mut sel = self.selectors[slot % self.selectors.len()]
                     .lock()
                     .map_err(|e| format!("selector lock: {e}"))?;
+                let kept: Vec<Grasp<WorldFrame>> =
+                    keep.iter().map(|&j| refined.grasps[j]).collect();
                 let s = sel
-                    .select(cloud_world, &refined.grasps, self.mode, robot_dir)
+                    .select(cloud_world, &kept, self.mode, robot_dir)
                     .map_err(|e| format!("grasp selection (refined): {e}"))?;
-                pick = s.chosen.unwrap_or(0);
+                pick = keep[s.chosen.unwrap_or(0)];
             }
             chosen = ranked[pick];
             g = refined.grasps[pick];
@@ -468,42 +511,40 @@ impl GraspPipeline {
         Ok((guidance, cands, chosen))
     }
 
-    /// The first of `ranked` that the whole-body reach check accepts with the object at
-    /// `pose` (its table top = object height − resting height); `None` when none is.
-    fn reachable_choice(
+    /// The first `want` of `ranked` (rank order) that the whole-body reach check accepts with
+    /// the object at `pose` (its table top = object height − resting height; empty when none
+    /// is), and the checker (reused for the refined grasps).
+    fn reachable_ranked(
         &self,
         reach: &fastgrasp_env::ReachFilter,
         pose: &ObjectPose<'_>,
         cands: &[Grasp<WorldFrame>],
         ranked: &[usize],
-    ) -> Result<Option<usize>, String> {
+        want: usize,
+    ) -> Result<(Vec<usize>, fastgrasp_env::Reacher), String> {
         let t0 = std::time::Instant::now();
         let table_top = pose.pos[2] - pose.object.rest_z;
         let mut reacher = reach
             .reacher(pose.object, table_top)
             .map_err(|e| format!("reach filter: {e}"))?;
-        let mut found = None;
+        let mut found = Vec::new();
         let mut checked = 0u64;
         for &i in ranked {
-            let g = &cands[i];
             checked += 1;
-            let gp = fastgrasp_env::GraspPose {
-                pos: g.pos,
-                rot: fastgrasp_core::matrix_from_euler(g.rot),
-                qpos: g.qpos,
-            };
-            if reacher.check(&gp).reachable {
-                found = Some(i);
-                break;
+            if reacher.check(&grasp_pose(&cands[i])).reachable {
+                found.push(i);
+                if found.len() >= want {
+                    break;
+                }
             }
         }
         self.reach_sums[0].fetch_add(1, Ordering::Relaxed);
-        if found.is_none() {
+        if found.is_empty() {
             self.reach_sums[1].fetch_add(1, Ordering::Relaxed);
         }
         self.reach_sums[2].fetch_add(checked, Ordering::Relaxed);
         self.reach_sums[3].fetch_add(t0.elapsed().as_micros() as u64, Ordering::Relaxed);
-        Ok(found)
+        Ok((found, reacher))
     }
 
     /// [`Self::select_for_cloud`] for the episode `req` (its env slot, robot direction and, for

@@ -36,6 +36,10 @@ pub struct GuidanceRefineConfig {
     /// Objects whose refiners (mesh surface + contact scene, ≈ 1 MB each) are kept; beyond it
     /// the cache is emptied and refilled (count ≥ 1).
     pub cache_objects: usize,
+    /// With the reach filter on: refine the ranking's first `top_k` *reachable* candidates
+    /// (not the reach filter's pick and the `top_k − 1` best) and choose among the refined
+    /// that stay reachable (all when none does). docs/decisions.md "reach-aware refinement".
+    pub reach_aware: bool,
 }
 
 impl Default for GuidanceRefineConfig {
@@ -46,6 +50,7 @@ impl Default for GuidanceRefineConfig {
             choose: RefinedChoice::Es,
             stages: RefineConfig::default(),
             cache_objects: 512,
+            reach_aware: true,
         }
     }
 }

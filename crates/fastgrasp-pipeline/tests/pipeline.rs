@@ -446,3 +446,61 @@ fn reach_filter_picks_a_reachable_candidate() {
         reachable(&g_off)
     );
 }
+
+/// `[pipeline.select.refine] reach_aware`: with the reach filter on and `top_k` = 3, the
+/// refinement takes the ranking's first three *reachable* candidates (the top-down ones; the
+/// side grasps ranked above them are out of the arm's reach) and the guidance is a refined
+/// candidate the whole-body check (an independent `Reacher`) still accepts.
+#[test]
+fn reach_aware_refinement_refines_reachable_candidates_only() {
+    let cube = fastgrasp_sim::primitives::box_object("reach_cube5", [0.05; 3], 0.1);
+    let mut req = request(&cube);
+    req.object_pos[2] = 0.65;
+    let env = EnvConfig::default();
+    let make = |reach_aware: bool| {
+        let mut cfg = SelectionConfig {
+            candidates: 12,
+            refine: GuidanceRefineConfig {
+                enabled: true,
+                top_k: 3,
+                reach_aware,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        cfg.reach.enabled = true;
+        GraspPipeline::new(cfg, Arc::new(SideAndTopSampler), 1)
+            .unwrap()
+            .with_reach(&env)
+            .unwrap()
+    };
+    let filter = fastgrasp_env::ReachFilter::new(env.clone(), Default::default()).unwrap();
+    let table_top = req.object_pos[2] - cube.rest_z;
+    let reachable = |g: &fastgrasp_env::Guidance| {
+        let mut r = filter.reacher(&cube, table_top).unwrap();
+        r.check(&fastgrasp_env::GraspPose {
+            pos: Vector3::from(g.pos),
+            rot: matrix_from_euler(g.rot),
+            qpos: g.qpos,
+        })
+        .reachable
+    };
+    let aware = make(true);
+    let g = aware.guidance(&req);
+    assert!(reachable(&g), "reach-aware refined guidance {g:?}");
+    let s = aware.stats();
+    assert_eq!((s.refined, s.reach_fell_back), (1, 0), "{s:?}");
+    // Three reachable found: the filter checked past the side grasps (8 side + 3 top-down).
+    assert!(s.reach_mean_checked >= 11.0, "{s:?}");
+    let g2 = make(true).guidance(&req);
+    assert_eq!(g, g2, "deterministic");
+    let plain = make(false);
+    let gp = plain.guidance(&req);
+    assert!(plain.stats().reach_mean_checked < s.reach_mean_checked);
+    println!(
+        "reach-aware {:?}; plain {:?} reachable {}",
+        g.pos,
+        gp.pos,
+        reachable(&gp)
+    );
+}

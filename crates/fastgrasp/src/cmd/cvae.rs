@@ -166,11 +166,12 @@ pub enum CvaeCommand {
         /// default) or `energy` (lowest synthesis energy).
         #[arg(long)]
         refine_choose: Option<String>,
-        /// With --refine and the reach check: refine the ES ranking's first --refine-top-k
-        /// reachable candidates and choose among the refined that stay reachable
-        /// (`[pipeline.select.refine] reach_aware`).
+        /// With --refine and the reach check: `true` refines the ES ranking's first
+        /// --refine-top-k reachable candidates and chooses among the refined that stay
+        /// reachable, `false` refines the reach filter's pick and the next best (default: the
+        /// preset's `[pipeline.select.refine] reach_aware`).
         #[arg(long)]
-        refine_reach_aware: bool,
+        refine_reach_aware: Option<bool>,
         /// Write the Markdown report here (refuses to replace a file without --force).
         #[arg(long)]
         report: Option<PathBuf>,
@@ -432,14 +433,14 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             if (refine_all_trials.is_some()
                 || refine_top_k.is_some()
                 || refine_choose.is_some()
-                || refine_reach_aware)
+                || refine_reach_aware.is_some())
                 && !refine
             {
                 bail!(
                     "--refine-all-trials, --refine-top-k, --refine-choose and --refine-reach-aware are only used with --refine"
                 );
             }
-            if refine_reach_aware && no_reach {
+            if refine_reach_aware == Some(true) && no_reach {
                 bail!("--refine-reach-aware needs the reach check; drop --no-reach");
             }
             let refine_choose = match refine_choose.as_deref() {
@@ -532,7 +533,7 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
                 refine_all_trials: refine_all_trials.unwrap_or(usize::MAX),
                 refine_top_k: refine_top_k.unwrap_or(1),
                 refine_choose,
-                refine_reach_aware,
+                refine_reach_aware: refine_reach_aware.unwrap_or(select.refine.reach_aware),
                 ..Default::default()
             };
             let r = evaluate(&sampler, &ds, &ids, &models, &p, |k, _| {
