@@ -1,6 +1,8 @@
-//! CVAE sampling speed (§IV-B): 150 candidates for one 1024-point cloud, and the full chain
-//! (sample + filters + ES select, §IV-C). Run on one core: `RAYON_NUM_THREADS=1 cargo bench
-//! -p fastgrasp-cvae --bench sample`. Uses the shipped checkpoint `models/cvae-default` when it
+//! CVAE sampling speed (§IV-B): 150 candidates for one 1024-point cloud, the full chain
+//! (sample + filters + ES select, §IV-C), and the chain with the pipeline's whole-body reach
+//! filter (the ranking checked in order until a candidate is reachable, at most 16; the box
+//! resting at the reach-coverage placement, robot toward −y). Run on one core:
+//! `RAYON_NUM_THREADS=1 cargo bench -p fastgrasp-cvae --bench sample`. Uses the shipped checkpoint `models/cvae-default` when it
 //! exists (the chain's cost depends on how many candidates pass the filters), else an untrained
 //! model of the default size.
 
@@ -57,6 +59,56 @@ fn bench(c: &mut Criterion) {
                 .chosen
         })
     });
+    // The reach filter as `[pipeline.select.reach]` applies it (max_checks 16).
+    let sel_params = fastgrasp_pipeline_params();
+    let mut sel = Selector::new(sel_params).unwrap();
+    let model = fastgrasp_sim::primitives::box_object("bench_box", [0.06, 0.08, 0.10], 0.2);
+    let re = fastgrasp_cvae::eval_reach::ReachEval::new(
+        fastgrasp_env::EnvConfig::default(),
+        fastgrasp_env::ReachParams::default(),
+        16,
+    )
+    .unwrap();
+    let mut reach = re.object(&model).unwrap();
+    let (mut calls, mut checks, mut found) = (0usize, 0usize, 0usize);
+    c.bench_function("cvae_sample_filter_es_reach_select_150x1024", |b| {
+        b.iter(|| {
+            sampler
+                .sample_into::<ObjectFrame>(&cloud, 150, 7, &mut out)
+                .unwrap();
+            let s = sel
+                .select(&cloud, &out, SelectionMode::Es, robot_dir)
+                .unwrap();
+            calls += 1;
+            let mut pick = s.chosen;
+            for i in s.top_k(re.max_checks) {
+                checks += 1;
+                if reach.reachable(&out[i], &robot_dir) {
+                    pick = Some(i);
+                    found += 1;
+                    break;
+                }
+            }
+            pick
+        })
+    });
+    eprintln!(
+        "reach filter: {:.1} checks per selection, a reachable candidate in {:.0} % of them",
+        checks as f64 / calls.max(1) as f64,
+        100.0 * found as f64 / calls.max(1) as f64
+    );
+}
+
+/// The selection parameters of the default `[pipeline.select]` (forward cone 90°, collision
+/// filter with palm corners and 1 cm clearance, clearance fallback), as
+/// `SelectionConfig::selection_params` sets them.
+fn fastgrasp_pipeline_params() -> SelectionParams {
+    let mut p = SelectionParams::default();
+    p.filters.executability.cone_half_angle_rad = 90f64.to_radians();
+    p.filters.collision.include_palm_corners = true;
+    p.filters.collision.margin_m = -0.01;
+    p.fallback_by_clearance = true;
+    p
 }
 
 criterion_group!(benches, bench);
