@@ -140,6 +140,53 @@ pub struct ObjectEval {
     pub choice_valid: Option<usize>,
     /// Trials whose pipeline choice is valid and reachable.
     pub choice_valid_reachable: Option<usize>,
+    /// Trial 0's guidance as the pipeline gives it with the reach check (the refined choice
+    /// when refining); None without the reach check.
+    pub choice: Option<ChosenGrasp>,
+}
+
+/// One chosen guidance (object frame) and its outcome.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ChosenGrasp {
+    /// Palm origin (m).
+    pub pos: [f64; 3],
+    /// Palm rotation, first two columns.
+    pub rot6d: [f64; 6],
+    /// Hand joints (rad).
+    pub qpos: [f64; fastgrasp_core::HAND_DOF],
+    /// The trial's object → robot direction (object frame).
+    pub robot_dir: [f64; 3],
+    /// Refined (`--refine`) or as sampled.
+    pub refined: bool,
+    /// Passes the 6-direction validation.
+    pub valid: bool,
+    /// Reachable by the whole body (None: not checked).
+    pub reachable: Option<bool>,
+}
+
+impl ChosenGrasp {
+    fn of(
+        g: &Grasp<ObjectFrame>,
+        robot_dir: Vector3<f64>,
+        refined: bool,
+        valid: bool,
+        reachable: Option<bool>,
+    ) -> Self {
+        ChosenGrasp {
+            pos: [g.pos.x, g.pos.y, g.pos.z],
+            rot6d: g.rot6d(),
+            qpos: g.qpos,
+            robot_dir: [robot_dir.x, robot_dir.y, robot_dir.z],
+            refined,
+            valid,
+            reachable,
+        }
+    }
+
+    /// The grasp (object frame).
+    pub fn grasp(&self) -> Grasp<ObjectFrame> {
+        Grasp::from_rot6d(Vector3::from(self.pos), self.rot6d, self.qpos)
+    }
 }
 
 /// The validation figures of one object's candidates (used for the refined ones).
@@ -288,6 +335,8 @@ pub fn evaluate(
             None => None,
         };
         let mut rc = ReachCounts::default();
+        // Trial 0's guidance as the pipeline gives it (pictures, `choice`).
+        let mut shown: Option<ChosenGrasp> = None;
         let mut refiner = match &p.refine {
             Some(rc) => Some(Refiner::new(model, rc, &p.validation)?),
             None => None,
@@ -368,7 +417,7 @@ pub fn evaluate(
                 let c_ok = top1_ok.unwrap_or(false);
                 rc.top1_reachable += top1_reach as usize;
                 rc.top1_valid_reachable += (top1_reach && c_ok) as usize;
-                if let Some(f) = found {
+                let (pick, pick_ok) = if let Some(f) = found {
                     let f_ok = if f == c {
                         c_ok
                     } else {
@@ -377,8 +426,19 @@ pub fn evaluate(
                     rc.choice_reachable += 1;
                     rc.choice_valid += f_ok as usize;
                     rc.choice_valid_reachable += f_ok as usize;
+                    (f, f_ok)
                 } else {
                     rc.choice_valid += c_ok as usize;
+                    (c, c_ok)
+                };
+                if t == 0 {
+                    shown = Some(ChosenGrasp::of(
+                        &cands[pick],
+                        robot_dir,
+                        false,
+                        pick_ok,
+                        Some(found.is_some()),
+                    ));
                 }
                 // The refinement starts from the reach filter's pick, as in the pipeline; a
                 // reach-aware refinement takes the ranking's first `refine_top_k` reachable.
@@ -440,6 +500,15 @@ pub fn evaluate(
                         None => rch.reachable(&top[pick], &robot_dir),
                     };
                     *n += (ok && reached) as usize;
+                    if t == 0 {
+                        shown = Some(ChosenGrasp::of(
+                            &top[pick],
+                            robot_dir,
+                            true,
+                            ok,
+                            Some(reached),
+                        ));
+                    }
                 }
             }
             if let Some(refiner) = refiner.as_mut().filter(|_| t < p.refine_all_trials) {
@@ -515,6 +584,7 @@ pub fn evaluate(
             choice_reachable: measured(rc.choice_reachable),
             choice_valid: measured(rc.choice_valid),
             choice_valid_reachable: measured(rc.choice_valid_reachable),
+            choice: shown,
             raw_valid_rate: raw_valid as f64 / p.n as f64,
             filtered_valid_rate: (filt_n > 0).then(|| filt_valid as f64 / filt_n as f64),
             filtered_count: filt_n,

@@ -79,15 +79,40 @@ pub fn world_yaw(robot_dir: &Vector3<f64>) -> f64 {
 }
 
 impl ObjectReach {
-    /// Is the object-frame grasp `g` reachable with the robot at `robot_dir` from the object?
-    pub fn reachable(&mut self, g: &Grasp<ObjectFrame>, robot_dir: &Vector3<f64>) -> bool {
+    /// The world pose of the object-frame grasp `g` with the robot at `robot_dir`.
+    fn world(&self, g: &Grasp<ObjectFrame>, robot_dir: &Vector3<f64>) -> GraspPose {
         let r = Rotation3::from_axis_angle(&Vector3::z_axis(), world_yaw(robot_dir)).into_inner();
-        let pose = GraspPose {
+        GraspPose {
             pos: self.centre + r * g.pos,
             rot: r * g.rotation_matrix(),
             qpos: g.qpos,
-        };
+        }
+    }
+
+    /// Is the object-frame grasp `g` reachable with the robot at `robot_dir` from the object?
+    pub fn reachable(&mut self, g: &Grasp<ObjectFrame>, robot_dir: &Vector3<f64>) -> bool {
+        let pose = self.world(g, robot_dir);
         self.reacher.check(&pose).reachable
+    }
+
+    /// Render the robot reaching `g` (two views, `size` px each) into `png`; `Ok(false)`
+    /// (nothing written) when the grasp is not reachable.
+    pub fn picture(
+        &mut self,
+        g: &Grasp<ObjectFrame>,
+        robot_dir: &Vector3<f64>,
+        size: u32,
+        png: &std::path::Path,
+    ) -> Result<bool> {
+        let pose = self.world(g, robot_dir);
+        let res = self.reacher.check(&pose);
+        let Some(sol) = res.grasp.filter(|_| res.reachable) else {
+            return Ok(false);
+        };
+        self.reacher
+            .picture(&sol, &pose, self.centre, world_yaw(robot_dir), size, png)
+            .map_err(|e| CvaeError::Other(format!("picture {}: {e}", png.display())))?;
+        Ok(true)
     }
 }
 

@@ -258,6 +258,39 @@ impl Reacher {
         &mut self.data
     }
 
+    /// Render the robot at the reached grasp `sol` (hand at `pose.qpos`), the object back at
+    /// `object_pos` (m) turned `yaw` (rad) about z, into a PNG of two `size`-pixel views: the
+    /// whole body from behind-left and a close-up of the hand (`grasp reach --png`,
+    /// `cvae eval --pictures`).
+    pub fn picture(
+        &mut self,
+        sol: &ArmSolution,
+        pose: &GraspPose,
+        object_pos: Vector3<f64>,
+        yaw: f64,
+        size: u32,
+        png: &std::path::Path,
+    ) -> fastgrasp_core::Result<()> {
+        let quat = [(0.5 * yaw).cos(), 0.0, 0.0, (0.5 * yaw).sin()];
+        let data = self.posed(sol, &pose.qpos, object_pos.into(), quat);
+        let look = [pose.pos.x, pose.pos.y, pose.pos.z - 0.05];
+        let views = [
+            fastgrasp_sim::snapshot::View {
+                lookat: look,
+                distance: 1.1,
+                azimuth: 210.0,
+                elevation: -20.0,
+            },
+            fastgrasp_sim::snapshot::View {
+                lookat: look,
+                distance: 0.45,
+                azimuth: 300.0,
+                elevation: -30.0,
+            },
+        ];
+        fastgrasp_sim::snapshot::render_views(data, &views, size, size, png)
+    }
+
     /// One IK solve with the base held at `base_x` (m): the arm joints (warm-started at
     /// `warm`, inside the action box) that put the palm closest to (`pos`, `rot`) with the hand
     /// at `hand`. For controllers that track a pose while the base drives on.

@@ -175,6 +175,14 @@ pub enum CvaeCommand {
         /// Write the Markdown report here (refuses to replace a file without --force).
         #[arg(long)]
         report: Option<PathBuf>,
+        /// Render trial 0's guidance (the pipeline's choice, refined with --refine) of every
+        /// object whose choice is reachable: the robot reaching it, `DIR/<object>.png`, and
+        /// `DIR/pictures.md` listing every object's outcome.
+        #[arg(long)]
+        pictures: Option<PathBuf>,
+        /// Pixels per view of --pictures.
+        #[arg(long, default_value_t = 360)]
+        picture_size: u32,
         #[arg(long)]
         force: bool,
         #[arg(long)]
@@ -424,6 +432,8 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             refine_choose,
             refine_reach_aware,
             report,
+            pictures,
+            picture_size,
             force,
             json,
         } => {
@@ -450,6 +460,15 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             };
             if let Some(r) = &report {
                 refuse_existing(r, force, "--report")?;
+            }
+            if let Some(d) = &pictures {
+                refuse_existing(&d.join("pictures.md"), force, "--pictures")?;
+                if no_reach {
+                    bail!("--pictures shows the robot reaching the guidance; drop --no-reach");
+                }
+                if !(16..=4096).contains(&picture_size) {
+                    bail!("--picture-size {picture_size}: must be in 16..=4096 pixels");
+                }
             }
             let cloud = match cloud.as_str() {
                 "full" => CloudMode::Full,
@@ -540,6 +559,50 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
                 pb.set_position(k as u64)
             })?;
             pb.finish_and_clear();
+            let mut pictures_written = Vec::new();
+            if let (Some(dir), Some(re)) = (&pictures, p.reach.as_ref()) {
+                std::fs::create_dir_all(dir)
+                    .with_context(|| format!("--pictures {}", dir.display()))?;
+                let mut md = String::from(
+                    "# Chosen guidance (trial 0, the pipeline's choice)\n\n\
+                     | object | height cm | refined | valid | reachable | picture |\n|---|---|---|---|---|---|\n",
+                );
+                for o in &r.objects {
+                    let Some(c) = &o.choice else { continue };
+                    let model = models
+                        .iter()
+                        .find(|m| m.id == o.id)
+                        .context("evaluated object not in the library")?;
+                    let png = dir.join(format!("{}.png", o.id));
+                    let dir_v = nalgebra::Vector3::from(c.robot_dir);
+                    let drawn = c.reachable == Some(true)
+                        && re
+                            .object(model)?
+                            .picture(&c.grasp(), &dir_v, picture_size, &png)?;
+                    if drawn {
+                        pictures_written.push(png.display().to_string());
+                    }
+                    md.push_str(&format!(
+                        "| {} | {:.1} | {} | {} | {} | {} |\n",
+                        o.id,
+                        100.0 * o.height_m,
+                        if c.refined { "yes" } else { "no" },
+                        if c.valid { "yes" } else { "no" },
+                        if c.reachable == Some(true) {
+                            "yes"
+                        } else {
+                            "no"
+                        },
+                        if drawn {
+                            format!("![{}]({}.png)", o.id, o.id)
+                        } else {
+                            "–".into()
+                        }
+                    ));
+                }
+                std::fs::write(dir.join("pictures.md"), md)
+                    .with_context(|| format!("--pictures {}", dir.display()))?;
+            }
             let md = r.markdown(&ckpt.display().to_string());
             if let Some(path) = &report {
                 std::fs::write(path, &md)
@@ -551,6 +614,7 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             value["dataset"] = serde_json::json!(dataset.display().to_string());
             value["cloud"] = serde_json::json!(format!("{cloud:?}").to_lowercase());
             value["standoff_correction"] = serde_json::json!(sampler.standoff_correction());
+            value["pictures"] = serde_json::json!(pictures_written);
             Ok(Output {
                 json,
                 human: md,

@@ -355,25 +355,10 @@ fn picture(
                 png.display()
             );
         }
-        let sol = res.grasp.expect("a reachable grasp has a grasp solution");
-        let quat = [(0.5 * yaw).cos(), 0.0, 0.0, (0.5 * yaw).sin()];
-        let data = reacher.posed(&sol, &pose.qpos, centre.into(), quat);
-        let look = [pose.pos.x, pose.pos.y, pose.pos.z - 0.05];
-        let views = [
-            fastgrasp_sim::snapshot::View {
-                lookat: look,
-                distance: 1.1,
-                azimuth: 210.0,
-                elevation: -20.0,
-            },
-            fastgrasp_sim::snapshot::View {
-                lookat: look,
-                distance: 0.45,
-                azimuth: 300.0,
-                elevation: -30.0,
-            },
-        ];
-        fastgrasp_sim::snapshot::render_views(data, &views, a.size, a.size, png)?;
+        let sol = res
+            .grasp
+            .context("a reachable grasp has a grasp solution")?;
+        reacher.picture(&sol, &pose, centre, yaw, a.size, png)?;
         written = Some(png.clone());
     }
     let pitch = (-pose.rot.column(2).z).asin().to_degrees();
