@@ -7,7 +7,7 @@
 //! point for a group of one object) — the more conservative of the two at each end.
 
 use crate::eval::ObjectEval;
-use fastgrasp_eval::report::HEIGHT_BINS_CM;
+use fastgrasp_eval::report::{height_bin_edges, in_height_bin};
 use fastgrasp_eval::stats::{BootstrapConfig, Z95, bootstrap_mean, wilson};
 use serde::Serialize;
 
@@ -129,23 +129,10 @@ pub fn summarize(objects: &[ObjectEval], seed: u64) -> (GroupFigures, Vec<GroupF
     let all: Vec<&ObjectEval> = objects.iter().collect();
     let total = group(&all, 0.0, None, seed, 0);
     let mut bins = Vec::new();
-    let mut lo = 0.0;
-    let mut edges: Vec<(f64, Option<f64>)> = HEIGHT_BINS_CM
-        .iter()
-        .map(|&e| {
-            let b = (lo, Some(e));
-            lo = e;
-            b
-        })
-        .collect();
-    edges.push((lo, None));
-    for (k, (lo_cm, hi_cm)) in edges.into_iter().enumerate() {
+    for (k, (lo_cm, hi_cm)) in height_bin_edges().into_iter().enumerate() {
         let inb: Vec<&ObjectEval> = objects
             .iter()
-            .filter(|o| {
-                let h = o.height_m * 100.0;
-                h >= lo_cm && hi_cm.is_none_or(|hi| h < hi)
-            })
+            .filter(|o| in_height_bin(o.height_m, lo_cm, hi_cm))
             .collect();
         bins.push(group(&inb, lo_cm, hi_cm, seed, k as u64 + 1));
     }

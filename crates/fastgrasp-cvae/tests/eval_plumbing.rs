@@ -3,30 +3,17 @@
 //! report's rates are fractions in [0, 1], penetration is finite, diversity positive, and the
 //! dataset's own (fixture) grasps give a coverage of 1 against themselves.
 
-use fastgrasp_core::{SeedStream, seeded_rng};
+mod common;
+
 use fastgrasp_cvae::dataset::{GraspDataset, ObjectGrasps};
 use fastgrasp_cvae::diversity::coverage;
 use fastgrasp_cvae::eval::{EvalParams, evaluate};
-use fastgrasp_cvae::{CvaeConfig, CvaeSampler, GRASP_DIM, GraspStats, model::Cvae};
 use fastgrasp_grasp::{Grasp, ObjectFrame};
-use fastgrasp_objects::{FullCloudConfig, LibraryConfig, full_cloud, library};
 use nalgebra::Vector3;
 
 #[test]
 fn eval_report_on_a_library_object() {
-    let cfg = LibraryConfig::default();
-    let entry = library::plan(&cfg)
-        .unwrap()
-        .into_iter()
-        .find(|e| e.id == "box_000")
-        .unwrap();
-    let model = library::build(&cfg, &entry).unwrap();
-    let mut rng = seeded_rng(0, SeedStream::Misc, 0);
-    let cloud: Vec<[f64; 3]> = full_cloud(&model, &FullCloudConfig::default(), &mut rng)
-        .unwrap()
-        .into_iter()
-        .map(|p| [p[0], p[1], p[2]])
-        .collect();
+    let (model, cloud) = common::library_object("box_000");
     let grasps: Vec<Grasp<ObjectFrame>> = (0..4)
         .map(|i| {
             Grasp::new(
@@ -52,14 +39,7 @@ fn eval_report_on_a_library_object() {
         without_grasps: vec![],
     };
     assert_eq!(coverage(&grasps, &grasps), 1.0);
-    let mut c = CvaeConfig::default();
-    c.model.pointnet.points = 256;
-    let dev = burn::tensor::Device::flex();
-    let net = Cvae::new(&c.model, &mut seeded_rng(1, SeedStream::Policy, 1), &dev);
-    let gs: Vec<[f64; GRASP_DIM]> = (0..8)
-        .map(|i| std::array::from_fn(|k| 0.01 * ((i + 1) * (k + 1)) as f64))
-        .collect();
-    let sampler = CvaeSampler::from_parts(net, GraspStats::compute(&gs, true), c, dev);
+    let sampler = common::untrained_sampler();
     let p = EvalParams {
         n: 6,
         trials: 2,

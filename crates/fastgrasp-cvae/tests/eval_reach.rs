@@ -7,15 +7,14 @@
 
 use std::sync::Arc;
 
-use fastgrasp_core::{SeedStream, seeded_rng};
+mod common;
+
 use fastgrasp_cvae::dataset::{GraspDataset, ObjectGrasps};
 use fastgrasp_cvae::eval::{EvalParams, evaluate};
 use fastgrasp_cvae::eval_reach::ReachEval;
-use fastgrasp_cvae::{CvaeConfig, CvaeSampler, GRASP_DIM, GraspStats, model::Cvae};
 use fastgrasp_env::hand_posture::GRASP_CENTER_IN_PALM;
 use fastgrasp_env::{EnvConfig, ReachParams};
 use fastgrasp_grasp::{Grasp, ObjectFrame};
-use fastgrasp_objects::{FullCloudConfig, LibraryConfig, full_cloud, library};
 use nalgebra::{Matrix3, Vector3};
 
 const TABLE_TOP: f64 = 0.625;
@@ -68,19 +67,7 @@ fn a_top_down_grasp_over_the_table_is_reachable_and_one_inside_it_is_not() {
 
 #[test]
 fn eval_reach_counts_nest() {
-    let cfg = LibraryConfig::default();
-    let entry = library::plan(&cfg)
-        .unwrap()
-        .into_iter()
-        .find(|e| e.id == "box_000")
-        .unwrap();
-    let model = library::build(&cfg, &entry).unwrap();
-    let mut rng = seeded_rng(0, SeedStream::Misc, 0);
-    let cloud: Vec<[f64; 3]> = full_cloud(&model, &FullCloudConfig::default(), &mut rng)
-        .unwrap()
-        .into_iter()
-        .map(|p| [p[0], p[1], p[2]])
-        .collect();
+    let (model, cloud) = common::library_object("box_000");
     // An object with a cloud and no dataset grasp is evaluated too.
     let ds = GraspDataset {
         dir: "fixture".into(),
@@ -97,14 +84,7 @@ fn eval_reach_counts_nest() {
         }],
     };
     assert_eq!(ds.all_ids(), vec!["box_000".to_string()]);
-    let mut c = CvaeConfig::default();
-    c.model.pointnet.points = 256;
-    let dev = burn::tensor::Device::flex();
-    let net = Cvae::new(&c.model, &mut seeded_rng(1, SeedStream::Policy, 1), &dev);
-    let gs: Vec<[f64; GRASP_DIM]> = (0..8)
-        .map(|i| std::array::from_fn(|k| 0.01 * ((i + 1) * (k + 1)) as f64))
-        .collect();
-    let sampler = CvaeSampler::from_parts(net, GraspStats::compute(&gs, true), c, dev);
+    let sampler = common::untrained_sampler();
     let p = EvalParams {
         n: 8,
         trials: 4,

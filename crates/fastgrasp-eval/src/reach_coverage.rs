@@ -11,7 +11,7 @@ use fastgrasp_env::{EnvConfig, GraspPose, ModelBank, ReachParams, Reacher};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use serde::Serialize;
 
-use crate::report::HEIGHT_BINS_CM;
+use crate::report::{height_bin_edges, in_height_bin};
 
 /// One grasp in the object frame: palm origin (m), palm → object rotation, hand joints (rad).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -168,23 +168,10 @@ pub fn summarize(objects: Vec<ObjectCoverage>, cfg: &EnvConfig) -> Coverage {
         }
     };
     let mut by_height = Vec::new();
-    let mut lo = 0.0;
-    let mut edges: Vec<(f64, Option<f64>)> = HEIGHT_BINS_CM
-        .iter()
-        .map(|&e| {
-            let b = (lo, Some(e));
-            lo = e;
-            b
-        })
-        .collect();
-    edges.push((lo, None));
-    for (lo_cm, hi_cm) in edges {
+    for (lo_cm, hi_cm) in height_bin_edges() {
         let inb: Vec<&ObjectCoverage> = objects
             .iter()
-            .filter(|o| {
-                let h = o.height_m * 100.0;
-                h >= lo_cm && hi_cm.is_none_or(|hi| h < hi)
-            })
+            .filter(|o| in_height_bin(o.height_m, lo_cm, hi_cm))
             .collect();
         by_height.push(CoverageBin {
             lo_cm,

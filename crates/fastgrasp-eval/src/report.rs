@@ -172,13 +172,9 @@ fn group_result(
     }
 }
 
-/// S.R. per height bin of [`HEIGHT_BINS_CM`] (object-weighted, Wilson over pooled trials);
-/// empty if any object's height is unknown. Empty bins are kept (0 objects, S.R. 0).
-pub fn height_bins(per_object: &[ObjectResult]) -> Vec<HeightBin> {
-    if per_object.iter().any(|o| o.height_m.is_none()) {
-        return Vec::new();
-    }
-    let mut edges: Vec<(f64, Option<f64>)> = Vec::new();
+/// The bins of [`HEIGHT_BINS_CM`] as (lower cm, upper cm or `None` for the last), from 0.
+pub fn height_bin_edges() -> Vec<(f64, Option<f64>)> {
+    let mut edges = Vec::new();
     let mut lo = 0.0;
     for &e in &HEIGHT_BINS_CM {
         edges.push((lo, Some(e)));
@@ -186,14 +182,26 @@ pub fn height_bins(per_object: &[ObjectResult]) -> Vec<HeightBin> {
     }
     edges.push((lo, None));
     edges
+}
+
+/// Is a resting height of `height_m` (m) in the bin lo_cm ≤ h < hi_cm (cm; no upper bound for `None`)?
+pub fn in_height_bin(height_m: f64, lo_cm: f64, hi_cm: Option<f64>) -> bool {
+    let h = height_m * 100.0;
+    h >= lo_cm && hi_cm.is_none_or(|hi| h < hi)
+}
+
+/// S.R. per height bin of [`HEIGHT_BINS_CM`] (object-weighted, Wilson over pooled trials);
+/// empty if any object's height is unknown. Empty bins are kept (0 objects, S.R. 0).
+pub fn height_bins(per_object: &[ObjectResult]) -> Vec<HeightBin> {
+    if per_object.iter().any(|o| o.height_m.is_none()) {
+        return Vec::new();
+    }
+    height_bin_edges()
         .into_iter()
         .map(|(lo_cm, hi_cm)| {
             let objs: Vec<&ObjectResult> = per_object
                 .iter()
-                .filter(|o| {
-                    let h = o.height_m.unwrap_or(0.0) * 100.0;
-                    h >= lo_cm && hi_cm.is_none_or(|hi| h < hi)
-                })
+                .filter(|o| in_height_bin(o.height_m.unwrap_or(0.0), lo_cm, hi_cm))
                 .collect();
             let trials: u64 = objs.iter().map(|o| o.trials as u64).sum();
             let successes: u64 = objs.iter().map(|o| o.successes as u64).sum();

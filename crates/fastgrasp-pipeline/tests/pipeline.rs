@@ -393,13 +393,36 @@ impl CandidateSampler for SideAndTopSampler {
     }
 }
 
+/// The 5 cm reach cube on a 0.625 m table (the middle of the env's table range).
+fn reach_cube() -> fastgrasp_core::ObjectModel {
+    fastgrasp_sim::primitives::box_object("reach_cube5", [0.05; 3], 0.1)
+}
+
+/// An independent whole-body reach check of a guidance for `cube` at `req`'s pose.
+fn independent_reach<'a>(
+    cube: &'a fastgrasp_core::ObjectModel,
+    req: &GuidanceRequest<'_>,
+    env: &EnvConfig,
+) -> impl Fn(&fastgrasp_env::Guidance) -> bool + 'a {
+    let filter = fastgrasp_env::ReachFilter::new(env.clone(), Default::default()).unwrap();
+    let table_top = req.object_pos[2] - cube.rest_z;
+    move |g| {
+        let mut r = filter.reacher(cube, table_top).unwrap();
+        r.check(&fastgrasp_env::GraspPose {
+            pos: Vector3::from(g.pos),
+            rot: matrix_from_euler(g.rot),
+            qpos: g.qpos,
+        })
+        .reachable
+    }
+}
+
 /// `[pipeline.select.reach]`: the guidance is the best-ranked candidate the whole-body reach
 /// check accepts (checked here with an independent `Reacher`), counted in the stats; with the
 /// filter off the best-scored candidate (a side grasp the arm cannot reach) is the choice.
 #[test]
 fn reach_filter_picks_a_reachable_candidate() {
-    let cube = fastgrasp_sim::primitives::box_object("reach_cube5", [0.05; 3], 0.1);
-    // The cube on a 0.625 m table (the middle of the env's table range).
+    let cube = reach_cube();
     let mut req = request(&cube);
     req.object_pos[2] = 0.65;
     let env = EnvConfig::default();
@@ -414,17 +437,7 @@ fn reach_filter_picks_a_reachable_candidate() {
             .with_reach(&env)
             .unwrap()
     };
-    let filter = fastgrasp_env::ReachFilter::new(env.clone(), Default::default()).unwrap();
-    let table_top = req.object_pos[2] - cube.rest_z;
-    let reachable = |g: &fastgrasp_env::Guidance| {
-        let mut r = filter.reacher(&cube, table_top).unwrap();
-        r.check(&fastgrasp_env::GraspPose {
-            pos: Vector3::from(g.pos),
-            rot: matrix_from_euler(g.rot),
-            qpos: g.qpos,
-        })
-        .reachable
-    };
+    let reachable = independent_reach(&cube, &req, &env);
     let on = make(true);
     let g_on = on.guidance(&req);
     assert!(reachable(&g_on), "reach-filtered guidance {g_on:?}");
@@ -453,7 +466,7 @@ fn reach_filter_picks_a_reachable_candidate() {
 /// candidate the whole-body check (an independent `Reacher`) still accepts.
 #[test]
 fn reach_aware_refinement_refines_reachable_candidates_only() {
-    let cube = fastgrasp_sim::primitives::box_object("reach_cube5", [0.05; 3], 0.1);
+    let cube = reach_cube();
     let mut req = request(&cube);
     req.object_pos[2] = 0.65;
     let env = EnvConfig::default();
@@ -474,17 +487,7 @@ fn reach_aware_refinement_refines_reachable_candidates_only() {
             .with_reach(&env)
             .unwrap()
     };
-    let filter = fastgrasp_env::ReachFilter::new(env.clone(), Default::default()).unwrap();
-    let table_top = req.object_pos[2] - cube.rest_z;
-    let reachable = |g: &fastgrasp_env::Guidance| {
-        let mut r = filter.reacher(&cube, table_top).unwrap();
-        r.check(&fastgrasp_env::GraspPose {
-            pos: Vector3::from(g.pos),
-            rot: matrix_from_euler(g.rot),
-            qpos: g.qpos,
-        })
-        .reachable
-    };
+    let reachable = independent_reach(&cube, &req, &env);
     let aware = make(true);
     let g = aware.guidance(&req);
     assert!(reachable(&g), "reach-aware refined guidance {g:?}");
