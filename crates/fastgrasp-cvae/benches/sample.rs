@@ -2,7 +2,8 @@
 //! (sample + filters + ES select, §IV-C), and the chain with the pipeline's whole-body reach
 //! filter (the ranking checked in order until a candidate is reachable, at most 16; the box
 //! resting at the reach-coverage placement, robot toward −y). Run on one core:
-//! `RAYON_NUM_THREADS=1 cargo bench -p fastgrasp-cvae --bench sample`. Uses the shipped checkpoint `models/cvae-default` when it
+//! `RAYON_NUM_THREADS=1 cargo bench -p fastgrasp-cvae --bench sample` (another shipped model:
+//! `FASTGRASP_BENCH_CVAE=models/cvae-table`). Uses the shipped checkpoint `models/cvae-default` when it
 //! exists (the chain's cost depends on how many candidates pass the filters), else an untrained
 //! model of the default size.
 
@@ -13,8 +14,12 @@ use fastgrasp_grasp::{ObjectFrame, SelectionMode, SelectionParams, Selector};
 use nalgebra::Vector3;
 
 fn bench(c: &mut Criterion) {
-    let shipped =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/cvae-default");
+    // `FASTGRASP_BENCH_CVAE=models/cvae-table` benches the table-aware generator.
+    let model_dir =
+        std::env::var("FASTGRASP_BENCH_CVAE").unwrap_or_else(|_| "models/cvae-default".into());
+    let shipped = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(model_dir);
     let sampler = match CvaeSampler::load(&shipped) {
         Ok(s) => {
             eprintln!("using {}", shipped.display());

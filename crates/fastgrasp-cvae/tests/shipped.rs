@@ -1,5 +1,6 @@
-//! The shipped checkpoint `models/cvae-default` loads, expects 1024-point clouds and samples 150
-//! finite candidates deterministically (skipped with a note when the folder is absent).
+//! The shipped checkpoints `models/cvae-default` and `models/cvae-table` load, expect
+//! 1024-point clouds and sample 150 finite candidates deterministically (skipped with a note
+//! when a folder is absent).
 
 use fastgrasp_core::{SeedStream, seeded_rng};
 use fastgrasp_cvae::{CvaeSampler, fixture};
@@ -7,7 +8,18 @@ use fastgrasp_grasp::ObjectFrame;
 
 #[test]
 fn shipped_checkpoint_samples() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/cvae-default");
+    shipped_samples("cvae-default");
+}
+
+#[test]
+fn shipped_table_checkpoint_samples() {
+    shipped_samples("cvae-table");
+}
+
+fn shipped_samples(name: &str) {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../models")
+        .join(name);
     if !dir.exists() {
         eprintln!("no {}: skipped", dir.display());
         return;
