@@ -864,3 +864,44 @@ fn synth_config_values_out_of_range_are_refused() {
         );
     }
 }
+
+/// `cvae eval`'s reach, refinement and picture flags: misuse is refused before any work, with
+/// the flag named.
+#[test]
+fn cvae_eval_flag_misuse_is_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let pics = d.path().join("pics");
+    let pics = pics.to_str().unwrap();
+    for (args, names) in [
+        (
+            vec!["cvae", "eval", "--refine-reach-aware", "true"],
+            vec!["--refine-reach-aware", "--refine"],
+        ),
+        (
+            vec![
+                "cvae",
+                "eval",
+                "--refine",
+                "--refine-reach-aware",
+                "true",
+                "--no-reach",
+            ],
+            vec!["--no-reach"],
+        ),
+        (
+            vec!["cvae", "eval", "--pictures", pics, "--no-reach"],
+            vec!["--pictures", "--no-reach"],
+        ),
+        (
+            vec!["cvae", "eval", "--pictures", pics, "--picture-size", "0"],
+            vec!["--picture-size"],
+        ),
+        (
+            vec!["cvae", "eval", "--preset", "configs/no-such-preset.toml"],
+            vec!["--preset", "no-such-preset"],
+        ),
+    ] {
+        refused(&args, &names);
+    }
+    assert!(!d.path().join("pics").exists(), "nothing written");
+}

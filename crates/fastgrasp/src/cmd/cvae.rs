@@ -488,6 +488,12 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             {
                 bail!("--standoff-offset-m {o}: must be a finite distance (m)");
             }
+            let preset = match &preset {
+                Some(path) => fastgrasp_pipeline::TrainPreset::load(path)
+                    .map_err(anyhow::Error::msg)
+                    .with_context(|| format!("--preset {}", path.display()))?,
+                None => fastgrasp_pipeline::TrainPreset::default(),
+            };
             let mut sampler = CvaeSampler::load(&ckpt)?;
             if no_standoff_correction {
                 sampler.set_standoff_correction(false);
@@ -523,12 +529,6 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             if let Some(k) = refine_iterations {
                 rcfg.optimizer_iterations = k;
             }
-            let preset = match &preset {
-                Some(path) => fastgrasp_pipeline::TrainPreset::load(path)
-                    .map_err(anyhow::Error::msg)
-                    .with_context(|| format!("--preset {}", path.display()))?,
-                None => fastgrasp_pipeline::TrainPreset::default(),
-            };
             let select = &preset.pipeline.select;
             let reach = if no_reach || !select.reach.enabled {
                 None
