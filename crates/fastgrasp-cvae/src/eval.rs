@@ -464,20 +464,15 @@ pub fn evaluate(
                     .collect();
                 // Reach-aware: choose among the refined that stay reachable (all when none do).
                 let mut still: Vec<Option<bool>> = vec![None; all.len()];
-                let mut keep: Vec<usize> = (0..all.len()).collect();
-                if let Some(rch) = reacher.as_mut().filter(|_| p.refine_reach_aware) {
-                    for (j, g) in all.iter().enumerate() {
-                        still[j] = Some(rch.reachable(g, &robot_dir));
+                let keep = match reacher.as_mut().filter(|_| p.refine_reach_aware) {
+                    Some(rch) => {
+                        let r: Vec<bool> =
+                            all.iter().map(|g| rch.reachable(g, &robot_dir)).collect();
+                        still = r.iter().map(|&b| Some(b)).collect();
+                        crate::refine::keep_reachable(&r)
                     }
-                    let r: Vec<usize> = keep
-                        .iter()
-                        .copied()
-                        .filter(|&j| still[j] == Some(true))
-                        .collect();
-                    if !r.is_empty() {
-                        keep = r;
-                    }
-                }
+                    None => (0..all.len()).collect(),
+                };
                 let top: Vec<Grasp<ObjectFrame>> = keep.iter().map(|&j| all[j]).collect();
                 let pick = match p.refine_choose {
                     _ if top.len() == 1 => 0,

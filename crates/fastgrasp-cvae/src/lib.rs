@@ -45,7 +45,7 @@ pub use dataset::{GraspDataset, ObjectGrasps};
 pub use error::{CvaeError, Result};
 pub use grasp_vec::GRASP_DIM;
 pub use model::Cvae;
-pub use refine::{RefineConfig, RefinedChoice, Refiner, lowest_energy};
+pub use refine::{RefineConfig, RefinedChoice, Refiner, keep_reachable, lowest_energy};
 pub use sampler::CvaeSampler;
 pub use split::ObjectSplit;
 pub use stats::GraspStats;

@@ -152,6 +152,18 @@ pub fn lowest_energy(energies: &[f64]) -> usize {
         .0
 }
 
+/// The reach-aware choice's candidates: the indices of the refined grasps that stay
+/// reachable (`reachable[j]`), or all of them when none does (`[pipeline.select.refine]
+/// reach_aware`).
+pub fn keep_reachable(reachable: &[bool]) -> Vec<usize> {
+    let kept: Vec<usize> = (0..reachable.len()).filter(|&j| reachable[j]).collect();
+    if kept.is_empty() {
+        (0..reachable.len()).collect()
+    } else {
+        kept
+    }
+}
+
 /// One refined grasp.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Refined<F: Frame> {
@@ -306,6 +318,13 @@ impl Refiner {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn keep_reachable_keeps_the_reachable_or_all() {
+        assert_eq!(keep_reachable(&[false, true, true]), vec![1, 2]);
+        assert_eq!(keep_reachable(&[false, false]), vec![0, 1]);
+        assert!(keep_reachable(&[]).is_empty());
+    }
 
     /// The energy choice: the lowest energy wins, the better-ranked on ties, an unrefined
     /// (+∞) grasp never beats a refined one, and an all-∞ list keeps the ES choice (index 0).

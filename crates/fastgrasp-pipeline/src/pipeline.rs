@@ -21,7 +21,7 @@ use rand::RngExt;
 use crate::cloud::{self, CloudConfig, CloudKind};
 use crate::refine::{GuidanceRefineConfig, GuidanceRefiner, ObjectPose};
 use crate::sampler::{CandidateSampler, SampleRequest};
-use fastgrasp_cvae::{RefinedChoice, lowest_energy};
+use fastgrasp_cvae::{RefinedChoice, keep_reachable, lowest_energy};
 
 /// Parameters of the pipeline (the `[pipeline]` table of a training preset, minus the source).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -447,10 +447,9 @@ impl GraspPipeline {
                 c = reachable.first().copied().unwrap_or(c);
             }
             if let Some((r, _)) = refiner {
-                if want > 1 || (r.config().reach_aware && !reachable.is_empty()) {
-                    ranked = reachable.clone();
-                }
-                if ranked.is_empty() {
+                if r.config().reach_aware && !reachable.is_empty() {
+                    ranked = reachable;
+                } else {
                     ranked = s.top_k(r.config().top_k);
                     // The reach filter's pick leads the refinement's list.
                     ranked.retain(|&i| i != c);
@@ -469,17 +468,16 @@ impl GraspPipeline {
             let top: Vec<Grasp<WorldFrame>> = ranked.iter().map(|&i| cands[i]).collect();
             let refined = r.refine(&pose, &top)?;
             // Reach-aware: choose among the refined that stay reachable (all when none does).
-            let mut keep: Vec<usize> = (0..top.len()).collect();
-            if let Some(rch) = reacher.as_mut().filter(|_| r.config().reach_aware) {
-                let still: Vec<usize> = keep
-                    .iter()
-                    .copied()
-                    .filter(|&j| rch.check(&grasp_pose(&refined.grasps[j])).reachable)
-                    .collect();
-                if !still.is_empty() {
-                    keep = still;
-                }
-            }
+            let keep = match reacher.as_mut().filter(|_| r.config().reach_aware) {
+                Some(rch) => keep_reachable(
+                    &refined
+                        .grasps
+                        .iter()
+                        .map(|g| rch.check(&grasp_pose(g)).reachable)
+                        .collect::<Vec<_>>(),
+                ),
+                None => (0..top.len()).collect(),
+            };
             let mut pick = keep[0];
             if keep.len() > 1 && r.config().choose == RefinedChoice::Energy {
                 let e: Vec<f64> = keep.iter().map(|&j| refined.energy[j]).collect();

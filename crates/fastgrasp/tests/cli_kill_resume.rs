@@ -35,6 +35,15 @@ fn synth(cfg: &Path, out: &Path) -> Command {
 
 /// SIGKILL `child` as soon as `ready()` holds (polled every 5 ms); fails when the child ends
 /// first or nothing is ready within `limit`.
+/// Run the resumed command to the end (it must succeed) and parse its last stdout line.
+fn resumed_json(mut cmd: Command) -> serde_json::Value {
+    let out = cmd.stderr(Stdio::null()).output().unwrap();
+    assert!(out.status.success(), "resumed run failed: {:?}", out.status);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let last = stdout.lines().last().unwrap_or("");
+    serde_json::from_str(last).unwrap_or_else(|e| panic!("last line not JSON ({e}): {last:?}"))
+}
+
 fn kill_when(child: &mut Child, limit: Duration, ready: impl Fn() -> bool) {
     let t0 = Instant::now();
     while !ready() {
@@ -110,14 +119,7 @@ fn synth_killed_mid_run_resumes_to_the_same_shards() {
     );
 
     // The same command again.
-    let out = synth(&cfg, &cut).stderr(Stdio::null()).output().unwrap();
-    assert!(out.status.success(), "resumed run failed: {:?}", out.status);
-    let last = String::from_utf8_lossy(&out.stdout)
-        .lines()
-        .last()
-        .unwrap_or("")
-        .to_string();
-    let v: serde_json::Value = serde_json::from_str(&last).unwrap();
+    let v = resumed_json(synth(&cfg, &cut));
     assert_eq!(v["objects_resumed"].as_u64(), Some(left as u64), "{v}");
     assert_eq!(v["objects_computed"].as_u64(), Some(4 - left as u64), "{v}");
     let resumed = shards(&cut);
@@ -187,14 +189,7 @@ fn eval_killed_after_a_checkpoint_resumes_to_the_same_trials() {
     println!("killed with {done} of 96 trials checkpointed");
     assert!(done < 96, "the kill came too late to test a resume");
 
-    let out = eval(&cut).stderr(Stdio::null()).output().unwrap();
-    assert!(out.status.success(), "resumed run failed: {:?}", out.status);
-    let last = String::from_utf8_lossy(&out.stdout)
-        .lines()
-        .last()
-        .unwrap_or("")
-        .to_string();
-    let v: serde_json::Value = serde_json::from_str(&last).unwrap();
+    let v = resumed_json(eval(&cut));
     assert_eq!(v["resumed_trials"].as_u64(), Some(done as u64), "{v}");
     assert_eq!(
         trials(&cut),
