@@ -10,6 +10,7 @@ use std::sync::Arc;
 
 use fastgrasp_env::{FastGraspEnv, GuidanceProvider, ModelBank, ObjectSchedule};
 use fastgrasp_eval::burgess::{BurgessFactory, BurgessParams};
+use fastgrasp_eval::reach_follower::{ReachFollowerFactory, ReachFollowerParams};
 use fastgrasp_eval::{ControllerFactory, EpisodeContext, PointCloudKind, StateView};
 use fastgrasp_rl::{BcConfig, Demonstrations, Policy};
 use rand::RngExt;
@@ -23,8 +24,10 @@ pub struct WarmStartConfig {
     /// Clone the demonstrations before the first PPO iteration (never on `--resume`).
     pub enabled: bool,
     /// The demonstrating controller: `"burgess"` (the Table I baseline, which tracks the
-    /// object as a point) or `"burgess-guided"` (the same QP following the episode's guidance
-    /// g: its palm pose, then its joints; `BurgessParams::follow_guidance`).
+    /// object as a point), `"burgess-guided"` (the same QP following the episode's guidance
+    /// g: its palm pose, then its joints; `BurgessParams::follow_guidance`) or
+    /// `"reach-follower"` (follows g's whole-body reach solution in joint space,
+    /// `fastgrasp_eval::reach_follower`; drives past when g is not reachable).
     pub controller: String,
     /// Demonstration episodes (objects in turn from the training set).
     pub episodes: usize,
@@ -40,6 +43,9 @@ pub struct WarmStartConfig {
     /// `follow_guidance` is set by `controller`). The Table I baseline's own parameters are
     /// not touched by these.
     pub burgess: BurgessParams,
+    /// The reach follower's gains and triggers (`[warm_start.reach_follower]`, every key
+    /// optional; used when `controller = "reach-follower"`).
+    pub reach_follower: ReachFollowerParams,
     /// DAgger rounds after the first fit (`rounds = 0`: plain behaviour cloning).
     pub dagger: DaggerConfig,
 }
@@ -109,6 +115,7 @@ impl Default for WarmStartConfig {
             seed: 0,
             bc: BcConfig::default(),
             burgess: BurgessParams::default(),
+            reach_follower: ReachFollowerParams::default(),
             dagger: DaggerConfig::default(),
         }
     }
@@ -116,22 +123,27 @@ impl Default for WarmStartConfig {
 
 impl WarmStartConfig {
     /// The demonstrator's factory; the error names the key and the accepted values.
-    pub fn factory(&self) -> Result<BurgessFactory, String> {
+    pub fn factory(&self) -> Result<Box<dyn ControllerFactory>, String> {
         let follow_guidance = match self.controller.as_str() {
             "burgess" => false,
             "burgess-guided" => true,
+            "reach-follower" => {
+                return Ok(Box::new(ReachFollowerFactory {
+                    params: self.reach_follower.clone(),
+                }));
+            }
             other => {
                 return Err(format!(
-                    "warm_start.controller = \"{other}\": use \"burgess\" or \"burgess-guided\""
+                    "warm_start.controller = \"{other}\": use \"burgess\", \"burgess-guided\" or \"reach-follower\""
                 ));
             }
         };
-        Ok(BurgessFactory {
+        Ok(Box::new(BurgessFactory {
             params: BurgessParams {
                 follow_guidance,
                 ..self.burgess.clone()
             },
-        })
+        }))
     }
 
     /// Errors name the key.
@@ -200,7 +212,23 @@ pub struct DemoStats {
     pub per_difficulty: Vec<DemoLevel>,
     /// End reasons over all episodes (reason → count).
     pub end_reasons: std::collections::BTreeMap<String, usize>,
+    /// What the reward table paid the episodes of each end reason (reason → mean return and
+    /// mean weighted term sums): whether grasping earns more than driving past or hovering
+    /// is read here (issue 24, "what the reward table makes best").
+    pub returns_by_reason: std::collections::BTreeMap<String, ReasonReturn>,
     pub wall_s: f64,
+}
+
+/// Mean undiscounted return of the episodes that ended for one reason, and its split by term.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct ReasonReturn {
+    pub episodes: usize,
+    /// Mean Σ r over the episode (the env's weighted reward, undiscounted).
+    pub mean_return: f64,
+    /// Mean weighted sum of each term over the episode (`fastgrasp_env::rewards::term_names`).
+    pub mean_terms: std::collections::BTreeMap<String, f64>,
+    /// Mean episode length (policy steps).
+    pub mean_steps: f64,
 }
 
 struct Episode {
@@ -211,6 +239,8 @@ struct Episode {
     /// The demonstrator's action in each visited state (the fit's targets).
     labels: Vec<f32>,
     rewards: Vec<f32>,
+    /// Weighted term sums over the episode (paper order (i)–(x)).
+    term_sums: [f64; 10],
 }
 
 /// Who executes the actions of an episode: the demonstrator, or a cloned policy with the
@@ -279,6 +309,7 @@ fn run_episodes(
             obs: Vec::new(),
             labels: Vec::new(),
             rewards: Vec::new(),
+            term_sums: [0.0; 10],
         };
         let max_steps =
             (env_cfg.episode.time_limit_s / env_cfg.control.policy_dt()).ceil() as usize + 2;
@@ -300,6 +331,9 @@ fn run_episodes(
             ep.labels.extend_from_slice(&label);
             let r = e.step(&executed, &mut obs);
             ep.rewards.push(r.reward as f32);
+            for (s, t) in ep.term_sums.iter_mut().zip(r.terms) {
+                *s += t;
+            }
             if r.end.is_some() {
                 let s = e.last_summary().expect("an ended episode has a summary");
                 ep.success = s.success;
@@ -337,9 +371,18 @@ fn aggregate(
         .collect();
     let mut reasons = std::collections::BTreeMap::new();
     let (mut successes, mut kept) = (0, 0);
+    let names = fastgrasp_env::rewards::term_names();
+    let mut returns: std::collections::BTreeMap<String, ReasonReturn> = Default::default();
     for ep in episodes {
         per[ep.difficulty].episodes += 1;
         *reasons.entry(ep.reason.clone()).or_insert(0) += 1;
+        let r = returns.entry(ep.reason.clone()).or_default();
+        r.episodes += 1;
+        r.mean_return += ep.rewards.iter().map(|&x| x as f64).sum::<f64>();
+        r.mean_steps += ep.rewards.len() as f64;
+        for (name, t) in names.iter().zip(ep.term_sums) {
+            *r.mean_terms.entry(name.clone()).or_insert(0.0) += t;
+        }
         if ep.success {
             per[ep.difficulty].successes += 1;
             successes += 1;
@@ -349,7 +392,14 @@ fn aggregate(
             demos.push_episode(&ep.obs, &ep.labels, &ep.rewards, gamma);
         }
     }
+    for r in returns.values_mut() {
+        let n = r.episodes as f64;
+        r.mean_return /= n;
+        r.mean_steps /= n;
+        r.mean_terms.values_mut().for_each(|t| *t /= n);
+    }
     DemoStats {
+        returns_by_reason: returns,
         episodes: episodes.len(),
         successes,
         kept_episodes: kept,
@@ -445,17 +495,55 @@ mod tests {
     #[test]
     fn the_demonstrator_is_named_in_config() {
         let mut c = WarmStartConfig::default();
-        assert!(
-            !c.factory().unwrap().params.follow_guidance,
+        let follows =
+            |c: &WarmStartConfig| c.factory().unwrap().params()["follow_guidance"].clone();
+        assert_eq!(
+            follows(&c),
+            serde_json::json!(false),
             "burgess = the baseline"
         );
         c.controller = "burgess-guided".into();
-        assert!(c.factory().unwrap().params.follow_guidance);
+        assert_eq!(follows(&c), serde_json::json!(true));
+        c.controller = "reach-follower".into();
+        assert_eq!(c.factory().unwrap().name(), "reach-follower");
         c.controller = "ppo".into();
         let e = c.validate().unwrap_err();
         assert!(
-            e.contains("warm_start.controller") && e.contains("burgess-guided"),
+            e.contains("warm_start.controller") && e.contains("reach-follower"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn returns_are_averaged_per_end_reason() {
+        let ep = |reason: &str, rewards: Vec<f32>, stable: f64| {
+            let mut term_sums = [0.0; 10];
+            term_sums[7] = stable;
+            Episode {
+                difficulty: 0,
+                success: reason == "success",
+                reason: reason.into(),
+                obs: vec![0.0; FastGraspEnv::obs_dim() * rewards.len()],
+                labels: vec![0.0; fastgrasp_env::ACT_DIM * rewards.len()],
+                rewards,
+                term_sums,
+            }
+        };
+        let eps = [
+            ep("success", vec![1.0, 2.0, 3.0], 4.0),
+            ep("success", vec![1.0], 2.0),
+            ep("time_limit", vec![0.5; 4], 0.0),
+        ];
+        let mut demos = Demonstrations::new(FastGraspEnv::obs_dim(), fastgrasp_env::ACT_DIM);
+        let s = aggregate(&eps, &[1.0], DemoFilter::All, 0.99, &mut demos, 0.0);
+        let ok = &s.returns_by_reason["success"];
+        assert_eq!(ok.episodes, 2);
+        assert!((ok.mean_return - 3.5).abs() < 1e-9, "(6 + 1) / 2 = 3.5");
+        assert!((ok.mean_steps - 2.0).abs() < 1e-9);
+        assert!((ok.mean_terms["stable"] - 3.0).abs() < 1e-9, "(4 + 2) / 2");
+        let past = &s.returns_by_reason["time_limit"];
+        assert!((past.mean_return - 2.0).abs() < 1e-9 && past.episodes == 1);
+        assert_eq!(s.successes, 2);
+        assert_eq!(demos.len(), 8, "every transition kept");
     }
 }

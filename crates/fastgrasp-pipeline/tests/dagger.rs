@@ -114,3 +114,54 @@ fn a_round_labels_the_policys_states_with_the_demonstrators_actions() {
             .all(|v| v.is_finite() && v.abs() <= 1.0)
     );
 }
+
+/// The reach follower demonstrates too (`warm_start.controller = "reach-follower"`): every
+/// episode is counted once by end reason, with its return, and its labels are valid actions.
+#[test]
+fn the_reach_follower_demonstrates_and_returns_are_counted_per_reason() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/train/smoke.toml");
+    let mut preset = TrainPreset::load(&path).unwrap();
+    preset.warm_start.episodes = 3;
+    preset.warm_start.keep = fastgrasp_pipeline::warm_start::DemoFilter::All;
+    preset.warm_start.controller = "reach-follower".into();
+    let bank = Arc::new(
+        ModelBank::for_robot(
+            training_objects(&preset.objects).unwrap(),
+            Default::default(),
+            &preset.env.robot,
+        )
+        .unwrap(),
+    );
+    let (provider, _) = guidance_provider(&preset, 1).unwrap();
+    let (demos, stats) = collect_demonstrations(
+        &preset.env,
+        bank,
+        provider,
+        &preset.warm_start,
+        preset.ppo.algorithm.gamma,
+        2,
+        &|| {},
+    )
+    .unwrap();
+    assert_eq!(stats.episodes, 3);
+    let counted: usize = stats.returns_by_reason.values().map(|r| r.episodes).sum();
+    assert_eq!(counted, 3, "{:?}", stats.returns_by_reason);
+    for (reason, r) in &stats.returns_by_reason {
+        assert_eq!(r.episodes, stats.end_reasons[reason]);
+        let terms: f64 = r.mean_terms.values().sum();
+        assert!(
+            (terms - r.mean_return).abs() < 1e-3 * (1.0 + r.mean_return.abs()),
+            "{reason}: the terms add up to the return ({terms} vs {})",
+            r.mean_return
+        );
+        assert!(r.mean_steps >= 1.0);
+    }
+    assert!(!demos.is_empty());
+    assert!(
+        demos
+            .actions
+            .iter()
+            .all(|v| v.is_finite() && v.abs() <= 1.0)
+    );
+}

@@ -774,6 +774,38 @@ fn burgess_parameters_and_eval_overrides_are_validated() {
 }
 
 #[test]
+fn eval_guidance_misuse_is_refused() {
+    let base = [
+        "eval",
+        "--controller",
+        "reach-follower",
+        "--objects",
+        "test",
+        "--trials-per-object",
+        "1",
+    ];
+    let with = |extra: &[&str]| [&base[..], extra].concat();
+    refused(
+        &with(&["--guidance", "oracle"]),
+        &["--guidance", "pipeline:PRESET.toml"],
+    );
+    refused(
+        &with(&["--guidance", "pipeline:configs/train/no-such-preset.toml"]),
+        &["--guidance pipeline:configs/train/no-such-preset.toml"],
+    );
+    // The preset's reach filter is for the link-4-horizontal robot, the run's is the legacy one.
+    refused(
+        &with(&[
+            "--guidance",
+            "pipeline:configs/train/ours-follower.toml",
+            "--config",
+            "configs/env-legacy-robot.toml",
+        ]),
+        &["[env.robot]", "--config"],
+    );
+}
+
+#[test]
 fn training_presets_with_bad_values_are_refused() {
     let d = tmp();
     let base = root().join("configs/fastgrasp.toml");

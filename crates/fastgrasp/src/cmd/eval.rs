@@ -115,7 +115,10 @@ pub struct RunArgs {
     /// Guidance of a scripted controller: `heuristic` (palm beside the object centre) or
     /// `dataset:DIR` (the first validated grasp of a `fastgrasp synth` dataset that the
     /// whole-body reach check accepts at the episode's object pose; an oracle that measures the
-    /// robot and the guided demonstrator apart from the grasp generator).
+    /// robot and the guided demonstrator apart from the grasp generator), or
+    /// `pipeline:PRESET.toml` (the grasp pipeline of a training preset: its CVAE, selection,
+    /// reach filter and refinement, exactly as a policy trained with it sees; the preset's
+    /// robot must be the run's).
     #[arg(long, default_value = "heuristic")]
     pub guidance: String,
     /// Override robot.max_forward_speed (m/s), e.g. 0.65 for the paper's reduced speed.
@@ -236,17 +239,21 @@ pub(super) fn guidance_of(
     if a.guidance == "heuristic" {
         return Ok(from_factory);
     }
+    if a.ckpt.is_some() {
+        anyhow::bail!(
+            "--guidance {} is for scripted controllers; a --ckpt policy uses its preset's pipeline (--preset)",
+            a.guidance
+        );
+    }
+    if let Some(file) = a.guidance.strip_prefix("pipeline:") {
+        return pipeline_guidance(Path::new(file), env_config, a.threads);
+    }
     let Some(dir) = a.guidance.strip_prefix("dataset:") else {
         anyhow::bail!(
-            "--guidance `{}`: use heuristic or dataset:DIR (a `fastgrasp synth --out` folder)",
+            "--guidance `{}`: use heuristic, dataset:DIR (a `fastgrasp synth --out` folder) or pipeline:PRESET.toml",
             a.guidance
         );
     };
-    if a.ckpt.is_some() {
-        anyhow::bail!(
-            "--guidance dataset:DIR is for scripted controllers; a --ckpt policy uses its preset's pipeline"
-        );
-    }
     let grasps = fastgrasp_eval::dataset_guidance::load_dataset(Path::new(dir), objects, 0)?;
     let empty = grasps.values().filter(|g| g.is_empty()).count();
     if empty == objects.len() {
@@ -276,6 +283,31 @@ pub(super) fn guidance_of(
             fastgrasp_env::ReachParams::default(),
         )?,
     ))
+}
+
+/// `--guidance pipeline:FILE`: the grasp pipeline of the training preset `file`, whose robot
+/// must be the run's (its reach filter judges grasps for that robot).
+fn pipeline_guidance(
+    file: &Path,
+    env_config: &fastgrasp_env::EnvConfig,
+    threads: usize,
+) -> anyhow::Result<Arc<dyn GuidanceProvider>> {
+    let preset = TrainPreset::load(file)
+        .map_err(|e| anyhow::anyhow!("--guidance pipeline:{}: {e}", file.display()))?;
+    if preset.env.robot != env_config.robot {
+        anyhow::bail!(
+            "--guidance pipeline:{}: the preset's [env.robot] differs from the run's (--config): pass --config with the same robot, or a preset for this robot",
+            file.display()
+        );
+    }
+    let threads = if threads == 0 {
+        rayon_threads()
+    } else {
+        threads
+    };
+    let (g, _) = fastgrasp_pipeline::train::guidance_provider(&preset, threads)
+        .map_err(|e| anyhow::anyhow!("--guidance pipeline:{}: {e}", file.display()))?;
+    Ok(g)
 }
 
 /// The env config of a run: `--config`, else the learned policy's training env, else the
