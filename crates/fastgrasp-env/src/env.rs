@@ -123,6 +123,8 @@ pub struct FastGraspEnv {
     contacts_buf: Vec<(usize, usize)>,
     last_detail: String,
     last_summary: Option<EpisodeSummary>,
+    /// The reward inputs of the last step (None before the first, or after a diverged one).
+    last_inputs: Option<RewardInputs>,
     /// When set, every `ctrl` vector sent to MuJoCo is appended here (benchmark replay).
     ctrl_record: Option<Vec<f64>>,
     /// Curriculum difficulty of the next episodes (1 = the paper's settings, the default).
@@ -178,6 +180,7 @@ impl FastGraspEnv {
             contacts_buf: Vec::with_capacity(64),
             last_detail: String::new(),
             last_summary: None,
+            last_inputs: None,
             ctrl_record: None,
             difficulty: 1.0,
             robot: cfg.robot.clone(),
@@ -360,6 +363,7 @@ impl FastGraspEnv {
         self.ever_held = false;
         self.contact_palm = None;
         self.ret = 0.0;
+        self.last_inputs = None;
         self.term_sums = [0.0; 10];
         self.last_touch = [false; 9];
         self.last_detail.clear();
@@ -534,9 +538,11 @@ impl FastGraspEnv {
         if diverged {
             // State is not trustworthy: no reward, a zero observation, and the caller resets.
             obs.iter_mut().for_each(|o| *o = 0.0);
+            self.last_inputs = None;
         } else {
             let x = self.reward_inputs(action_sq);
             res.reward = cfg.rewards.evaluate(&x, &mut res.terms);
+            self.last_inputs = Some(x);
             self.observe(obs);
         }
         self.ret += res.reward;
@@ -630,6 +636,13 @@ impl FastGraspEnv {
         };
         let p = observation_parts(&m, &self.guidance, sigma, noise);
         assemble_observation(&p, cfg.observation.tactile, cfg.observation.guidance, obs);
+    }
+
+    /// What the reward terms read at the last step (world frame; None before the first step
+    /// of an episode or after a diverged one): lets a script re-score a trajectory under
+    /// another reward reading.
+    pub fn last_reward_inputs(&self) -> Option<&RewardInputs> {
+        self.last_inputs.as_ref()
     }
 
     /// Reward term names in table order.

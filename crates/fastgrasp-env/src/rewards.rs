@@ -91,6 +91,30 @@ pub struct RewardParams {
     /// Which velocity R_reach exponentiates: the palm's speed (literal) or its closing speed
     /// toward the guidance (docs/decisions.md "R_reach velocity").
     pub reach_velocity: ReachVelocity,
+    /// Which height R_height pulls the palm origin to while far from g (docs/decisions.md
+    /// "R_height target").
+    pub height_target: HeightTarget,
+    /// R_pre-grasp shifted up by α_pos·pregrasp_gate + α_rot·`pregrasp_rot_allowance` so it is
+    /// ≥ 0 at the gate for an orientation error ≤ the allowance and grows toward g (false =
+    /// the paper's ≤ 0 term; docs/decisions.md "R_pre-grasp baseline").
+    pub pregrasp_shift: bool,
+    /// Orientation error (rad, norm of the wrapped Euler differences) at which the shifted
+    /// R_pre-grasp is 0 at the gate.
+    pub pregrasp_rot_allowance: f64,
+}
+
+/// The height R_height = −|z_ee − z*| pulls the palm frame origin to (paper §IV-D (iv)).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum HeightTarget {
+    /// z* = the object's centre height (the literal formula; for an object on the table the
+    /// palm origin, ~9.6 cm above the hand's lowest edge, at the object's centre puts the hand
+    /// into the table for any object under ~19 cm).
+    #[default]
+    Object,
+    /// z* = the guidance palm height z_g: the height the palm origin will have at the grasp,
+    /// which the grasp pipeline keeps above the table.
+    Guidance,
 }
 
 /// The v_ee of R_reach = e^{v_ee} (paper §IV-D (vii), "move rapidly toward the target").
@@ -117,6 +141,9 @@ impl Default for RewardParams {
             alpha_pos: 1.0,
             reach_speed_cap: 3.0,
             reach_velocity: ReachVelocity::Speed,
+            height_target: HeightTarget::Object,
+            pregrasp_shift: false,
+            pregrasp_rot_allowance: 0.5,
         }
     }
 }
@@ -154,10 +181,14 @@ pub fn r_ori(x: &RewardInputs, _p: &RewardParams) -> f64 {
 }
 
 /// (iv) Height reward R_height = −‖pos_ee-h − pos_obj-h‖ when ‖pos_g − pos_ee‖ > 0.5, else 0
-/// (paper §IV-D (iv)).
+/// (paper §IV-D (iv)); with [`HeightTarget::Guidance`] the target height is g's palm height.
 pub fn r_height(x: &RewardInputs, p: &RewardParams) -> f64 {
     if x.guidance_distance() > p.height_gate {
-        -(x.pos_ee[2] - x.pos_obj[2]).abs()
+        let z = match p.height_target {
+            HeightTarget::Object => x.pos_obj[2],
+            HeightTarget::Guidance => x.pos_g[2],
+        };
+        -(x.pos_ee[2] - z).abs()
     } else {
         0.0
     }
@@ -165,6 +196,7 @@ pub fn r_height(x: &RewardInputs, p: &RewardParams) -> f64 {
 
 /// (v) Pre-grasp reward R_pre-grasp = −α_rot‖rot_ee − rot_g‖ − α_pos‖pos_ee − pos_g‖₂ when
 /// ‖pos_g − pos_ee‖ ≤ 0.1, else 0 (paper §IV-D (v)); Euler differences are wrapped to (−π, π].
+/// With `pregrasp_shift` the active term adds α_pos·gate + α_rot·`pregrasp_rot_allowance`.
 pub fn r_pregrasp(x: &RewardInputs, p: &RewardParams) -> f64 {
     let d = x.guidance_distance();
     if d > p.pregrasp_gate {
@@ -175,7 +207,12 @@ pub fn r_pregrasp(x: &RewardInputs, p: &RewardParams) -> f64 {
         wrap_angle(x.rot_ee[1] - x.rot_g[1]),
         wrap_angle(x.rot_ee[2] - x.rot_g[2]),
     ];
-    -p.alpha_rot * norm3(r) - p.alpha_pos * d
+    let shift = if p.pregrasp_shift {
+        p.alpha_pos * p.pregrasp_gate + p.alpha_rot * p.pregrasp_rot_allowance
+    } else {
+        0.0
+    };
+    shift - p.alpha_rot * norm3(r) - p.alpha_pos * d
 }
 
 /// (vi) Hand joint configuration alignment R_hand = 1/(1 + 2‖q_hand‖) when
@@ -337,6 +374,7 @@ impl RewardConfig {
             ("alpha_rot", p.alpha_rot),
             ("alpha_pos", p.alpha_pos),
             ("reach_speed_cap", p.reach_speed_cap),
+            ("pregrasp_rot_allowance", p.pregrasp_rot_allowance),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(fastgrasp_core::Error::config(
@@ -461,5 +499,38 @@ mod tests {
         let mut out = [0.0; 10];
         cfg.evaluate(&x, &mut out);
         assert_eq!(out[9], 0.0);
+    }
+
+    #[test]
+    fn height_target_guidance_reads_the_palm_height_of_g() {
+        // Palm origin 0.30 m above a 5 cm object's centre, g's palm 0.10 m above it, far away.
+        let mut x = base();
+        x.pos_obj = [2.0, 0.6, 0.70];
+        x.pos_g = [2.0, 0.6, 0.80];
+        x.pos_ee = [0.5, 0.4, 1.00];
+        let mut p = RewardParams::default();
+        assert!((r_height(&x, &p) + 0.30).abs() < 1e-12, "literal: −0.30 m");
+        p.height_target = HeightTarget::Guidance;
+        assert!((r_height(&x, &p) + 0.20).abs() < 1e-12, "to g: −0.20 m");
+        x.pos_ee[2] = 0.80;
+        assert!(r_height(&x, &p).abs() < 1e-12, "level with g: 0");
+    }
+
+    #[test]
+    fn shifted_pregrasp_is_zero_at_the_gate_and_positive_inside() {
+        let mut x = base();
+        x.pos_g = [2.0, 0.6, 0.8];
+        x.rot_g = [0.0, 0.0, 0.0];
+        x.rot_ee = [0.5, 0.0, 0.0]; // 0.5 rad orientation error = the default allowance
+        x.pos_ee = [2.0 - 0.0999, 0.6, 0.8]; // just inside the 0.1 m gate
+        let mut p = RewardParams::default();
+        assert!(r_pregrasp(&x, &p) < -0.1, "literal: a barrier at the gate");
+        p.pregrasp_shift = true;
+        assert!(r_pregrasp(&x, &p).abs() < 1e-3, "shifted: 0 at the gate");
+        x.pos_ee = [2.0 - 0.02, 0.6, 0.8];
+        assert!(
+            (r_pregrasp(&x, &p) - 0.08).abs() < 1e-9,
+            "α_pos·(0.1 − 0.02 m) = 0.08"
+        );
     }
 }
