@@ -1,0 +1,129 @@
+//! Under- or over-fitting? Refits a fresh policy of a preset on a warm start's aggregate
+//! (`bc_anchor.bin` of a run) with every fifth block of 2 000 transitions (≈ 20 episodes)
+//! held out, and prints the actor's MSE per action block (base, arm, hand; action units²) on
+//! the fitted and the held-out transitions. A held-out error far above the fitted one says the
+//! demonstrator's labels do not generalise from these observations (more data or a label the
+//! observation determines is the lever); two equal, high errors say the fit is too weak.
+//!
+//! `cargo run --release -p fastgrasp-pipeline --example clone_fit -- PRESET.toml ANCHOR.bin [EPOCHS] [THIN]`
+//!
+//! `THIN` = k fits every k-th of the non-held-out blocks (1: all): the held-out error against
+//! the amount of data.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use fastgrasp_env::ModelBank;
+use fastgrasp_pipeline::preset::TrainPreset;
+use fastgrasp_pipeline::train::{guidance_provider, training_objects};
+use fastgrasp_rl::{Demonstrations, Policy};
+
+const BLOCK: usize = 2_000;
+
+/// Blocks 4, 9, 14, … are held out; of the others every `thin`-th is fitted.
+fn split(d: &Demonstrations, thin: usize) -> (Demonstrations, Demonstrations) {
+    let (mut fit, mut held) = (
+        Demonstrations::new(d.obs_dim, d.act_dim),
+        Demonstrations::new(d.obs_dim, d.act_dim),
+    );
+    for (b, start) in (0..d.len()).step_by(BLOCK).enumerate() {
+        let end = (start + BLOCK).min(d.len());
+        let to = if b % 5 == 4 {
+            &mut held
+        } else if (b - b / 5) % thin == 0 {
+            &mut fit
+        } else {
+            continue;
+        };
+        to.obs
+            .extend_from_slice(&d.obs[start * d.obs_dim..end * d.obs_dim]);
+        to.actions
+            .extend_from_slice(&d.actions[start * d.act_dim..end * d.act_dim]);
+        to.returns.extend_from_slice(&d.returns[start..end]);
+    }
+    (fit, held)
+}
+
+/// MSE of base (2), arm (5) and hand (16) action blocks, on at most 20 000 evenly spaced
+/// transitions.
+fn block_mse(p: &Policy, d: &Demonstrations) -> Result<[f64; 3], String> {
+    let mut s = [0.0; 3];
+    let stride = d.len().div_ceil(20_000).max(1);
+    let mut n = 0usize;
+    for i in (0..d.len()).step_by(stride) {
+        n += 1;
+        let a = p
+            .act(&d.obs[i * d.obs_dim..(i + 1) * d.obs_dim])
+            .map_err(|e| e.to_string())?;
+        for (j, (x, y)) in a.iter().zip(&d.actions[i * d.act_dim..]).enumerate() {
+            let k = match j {
+                0..=1 => 0,
+                2..=6 => 1,
+                _ => 2,
+            };
+            s[k] += ((x - y) as f64).powi(2);
+        }
+    }
+    let n = n as f64;
+    Ok([s[0] / (2.0 * n), s[1] / (5.0 * n), s[2] / (16.0 * n)])
+}
+
+fn main() -> Result<(), String> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let usage = "usage: clone_fit PRESET.toml ANCHOR.bin [EPOCHS] [THIN]";
+    let preset = TrainPreset::load(Path::new(args.first().ok_or(usage)?))?;
+    let anchor = fastgrasp_rl::load_anchor(Path::new(args.get(1).ok_or(usage)?))
+        .map_err(|e| e.to_string())?;
+    let mut bc = preset.warm_start.bc.clone();
+    if let Some(e) = args.get(2) {
+        bc.epochs = e.parse().map_err(|e| format!("EPOCHS: {e}"))?;
+    }
+    let thin: usize = match args.get(3) {
+        Some(k) => k.parse().map_err(|e| format!("THIN: {e}"))?,
+        None => 1,
+    };
+    if thin == 0 {
+        return Err("THIN must be ≥ 1".into());
+    }
+    let (fit, held) = split(&anchor, thin);
+    let bank = Arc::new(
+        ModelBank::for_robot(
+            training_objects(&preset.objects)?,
+            Default::default(),
+            &preset.env.robot,
+        )
+        .map_err(|e| e.to_string())?,
+    );
+    let (provider, _) = guidance_provider(&preset, 1)?;
+    let env = fastgrasp_env::vec_env::VecFastGrasp::new(
+        preset.env.clone(),
+        bank,
+        provider,
+        preset.ppo.runner.num_envs,
+        1,
+        preset.ppo.runner.seed,
+    )
+    .map_err(|e| e.to_string())?;
+    let dir = tempfile::tempdir().map_err(|e| e.to_string())?;
+    let mut runner = fastgrasp_rl::Runner::new(Box::new(env), preset.ppo.clone(), dir.path())
+        .map_err(|e| e.to_string())?;
+    let t0 = std::time::Instant::now();
+    let stats = runner
+        .behaviour_clone(&fit, &bc)
+        .map_err(|e| e.to_string())?;
+    let policy = runner.policy();
+    let f = block_mse(&policy, &fit)?;
+    let h = block_mse(&policy, &held)?;
+    println!(
+        "{} fitted / {} held-out transitions, {} epochs, {:.0} s; fit's last-epoch MSE {:.5}",
+        fit.len(),
+        held.len(),
+        bc.epochs,
+        t0.elapsed().as_secs_f64(),
+        stats.action_mse_last
+    );
+    println!("| transitions | base | arm | hand |\n|---|---|---|---|");
+    println!("| fitted | {:.5} | {:.5} | {:.5} |", f[0], f[1], f[2]);
+    println!("| held out | {:.5} | {:.5} | {:.5} |", h[0], h[1], h[2]);
+    Ok(())
+}
