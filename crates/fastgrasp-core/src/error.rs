@@ -8,8 +8,9 @@ pub enum Error {
     /// A configuration value is out of range or inconsistent.
     #[error("invalid config `{key}`: {msg}")]
     Config { key: String, msg: String },
-    /// A file could not be read or parsed.
-    #[error("cannot read {path}: {msg}")]
+    /// A file was unusable: it could not be parsed, or a value in it is invalid (`msg` says
+    /// which and how to fix it; a failed read is [`Error::Io`]).
+    #[error("{path}: {msg}")]
     Input { path: PathBuf, msg: String },
     /// A MuJoCo model failed to compile.
     #[error("MuJoCo model `{name}` failed to compile: {msg}")]

@@ -773,6 +773,40 @@ fn burgess_parameters_and_eval_overrides_are_validated() {
     );
 }
 
+/// A file that was read but holds an invalid value is reported as invalid (file and key
+/// named), not as unreadable.
+#[test]
+fn invalid_env_config_values_are_not_reported_as_unreadable_files() {
+    let d = tmp();
+    let p = write(d.path(), "env.toml", "[episode]\nlift_height = nan\n");
+    let err = refused(
+        &[
+            "eval",
+            "--controller",
+            "zero",
+            "--config",
+            &p,
+            "--trials-per-object",
+            "1",
+        ],
+        &["--config", "env.toml", "episode.lift_height", "finite"],
+    );
+    assert!(!err.contains("cannot read"), "{err}");
+    let missing = d.path().join("missing.toml");
+    refused(
+        &[
+            "eval",
+            "--controller",
+            "zero",
+            "--config",
+            missing.to_str().unwrap(),
+            "--trials-per-object",
+            "1",
+        ],
+        &["--config", "missing.toml"],
+    );
+}
+
 #[test]
 fn eval_guidance_misuse_is_refused() {
     let base = [
@@ -784,7 +818,7 @@ fn eval_guidance_misuse_is_refused() {
         "--trials-per-object",
         "1",
     ];
-    let with = |extra: &[&str]| [&base[..], extra].concat();
+    let with = |extra: &[&'static str]| -> Vec<&'static str> { [&base[..], extra].concat() };
     refused(
         &with(&["--guidance", "oracle"]),
         &["--guidance", "pipeline:PRESET.toml"],

@@ -80,9 +80,7 @@ pub enum SimCommand {
 
 pub fn load_env_config(path: &Option<PathBuf>) -> anyhow::Result<EnvConfig> {
     Ok(match path {
-        Some(p) => {
-            EnvConfig::from_toml_file(p).with_context(|| format!("env config {}", p.display()))?
-        }
+        Some(p) => EnvConfig::from_toml_file(p).context("--config (env config)")?,
         None => EnvConfig::default(),
     })
 }
