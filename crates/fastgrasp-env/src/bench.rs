@@ -15,7 +15,6 @@ use rand::RngExt;
 use rayon::prelude::*;
 
 use crate::actions::ACT_DIM;
-use crate::observation::OBS_DIM;
 use crate::vec_env::VecFastGrasp;
 
 /// Bench results (steps are policy steps summed over envs).
@@ -40,9 +39,10 @@ pub struct BenchReport {
 /// `slice` seconds, random actions in [-1, 1].
 pub fn bench(env: &mut VecFastGrasp, threads: usize, seconds: f64, seed: u64) -> BenchReport {
     let n = env.num_envs();
-    let mut obs = vec![0f32; n * OBS_DIM];
+    let d = env.obs_dim();
+    let mut obs = vec![0f32; n * d];
     env.reset(seed, &mut obs, &mut []);
-    let mut out = StepOut::new(n, OBS_DIM, 0);
+    let mut out = StepOut::new(n, d, 0);
     let mut rng = seeded_rng(seed, SeedStream::Policy, 0);
     let cfg = env.envs()[0].config().clone();
     let mj_per_policy = cfg.control.decimation * cfg.control.substeps;

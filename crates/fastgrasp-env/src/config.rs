@@ -190,6 +190,12 @@ pub struct ObservationConfig {
     pub tactile: bool,
     /// Include the guidance g (false = zeros, e.g. the one-stage baseline).
     pub guidance: bool,
+    /// Append g's whole-body reach solution, solved once at reset
+    /// ([`crate::observation::PLAN_DIM`] entries: pre-grasp and grasp arm joints, the base's
+    /// distance to their base x, a reachable flag; docs/decisions.md "reach plan
+    /// observation"). A deviation from the paper's O_t, off by default; policies trained with
+    /// it have a longer observation.
+    pub reach_plan: bool,
 }
 
 impl Default for ObservationConfig {
@@ -197,7 +203,20 @@ impl Default for ObservationConfig {
         ObservationConfig {
             tactile: true,
             guidance: true,
+            reach_plan: false,
         }
+    }
+}
+
+impl ObservationConfig {
+    /// Length of the observation vector these switches give.
+    pub fn obs_dim(&self) -> usize {
+        crate::observation::OBS_DIM
+            + if self.reach_plan {
+                crate::observation::PLAN_DIM
+            } else {
+                0
+            }
     }
 }
 

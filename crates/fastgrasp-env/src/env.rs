@@ -20,7 +20,10 @@ use crate::config::{EnvConfig, RobotConfig};
 use crate::contacts::{ContactSummary, summarize};
 use crate::guidance::{Guidance, GuidanceProvider, GuidanceRequest};
 use crate::model_bank::{CompiledScene, ModelBank};
-use crate::observation::{OBS_DIM, ObsNoise, assemble_observation, measure, observation_parts};
+use crate::observation::{
+    OBS_DIM, ObsNoise, PLAN_DIM, ReachPlan, assemble_observation, assemble_plan, measure,
+    observation_parts,
+};
 use crate::randomization::{ModelScales, gaussian};
 use crate::rewards::{RewardInputs, term_names};
 
@@ -125,6 +128,9 @@ pub struct FastGraspEnv {
     last_summary: Option<EpisodeSummary>,
     /// The reward inputs of the last step (None before the first, or after a diverged one).
     last_inputs: Option<RewardInputs>,
+    /// g's reach solution of this episode (`observation.reach_plan`; None when g is not
+    /// reachable or the switch is off).
+    plan: Option<ReachPlan>,
     /// When set, every `ctrl` vector sent to MuJoCo is appended here (benchmark replay).
     ctrl_record: Option<Vec<f64>>,
     /// Curriculum difficulty of the next episodes (1 = the paper's settings, the default).
@@ -181,6 +187,7 @@ impl FastGraspEnv {
             last_detail: String::new(),
             last_summary: None,
             last_inputs: None,
+            plan: None,
             ctrl_record: None,
             difficulty: 1.0,
             robot: cfg.robot.clone(),
@@ -358,6 +365,11 @@ impl FastGraspEnv {
             episode: self.episode,
         };
         self.guidance = self.provider.guidance(&req);
+        self.plan = if cfg.observation.reach_plan {
+            Self::reach_plan(&scene, &cfg, table_top, &self.guidance)?
+        } else {
+            None
+        };
         self.steps = 0;
         self.hold_time = 0.0;
         self.ever_held = false;
@@ -571,6 +583,31 @@ impl FastGraspEnv {
         res
     }
 
+    /// g's whole-body reach solution (`fastgrasp_env::reach`, default parameters, as the
+    /// pipeline's reach filter and the reach follower solve it); None when not reachable.
+    fn reach_plan(
+        scene: &crate::model_bank::CompiledScene,
+        cfg: &EnvConfig,
+        table_top: f64,
+        g: &crate::guidance::Guidance,
+    ) -> fastgrasp_core::Result<Option<ReachPlan>> {
+        let mut r = crate::reach::Reacher::new(scene, cfg, table_top, Default::default())?;
+        let res = r.check(&crate::reach::GraspPose {
+            pos: Vector3::from(g.pos),
+            rot: fastgrasp_core::matrix_from_euler(g.rot),
+            qpos: g.qpos,
+        });
+        Ok(match (res.reachable, res.pregrasp, res.grasp) {
+            (true, Some(p), Some(q)) => Some(ReachPlan {
+                q_pre: p.q_arm,
+                q_grasp: q.q_arm,
+                x_pre: p.base_x,
+                x_grasp: q.base_x,
+            }),
+            _ => None,
+        })
+    }
+
     fn reward_inputs(&mut self, action_sq: f64) -> RewardInputs {
         let layout = &self.scene.as_ref().unwrap().layout;
         let data = self.data.as_ref().unwrap();
@@ -635,7 +672,19 @@ impl FastGraspEnv {
             object: dr.obs_noise_object,
         };
         let p = observation_parts(&m, &self.guidance, sigma, noise);
-        assemble_observation(&p, cfg.observation.tactile, cfg.observation.guidance, obs);
+        assemble_observation(
+            &p,
+            cfg.observation.tactile,
+            cfg.observation.guidance,
+            &mut obs[..OBS_DIM],
+        );
+        if cfg.observation.reach_plan {
+            assemble_plan(
+                self.plan.as_ref(),
+                m.base_pose[0],
+                &mut obs[OBS_DIM..OBS_DIM + PLAN_DIM],
+            );
+        }
     }
 
     /// What the reward terms read at the last step (world frame; None before the first step
@@ -681,9 +730,14 @@ impl FastGraspEnv {
         self.desired = sent;
     }
 
-    /// Observation dimension.
+    /// Observation dimension of the paper's O_t (the default config's).
     pub const fn obs_dim() -> usize {
         OBS_DIM
+    }
+
+    /// Observation dimension of this env's config (longer with `observation.reach_plan`).
+    pub fn obs_len(&self) -> usize {
+        self.cfg.observation.obs_dim()
     }
 }
 

@@ -18,6 +18,37 @@ use crate::guidance::Guidance;
 /// frame 3 + object–palm distance 1 + contacts 9 + guidance (pos 3 + Euler rot 3 + qpos 16) 22.
 pub const OBS_DIM: usize = 58;
 
+/// Entries the optional reach plan appends (`observation.reach_plan`): pre-grasp arm joints
+/// (5, rad), grasp arm joints (5, rad), base x still to go to the pre-grasp and to the grasp
+/// solution (2, m, along the path), and 1 when g is reachable (all 13 are 0 when it is not).
+pub const PLAN_DIM: usize = 13;
+
+/// g's whole-body reach solution, solved once per episode at reset.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ReachPlan {
+    pub q_pre: [f64; 5],
+    pub q_grasp: [f64; 5],
+    /// Base x of the pre-grasp and grasp solutions (world, m).
+    pub x_pre: f64,
+    pub x_grasp: f64,
+}
+
+/// Write the plan block (length [`PLAN_DIM`]) for the base at world x `base_x`.
+pub fn assemble_plan(plan: Option<&ReachPlan>, base_x: f64, out: &mut [f32]) {
+    debug_assert_eq!(out.len(), PLAN_DIM);
+    match plan {
+        None => out.iter_mut().for_each(|o| *o = 0.0),
+        Some(p) => {
+            for (o, v) in out.iter_mut().zip(p.q_pre.iter().chain(&p.q_grasp)) {
+                *o = *v as f32;
+            }
+            out[10] = (p.x_pre - base_x) as f32;
+            out[11] = (p.x_grasp - base_x) as f32;
+            out[12] = 1.0;
+        }
+    }
+}
+
 /// Named offsets of each block in the observation vector.
 pub mod idx {
     pub const Q_ARM: usize = 0; // 5

@@ -11,7 +11,6 @@ use crate::env::{FastGraspEnv, ObjectSchedule};
 use crate::guidance::HeuristicGuidance;
 use crate::hand_posture::{POWER_GRASP, close_on_object, palm_frame};
 use crate::model_bank::ModelBank;
-use crate::observation::OBS_DIM;
 
 /// Render `<out>` (scene: overview, side view, hand close-up) and `<out stem>_grasp.png`
 /// (the hand closed on a 5 cm cube, three views). Returns both paths.
@@ -31,7 +30,7 @@ pub fn scene_and_grasp_pictures(
         seed,
         ObjectSchedule::Fixed(0),
     );
-    let mut obs = vec![0f32; OBS_DIM];
+    let mut obs = vec![0f32; env.obs_len()];
     env.reset(&mut obs)?;
     let l = env.layout().clone();
     let obj = env.data().xipos()[l.body_object];

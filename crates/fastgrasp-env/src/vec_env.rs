@@ -126,7 +126,7 @@ impl VecEnv for VecFastGrasp {
         self.envs.len()
     }
     fn obs_dim(&self) -> usize {
-        OBS_DIM
+        self.envs.first().map_or(OBS_DIM, |e| e.obs_len())
     }
     fn act_dim(&self) -> usize {
         ACT_DIM
@@ -156,10 +156,11 @@ impl VecEnv for VecFastGrasp {
             self.seed = seed;
             self.apply_difficulty();
         }
+        let d = self.obs_dim();
         let envs = &mut self.envs;
         self.pool.install(|| {
             envs.par_iter_mut()
-                .zip(obs.par_chunks_mut(OBS_DIM))
+                .zip(obs.par_chunks_mut(d))
                 .for_each(|(e, o)| {
                     e.reset(o).expect("scenes are compiled at construction");
                 });
@@ -173,8 +174,9 @@ impl VecEnv for VecFastGrasp {
             n * ACT_DIM,
             "actions must be num_envs × {ACT_DIM}"
         );
-        if out.obs.len() != n * OBS_DIM {
-            *out = StepOut::new(n, OBS_DIM, 0);
+        let d = self.obs_dim();
+        if out.obs.len() != n * d {
+            *out = StepOut::new(n, d, 0);
         }
         out.episodes.clear();
         let envs = &mut self.envs;
@@ -189,8 +191,8 @@ impl VecEnv for VecFastGrasp {
         self.pool.install(|| {
             envs.par_iter_mut()
                 .zip(actions.par_chunks(ACT_DIM))
-                .zip(obs.par_chunks_mut(OBS_DIM))
-                .zip(terminal_obs.par_chunks_mut(OBS_DIM))
+                .zip(obs.par_chunks_mut(d))
+                .zip(terminal_obs.par_chunks_mut(d))
                 .zip(reward.par_iter_mut())
                 .zip(terminated.par_iter_mut().zip(truncated.par_iter_mut()))
                 .for_each(|(((((e, a), o), to), r), (term, trunc))| {

@@ -79,3 +79,97 @@ fn reach_is_deterministic() {
     let b = reacher(Joint4Lock::Link4Horizontal).check(&g);
     assert_eq!(a, b);
 }
+
+/// A top-down grasp whose grasp centre sits 1.5 cm above the object's centre (4 cm above the
+/// table for the 5 cm cube), fingers along the driving direction.
+struct TopDown;
+
+impl fastgrasp_env::GuidanceProvider for TopDown {
+    fn name(&self) -> &str {
+        "top-down"
+    }
+    fn guidance(&self, req: &fastgrasp_env::GuidanceRequest<'_>) -> fastgrasp_env::Guidance {
+        let p = pose(90.0, 0.0);
+        let c = Vector3::from(req.object_pos) + Vector3::new(0.0, 0.0, 0.015);
+        fastgrasp_env::Guidance {
+            pos: (c - p.rot * Vector3::from(GRASP_CENTER_IN_PALM)).into(),
+            rot: fastgrasp_core::euler_from_matrix(&p.rot),
+            qpos: [0.0; 16],
+        }
+    }
+}
+
+/// `observation.reach_plan` appends g's reach solution: 13 entries after the paper's 58, the
+/// flag 1 for a reachable g, the arm joints those `Reacher::check` gives, and the base's
+/// distance to the solutions' base x (m, ≈ 2 m at the start: the object is 2.0–2.4 m ahead).
+#[test]
+fn the_reach_plan_observation_carries_gs_reach_solution() {
+    let mut cfg = EnvConfig::default();
+    assert_eq!(
+        cfg.observation.obs_dim(),
+        fastgrasp_env::OBS_DIM,
+        "off by default"
+    );
+    cfg.observation.reach_plan = true;
+    cfg.randomization.obs_noise_joint = 0.0;
+    // The scene of the top-down test above: table top 0.625 m, object at (2.2, 0.62).
+    cfg.scene.table_height = [TABLE_TOP, TABLE_TOP];
+    cfg.scene.object_x = [2.2, 2.2];
+    cfg.scene.object_y = [0.62, 0.62];
+    cfg.curriculum.enabled = false;
+    let n = fastgrasp_env::OBS_DIM + fastgrasp_env::observation::PLAN_DIM;
+    assert_eq!(cfg.observation.obs_dim(), n);
+    let obj = fastgrasp_sim::primitives::box_object("reach_cube", [0.05; 3], 0.1);
+    let bank = Arc::new(ModelBank::for_robot(vec![obj], Default::default(), &cfg.robot).unwrap());
+    let mut env = fastgrasp_env::FastGraspEnv::new(
+        Arc::new(cfg.clone()),
+        bank.clone(),
+        Arc::new(TopDown),
+        0,
+        3,
+        fastgrasp_env::ObjectSchedule::Fixed(0),
+    );
+    assert_eq!(env.obs_len(), n);
+    let mut obs = vec![0f32; n];
+    env.reset(&mut obs).unwrap();
+    let plan = &obs[fastgrasp_env::OBS_DIM..];
+    // The same solution, solved directly.
+    let g = *env.guidance();
+    let scene = bank.scene(0).unwrap();
+    let mut r = Reacher::new(&scene, &cfg, env.table_top(), ReachParams::default()).unwrap();
+    let res = r.check(&GraspPose {
+        pos: Vector3::from(g.pos),
+        rot: fastgrasp_core::matrix_from_euler(g.rot),
+        qpos: g.qpos,
+    });
+    assert_eq!(
+        plan[12], 1.0,
+        "the top-down grasp is reachable: {plan:?} {res:?}"
+    );
+    let (pre, gr) = (res.pregrasp.unwrap(), res.grasp.unwrap());
+    for i in 0..5 {
+        assert!((plan[i] as f64 - pre.q_arm[i]).abs() < 1e-5, "q_pre[{i}]");
+        assert!(
+            (plan[5 + i] as f64 - gr.q_arm[i]).abs() < 1e-5,
+            "q_grasp[{i}]"
+        );
+    }
+    assert!(
+        (1.0..3.5).contains(&plan[10]) && (1.0..3.5).contains(&plan[11]),
+        "base x to go {} / {} m",
+        plan[10],
+        plan[11]
+    );
+    // A step later the base has moved: the distances shrink by what it drove.
+    let x0 = plan[10];
+    let mut a = [0f32; fastgrasp_env::ACT_DIM];
+    a[0] = 1.0;
+    for _ in 0..5 {
+        env.step(&a, &mut obs);
+    }
+    assert!(
+        obs[fastgrasp_env::OBS_DIM + 10] < x0,
+        "the pre-grasp comes closer"
+    );
+    assert_eq!(obs[fastgrasp_env::OBS_DIM + 12], 1.0);
+}

@@ -140,4 +140,9 @@ pub trait ControllerFactory: Sync {
     fn params(&self) -> serde_json::Value;
     /// A fresh controller.
     fn make(&self) -> Box<dyn Controller>;
+    /// The observation length a learned controller needs (None: any; scripted controllers
+    /// read the state). Runs check it against the env config's before the first trial.
+    fn obs_dim(&self) -> Option<usize> {
+        None
+    }
 }

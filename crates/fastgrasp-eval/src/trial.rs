@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use fastgrasp_core::{SeedStream, seeded_rng};
 use fastgrasp_env::{
-    EnvConfig, FastGraspEnv, GuidanceProvider, ModelBank, OBS_DIM, ObjectSchedule, StepResult,
+    EnvConfig, FastGraspEnv, GuidanceProvider, ModelBank, ObjectSchedule, StepResult,
 };
 use rand::RngExt;
 
@@ -96,7 +96,7 @@ impl TrialRunner<'_> {
             self.seed,
             ObjectSchedule::Fixed(object),
         );
-        let mut obs = vec![0f32; OBS_DIM];
+        let mut obs = vec![0f32; env.obs_len()];
         env.reset(&mut obs)?;
         let mut ctl = self.factory.make();
         let guidance = *env.guidance();

@@ -26,13 +26,17 @@ impl PolicyFactory {
                 path.display()
             )
         })?;
-        if policy.obs_dim() != fastgrasp_env::OBS_DIM || policy.act_dim() != ACT_DIM {
+        let plan = fastgrasp_env::OBS_DIM + fastgrasp_env::observation::PLAN_DIM;
+        if ![fastgrasp_env::OBS_DIM, plan].contains(&policy.obs_dim())
+            || policy.act_dim() != ACT_DIM
+        {
             return Err(format!(
-                "{}: policy sizes obs {} / act {} do not match the FastGrasp env ({} / {})",
+                "{}: policy sizes obs {} / act {} do not match the FastGrasp env ({} or, with observation.reach_plan, {} / {})",
                 path.display(),
                 policy.obs_dim(),
                 policy.act_dim(),
                 fastgrasp_env::OBS_DIM,
+                plan,
                 ACT_DIM
             ));
         }
@@ -81,5 +85,8 @@ impl ControllerFactory for PolicyFactory {
         Box::new(PolicyController {
             policy: self.policy.clone(),
         })
+    }
+    fn obs_dim(&self) -> Option<usize> {
+        Some(self.policy.obs_dim())
     }
 }

@@ -287,7 +287,7 @@ fn run_episodes(
             ObjectSchedule::Fixed((j + round * count) % n_obj),
         );
         e.set_difficulty(cfg.difficulties[level]);
-        let mut obs = vec![0f32; FastGraspEnv::obs_dim()];
+        let mut obs = vec![0f32; e.obs_len()];
         e.reset(&mut obs).map_err(|x| x.to_string())?;
         let mut ctl = factory.make();
         let guidance = *e.guidance();
@@ -434,7 +434,7 @@ pub fn collect_demonstrations(
         threads,
         tick,
     )?;
-    let mut demos = Demonstrations::new(FastGraspEnv::obs_dim(), fastgrasp_env::ACT_DIM);
+    let mut demos = Demonstrations::new(env.observation.obs_dim(), fastgrasp_env::ACT_DIM);
     let stats = aggregate(
         &episodes,
         &cfg.difficulties,

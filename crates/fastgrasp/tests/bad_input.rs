@@ -807,6 +807,28 @@ fn invalid_env_config_values_are_not_reported_as_unreadable_files() {
     );
 }
 
+/// A policy's observation length must be the env config's: the shipped policy (58 entries)
+/// under an env config with the reach plan observation (71) is refused before any trial.
+#[test]
+fn a_policy_under_an_env_config_of_another_observation_length_is_refused() {
+    let d = tmp();
+    let p = write(d.path(), "env.toml", "[observation]\nreach_plan = true\n");
+    refused(
+        &[
+            "eval",
+            "--ckpt",
+            "models/policy-default",
+            "--config",
+            &p,
+            "--objects",
+            "test",
+            "--trials-per-object",
+            "1",
+        ],
+        &["58 observation entries", "71", "observation.reach_plan"],
+    );
+}
+
 #[test]
 fn eval_guidance_misuse_is_refused() {
     let base = [

@@ -333,6 +333,25 @@ pub(super) fn env_config_of(
     Ok(env_config)
 }
 
+/// A learned controller's observation length must be the env config's (a policy trained
+/// with `observation.reach_plan` needs it in `--config` too).
+pub(super) fn check_obs_dim(
+    factory: &dyn ControllerFactory,
+    env_config: &fastgrasp_env::EnvConfig,
+) -> anyhow::Result<()> {
+    if let Some(d) = factory.obs_dim()
+        && d != env_config.observation.obs_dim()
+    {
+        anyhow::bail!(
+            "{}: the policy reads {d} observation entries, the env config gives {} (observation.reach_plan = {}): use the env config it was trained with (omit --config)",
+            factory.name(),
+            env_config.observation.obs_dim(),
+            env_config.observation.reach_plan
+        );
+    }
+    Ok(())
+}
+
 /// Worker threads of rayon's default pool.
 fn rayon_threads() -> usize {
     std::thread::available_parallelism()
@@ -427,6 +446,7 @@ fn run_eval(a: RunArgs) -> anyhow::Result<Output> {
     };
     let (factory, guidance, trained_env) = factory(&a, point_cloud)?;
     let env_config = env_config_of(&a, trained_env)?;
+    check_obs_dim(factory.as_ref(), &env_config)?;
     eprintln!("loading objects `{}` ...", a.objects);
     let objects = fastgrasp_eval::objects::load_objects(&a.objects, a.library_seed)?;
     let guidance = guidance_of(&a, guidance, &env_config, &objects)?;
@@ -526,6 +546,7 @@ fn keyframes(trial: u64, size: u32, a: RunArgs) -> anyhow::Result<Output> {
     let point_cloud = PointCloudKind::parse(&a.pc).map_err(anyhow::Error::msg)?;
     let (factory, guidance, trained_env) = factory(&a, point_cloud)?;
     let env_config = env_config_of(&a, trained_env)?;
+    check_obs_dim(factory.as_ref(), &env_config)?;
     let objects = fastgrasp_eval::objects::load_objects(&a.objects, a.library_seed)?;
     let guidance = guidance_of(&a, guidance, &env_config, &objects)?;
     let total = objects.len() as u64 * a.trials_per_object as u64;

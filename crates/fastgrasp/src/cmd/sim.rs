@@ -170,9 +170,10 @@ fn rollout(
     let guidance = Arc::new(HeuristicGuidance);
     let mut env = VecFastGrasp::new(cfg, object_bank(opts)?, guidance, envs, threads, opts.seed)?;
     let n = env.num_envs();
-    let mut obs = vec![0f32; n * OBS_DIM];
+    let d = env.obs_dim();
+    let mut obs = vec![0f32; n * d];
     env.reset(opts.seed, &mut obs, &mut []);
-    let mut out = StepOut::new(n, OBS_DIM, 0);
+    let mut out = StepOut::new(n, d, 0);
     let mut rng = seeded_rng(opts.seed, SeedStream::Policy, 0);
     let mut actions = vec![0f32; n * ACT_DIM];
     let hand_range = env.envs()[0].layout().hand_range;
