@@ -13,6 +13,33 @@ fn configs() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs")
 }
 
+/// With the reach plan observation (`observation.reach_plan`) the whole chain — warm start,
+/// DAgger, PPO — runs on 71-entry observations and the checkpoint reads 71.
+#[test]
+fn smoke_run_with_the_reach_plan_observation_trains_a_71_entry_policy() {
+    let mut preset = TrainPreset::load(&configs().join("train/smoke.toml")).unwrap();
+    preset.env.observation.reach_plan = true;
+    preset.warm_start.controller = "reach-follower".into();
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let opts = TrainOptions {
+        out: out.clone(),
+        iterations: Some(1),
+        resume: false,
+        progress: false,
+    };
+    let o = train(&preset, &opts).unwrap();
+    assert_eq!(o.summary.iterations, 1);
+    assert!(o.warm_start.expect("warm start").demonstrations.transitions > 0);
+    let p = fastgrasp_rl::Policy::load(&out).unwrap();
+    assert_eq!(
+        p.obs_dim(),
+        fastgrasp_env::OBS_DIM + fastgrasp_env::observation::PLAN_DIM
+    );
+    // The eval-side factory accepts it.
+    fastgrasp_pipeline::PolicyFactory::load(&out).unwrap();
+}
+
 #[test]
 fn smoke_run_warm_starts_trains_and_resumes() {
     let mut preset = TrainPreset::load(&configs().join("train/smoke.toml")).unwrap();
