@@ -16,7 +16,8 @@ use std::sync::Arc;
 use fastgrasp_env::ModelBank;
 use fastgrasp_pipeline::preset::TrainPreset;
 use fastgrasp_pipeline::train::{guidance_provider, training_objects};
-use fastgrasp_rl::{Demonstrations, Policy};
+use fastgrasp_pipeline::warm_start::imitation_block_mse;
+use fastgrasp_rl::Demonstrations;
 
 const BLOCK: usize = 2_000;
 
@@ -42,30 +43,6 @@ fn split(d: &Demonstrations, thin: usize) -> (Demonstrations, Demonstrations) {
         to.returns.extend_from_slice(&d.returns[start..end]);
     }
     (fit, held)
-}
-
-/// MSE of base (2), arm (5) and hand (16) action blocks, on at most 20 000 evenly spaced
-/// transitions.
-fn block_mse(p: &Policy, d: &Demonstrations) -> Result<[f64; 3], String> {
-    let mut s = [0.0; 3];
-    let stride = d.len().div_ceil(20_000).max(1);
-    let mut n = 0usize;
-    for i in (0..d.len()).step_by(stride) {
-        n += 1;
-        let a = p
-            .act(&d.obs[i * d.obs_dim..(i + 1) * d.obs_dim])
-            .map_err(|e| e.to_string())?;
-        for (j, (x, y)) in a.iter().zip(&d.actions[i * d.act_dim..]).enumerate() {
-            let k = match j {
-                0..=1 => 0,
-                2..=6 => 1,
-                _ => 2,
-            };
-            s[k] += ((x - y) as f64).powi(2);
-        }
-    }
-    let n = n as f64;
-    Ok([s[0] / (2.0 * n), s[1] / (5.0 * n), s[2] / (16.0 * n)])
 }
 
 fn main() -> Result<(), String> {
@@ -112,8 +89,8 @@ fn main() -> Result<(), String> {
         .behaviour_clone(&fit, &bc)
         .map_err(|e| e.to_string())?;
     let policy = runner.policy();
-    let f = block_mse(&policy, &fit)?;
-    let h = block_mse(&policy, &held)?;
+    let f = imitation_block_mse(&policy, &fit, 20_000)?;
+    let h = imitation_block_mse(&policy, &held, 20_000)?;
     println!(
         "{} fitted / {} held-out transitions, {} epochs, {:.0} s; fit's last-epoch MSE {:.5}",
         fit.len(),

@@ -18,7 +18,8 @@ use fastgrasp_eval::reach_follower::{ReachFollowerFactory, ReachFollowerParams};
 use fastgrasp_eval::{ControllerFactory, EpisodeContext, PointCloudKind, StateView};
 use fastgrasp_pipeline::preset::TrainPreset;
 use fastgrasp_pipeline::train::{guidance_provider, training_objects};
-use fastgrasp_rl::{Demonstrations, Policy};
+use fastgrasp_pipeline::warm_start::imitation_block_mse;
+use fastgrasp_rl::Demonstrations;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
@@ -54,25 +55,6 @@ struct Episode {
     plan: Vec<f32>,
     labels: Vec<f32>,
     rewards: Vec<f32>,
-}
-
-fn block_mse(p: &Policy, d: &Demonstrations) -> Result<[f64; 3], String> {
-    let mut s = [0.0; 3];
-    for i in 0..d.len() {
-        let a = p
-            .act(&d.obs[i * d.obs_dim..(i + 1) * d.obs_dim])
-            .map_err(|e| e.to_string())?;
-        for (j, (x, y)) in a.iter().zip(&d.actions[i * d.act_dim..]).enumerate() {
-            let k = match j {
-                0..=1 => 0,
-                2..=6 => 1,
-                _ => 2,
-            };
-            s[k] += ((x - y) as f64).powi(2);
-        }
-    }
-    let n = d.len() as f64;
-    Ok([s[0] / (2.0 * n), s[1] / (5.0 * n), s[2] / (16.0 * n)])
 }
 
 fn main() -> Result<(), String> {
@@ -225,8 +207,8 @@ fn main() -> Result<(), String> {
             .behaviour_clone(&fit[k], &bc)
             .map_err(|e| e.to_string())?;
         let p = runner.policy();
-        let f = block_mse(&p, &fit[k])?;
-        let h = block_mse(&p, &held[k])?;
+        let f = imitation_block_mse(&p, &fit[k], 0)?;
+        let h = imitation_block_mse(&p, &held[k], 0)?;
         println!(
             "| {name} | {:.5} / {:.5} / {:.5} | {:.5} / {:.5} / {:.5} |",
             f[0], f[1], f[2], h[0], h[1], h[2]

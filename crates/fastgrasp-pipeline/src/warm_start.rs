@@ -488,6 +488,51 @@ pub fn dagger_round(
     ))
 }
 
+/// Mean squared error (action units²) between `policy`'s mean action and the labels of
+/// `demos`, per action block: base (v_f, v_y), arm (5 joints), hand (16), on at most
+/// `max_samples` evenly spaced transitions (all when 0). How far a clone is from its
+/// demonstrator, by block (`examples/clone_fit`, `examples/plan_observation`).
+pub fn imitation_block_mse(
+    policy: &Policy,
+    demos: &Demonstrations,
+    max_samples: usize,
+) -> Result<[f64; 3], String> {
+    if demos.is_empty() {
+        return Err("imitation_block_mse: no transitions".into());
+    }
+    let (d, a) = (demos.obs_dim, demos.act_dim);
+    let stride = if max_samples == 0 {
+        1
+    } else {
+        demos.len().div_ceil(max_samples).max(1)
+    };
+    let (mut s, mut n) = ([0.0f64; 3], 0usize);
+    for i in (0..demos.len()).step_by(stride) {
+        n += 1;
+        let act = policy
+            .act(&demos.obs[i * d..(i + 1) * d])
+            .map_err(|e| e.to_string())?;
+        for (j, (x, y)) in act
+            .iter()
+            .zip(&demos.actions[i * a..(i + 1) * a])
+            .enumerate()
+        {
+            let k = match j {
+                0..=1 => 0,
+                2..=6 => 1,
+                _ => 2,
+            };
+            s[k] += ((x - y) as f64).powi(2);
+        }
+    }
+    let n = n as f64;
+    Ok([
+        s[0] / (2.0 * n),
+        s[1] / (5.0 * n),
+        s[2] / ((a - 7) as f64 * n),
+    ])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

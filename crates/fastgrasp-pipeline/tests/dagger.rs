@@ -165,3 +165,55 @@ fn the_reach_follower_demonstrates_and_returns_are_counted_per_reason() {
             .all(|v| v.is_finite() && v.abs() <= 1.0)
     );
 }
+
+/// `imitation_block_mse` measures a clone against labels per block: 0 on the policy's own
+/// actions; labels 0.1 action units off on the arm only give arm 0.01, base and hand 0.
+#[test]
+fn imitation_error_is_measured_per_action_block() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/train/smoke.toml");
+    let preset = TrainPreset::load(&path).unwrap();
+    let bank = Arc::new(
+        ModelBank::new(
+            training_objects(&preset.objects).unwrap(),
+            Default::default(),
+        )
+        .unwrap(),
+    );
+    let (provider, _) = guidance_provider(&preset, 1).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let env = fastgrasp_env::vec_env::VecFastGrasp::new(
+        preset.env.clone(),
+        bank,
+        provider,
+        preset.ppo.runner.num_envs,
+        1,
+        preset.ppo.runner.seed,
+    )
+    .unwrap();
+    let runner = fastgrasp_rl::Runner::new(Box::new(env), preset.ppo.clone(), dir.path()).unwrap();
+    let policy = runner.policy();
+    let d = fastgrasp_env::OBS_DIM;
+    let a = fastgrasp_env::ACT_DIM;
+    let obs: Vec<f32> = (0..4 * d).map(|i| ((i % 7) as f32 - 3.0) * 0.1).collect();
+    let mut own = Demonstrations::new(d, a);
+    for k in 0..4 {
+        let act = policy.act(&obs[k * d..(k + 1) * d]).unwrap();
+        own.push_episode(&obs[k * d..(k + 1) * d], &act, &[0.0], 0.99);
+    }
+    let m = fastgrasp_pipeline::warm_start::imitation_block_mse(&policy, &own, 0).unwrap();
+    assert!(m.iter().all(|v| *v < 1e-12), "{m:?}");
+    let mut off = own.clone();
+    for k in 0..4 {
+        for j in 2..7 {
+            off.actions[k * a + j] += 0.1;
+        }
+    }
+    let m = fastgrasp_pipeline::warm_start::imitation_block_mse(&policy, &off, 0).unwrap();
+    assert!(m[0] < 1e-12 && m[2] < 1e-12, "{m:?}");
+    assert!((m[1] - 0.01).abs() < 1e-6, "arm 0.1² = 0.01: {m:?}");
+    assert!(
+        fastgrasp_pipeline::warm_start::imitation_block_mse(&policy, &Demonstrations::new(d, a), 0)
+            .is_err()
+    );
+}
