@@ -11,21 +11,55 @@ use fastgrasp_pipeline::train::{guidance_provider, training_objects};
 use fastgrasp_pipeline::warm_start::{collect_demonstrations, dagger_round};
 use fastgrasp_rl::Demonstrations;
 
-#[test]
-fn a_round_labels_the_policys_states_with_the_demonstrators_actions() {
+/// The CI smoke preset.
+fn smoke() -> TrainPreset {
     let path =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/train/smoke.toml");
-    let mut preset = TrainPreset::load(&path).unwrap();
-    preset.warm_start.episodes = 3;
-    preset.warm_start.dagger.episodes = 3;
+    TrainPreset::load(&path).unwrap()
+}
+
+/// The preset's training objects (for its robot) and its guidance.
+fn bank_and_guidance(
+    preset: &TrainPreset,
+) -> (Arc<ModelBank>, Arc<dyn fastgrasp_env::GuidanceProvider>) {
     let bank = Arc::new(
-        ModelBank::new(
+        ModelBank::for_robot(
             training_objects(&preset.objects).unwrap(),
             Default::default(),
+            &preset.env.robot,
         )
         .unwrap(),
     );
-    let (provider, _) = guidance_provider(&preset, 1).unwrap();
+    (bank, guidance_provider(preset, 1).unwrap().0)
+}
+
+/// The untrained policy of a fresh run of `preset` (its checkpoint folder lives in `dir`).
+fn fresh_policy(
+    preset: &TrainPreset,
+    bank: &Arc<ModelBank>,
+    provider: &Arc<dyn fastgrasp_env::GuidanceProvider>,
+    dir: &std::path::Path,
+) -> fastgrasp_rl::Policy {
+    let env = fastgrasp_env::vec_env::VecFastGrasp::new(
+        preset.env.clone(),
+        bank.clone(),
+        provider.clone(),
+        preset.ppo.runner.num_envs,
+        1,
+        preset.ppo.runner.seed,
+    )
+    .unwrap();
+    fastgrasp_rl::Runner::new(Box::new(env), preset.ppo.clone(), dir)
+        .unwrap()
+        .policy()
+}
+
+#[test]
+fn a_round_labels_the_policys_states_with_the_demonstrators_actions() {
+    let mut preset = smoke();
+    preset.warm_start.episodes = 3;
+    preset.warm_start.dagger.episodes = 3;
+    let (bank, provider) = bank_and_guidance(&preset);
     let gamma = preset.ppo.algorithm.gamma;
     let ws = &preset.warm_start;
     let (demos, _) = collect_demonstrations(
@@ -41,17 +75,7 @@ fn a_round_labels_the_policys_states_with_the_demonstrators_actions() {
 
     // The untrained policy of a fresh smoke run drives.
     let dir = tempfile::tempdir().unwrap();
-    let env = fastgrasp_env::vec_env::VecFastGrasp::new(
-        preset.env.clone(),
-        bank.clone(),
-        provider.clone(),
-        preset.ppo.runner.num_envs,
-        1,
-        preset.ppo.runner.seed,
-    )
-    .unwrap();
-    let runner = fastgrasp_rl::Runner::new(Box::new(env), preset.ppo.clone(), dir.path()).unwrap();
-    let policy = runner.policy();
+    let policy = fresh_policy(&preset, &bank, &provider, dir.path());
 
     // β = 1 on round 0's episodes: the demonstrator executes every step → its demonstrations.
     let mut cfg = ws.clone();
@@ -119,21 +143,11 @@ fn a_round_labels_the_policys_states_with_the_demonstrators_actions() {
 /// episode is counted once by end reason, with its return, and its labels are valid actions.
 #[test]
 fn the_reach_follower_demonstrates_and_returns_are_counted_per_reason() {
-    let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/train/smoke.toml");
-    let mut preset = TrainPreset::load(&path).unwrap();
+    let mut preset = smoke();
     preset.warm_start.episodes = 3;
     preset.warm_start.keep = fastgrasp_pipeline::warm_start::DemoFilter::All;
     preset.warm_start.controller = "reach-follower".into();
-    let bank = Arc::new(
-        ModelBank::for_robot(
-            training_objects(&preset.objects).unwrap(),
-            Default::default(),
-            &preset.env.robot,
-        )
-        .unwrap(),
-    );
-    let (provider, _) = guidance_provider(&preset, 1).unwrap();
+    let (bank, provider) = bank_and_guidance(&preset);
     let (demos, stats) = collect_demonstrations(
         &preset.env,
         bank,
@@ -170,29 +184,10 @@ fn the_reach_follower_demonstrates_and_returns_are_counted_per_reason() {
 /// actions; labels 0.1 action units off on the arm only give arm 0.01, base and hand 0.
 #[test]
 fn imitation_error_is_measured_per_action_block() {
-    let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/train/smoke.toml");
-    let preset = TrainPreset::load(&path).unwrap();
-    let bank = Arc::new(
-        ModelBank::new(
-            training_objects(&preset.objects).unwrap(),
-            Default::default(),
-        )
-        .unwrap(),
-    );
-    let (provider, _) = guidance_provider(&preset, 1).unwrap();
+    let preset = smoke();
+    let (bank, provider) = bank_and_guidance(&preset);
     let dir = tempfile::tempdir().unwrap();
-    let env = fastgrasp_env::vec_env::VecFastGrasp::new(
-        preset.env.clone(),
-        bank,
-        provider,
-        preset.ppo.runner.num_envs,
-        1,
-        preset.ppo.runner.seed,
-    )
-    .unwrap();
-    let runner = fastgrasp_rl::Runner::new(Box::new(env), preset.ppo.clone(), dir.path()).unwrap();
-    let policy = runner.policy();
+    let policy = fresh_policy(&preset, &bank, &provider, dir.path());
     let d = fastgrasp_env::OBS_DIM;
     let a = fastgrasp_env::ACT_DIM;
     let obs: Vec<f32> = (0..4 * d).map(|i| ((i % 7) as f32 - 3.0) * 0.1).collect();
