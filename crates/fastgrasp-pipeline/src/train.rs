@@ -128,6 +128,9 @@ pub struct TrainOutcome {
     /// envs start fresh episodes, so the run differs from an uninterrupted one from the first
     /// resumed iteration on.
     pub resumed_inexactly: bool,
+    /// `[ppo.algorithm]` keys the preset changed against the resumed checkpoint (the
+    /// preset's values are used; `fastgrasp_rl::Runner::algorithm_changed_on_resume`).
+    pub algorithm_changed_on_resume: Vec<String>,
     pub summary: TrainSummary,
     pub pipeline: Option<PipelineStats>,
     pub pipeline_last_error: Option<String>,
@@ -240,6 +243,7 @@ pub fn train(preset: &TrainPreset, opts: &TrainOptions) -> anyhow::Result<TrainO
         objects: n_objects,
         guidance,
         resumed_inexactly: resumed_from.is_some() && runner.resumed_inexactly,
+        algorithm_changed_on_resume: runner.algorithm_changed_on_resume.clone(),
         resumed_from,
         summary,
         pipeline: pipeline.as_ref().map(|p| p.stats()),

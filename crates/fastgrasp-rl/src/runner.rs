@@ -95,6 +95,10 @@ pub struct Runner {
     title: String,
     /// A checkpoint resume could not restore the env exactly (env lacks save_state).
     pub resumed_inexactly: bool,
+    /// `[algorithm]` keys whose value in the config given to the resumed runner differs from
+    /// the checkpoint's (the given config's values are used from the first resumed
+    /// iteration; empty for an unchanged continuation).
+    pub algorithm_changed_on_resume: Vec<String>,
     /// Demonstrations the BC regulariser anchors to (`crate::bc_anchor`; used when
     /// `algorithm.bc_coef > 0`).
     bc_anchor: Option<crate::behaviour_cloning::Demonstrations>,
@@ -194,6 +198,7 @@ impl Runner {
             csv: None,
             title: "PPO".into(),
             resumed_inexactly: false,
+            algorithm_changed_on_resume: Vec::new(),
             bc_anchor: None,
         };
         runner.sync_residual();
@@ -325,6 +330,17 @@ impl Runner {
                 self.resumed_inexactly = true;
             }
         }
+        // The update's hyperparameters are the given config's (a continuation may change
+        // them, e.g. the learning-rate schedule); the rate itself continues from the
+        // checkpoint under the adaptive schedule (kept inside the new bounds) and is the
+        // config's under the fixed one.
+        self.algorithm_changed_on_resume = changed_keys(&st.config.algorithm, &self.cfg.algorithm);
+        let alg = self.cfg.algorithm.clone();
+        st.learning_rate = match alg.schedule {
+            crate::config::LrSchedule::Fixed => alg.learning_rate,
+            crate::config::LrSchedule::Adaptive => st.learning_rate.clamp(alg.min_lr, alg.max_lr),
+        };
+        st.config.algorithm = alg;
         let keep = &self.cfg.runner;
         st.config.runner.max_iterations = keep.max_iterations;
         st.config.runner.save_interval = keep.save_interval;
@@ -824,6 +840,19 @@ fn check_finite_update(stats: &UpdateStats, iteration: usize) -> Result<()> {
             bad.join(", ")
         ),
     })
+}
+
+/// Top-level keys whose values differ between two `[algorithm]` tables.
+fn changed_keys(old: &crate::config::PpoConfig, new: &crate::config::PpoConfig) -> Vec<String> {
+    let (Ok(serde_json::Value::Object(a)), Ok(serde_json::Value::Object(b))) =
+        (serde_json::to_value(old), serde_json::to_value(new))
+    else {
+        return Vec::new();
+    };
+    b.iter()
+        .filter(|(k, v)| a.get(*k) != Some(v))
+        .map(|(k, _)| k.clone())
+        .collect()
 }
 
 #[cfg(test)]

@@ -103,3 +103,42 @@ fn same_seed_same_run_and_policy_loads_from_checkpoint() {
     assert_eq!(csv.lines().count(), 3, "header + one row per iteration");
     assert!(tmp.path().join("a").join("reward_curve.png").exists());
 }
+
+/// A continuation may change the update's hyperparameters: the resumed runner uses the given
+/// config's `[algorithm]` (here a fixed learning rate of 2e-4 instead of the adaptive rule's
+/// rate) and names the keys that changed; an unchanged continuation names none.
+#[test]
+fn resuming_with_a_changed_algorithm_uses_it_and_names_the_keys() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a_dir, b_dir, c_dir) = (
+        tmp.path().join("a"),
+        tmp.path().join("b"),
+        tmp.path().join("c"),
+    );
+    let mut a = runner("pendulum", 3, &a_dir);
+    a.train(2).unwrap();
+    let ckpt = a_dir.join("checkpoints").join("iter_000002");
+
+    let mut same = runner("pendulum", 3, &c_dir);
+    same.resume_from(&ckpt).unwrap();
+    assert!(same.algorithm_changed_on_resume.is_empty());
+
+    let mut cfg = small_config(3);
+    cfg.algorithm.schedule = fastgrasp_rl::config::LrSchedule::Fixed;
+    cfg.algorithm.learning_rate = 2e-4;
+    let mut b = Runner::new(
+        fastgrasp_tasks::make("pendulum", cfg.runner.num_envs).unwrap(),
+        cfg,
+        &b_dir,
+    )
+    .unwrap();
+    b.resume_from(&ckpt).unwrap();
+    let mut changed = b.algorithm_changed_on_resume.clone();
+    changed.sort();
+    assert!(changed.contains(&"schedule".to_string()), "{changed:?}");
+    let next = b.train(1).unwrap().last.unwrap();
+    assert_eq!(
+        next.stats.learning_rate, 2e-4,
+        "the fixed rate of the given config"
+    );
+}

@@ -226,6 +226,7 @@ fn run_in_pool(args: Args) -> anyhow::Result<Output> {
                 "learning_rate": last.map(|l| l.stats.learning_rate),
                 "resumed_from": resumed.map(|p| p.display().to_string()),
                 "resumed_inexactly": runner.resumed_inexactly,
+                "algorithm_changed_on_resume": runner.algorithm_changed_on_resume,
                 "checkpoint": s.last_checkpoint.map(|p| p.display().to_string()),
                 "out": out.display().to_string(),
             });

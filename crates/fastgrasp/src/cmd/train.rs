@@ -116,6 +116,14 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
              the run differs from an uninterrupted one from the first resumed iteration on"
         } else {
             ""
+        }
+        + &if o.algorithm_changed_on_resume.is_empty() {
+            String::new()
+        } else {
+            format!(
+                "\n  note: resumed with the preset's ppo.algorithm values for {} (they differ from the checkpoint's)",
+                o.algorithm_changed_on_resume.join(", ")
+            )
         };
     Ok(Output {
         json: a.json,
@@ -127,6 +135,7 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
             "guidance": o.guidance,
             "resumed_from": o.resumed_from,
             "resumed_inexactly": o.resumed_inexactly,
+            "algorithm_changed_on_resume": o.algorithm_changed_on_resume,
             "iterations": s.iterations,
             "env_steps": s.env_steps,
             "steps_per_s": s.steps_per_s,
