@@ -84,6 +84,47 @@ impl Default for ReachFollowerParams {
     }
 }
 
+impl ReachFollowerParams {
+    /// Every gain and distance finite and ≥ 0, the fractions in [0, 1], the reach check's
+    /// own ranges; the error names the key. (A NaN here would make every reach check fail
+    /// and the follower silently drive past.)
+    pub fn validate(&self) -> Result<(), String> {
+        let fraction = [
+            ("approach_fraction", self.approach_fraction),
+            ("slow_fraction", self.slow_fraction),
+            ("preshape_fraction", self.preshape_fraction),
+        ];
+        for (k, v) in fraction {
+            if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
+                return Err(format!("reach_follower.{k}: must be in [0, 1], got {v}"));
+            }
+        }
+        let non_negative = [
+            ("slow_distance_m", self.slow_distance_m),
+            ("pregrasp_joint_tol_rad", self.pregrasp_joint_tol_rad),
+            ("close_distance_m", self.close_distance_m),
+            ("close_s", self.close_s),
+            ("lift_m", self.lift_m),
+            ("lift_retract_m", self.lift_retract_m),
+            ("approach_clearance_m", self.approach_clearance_m),
+            ("squeeze_depth_m", self.squeeze_depth_m),
+            ("squeeze_rad", self.squeeze_rad),
+            ("wrap_s", self.wrap_s),
+        ];
+        for (k, v) in non_negative {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!(
+                    "reach_follower.{k}: must be a finite number ≥ 0, got {v}"
+                ));
+            }
+        }
+        self.reach.validate().map_err(|e| match e {
+            fastgrasp_core::Error::Config { key, msg } => format!("reach_follower.{key}: {msg}"),
+            other => format!("reach_follower.reach: {other}"),
+        })
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Phase {
     Approach,

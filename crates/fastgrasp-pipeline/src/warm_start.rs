@@ -152,6 +152,9 @@ impl WarmStartConfig {
         self.burgess
             .validate()
             .map_err(|e| format!("warm_start.burgess: {e}"))?;
+        self.reach_follower
+            .validate()
+            .map_err(|e| format!("warm_start.{e}"))?;
         if self.enabled && self.episodes == 0 {
             return Err("warm_start.episodes must be ≥ 1 when warm_start.enabled".into());
         }

@@ -867,6 +867,14 @@ fn training_presets_with_bad_values_are_refused() {
     let base = root().join("configs/fastgrasp.toml");
     for (extra, key) in [
         ("[warm_start.burgess]\nk_pos = nan\n", "k_pos"),
+        (
+            "[warm_start.reach_follower]\nslow_fraction = nan\n",
+            "warm_start.reach_follower.slow_fraction",
+        ),
+        (
+            "[warm_start.reach_follower.reach]\nstarts = 0\n",
+            "warm_start.reach_follower.reach.starts",
+        ),
         ("[ppo.runner]\nnum_envs = 1000000000\n", "num_envs"),
         ("[ppo.algorithm]\nlearning_rate = inf\n", "learning_rate"),
         ("[env.episode]\nlift_height = nan\n", "lift_height"),
