@@ -71,6 +71,16 @@ impl Mlp {
         }
     }
 
+    /// The layers, input side first.
+    pub fn layers(&self) -> &[Linear] {
+        &self.layers
+    }
+
+    /// The activation between hidden layers.
+    pub fn activation(&self) -> Activation {
+        self.activation
+    }
+
     /// # Shapes: `x` [B, input] → [B, output].
     pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {
         let last = self.layers.len() - 1;

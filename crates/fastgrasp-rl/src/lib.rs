@@ -21,6 +21,7 @@ pub mod checkpoint;
 pub mod config;
 pub mod csv_log;
 pub mod evaluate;
+pub mod flat_mlp;
 pub mod gaussian;
 pub mod grad_clip;
 pub mod normalizer;

@@ -8,6 +8,7 @@ use crate::actor_critic::ActorCritic;
 use crate::checkpoint::{self, HistoryPoint, RunnerState, STATE_FORMAT};
 use crate::config::TrainConfig;
 use crate::csv_log::CsvLog;
+use crate::flat_mlp::{FlatActorCritic, Tape};
 use crate::gaussian;
 use crate::normalizer::RunningNormalizer;
 use crate::plot;
@@ -17,7 +18,7 @@ use crate::residual;
 use crate::storage::{RolloutStorage, bootstrap_timeouts};
 use burn::module::Module;
 use burn::optim::{AdamConfig, ModuleOptimizer};
-use burn::tensor::{Device, Tensor, TensorData};
+use burn::tensor::Device;
 use fastgrasp_core::{Error, Result, SeedStream, StepOut, VecEnv, seeded_rng};
 use serde::Serialize;
 use std::collections::VecDeque;
@@ -574,21 +575,15 @@ impl Runner {
         let separate = dc > 0;
         let gamma = self.cfg.algorithm.gamma;
         self.sync_residual();
-        let inference = self.model().valid();
-        let dev = self.device.clone();
-        let log_std: Vec<f32> = inference
-            .log_std()
-            .into_data()
-            .try_to_vec::<f32>()
-            .expect("f32");
+        // Rollout inference on the same flat kernels as the update (`crate::flat_mlp`).
+        let inference = FlatActorCritic::from_model(self.model());
+        let log_std = inference.log_std();
         self.storage.log_std = log_std.clone();
         let mut env_s = 0.0;
-        let values_of = |m: &ActorCritic, x: Vec<f32>, w: usize| -> Vec<f32> {
+        let mut tape = Tape::default();
+        let mut values_of = |m: &FlatActorCritic, x: Vec<f32>, w: usize| -> Vec<f32> {
             let rows = x.len() / w;
-            m.value(Tensor::from_data(TensorData::new(x, [rows, w]), &dev))
-                .into_data()
-                .try_to_vec::<f32>()
-                .expect("f32")
+            m.value(&x, rows, &mut tape)
         };
         for _ in 0..self.cfg.runner.num_steps_per_env {
             let obs_n = self.norm_obs(true);
@@ -597,20 +592,11 @@ impl Runner {
             } else {
                 Vec::new()
             };
-            let obs_t = Tensor::<2>::from_data(TensorData::new(obs_n.clone(), [n, d]), &dev);
-            let mean: Vec<f32> = inference
-                .action_mean(obs_t.clone())
-                .into_data()
-                .try_to_vec::<f32>()
-                .expect("f32");
+            let mean = inference.action_mean(&obs_n, n, &mut Tape::default());
             let values = if separate {
                 values_of(&inference, cobs_n.clone(), dc)
             } else {
-                inference
-                    .value(obs_t)
-                    .into_data()
-                    .try_to_vec::<f32>()
-                    .expect("f32")
+                values_of(&inference, obs_n.clone(), d)
             };
             let (actions, log_probs) = gaussian::sample(&mean, &log_std, &mut self.state.rng);
             let clipped: Vec<f32> = actions.iter().map(|x| x.clamp(-1.0, 1.0)).collect();
