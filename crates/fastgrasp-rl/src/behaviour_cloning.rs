@@ -4,11 +4,11 @@
 //! demonstrations, and the policy σ is reset. PPO then starts from a policy that already
 //! reaches the states its sparse terms pay for.
 
-use crate::grad_clip::clip_grad_norm;
+use crate::flat_mlp::{ActorCriticGrads, FlatActorCritic, Tape};
 use crate::runner::Runner;
 use burn::module::Param;
-use burn::optim::{AdamConfig, GradientsParams};
-use burn::tensor::{Tensor, TensorData};
+use burn::optim::AdamConfig;
+use burn::tensor::TensorData;
 use fastgrasp_core::{Error, Result, SeedStream, seeded_rng};
 use rand::seq::SliceRandom;
 use serde::{Deserialize, Serialize};
@@ -179,6 +179,7 @@ impl Runner {
         self.sync_residual();
         let n = demos.len();
         let device = self.train_device().clone();
+        let grad_device = device.clone().inner();
         let mut model = self.take_model();
         let mut optim = AdamConfig::new().init();
         let mut rng = seeded_rng(self.config().runner.seed, SeedStream::Policy, 7);
@@ -200,38 +201,54 @@ impl Runner {
                     .iter()
                     .flat_map(|&i| demos.actions[i * a..(i + 1) * a].iter().copied())
                     .collect();
-                let ot = Tensor::<2>::from_data(TensorData::new(ob, [b, d]), &device);
-                let at = Tensor::<2>::from_data(TensorData::new(ab, [b, a]), &device);
                 // Actor and critic step separately, each clipped on its own: a shared clip
                 // let the critic's large return-regression gradients shrink the actor's step.
+                // Hand-derived passes on flat copies of the weights (`crate::flat_mlp`).
                 let max_norm = self.config().algorithm.max_grad_norm;
-                let mean = model.action_mean(ot.clone());
-                let sq = (mean - at).powf_scalar(2.0);
-                if last_epoch {
-                    let per: Vec<f32> = sq
-                        .clone()
-                        .detach()
-                        .mean_dim(0)
-                        .into_data()
-                        .try_to_vec()
-                        .expect("f32");
-                    for (acc, v) in per_dim.iter_mut().zip(per) {
-                        *acc += v as f64 * b as f64;
+                let net = FlatActorCritic::from_model(&model);
+                let mut tape = Tape::default();
+                let mean = net.action_mean(&ob, b, &mut tape);
+                // Loss mean over rows and dims of (μ − a)², gradient 2(μ − a)/(b·a).
+                let inv = 1.0 / (b * a) as f32;
+                let (mut loss, mut d_mean) = (0.0f64, vec![0.0f32; b * a]);
+                for (k, (m, t)) in mean.iter().zip(&ab).enumerate() {
+                    let e = m - t;
+                    loss += (e * e) as f64;
+                    d_mean[k] = 2.0 * e * inv;
+                    if last_epoch {
+                        per_dim[k % a] += (e * e) as f64;
                     }
                 }
-                let la = sq.mean();
-                sa += la.clone().into_scalar::<f32>() as f64;
-                let mut grads = GradientsParams::from_grads(la.backward(), &model);
-                clip_grad_norm(&model, &mut grads, max_norm);
-                model = optim.step(cfg.learning_rate, model, grads);
+                sa += loss / (b * a) as f64;
+                let mut actor = net.actor.zero_grads();
+                net.actor.backward(&tape, &mut d_mean, &mut actor);
+                let mut grads = ActorCriticGrads {
+                    actor: Some(actor),
+                    ..Default::default()
+                };
+                grads.clip(max_norm);
+                let params = grads.into_params(&model, &grad_device);
+                model = optim.step(cfg.learning_rate, model, params);
                 if fit_value {
-                    let rb: Vec<f32> = batch.iter().map(|&i| demos.returns[i]).collect();
-                    let rt = Tensor::<1>::from_data(TensorData::new(rb, [b]), &device);
-                    let lv = (model.value(ot) - rt).powf_scalar(2.0).mean();
-                    sv += lv.clone().into_scalar::<f32>() as f64;
-                    let mut grads = GradientsParams::from_grads(lv.backward(), &model);
-                    clip_grad_norm(&model, &mut grads, max_norm);
-                    model = optim.step(cfg.learning_rate, model, grads);
+                    let net = FlatActorCritic::from_model(&model);
+                    let v = net.value(&ob, b, &mut tape);
+                    let inv = 1.0 / b as f32;
+                    let (mut loss, mut d_v) = (0.0f64, vec![0.0f32; b]);
+                    for (k, &i) in batch.iter().enumerate() {
+                        let e = v[k] - demos.returns[i];
+                        loss += (e * e) as f64;
+                        d_v[k] = 2.0 * e * inv;
+                    }
+                    sv += loss / b as f64;
+                    let mut critic = net.critic.zero_grads();
+                    net.critic.backward(&tape, &mut d_v, &mut critic);
+                    let mut grads = ActorCriticGrads {
+                        critic: Some(critic),
+                        ..Default::default()
+                    };
+                    grads.clip(max_norm);
+                    let params = grads.into_params(&model, &grad_device);
+                    model = optim.step(cfg.learning_rate, model, params);
                 }
                 k += 1;
             }

@@ -232,12 +232,13 @@ pub struct FlatActorCritic {
     pub residual: Vec<crate::ResidualAffine>,
 }
 
-/// Gradients of every parameter of a [`FlatActorCritic`]; a network with `None` gets no
-/// gradient at all (its Adam state does not advance: the critic-only warm-up).
-#[derive(Debug, Clone)]
+/// Gradients of the parameters of a [`FlatActorCritic`]; a part with `None` gets no
+/// gradient at all (its Adam state does not advance: the critic-only warm-up, the separate
+/// actor and critic steps of behaviour cloning).
+#[derive(Debug, Clone, Default)]
 pub struct ActorCriticGrads {
     pub actor: Option<MlpGrads>,
-    pub critic: MlpGrads,
+    pub critic: Option<MlpGrads>,
     /// ∂loss/∂θ. # Shapes: [act_dim].
     pub log_std: Option<Vec<f32>>,
 }
@@ -300,7 +301,7 @@ impl ActorCriticGrads {
         let sq = |v: &[f32]| v.iter().map(|&g| g as f64 * g as f64).sum::<f64>();
         let mlp = |g: &MlpGrads| g.w.iter().chain(&g.b).map(|v| sq(v)).sum::<f64>();
         let total = self.actor.as_ref().map_or(0.0, mlp)
-            + mlp(&self.critic)
+            + self.critic.as_ref().map_or(0.0, mlp)
             + self.log_std.as_deref().map_or(0.0, sq);
         total.sqrt()
     }
@@ -313,11 +314,9 @@ impl ActorCriticGrads {
         if max_norm > 0.0 && coef < 1.0 {
             let c = coef as f32;
             let scale = |v: &mut Vec<f32>| v.iter_mut().for_each(|g| *g *= c);
-            if let Some(a) = self.actor.as_mut() {
-                a.w.iter_mut().chain(a.b.iter_mut()).for_each(scale);
+            for g in [self.actor.as_mut(), self.critic.as_mut()].into_iter().flatten() {
+                g.w.iter_mut().chain(g.b.iter_mut()).for_each(scale);
             }
-            let cr = &mut self.critic;
-            cr.w.iter_mut().chain(cr.b.iter_mut()).for_each(scale);
             if let Some(l) = self.log_std.as_mut() {
                 scale(l);
             }
@@ -350,7 +349,9 @@ impl ActorCriticGrads {
         if let Some(a) = self.actor {
             put(&model.actor, a);
         }
-        put(&model.critic, self.critic);
+        if let Some(c) = self.critic {
+            put(&model.critic, c);
+        }
         if let Some(l) = self.log_std {
             let n = l.len();
             out.register::<1>(
@@ -362,8 +363,44 @@ impl ActorCriticGrads {
     }
 }
 
-/// The activation in place (branch-free loops, so they vectorise).
+/// The activation in place: the loop compiled for AVX2 when the CPU has it (8 lanes instead
+/// of SSE2's 4; the same operations in the same order, so the same bits either way).
 fn activate(act: Activation, y: &mut [f32]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, the only feature `activate_avx2` is compiled with.
+        unsafe { activate_avx2(act, y) };
+        return;
+    }
+    activate_portable(act, y)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn activate_avx2(act: Activation, y: &mut [f32]) {
+    activate_portable(act, y)
+}
+
+/// [`activation_backward`] likewise.
+fn activation_backward(act: Activation, h: &[f32], d: &mut [f32]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: as in `activate`.
+        unsafe { activation_backward_avx2(act, h, d) };
+        return;
+    }
+    activation_backward_portable(act, h, d)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn activation_backward_avx2(act: Activation, h: &[f32], d: &mut [f32]) {
+    activation_backward_portable(act, h, d)
+}
+
+/// The activation in place (branch-free loops, so they vectorise).
+#[inline(always)]
+fn activate_portable(act: Activation, y: &mut [f32]) {
     match act {
         Activation::Elu => {
             for v in y {
@@ -386,7 +423,8 @@ fn activate(act: Activation, y: &mut [f32]) {
 }
 
 /// `d *= act′` given the activation's output `h`.
-fn activation_backward(act: Activation, h: &[f32], d: &mut [f32]) {
+#[inline(always)]
+fn activation_backward_portable(act: Activation, h: &[f32], d: &mut [f32]) {
     match act {
         Activation::Elu => {
             for (g, &h) in d.iter_mut().zip(h) {

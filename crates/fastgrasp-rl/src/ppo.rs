@@ -364,7 +364,7 @@ pub fn minibatch_grads(
     out.value_loss = v_loss;
     let grads = ActorCriticGrads {
         actor,
-        critic,
+        critic: Some(critic),
         log_std,
     };
     (grads, out)
