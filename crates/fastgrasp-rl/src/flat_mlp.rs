@@ -314,7 +314,10 @@ impl ActorCriticGrads {
         if max_norm > 0.0 && coef < 1.0 {
             let c = coef as f32;
             let scale = |v: &mut Vec<f32>| v.iter_mut().for_each(|g| *g *= c);
-            for g in [self.actor.as_mut(), self.critic.as_mut()].into_iter().flatten() {
+            for g in [self.actor.as_mut(), self.critic.as_mut()]
+                .into_iter()
+                .flatten()
+            {
                 g.w.iter_mut().chain(g.b.iter_mut()).for_each(scale);
             }
             if let Some(l) = self.log_std.as_mut() {
@@ -363,9 +366,16 @@ impl ActorCriticGrads {
     }
 }
 
-/// The activation in place: the loop compiled for AVX2 when the CPU has it (8 lanes instead
-/// of SSE2's 4; the same operations in the same order, so the same bits either way).
+/// The activation in place: the loop compiled for AVX-512 or AVX2 when the CPU has it (16 or
+/// 8 lanes instead of SSE2's 4; the same operations in the same order, no fused multiply-adds,
+/// so the same bits on every path).
 fn activate(act: Activation, y: &mut [f32]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx512f") {
+        // SAFETY: the CPU supports AVX-512F, the only feature `activate_avx512` is compiled with.
+        unsafe { activate_avx512(act, y) };
+        return;
+    }
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2, the only feature `activate_avx2` is compiled with.
@@ -381,8 +391,20 @@ unsafe fn activate_avx2(act: Activation, y: &mut [f32]) {
     activate_portable(act, y)
 }
 
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn activate_avx512(act: Activation, y: &mut [f32]) {
+    activate_portable(act, y)
+}
+
 /// [`activation_backward`] likewise.
 fn activation_backward(act: Activation, h: &[f32], d: &mut [f32]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx512f") {
+        // SAFETY: as in `activate`.
+        unsafe { activation_backward_avx512(act, h, d) };
+        return;
+    }
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: as in `activate`.
@@ -395,6 +417,12 @@ fn activation_backward(act: Activation, h: &[f32], d: &mut [f32]) {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn activation_backward_avx2(act: Activation, h: &[f32], d: &mut [f32]) {
+    activation_backward_portable(act, h, d)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn activation_backward_avx512(act: Activation, h: &[f32], d: &mut [f32]) {
     activation_backward_portable(act, h, d)
 }
 

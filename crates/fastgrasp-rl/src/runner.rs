@@ -112,7 +112,9 @@ impl Runner {
         Self::with_device(env, cfg, out_dir, default_device())
     }
 
-    /// As [`Runner::new`] on `device` (a plain device; autodiff is added for the update).
+    /// As [`Runner::new`] with the model and Adam on `device` (a plain device; autodiff is
+    /// added for burn's optimizer). Gradients and rollout inference are computed on the CPU
+    /// (`crate::flat_mlp`) whatever the device.
     pub fn with_device(
         mut env: Box<dyn VecEnv>,
         cfg: TrainConfig,
