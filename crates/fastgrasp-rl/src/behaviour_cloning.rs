@@ -222,13 +222,12 @@ impl Runner {
                 sa += loss / (b * a) as f64;
                 let mut actor = net.actor.zero_grads();
                 net.actor.backward(&tape, &mut d_mean, &mut actor);
-                let mut grads = ActorCriticGrads {
+                let grads = ActorCriticGrads {
                     actor: Some(actor),
                     ..Default::default()
                 };
-                grads.clip(max_norm);
-                let params = grads.into_params(&model, &grad_device);
-                model = optim.step(cfg.learning_rate, model, params);
+                (model, _) =
+                    grads.step(model, &mut optim, cfg.learning_rate, max_norm, &grad_device);
                 if fit_value {
                     let net = FlatActorCritic::from_model(&model);
                     let v = net.value(&ob, b, &mut tape);
@@ -242,13 +241,12 @@ impl Runner {
                     sv += loss / b as f64;
                     let mut critic = net.critic.zero_grads();
                     net.critic.backward(&tape, &mut d_v, &mut critic);
-                    let mut grads = ActorCriticGrads {
+                    let grads = ActorCriticGrads {
                         critic: Some(critic),
                         ..Default::default()
                     };
-                    grads.clip(max_norm);
-                    let params = grads.into_params(&model, &grad_device);
-                    model = optim.step(cfg.learning_rate, model, params);
+                    (model, _) =
+                        grads.step(model, &mut optim, cfg.learning_rate, max_norm, &grad_device);
                 }
                 k += 1;
             }

@@ -327,6 +327,22 @@ impl ActorCriticGrads {
         norm
     }
 
+    /// Clip to `max_norm` ([`clip`](Self::clip)), then one step of `optim` at rate `lr` on
+    /// `model`; returns the updated model and the norm before clipping. `device` is the plain
+    /// device under the model's autodiff one.
+    pub fn step(
+        mut self,
+        model: crate::ActorCritic,
+        optim: &mut burn::optim::ModuleOptimizer,
+        lr: f64,
+        max_norm: f64,
+        device: &burn::tensor::Device,
+    ) -> (crate::ActorCritic, f64) {
+        let norm = self.clip(max_norm);
+        let params = self.into_params(&model, device);
+        (optim.step(lr, model, params), norm)
+    }
+
     /// The gradients as burn's `GradientsParams` for `model`'s parameters, on `device`
     /// (the plain device under the autodiff one).
     pub fn into_params(

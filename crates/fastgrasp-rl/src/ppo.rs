@@ -416,7 +416,7 @@ pub fn ppo_update(
                 }
                 _ => None,
             };
-            let (mut grads, loss) =
+            let (grads, loss) =
                 minibatch_grads(&net, &mb, &storage.log_std, cfg, train_actor, bc_rows);
             if bc_rows.is_some() {
                 bc_sum += loss.bc_loss;
@@ -425,9 +425,8 @@ pub fn ppo_update(
             if train_actor && cfg.schedule == LrSchedule::Adaptive {
                 *lr = adapt_learning_rate(*lr, loss.kl, cfg);
             }
-            let norm = grads.clip(cfg.max_grad_norm);
-            let params = grads.into_params(&model, &grad_device);
-            model = optim.step(*lr, model, params);
+            let (next, norm) = grads.step(model, optim, *lr, cfg.max_grad_norm, &grad_device);
+            model = next;
 
             sums.kl += loss.kl;
             sums.approx_kl += loss.approx_kl;
