@@ -24,6 +24,7 @@ pub mod eval;
 pub mod eval_bins;
 pub mod eval_reach;
 pub mod fixture;
+pub mod grad_clip;
 pub mod grasp_vec;
 pub mod loss;
 pub mod mlp;

@@ -23,7 +23,6 @@ pub mod csv_log;
 pub mod evaluate;
 pub mod flat_mlp;
 pub mod gaussian;
-pub mod grad_clip;
 pub mod normalizer;
 pub mod plot;
 pub mod policy;

@@ -1,5 +1,6 @@
-//! Global gradient-norm clipping (PyTorch `clip_grad_norm_`): one L2 norm over every
-//! parameter's gradient, all scaled by `max_norm / (norm + 1e-6)` when that is below 1.
+//! Global gradient-norm clipping of the CVAE's burn gradients (PyTorch `clip_grad_norm_`): one
+//! L2 norm over every parameter's gradient, all scaled by `max_norm / (norm + 1e-6)` when that
+//! is below 1. (The PPO update clips its flat gradients: `fastgrasp_rl::flat_mlp`.)
 
 use burn::module::{Module, ModuleVisitor, Param};
 use burn::optim::GradientsParams;
@@ -62,8 +63,7 @@ pub fn clip_grad_norm<M: Module>(module: &M, grads: &mut GradientsParams, max_no
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::actor_critic::Mlp;
-    use crate::config::Activation;
+    use crate::mlp::Mlp;
     use burn::tensor::{Device, TensorData};
     use fastgrasp_core::{SeedStream, seeded_rng};
 
@@ -74,7 +74,7 @@ mod tests {
             3,
             &[4],
             2,
-            Activation::Tanh,
+            false,
             &mut seeded_rng(1, SeedStream::Misc, 0),
             &dev,
         );
