@@ -1,42 +1,69 @@
 //! Diagonal Gaussian with a state-independent std: log-probabilities, entropy, KL, sampling.
 
-use burn::tensor::Tensor;
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 
 /// ½·ln(2π).
 pub const HALF_LN_2PI: f64 = 0.918_938_533_204_672_8;
 
-/// Log-density of `actions` under N(mean, exp(log_std)²), summed over action dimensions.
-/// # Shapes: `mean`, `actions` [B, A]; `log_std` [A] → [B].
-pub fn log_prob(mean: Tensor<2>, log_std: Tensor<1>, actions: Tensor<2>) -> Tensor<1> {
-    let [b, a] = mean.dims();
-    let ls = log_std.reshape([1, a]);
-    let z = (actions - mean) / ls.clone().exp();
-    let per_dim = z.square().mul_scalar(-0.5) - ls - HALF_LN_2PI;
-    per_dim.sum_dim(1).reshape([b])
+/// The policy's diagonal Gaussian for one update: log σ per action dimension and what the
+/// per-state terms reuse (σ, 1/(2σ²)). # Shapes: all [A].
+#[derive(Debug, Clone, PartialEq)]
+pub struct DiagGaussian {
+    pub log_std: Vec<f32>,
+    pub sigma: Vec<f32>,
+    inv_two_var: Vec<f32>,
 }
 
-/// Entropy of the Gaussian (the same for every state). # Shapes: `log_std` [A] → [1].
-pub fn entropy(log_std: Tensor<1>) -> Tensor<1> {
-    (log_std + 0.5 + HALF_LN_2PI).sum()
-}
+impl DiagGaussian {
+    pub fn new(log_std: Vec<f32>) -> Self {
+        let sigma = log_std.iter().map(|l| l.exp()).collect();
+        let inv_two_var = log_std
+            .iter()
+            .map(|l| 1.0 / (2.0 * (2.0 * l).exp()))
+            .collect();
+        DiagGaussian {
+            log_std,
+            sigma,
+            inv_two_var,
+        }
+    }
 
-/// Mean over the batch of KL(old ‖ new), summed over action dimensions (rsl_rl's adaptive
-/// schedule). # Shapes: `old_mean`, `mean` [B, A]; `old_log_std`, `log_std` [A] → [1].
-pub fn kl_mean(
-    old_mean: Tensor<2>,
-    old_log_std: Tensor<1>,
-    mean: Tensor<2>,
-    log_std: Tensor<1>,
-) -> Tensor<1> {
-    let [_, a] = mean.dims();
-    let (ols, ls) = (old_log_std.reshape([1, a]), log_std.reshape([1, a]));
-    let kl = ls.clone() - ols.clone()
-        + ((ols.mul_scalar(2.0)).exp() + (old_mean - mean).square())
-            / (ls.mul_scalar(2.0).exp().mul_scalar(2.0))
-        - 0.5;
-    kl.sum_dim(1).mean()
+    /// Log-density of `action` under N(mean, σ²), summed over action dimensions; writes the
+    /// standardised residuals `z = (a − μ)/σ` (the backward pass reuses them).
+    /// # Shapes: `mean`, `action`, `z` [A].
+    pub fn log_prob(&self, mean: &[f32], action: &[f32], z: &mut [f32]) -> f32 {
+        let half_ln_2pi = HALF_LN_2PI as f32;
+        let mut logp = 0.0f32;
+        for j in 0..self.log_std.len() {
+            let zj = (action[j] - mean[j]) / self.sigma[j];
+            z[j] = zj;
+            logp += -0.5 * zj * zj - self.log_std[j] - half_ln_2pi;
+        }
+        logp
+    }
+
+    /// KL(old ‖ this) of one state, summed over action dimensions (rsl_rl's adaptive
+    /// schedule averages it over the batch). # Shapes: all [A].
+    pub fn kl_from(&self, old_mean: &[f32], old_log_std: &[f32], mean: &[f32]) -> f32 {
+        let mut kl = 0.0f32;
+        for j in 0..self.log_std.len() {
+            let dm = old_mean[j] - mean[j];
+            kl += self.log_std[j] - old_log_std[j]
+                + ((2.0 * old_log_std[j]).exp() + dm * dm) * self.inv_two_var[j]
+                - 0.5;
+        }
+        kl
+    }
+
+    /// Entropy (the same for every state): `Σ_j (log σ_j + ½ + ½ln 2π)`.
+    pub fn entropy(&self) -> f64 {
+        let half_ln_2pi = HALF_LN_2PI as f32;
+        self.log_std
+            .iter()
+            .map(|&l| (l + 0.5 + half_ln_2pi) as f64)
+            .sum()
+    }
 }
 
 /// Standard normal sample (Box–Muller; uses two uniforms per call).
@@ -72,30 +99,22 @@ pub fn sample(mean: &[f32], log_std: &[f32], rng: &mut ChaCha8Rng) -> (Vec<f32>,
 #[cfg(test)]
 mod tests {
     use super::*;
-    use burn::tensor::{Device, TensorData};
 
     #[test]
     fn log_prob_entropy_and_kl_match_closed_forms() {
-        let dev = Device::flex();
-        let mean = Tensor::<2>::from_data(TensorData::new(vec![0.0f32, 1.0], [1, 2]), &dev);
-        let ls = Tensor::<1>::from_data(TensorData::new(vec![0.0f32, (2.0f32).ln()], [2]), &dev);
-        let act = Tensor::<2>::from_data(TensorData::new(vec![1.0f32, 1.0], [1, 2]), &dev);
-        let lp = log_prob(mean.clone(), ls.clone(), act).into_scalar::<f32>() as f64;
+        let g = DiagGaussian::new(vec![0.0, 2f32.ln()]);
+        let mut z = [0.0f32; 2];
+        let lp = g.log_prob(&[0.0, 1.0], &[1.0, 1.0], &mut z) as f64;
         // dim 0: N(1; 0, 1) → −½ − ½ln2π ; dim 1: N(1; 1, 2²) → −ln2 − ½ln2π.
         let want = -0.5 - HALF_LN_2PI - 2f64.ln() - HALF_LN_2PI;
         assert!((lp - want).abs() < 1e-5, "{lp} vs {want}");
-        let h = entropy(ls.clone()).into_scalar::<f32>() as f64;
+        assert_eq!(z, [1.0, 0.0], "standardised residuals");
+        let h = g.entropy();
         assert!((h - (2.0 * (0.5 + HALF_LN_2PI) + 2f64.ln())).abs() < 1e-5);
-        assert!(
-            kl_mean(mean.clone(), ls.clone(), mean.clone(), ls.clone())
-                .into_scalar::<f32>()
-                .abs()
-                < 1e-6
-        );
+        let ls = g.log_std.clone();
+        assert!(g.kl_from(&[0.0, 1.0], &ls, &[0.0, 1.0]).abs() < 1e-6);
         // KL(N(0,1) ‖ N(1,1)) = ½ on dim 0, 0 on dim 1.
-        let shifted = Tensor::<2>::from_data(TensorData::new(vec![1.0f32, 1.0], [1, 2]), &dev);
-        let kl = kl_mean(mean, ls.clone(), shifted, ls).into_scalar::<f32>();
-        assert!((kl - 0.5).abs() < 1e-5);
+        assert!((g.kl_from(&[0.0, 1.0], &ls, &[1.0, 1.0]) - 0.5).abs() < 1e-5);
     }
 
     #[test]

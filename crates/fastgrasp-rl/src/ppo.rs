@@ -7,7 +7,7 @@ use crate::actor_critic::ActorCritic;
 use crate::bc_anchor::BcBatches;
 use crate::config::{LrSchedule, PpoConfig};
 use crate::flat_mlp::{ActorCriticGrads, FlatActorCritic, Tape};
-use crate::gaussian::HALF_LN_2PI;
+use crate::gaussian::DiagGaussian;
 use crate::storage::{RolloutStorage, explained_variance};
 use burn::optim::ModuleOptimizer;
 use burn::tensor::Device;
@@ -245,9 +245,8 @@ pub fn minibatch_grads(
 ) -> (ActorCriticGrads, MinibatchLoss) {
     let rows = mb.rows;
     let a = old_log_std.len();
-    let ls = net.log_std();
-    let sigma: Vec<f32> = ls.iter().map(|l| l.exp()).collect();
-    let half_ln_2pi = HALF_LN_2PI as f32;
+    let pi = DiagGaussian::new(net.log_std());
+    let (ls, sigma) = (&pi.log_std, &pi.sigma);
 
     // The critic and the actor are independent networks: their passes run side by side
     // (rayon::join; the same arithmetic whatever the thread count).
@@ -282,20 +281,14 @@ pub fn minibatch_grads(
         let mut z = vec![0.0f32; rows * a];
         let mut ratio = vec![0.0f32; rows];
         let (mut kl, mut approx_kl, mut clipped_n) = (0.0f64, 0.0f64, 0usize);
-        let inv_two_var: Vec<f32> = ls.iter().map(|l| 1.0 / (2.0 * (2.0 * l).exp())).collect();
         for i in 0..rows {
-            let mut logp = 0.0f32;
-            let mut kl_i = 0.0f32;
-            for j in 0..a {
-                let k = i * a + j;
-                let zk = (mb.actions[k] - mean[k]) / sigma[j];
-                z[k] = zk;
-                logp += -0.5 * zk * zk - ls[j] - half_ln_2pi;
-                let dm = mb.old_means[k] - mean[k];
-                kl_i += ls[j] - old_log_std[j]
-                    + ((2.0 * old_log_std[j]).exp() + dm * dm) * inv_two_var[j]
-                    - 0.5;
-            }
+            let row = i * a..(i + 1) * a;
+            let logp = pi.log_prob(
+                &mean[row.clone()],
+                &mb.actions[row.clone()],
+                &mut z[row.clone()],
+            );
+            let kl_i = pi.kl_from(&mb.old_means[row.clone()], old_log_std, &mean[row]);
             let log_ratio = logp - mb.old_log_probs[i];
             let r = log_ratio.exp();
             ratio[i] = r;
@@ -310,10 +303,7 @@ pub fn minibatch_grads(
         let mut d_ratio = vec![0.0f32; rows];
         out.policy_loss =
             clipped_surrogate_loss(&ratio, &mb.advantages, cfg.clip_param, &mut d_ratio);
-        out.entropy = ls
-            .iter()
-            .map(|&l| (l + 0.5 + half_ln_2pi) as f64)
-            .sum::<f64>();
+        out.entropy = pi.entropy();
         if !train_actor {
             return (None, None, out);
         }
@@ -482,7 +472,7 @@ mod tests {
     use crate::actor_critic::ActorCritic;
     use crate::bc_anchor::bc_regularizer_loss;
     use crate::config::{Activation, PolicyConfig};
-    use crate::gaussian::{entropy, kl_mean, log_prob};
+    use crate::gaussian::HALF_LN_2PI;
     use crate::residual::ResidualAffine;
     use burn::module::{Module, ModuleVisitor, Param};
     use burn::optim::GradientsParams;
@@ -578,6 +568,35 @@ mod tests {
                     .map(|g| g.into_data().try_to_vec::<f32>().unwrap()),
             );
         }
+    }
+
+    /// Reference Gaussian terms as burn tensors (for autodiff). # Shapes: `mean`, `actions`
+    /// [B, A]; `log_std` [A] → [B].
+    fn log_prob(mean: Tensor<2>, log_std: Tensor<1>, actions: Tensor<2>) -> Tensor<1> {
+        let [b, a] = mean.dims();
+        let ls = log_std.reshape([1, a]);
+        let z = (actions - mean) / ls.clone().exp();
+        let per_dim = z.square().mul_scalar(-0.5) - ls - HALF_LN_2PI;
+        per_dim.sum_dim(1).reshape([b])
+    }
+
+    fn entropy(log_std: Tensor<1>) -> Tensor<1> {
+        (log_std + 0.5 + HALF_LN_2PI).sum()
+    }
+
+    fn kl_mean(
+        old_mean: Tensor<2>,
+        old_log_std: Tensor<1>,
+        mean: Tensor<2>,
+        log_std: Tensor<1>,
+    ) -> Tensor<1> {
+        let [_, a] = mean.dims();
+        let (ols, ls) = (old_log_std.reshape([1, a]), log_std.reshape([1, a]));
+        let kl = ls.clone() - ols.clone()
+            + ((ols.mul_scalar(2.0)).exp() + (old_mean - mean).square())
+                / (ls.mul_scalar(2.0).exp().mul_scalar(2.0))
+            - 0.5;
+        kl.sum_dim(1).mean()
     }
 
     /// The PPO loss written with burn tensors and differentiated by burn's autodiff: the

@@ -582,10 +582,10 @@ impl Runner {
         let log_std = inference.log_std();
         self.storage.log_std = log_std.clone();
         let mut env_s = 0.0;
-        let mut tape = Tape::default();
-        let mut values_of = |m: &FlatActorCritic, x: Vec<f32>, w: usize| -> Vec<f32> {
-            let rows = x.len() / w;
-            m.value(&x, rows, &mut tape)
+        // One tape each for the actor and the critic, reused by every step of the rollout.
+        let (mut tape_a, mut tape_c) = (Tape::default(), Tape::default());
+        let mut values_of = |m: &FlatActorCritic, x: &[f32], w: usize| -> Vec<f32> {
+            m.value(x, x.len() / w, &mut tape_c)
         };
         for _ in 0..self.cfg.runner.num_steps_per_env {
             let obs_n = self.norm_obs(true);
@@ -594,11 +594,11 @@ impl Runner {
             } else {
                 Vec::new()
             };
-            let mean = inference.action_mean(&obs_n, n, &mut Tape::default());
+            let mean = inference.action_mean(&obs_n, n, &mut tape_a);
             let values = if separate {
-                values_of(&inference, cobs_n.clone(), dc)
+                values_of(&inference, &cobs_n, dc)
             } else {
-                values_of(&inference, obs_n.clone(), d)
+                values_of(&inference, &obs_n, d)
             };
             let (actions, log_probs) = gaussian::sample(&mean, &log_std, &mut self.state.rng);
             let clipped: Vec<f32> = actions.iter().map(|x| x.clamp(-1.0, 1.0)).collect();
@@ -622,7 +622,7 @@ impl Runner {
                         .as_ref()
                         .map(|nm| nm.normalize(&out.critic_obs))
                         .unwrap_or_else(|| out.critic_obs.clone());
-                    values_of(&inference, c, dc)
+                    values_of(&inference, &c, dc)
                 } else {
                     let o = self
                         .state
@@ -630,7 +630,7 @@ impl Runner {
                         .as_ref()
                         .map(|nm| nm.normalize(&out.terminal_obs))
                         .unwrap_or_else(|| out.terminal_obs.clone());
-                    values_of(&inference, o, d)
+                    values_of(&inference, &o, d)
                 };
                 bootstrap_timeouts(
                     &mut rewards,
@@ -668,10 +668,10 @@ impl Runner {
         }
         let last_values = if separate {
             let c = self.norm_critic_obs(false);
-            values_of(&inference, c, dc)
+            values_of(&inference, &c, dc)
         } else {
             let o = self.norm_obs(false);
-            values_of(&inference, o, d)
+            values_of(&inference, &o, d)
         };
         let alg = self.cfg.algorithm.clone();
         self.storage
