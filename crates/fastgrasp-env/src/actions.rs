@@ -7,6 +7,11 @@ use fastgrasp_sim::RobotLayout;
 
 /// Action size: base (v_f, v_y) 2 + arm 5 + hand 16.
 pub const ACT_DIM: usize = 23;
+/// Where each block sits in the action vector.
+pub const BASE_ACTIONS: std::ops::Range<usize> = 0..2;
+pub const ARM_ACTIONS: std::ops::Range<usize> = 2..7;
+pub const HAND_ACTIONS: std::ops::Range<usize> = 7..ACT_DIM;
+const _: () = assert!(HAND_ACTIONS.end - HAND_ACTIONS.start == HAND_DOF);
 
 /// Desired commands decoded from one policy action.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -35,12 +40,13 @@ pub fn decode_action(a: &[f32], cfg: &RobotConfig, layout: &RobotLayout) -> Comm
     let mut arm = [0.0; 5];
     for i in 0..5 {
         let r = layout.arm_range[i];
-        arm[i] = (cfg.arm_home[i] + c(a[2 + i]) * cfg.arm_action_half_range[i]).clamp(r[0], r[1]);
+        arm[i] = (cfg.arm_home[i] + c(a[ARM_ACTIONS.start + i]) * cfg.arm_action_half_range[i])
+            .clamp(r[0], r[1]);
     }
     let mut hand = [0.0; HAND_DOF];
     for i in 0..HAND_DOF {
         let r = layout.hand_range[i];
-        hand[i] = r[0] + 0.5 * (c(a[7 + i]) + 1.0) * (r[1] - r[0]);
+        hand[i] = r[0] + 0.5 * (c(a[HAND_ACTIONS.start + i]) + 1.0) * (r[1] - r[0]);
     }
     Commands {
         v_f,
@@ -59,12 +65,13 @@ pub fn encode_action(c: &Commands, cfg: &RobotConfig, layout: &RobotLayout) -> [
     a[0] = if cfg.allow_reverse { v } else { v.max(0.0) } as f32;
     a[1] = (c.v_y / cfg.max_yaw_rate).clamp(-1.0, 1.0) as f32;
     for i in 0..5 {
-        a[2 + i] =
+        a[ARM_ACTIONS.start + i] =
             ((c.arm[i] - cfg.arm_home[i]) / cfg.arm_action_half_range[i]).clamp(-1.0, 1.0) as f32;
     }
     for i in 0..HAND_DOF {
         let [lo, hi] = layout.hand_range[i];
-        a[7 + i] = (2.0 * (c.hand[i] - lo) / (hi - lo) - 1.0).clamp(-1.0, 1.0) as f32;
+        a[HAND_ACTIONS.start + i] =
+            (2.0 * (c.hand[i] - lo) / (hi - lo) - 1.0).clamp(-1.0, 1.0) as f32;
     }
     a
 }
@@ -110,7 +117,7 @@ pub fn residual_maps(
             let h = cfg.arm_action_half_range[i];
             out.push(ResidualMap {
                 obs: idx::Q_ARM + i,
-                action: 2 + i,
+                action: ARM_ACTIONS.start + i,
                 gain: 1.0 / h,
                 bias: -cfg.arm_home[i] / h,
             });
@@ -122,7 +129,7 @@ pub fn residual_maps(
             let g = 2.0 / (hi - lo);
             out.push(ResidualMap {
                 obs: idx::Q_HAND + i,
-                action: 7 + i,
+                action: HAND_ACTIONS.start + i,
                 gain: g,
                 bias: -1.0 - g * lo,
             });

@@ -21,7 +21,9 @@ pub mod snapshot;
 pub mod terminations;
 pub mod vec_env;
 
-pub use actions::{ACT_DIM, ResidualActions, ResidualMap, residual_maps};
+pub use actions::{
+    ACT_DIM, ARM_ACTIONS, BASE_ACTIONS, HAND_ACTIONS, ResidualActions, ResidualMap, residual_maps,
+};
 pub use config::{EnvConfig, RobotConfig};
 pub use curriculum::{CurriculumConfig, CurriculumState};
 pub use env::{EndReason, EpisodeSummary, FastGraspEnv, ObjectSchedule, StepResult};

@@ -8,7 +8,10 @@
 
 use std::sync::Arc;
 
-use fastgrasp_env::{FastGraspEnv, GuidanceProvider, ModelBank, ObjectSchedule};
+use fastgrasp_env::{
+    ARM_ACTIONS, BASE_ACTIONS, FastGraspEnv, GuidanceProvider, HAND_ACTIONS, ModelBank,
+    ObjectSchedule,
+};
 use fastgrasp_eval::burgess::{BurgessFactory, BurgessParams};
 use fastgrasp_eval::reach_follower::{ReachFollowerFactory, ReachFollowerParams};
 use fastgrasp_eval::{ControllerFactory, EpisodeContext, PointCloudKind, StateView};
@@ -520,19 +523,22 @@ pub fn imitation_block_mse(
             .zip(&demos.actions[i * a..(i + 1) * a])
             .enumerate()
         {
-            let k = match j {
-                0..=1 => 0,
-                2..=6 => 1,
-                _ => 2,
+            let k = if BASE_ACTIONS.contains(&j) {
+                0
+            } else if ARM_ACTIONS.contains(&j) {
+                1
+            } else {
+                2
             };
             s[k] += ((x - y) as f64).powi(2);
         }
     }
     let n = n as f64;
+    let width = |r: std::ops::Range<usize>| r.len() as f64 * n;
     Ok([
-        s[0] / (2.0 * n),
-        s[1] / (5.0 * n),
-        s[2] / ((a - 7) as f64 * n),
+        s[0] / width(BASE_ACTIONS),
+        s[1] / width(ARM_ACTIONS),
+        s[2] / ((a - HAND_ACTIONS.start) as f64 * n),
     ])
 }
 
