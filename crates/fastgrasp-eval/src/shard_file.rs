@@ -120,6 +120,24 @@ impl ShardFile {
                     t.trial, self.shard
                 ));
             }
+            // The record's object and trial number are functions of its trial id (trial =
+            // object × trials_per_object + k); a record that disagrees would be counted
+            // under another object (or none) by the report.
+            let per = self.header.trials_per_object.max(1) as u64;
+            if t.object as u64 != t.trial / per || t.k as u64 != t.trial % per {
+                return bad(format!(
+                    "trial {} records object {} and k {}, but with {} trials per object it is \
+                     object {} (of {}), k {}; the shard was edited or damaged: rerun `fastgrasp \
+                     eval` for this shard",
+                    t.trial,
+                    t.object,
+                    t.k,
+                    per,
+                    t.trial / per,
+                    self.header.objects.len(),
+                    t.trial % per
+                ));
+            }
             if prev.is_some_and(|p| p >= t.trial) {
                 return bad("trials are not strictly ascending".into());
             }

@@ -98,6 +98,23 @@ fn merged_shards_equal_the_unsharded_run_bit_for_bit() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("missing shards: 1/3"), "{err}");
+
+    // A record whose object or k disagrees with its trial id (an edited shard) is refused,
+    // not counted under another object.
+    let p0 = dir
+        .path()
+        .join(ShardSpec { index: 0, count: 3 }.file_name());
+    let text = std::fs::read_to_string(&p0).unwrap();
+    for (key, bad) in [("object", 99), ("k", 7)] {
+        let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        v["trials"][0][key] = serde_json::json!(bad);
+        std::fs::write(&p0, v.to_string()).unwrap();
+        let err = ShardFile::load(&p0).unwrap_err().to_string();
+        assert!(
+            err.contains("records object") && err.contains("damaged"),
+            "{key} = {bad}: {err}"
+        );
+    }
 }
 
 #[test]

@@ -129,6 +129,19 @@ pub fn read_candidates<F: Frame>(path: &Path) -> Result<Vec<Grasp<F>>, Candidate
     if k == 0 {
         return Err(fmt_err(path, "zero candidates (K = 0)"));
     }
+    if let Some(r6) = &rot6d {
+        for i in 0..k {
+            if let Some(why) = rot6d_degeneracy(std::array::from_fn(|j| r6[[i, j]])) {
+                return Err(fmt_err(
+                    path,
+                    format!(
+                        "array `rot6d` row {i} is not a rotation ({why}); each row is the first two \
+                         columns of R, two non-zero, non-parallel 3-vectors"
+                    ),
+                ));
+            }
+        }
+    }
     let mut out = Vec::with_capacity(k);
     for i in 0..k {
         let p = Vector3::new(pos[[i, 0]], pos[[i, 1]], pos[[i, 2]]);
@@ -144,6 +157,21 @@ pub fn read_candidates<F: Frame>(path: &Path) -> Result<Vec<Grasp<F>>, Candidate
         out.push(g);
     }
     Ok(out)
+}
+
+/// Why a 6-D rotation row cannot be turned into a rotation, or `None` when it can: a column
+/// shorter than 1e-6 or the two columns within 1e-6 rad of parallel (Gram–Schmidt would
+/// silently return the identity, `fastgrasp_core::matrix_from_rot6d`).
+fn rot6d_degeneracy(r: [f64; 6]) -> Option<&'static str> {
+    let a = Vector3::new(r[0], r[1], r[2]);
+    let b = Vector3::new(r[3], r[4], r[5]);
+    if a.norm() < 1e-6 || b.norm() < 1e-6 {
+        return Some("a zero column");
+    }
+    if a.cross(&b).norm() < 1e-6 * a.norm() * b.norm() {
+        return Some("parallel columns");
+    }
+    None
 }
 
 /// Write candidates as an `.npz` (uncompressed) with `pos`, `rot`, `qpos` and `rot6d`.
@@ -304,6 +332,32 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("qpos") && e.contains("16"), "{e}");
+        // A 6-D rotation that is no rotation (all zero, or two parallel columns): Gram–Schmidt
+        // would make it the identity and the candidate would be scored as a wrong grasp.
+        for (row, why) in [
+            ([0.0; 6], "a zero column"),
+            ([1.0, 0.0, 0.0, 2.0, 0.0, 0.0], "parallel columns"),
+        ] {
+            let mut w = NpzWriter::new(File::create(&path).unwrap());
+            w.add_array("pos", &Array2::<f64>::zeros((2, 3))).unwrap();
+            let mut r6 = Array2::<f64>::zeros((2, 6));
+            r6[[0, 0]] = 1.0;
+            r6[[0, 4]] = 1.0;
+            for (j, v) in row.iter().enumerate() {
+                r6[[1, j]] = *v;
+            }
+            w.add_array("rot6d", &r6).unwrap();
+            w.add_array("qpos", &Array2::<f64>::zeros((2, HAND_DOF)))
+                .unwrap();
+            w.finish().unwrap();
+            let e = read_candidates::<ObjectFrame>(&path)
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains("rot6d") && e.contains("row 1") && e.contains(why),
+                "{e}"
+            );
+        }
         // Point cloud with NaN and wrong shape.
         let p = dir.path().join("p.npy");
         write_points(&p, &[[0.0, f64::NAN, 0.0]]).unwrap();

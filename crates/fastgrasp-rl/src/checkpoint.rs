@@ -227,7 +227,34 @@ pub fn load_model(dir: &Path, model: &mut ActorCritic) -> Result<()> {
             msg: format!("model does not match the checkpoint: {res:?}"),
         });
     }
+    if let Some(what) = non_finite_weight(model) {
+        return Err(Error::Input {
+            path: p,
+            msg: format!(
+                "{what} holds NaN or infinite weights (the run that wrote it diverged, or the \
+                 file is damaged); resume from an earlier checkpoint or retrain"
+            ),
+        });
+    }
     Ok(())
+}
+
+/// The first parameter block of `model` with a NaN or infinite entry (`"actor layer 2
+/// weight"`, `"log_std"`, ...), or `None` when every weight is finite.
+pub fn non_finite_weight(model: &ActorCritic) -> Option<String> {
+    let flat = crate::flat_mlp::FlatActorCritic::from_model(model);
+    let bad = |v: &[f32]| v.iter().any(|x| !x.is_finite());
+    for (name, mlp) in [("actor", &flat.actor), ("critic", &flat.critic)] {
+        for (i, (w, b)) in mlp.w.iter().zip(&mlp.b).enumerate() {
+            if bad(w) {
+                return Some(format!("{name} layer {i} weight"));
+            }
+            if bad(b) {
+                return Some(format!("{name} layer {i} bias"));
+            }
+        }
+    }
+    bad(&flat.log_std_param).then(|| "log_std".to_string())
 }
 
 /// Load the optimizer state of a checkpoint.
@@ -246,4 +273,52 @@ pub fn load_env_state(dir: &Path) -> Result<Option<Vec<u8>>> {
         return Ok(None);
     }
     std::fs::read(&p).map(Some).map_err(io(&p))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::PolicyConfig;
+    use burn::module::Param;
+    use burn::tensor::TensorData;
+    use rand::SeedableRng;
+
+    fn model(seed: u64) -> ActorCritic {
+        let cfg = PolicyConfig {
+            actor_hidden_dims: vec![8],
+            critic_hidden_dims: vec![8],
+            ..PolicyConfig::default()
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        ActorCritic::new(3, 3, 2, &cfg, &mut rng, &crate::default_device())
+    }
+
+    fn write_model(dir: &Path, m: &ActorCritic) {
+        let mut store = BurnpackStore::from_file(dir.join("model.bpk")).overwrite(true);
+        m.save_into(&mut store).unwrap();
+    }
+
+    #[test]
+    fn weights_with_a_nan_are_refused_at_load_and_named() {
+        let d = tempfile::tempdir().unwrap();
+        let good = model(1);
+        assert_eq!(non_finite_weight(&good), None);
+        write_model(d.path(), &good);
+        let mut into = model(2);
+        load_model(d.path(), &mut into).unwrap();
+
+        // A diverged run's log-std: NaN in one of 2 entries.
+        let mut bad = model(1);
+        bad.log_std = Param::from_data(
+            TensorData::new(vec![0.0f32, f32::NAN], [2]),
+            &crate::default_device(),
+        );
+        assert_eq!(non_finite_weight(&bad).as_deref(), Some("log_std"));
+        write_model(d.path(), &bad);
+        let e = load_model(d.path(), &mut model(2)).unwrap_err().to_string();
+        assert!(
+            e.contains("model.bpk") && e.contains("log_std") && e.contains("NaN"),
+            "{e}"
+        );
+    }
 }
