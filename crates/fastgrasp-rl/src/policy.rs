@@ -70,6 +70,13 @@ impl Policy {
         })
     }
 
+    /// The network's parameters as flat row-major `f32` blocks (actor, critic, log-std θ),
+    /// without burn's ParamIds: what to compare when asking whether two checkpoints hold the
+    /// same network (their `model.bpk` bytes also differ in the ids, which are random per run).
+    pub fn weights(&self) -> crate::flat_mlp::FlatActorCritic {
+        crate::flat_mlp::FlatActorCritic::from_model(&self.model)
+    }
+
     /// The Gaussian's σ per action dimension (training-time exploration; `act` ignores it).
     pub fn action_std(&self) -> Vec<f32> {
         self.model

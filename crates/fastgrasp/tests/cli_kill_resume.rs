@@ -2,7 +2,12 @@
 //! first shard is on disk, before the manifest), then started again with the same command,
 //! finishes with exactly the shard files of an uninterrupted run (byte-identical) and says how
 //! many objects it took from the existing shards; `fastgrasp eval` killed after its first
-//! checkpoint resumes to the same trial records.
+//! checkpoint resumes to the same trial records; `fastgrasp ppo train` killed after a
+//! checkpoint and resumed ends with the uninterrupted run's weights and runner state and logs
+//! the same losses after the kill (which the restored Adam moments drive), bit for bit; `fastgrasp train` (whose env keeps no episode state in its
+//! checkpoints) resumes to the preset's iteration count, says in its JSON that it resumed
+//! inexactly, and keeps the iterations before the kill exactly as the uninterrupted run logged
+//! them.
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -195,5 +200,230 @@ fn eval_killed_after_a_checkpoint_resumes_to_the_same_trials() {
         trials(&cut),
         reference,
         "resumed trials differ from the uninterrupted run's"
+    );
+}
+
+/// Checkpoint iterations present in `run/checkpoints` (folders `iter_NNNNNN`), ascending.
+fn checkpoint_iterations(run: &Path) -> Vec<usize> {
+    let mut v: Vec<usize> = std::fs::read_dir(run.join("checkpoints"))
+        .map(|r| {
+            r.filter_map(|e| e.ok())
+                .filter_map(|e| {
+                    let n = e.file_name().to_string_lossy().to_string();
+                    let it = n.strip_prefix("iter_")?.parse().ok()?;
+                    // A checkpoint counts once its last file is written.
+                    e.path().join("state.json").exists().then_some(it)
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    v.sort();
+    v
+}
+
+/// metrics.csv as (header, rows) with the wall-clock columns (time, throughput) left out:
+/// everything else is a function of the seed.
+fn deterministic_metrics(run: &Path) -> Vec<Vec<String>> {
+    let text = std::fs::read_to_string(run.join("metrics.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let keep: Vec<usize> = header
+        .iter()
+        .enumerate()
+        .filter(|(_, h)| !(h.starts_with("time") || h.contains("SPS")))
+        .map(|(i, _)| i)
+        .collect();
+    std::iter::once(header.join(","))
+        .chain(lines.map(str::to_string))
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            keep.iter().map(|&i| f[i].to_string()).collect()
+        })
+        .collect()
+}
+
+/// A 12-iteration pendulum PPO run with a small network, a checkpoint every iteration.
+const PPO_SMALL: &str = "[runner]\nnum_envs = 8\nnum_steps_per_env = 64\nsave_interval = 1\n\
+    [algorithm]\nnum_mini_batches = 2\nnum_learning_epochs = 4\n\
+    [policy]\nactor_hidden_dims = [64, 64]\ncritic_hidden_dims = [64, 64]\n";
+const PPO_ITERATIONS: usize = 12;
+
+fn ppo_train(cfg: &Path, out: &Path, iterations: usize, resume: bool) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_fastgrasp"));
+    c.args(["ppo", "train", "--task", "pendulum", "--seed", "5"])
+        .arg("--config")
+        .arg(cfg)
+        .arg("--out")
+        .arg(out)
+        .args(["--iterations", &iterations.to_string()])
+        .args([
+            "--eval-episodes",
+            "0",
+            "--threads",
+            "1",
+            "--no-progress",
+            "--json",
+        ]);
+    if resume {
+        c.arg("--resume").arg(out);
+    }
+    c.current_dir(root());
+    c
+}
+
+#[test]
+fn ppo_train_killed_after_a_checkpoint_resumes_to_the_same_weights() {
+    let d = tempfile::tempdir().unwrap();
+    let cfg = d.path().join("small.toml");
+    std::fs::write(&cfg, PPO_SMALL).unwrap();
+    let whole = d.path().join("whole");
+    let st = ppo_train(&cfg, &whole, PPO_ITERATIONS, false)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .unwrap();
+    assert!(st.success(), "uninterrupted run failed: {st:?}");
+
+    // Killed once its second checkpoint is on disk (the first may be written before the
+    // process is polled; a later one leaves iterations to resume).
+    let cut = d.path().join("cut");
+    let mut child = ppo_train(&cfg, &cut, PPO_ITERATIONS, false)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    kill_when(&mut child, Duration::from_secs(120), || {
+        checkpoint_iterations(&cut).len() >= 2
+    });
+    let last = *checkpoint_iterations(&cut).last().unwrap();
+    println!("killed after checkpoint {last} of {PPO_ITERATIONS}");
+    assert!(
+        last < PPO_ITERATIONS,
+        "the kill came too late to test a resume"
+    );
+
+    let v = resumed_json(ppo_train(&cfg, &cut, PPO_ITERATIONS - last, true));
+    assert_eq!(v["resumed_inexactly"], false, "{v}");
+    assert_eq!(v["iterations"].as_u64(), Some(PPO_ITERATIONS as u64), "{v}");
+    // The final weights, bit for bit (compared as values: `model.bpk` also holds burn's
+    // ParamIds, random per process). The Adam moments restored at the kill show in every
+    // loss logged after it, compared below; the rest of the runner's state (RNG, normaliser,
+    // learning rate, observations) is state.json, equal but for the wall clock.
+    let fin = format!("checkpoints/iter_{PPO_ITERATIONS:06}");
+    let w = |run: &Path| {
+        fastgrasp_rl::Policy::load(&run.join(&fin))
+            .unwrap()
+            .weights()
+    };
+    let (a, b) = (w(&whole), w(&cut));
+    let bits = |v: &[Vec<f32>]| -> Vec<Vec<u32>> {
+        v.iter()
+            .map(|x| x.iter().map(|f| f.to_bits()).collect())
+            .collect()
+    };
+    for (name, x, y) in [
+        ("actor", &a.actor, &b.actor),
+        ("critic", &a.critic, &b.critic),
+    ] {
+        assert_eq!(x.dims, y.dims);
+        assert!(
+            bits(&x.w) == bits(&y.w) && bits(&x.b) == bits(&y.b),
+            "{fin}: the {name}'s weights differ from the uninterrupted run's"
+        );
+    }
+    assert_eq!(
+        bits(std::slice::from_ref(&a.log_std_param)),
+        bits(std::slice::from_ref(&b.log_std_param))
+    );
+    let state = |run: &Path| {
+        let mut v: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(run.join(&fin).join("state.json")).unwrap(),
+        )
+        .unwrap();
+        v.as_object_mut().unwrap().remove("elapsed_s");
+        v
+    };
+    assert!(
+        state(&whole) == state(&cut),
+        "{fin}/state.json (RNG, normaliser, learning rate) differs"
+    );
+    assert_eq!(
+        deterministic_metrics(&cut),
+        deterministic_metrics(&whole),
+        "the resumed metrics.csv (losses, returns, KL) differs from the uninterrupted run's"
+    );
+}
+
+fn fastgrasp_train(preset: &Path, out: &Path, resume: bool) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_fastgrasp"));
+    c.arg("train")
+        .arg("--config")
+        .arg(preset)
+        .arg("--out")
+        .arg(out)
+        .args(["--threads", "1", "--no-progress", "--json"]);
+    if resume {
+        c.arg("--resume");
+    }
+    c.current_dir(root());
+    c
+}
+
+#[test]
+fn fastgrasp_train_killed_after_a_checkpoint_resumes_and_says_it_resumed_inexactly() {
+    let d = tempfile::tempdir().unwrap();
+    // The smoke preset (warm start, DAgger, PPO on the primitives), run for 8 iterations.
+    let preset = d.path().join("smoke8.toml");
+    let smoke = root().join("configs/train/smoke.toml");
+    std::fs::write(
+        &preset,
+        format!(
+            "extends = \"{}\"\nname = \"smoke8\"\n\n[ppo.runner]\nmax_iterations = 8\n",
+            smoke.display()
+        ),
+    )
+    .unwrap();
+    let whole = d.path().join("whole");
+    let st = fastgrasp_train(&preset, &whole, false)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .unwrap();
+    assert!(st.success(), "uninterrupted run failed: {st:?}");
+
+    let cut = d.path().join("cut");
+    let mut child = fastgrasp_train(&preset, &cut, false)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // Iteration 0 is the warm start's checkpoint; wait for a PPO one after it.
+    kill_when(&mut child, Duration::from_secs(300), || {
+        checkpoint_iterations(&cut).iter().any(|&i| i >= 2)
+    });
+    let last = *checkpoint_iterations(&cut).last().unwrap();
+    println!("killed after checkpoint {last} of 8");
+    assert!(last < 8, "the kill came too late to test a resume");
+
+    let v = resumed_json(fastgrasp_train(&preset, &cut, true));
+    assert_eq!(
+        v["resumed_inexactly"], true,
+        "the env's episodes are not in the checkpoint, and the JSON must say so: {v}"
+    );
+    assert!(
+        checkpoint_iterations(&cut).contains(&8),
+        "the resumed run reaches the preset's 8 iterations"
+    );
+    fastgrasp_rl::Policy::load(&cut).expect("the resumed run's policy loads");
+    let (a, b) = (deterministic_metrics(&cut), deterministic_metrics(&whole));
+    assert_eq!(
+        a.len(),
+        b.len(),
+        "one metrics row per iteration, none twice"
+    );
+    assert_eq!(
+        a[..=last],
+        b[..=last],
+        "the iterations before the kill are kept as the uninterrupted run logged them"
     );
 }
