@@ -47,9 +47,14 @@ impl CvaeSampler {
     /// Load a checkpoint directory, or a run directory (its `checkpoints/latest`), onto the
     /// `flex` CPU device.
     pub fn load(dir: &Path) -> Result<CvaeSampler> {
+        Self::load_on(dir, Device::flex())
+    }
+
+    /// [`load`](Self::load) onto `device`, a plain (non-autodiff) burn device the caller
+    /// chose (the binary's `--device`).
+    pub fn load_on(dir: &Path, device: Device) -> Result<CvaeSampler> {
         let ck = checkpoint::resolve(dir)?;
         let meta = checkpoint::load_meta(&ck)?;
-        let device = Device::flex();
         let mut model = Cvae::new(
             &meta.config.model,
             &mut seeded_rng(0, SeedStream::Misc, 0),

@@ -31,6 +31,10 @@ pub struct TrainOptions {
     pub resume: bool,
     /// Show a progress bar on stderr.
     pub progress: bool,
+    /// The plain (non-autodiff) burn device to train on, chosen by the caller (the binary's
+    /// `--device`): `Device::flex()` for the CPU, a CUDA or wgpu device when the crate is
+    /// built with the `cuda` / `wgpu` feature. The autodiff device is built on it.
+    pub device: Device,
 }
 
 /// What a training call reports.
@@ -159,7 +163,7 @@ pub fn train(
         return Err(CvaeError::input("--epochs", "must be at least 1"));
     }
     std::fs::create_dir_all(out).map_err(|e| CvaeError::io(out, e))?;
-    let dev = Device::flex();
+    let dev = opts.device.clone();
     let train_dev = dev.clone().autodiff();
     let (cfg, stats, mut state, mut model, mut optim, resumed) = if opts.resume && has_run {
         let dir = checkpoint::resolve(out)?;

@@ -43,6 +43,7 @@ fn tiny_training_decreases_the_loss_and_resumes() {
         epochs,
         resume,
         progress: false,
+        device: Device::flex(),
     };
     let s = train(&ds, &cfg, &out, &opts(25, false)).unwrap();
     assert_eq!(s.epochs, 25);

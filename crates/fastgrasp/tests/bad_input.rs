@@ -176,6 +176,43 @@ fn oversized_cvae_sample_counts_are_refused() {
     );
 }
 
+#[test]
+fn unknown_or_unbuilt_devices_are_refused_before_anything_is_read() {
+    let d = tmp();
+    let pts = write(d.path(), "unused.npy", "");
+    let o = d.path().join("c.npz");
+    let o = o.to_str().unwrap();
+    for dev in ["tpu", "cuda:x", "gpu0"] {
+        refused(
+            &[
+                "cvae", "sample", "--points", &pts, "--out", o, "--device", dev,
+            ],
+            &["--device", dev],
+        );
+    }
+    // A device this binary was not built with names the feature that builds it.
+    #[cfg(not(feature = "cuda"))]
+    refused(
+        &[
+            "cvae", "sample", "--points", &pts, "--out", o, "--device", "cuda",
+        ],
+        &["--device cuda", "--features cuda"],
+    );
+    refused(
+        &[
+            "cvae",
+            "train",
+            "--out",
+            d.path().join("run").to_str().unwrap(),
+            "--device",
+            "tpu",
+        ],
+        &["--device tpu"],
+    );
+    refused(&["cvae", "eval", "--device", "tpu"], &["--device tpu"]);
+    assert!(!d.path().join("c.npz").exists() && !d.path().join("run").exists());
+}
+
 // ---------------------------------------------------------------------------------------
 // PPO configs: every key finite and in range before any env is built.
 

@@ -64,6 +64,10 @@ pub enum CvaeCommand {
         /// Hide the progress bar.
         #[arg(long)]
         no_progress: bool,
+        /// burn device for the network: `cpu` (flex, always built), `cuda[:N]` (build with
+        /// `--features cuda`), `wgpu` (build with `--features wgpu`).
+        #[arg(long, default_value = "cpu")]
+        device: String,
         #[arg(long)]
         json: bool,
     },
@@ -101,6 +105,10 @@ pub enum CvaeCommand {
         /// Replace an existing --out file.
         #[arg(long)]
         force: bool,
+        /// burn device for the network: `cpu` (flex, always built), `cuda[:N]` (build with
+        /// `--features cuda`), `wgpu` (build with `--features wgpu`).
+        #[arg(long, default_value = "cpu")]
+        device: String,
         #[arg(long)]
         json: bool,
     },
@@ -185,6 +193,10 @@ pub enum CvaeCommand {
         picture_size: u32,
         #[arg(long)]
         force: bool,
+        /// burn device for the network: `cpu` (flex, always built), `cuda[:N]` (build with
+        /// `--features cuda`), `wgpu` (build with `--features wgpu`).
+        #[arg(long, default_value = "cpu")]
+        device: String,
         #[arg(long)]
         json: bool,
     },
@@ -227,8 +239,10 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             resume,
             force,
             no_progress,
+            device,
             json,
         } => {
+            let dev = super::device::burn_device(&device)?;
             if resume {
                 if force {
                     bail!(
@@ -287,6 +301,7 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
                     epochs,
                     resume,
                     progress: !no_progress,
+                    device: dev,
                 },
             )?;
             let v = |l: &fastgrasp_cvae::checkpoint::LossLog| serde_json::json!({"total": l.total, "pos": l.pos, "rot": l.rot, "joint": l.joint, "kl": l.kl});
@@ -326,15 +341,17 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             library_seed,
             refine_iterations,
             force,
+            device,
             json,
         } => {
+            let dev = super::device::burn_device(&device)?;
             if n == 0 || n > MAX_SAMPLES {
                 bail!(
                     "-n {n}: the number of candidates must be in [1, {MAX_SAMPLES}] (default 150)"
                 );
             }
             refuse_existing(&out, force, "--out")?;
-            let mut sampler = CvaeSampler::load(&ckpt)?;
+            let mut sampler = CvaeSampler::load_on(&ckpt, dev)?;
             if no_standoff_correction {
                 sampler.set_standoff_correction(false);
             }
@@ -435,8 +452,10 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
             pictures,
             picture_size,
             force,
+            device,
             json,
         } => {
+            let dev = super::device::burn_device(&device)?;
             if refine_top_k == Some(0) {
                 bail!("--refine-top-k must be at least 1 (1 = refine the ES choice alone)");
             }
@@ -494,7 +513,7 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
                     .with_context(|| format!("--preset {}", path.display()))?,
                 None => fastgrasp_pipeline::TrainPreset::default(),
             };
-            let mut sampler = CvaeSampler::load(&ckpt)?;
+            let mut sampler = CvaeSampler::load_on(&ckpt, dev)?;
             if no_standoff_correction {
                 sampler.set_standoff_correction(false);
             }
@@ -646,6 +665,7 @@ mod tests {
                 library_seed: 0,
                 refine_iterations: None,
                 force: false,
+                device: "cpu".into(),
                 json: true,
             },
         }
@@ -669,6 +689,7 @@ mod tests {
                 resume,
                 force: false,
                 no_progress: true,
+                device: "cpu".into(),
                 json: true,
             },
         };

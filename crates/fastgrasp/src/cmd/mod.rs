@@ -3,6 +3,7 @@
 pub mod cvae;
 pub mod demo;
 pub mod deploy;
+pub mod device;
 pub mod eval;
 pub mod grasp;
 pub mod objects;
