@@ -53,7 +53,7 @@ impl Fixture {
             RobotSinks {
                 base: Box::new(LatchSink::<2>::default()),
                 arm: Box::new(LatchSink::<5>::default()),
-                hand: Box::new(LatchSink::<16>::default()),
+                hand: Box::new(LatchSink::<{ fastgrasp_core::HAND_DOF }>::default()),
             },
         );
         Fixture {

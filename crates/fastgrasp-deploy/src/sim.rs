@@ -322,7 +322,7 @@ impl CommandSink<5> for SimArm {
         cmd
     }
 }
-impl CommandSink<16> for SimHand {
+impl CommandSink<HAND_DOF> for SimHand {
     fn send(&mut self, _t: f64, cmd: [f64; HAND_DOF]) -> [f64; HAND_DOF] {
         self.0.core().set_hand(cmd);
         cmd

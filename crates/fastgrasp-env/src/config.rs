@@ -56,6 +56,12 @@ impl ControlConfig {
     }
 }
 
+/// The paper's evaluation speed (§V-A: the base drives past at up to 1.3 m/s and turns at up
+/// to 1.0 rad/s): forward speed (m/s).
+pub const PAPER_MAX_FORWARD_SPEED: f64 = 1.3;
+/// The paper's evaluation yaw rate (rad/s), with [`PAPER_MAX_FORWARD_SPEED`].
+pub const PAPER_MAX_YAW_RATE: f64 = 1.0;
+
 /// Robot command limits (paper §III Robot Setup) and the action mapping.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -82,11 +88,21 @@ pub struct RobotConfig {
     pub allow_reverse: bool,
 }
 
+impl RobotConfig {
+    /// These limits with the paper's evaluation speed ([`PAPER_MAX_FORWARD_SPEED`],
+    /// [`PAPER_MAX_YAW_RATE`]), whatever a training curriculum ran at.
+    pub fn at_paper_speed(mut self) -> Self {
+        self.max_forward_speed = PAPER_MAX_FORWARD_SPEED;
+        self.max_yaw_rate = PAPER_MAX_YAW_RATE;
+        self
+    }
+}
+
 impl Default for RobotConfig {
     fn default() -> Self {
         RobotConfig {
-            max_forward_speed: 1.3,
-            max_yaw_rate: 1.0,
+            max_forward_speed: PAPER_MAX_FORWARD_SPEED,
+            max_yaw_rate: PAPER_MAX_YAW_RATE,
             time_to_max_speed: 0.7,
             arm_max_deg_s: 100.0,
             hand_max_deg_s: 90.0,

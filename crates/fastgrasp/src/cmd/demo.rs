@@ -103,8 +103,7 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
     ) = if learned {
         let mut preset = super::eval::preset_of(&a.policy, None)?;
         // The paper's evaluation speed, whatever a curriculum trained at.
-        preset.env.robot.max_forward_speed = 1.3;
-        preset.env.robot.max_yaw_rate = 1.0;
+        preset.env.robot = preset.env.robot.clone().at_paper_speed();
         let f = PolicyFactory::load(&a.policy).map_err(anyhow::Error::msg)?;
         let (g, _) =
             fastgrasp_pipeline::train::guidance_provider(&preset, 2).map_err(anyhow::Error::msg)?;
@@ -244,12 +243,14 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
         }
     }
     let md = format!(
-        "# FastGrasp demo\n\nHeld-out objects of the default procedural set, {} trials each, at 1.3 m/s and 1.0 rad/s.\n\
+        "# FastGrasp demo\n\nHeld-out objects of the default procedural set, {} trials each, at {} m/s and {} rad/s.\n\
          Controller: {what}. Our simulator is MuJoCo with our own models, so the paper's\n\
          numbers (Isaac Sim) are a reference, not a comparison of like with like.\n\n{table}\n\n\
          Per-object results: `per_object.csv`. Pictures: `scene.png` (robot, table, object) and\n\
          `scene_grasp.png` (the LEAP hand closed on a 5 cm cube).\n{extras}\nWall time: {:.1} s.\n",
         a.trials_per_object,
+        fastgrasp_env::config::PAPER_MAX_FORWARD_SPEED,
+        fastgrasp_env::config::PAPER_MAX_YAW_RATE,
         t0.elapsed().as_secs_f64()
     );
     std::fs::write(a.out.join("report.md"), md).context("report.md")?;

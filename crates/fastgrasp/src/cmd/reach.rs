@@ -154,7 +154,7 @@ fn reach(a: ReachArgs) -> anyhow::Result<Output> {
     let p = super::grasp::parse_floats("pos", pos, 3)?;
     let r = super::grasp::parse_floats("rot", rot, 3)?;
     let q = match &a.qpos {
-        Some(q) => super::grasp::parse_floats("qpos", q, 16)?,
+        Some(q) => super::grasp::parse_floats("qpos", q, HAND_DOF)?,
         None => vec![0.0; HAND_DOF],
     };
     let table_top = a
