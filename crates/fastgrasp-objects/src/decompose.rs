@@ -1,13 +1,18 @@
 //! Convex decomposition for collision (MuJoCo collides each mesh as its convex hull):
-//! a convexity test and parry3d-f64's VHACD for non-convex meshes.
+//! a convexity test, parry3d-f64's VHACD for non-convex meshes and, for thin-walled shells
+//! far from convex, a surface-patch decomposition ([`shell`]) kept when it measures better.
+
+pub mod shell;
 
 use parry3d_f64::math::Vector;
 use parry3d_f64::transformation::vhacd::{VHACD, VHACDParameters};
 
+pub use shell::{ShellConfig, VolumeFit, shell_parts, uncovered_distance, volume_fit};
+
 use crate::hull::convex_hull;
 use crate::mesh::Mesh;
 
-/// VHACD settings (see parry's `VHACDParameters`).
+/// Decomposition settings: VHACD's (see parry's `VHACDParameters`) and the shell rule's.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DecompositionConfig {
     /// Voxel grid resolution along the longest axis (voxels); higher is finer and slower.
@@ -19,16 +24,21 @@ pub struct DecompositionConfig {
     /// A mesh whose volume is at least `(1 - convex_tolerance)` × its hull's volume counts as
     /// convex and is used as a single hull.
     pub convex_tolerance: f64,
+    /// Surface-patch decomposition for thin-walled shells and when it replaces VHACD.
+    #[serde(default)]
+    pub shell: ShellConfig,
 }
 
 impl Default for DecompositionConfig {
-    /// Resolution 64, concavity 0.01, at most 16 parts, 1 % convexity tolerance.
+    /// Resolution 64, concavity 0.01, at most 16 parts, 1 % convexity tolerance, the shell
+    /// rule's defaults ([`ShellConfig::default`]).
     fn default() -> Self {
         DecompositionConfig {
             resolution: 64,
             concavity: 0.01,
             max_hulls: 16,
             convex_tolerance: 0.01,
+            shell: ShellConfig::default(),
         }
     }
 }
@@ -47,9 +57,36 @@ pub fn is_convex(mesh: &Mesh, tol: f64) -> bool {
     }
 }
 
+/// Which decomposition produced the parts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum Method {
+    /// The mesh is convex: its hull.
+    Hull,
+    /// VHACD, merged down to the budget.
+    Vhacd,
+    /// Surface patches ([`shell_parts`]).
+    Shell,
+}
+
+/// A decomposition and what the choice measured (volumes as multiples of the mesh volume, on
+/// the importer's 128-line grid; `None` where that candidate was not run or failed).
+#[derive(Debug, Clone)]
+pub struct Decomposition {
+    /// The convex parts (m), at most `max_hulls`.
+    pub parts: Vec<Mesh>,
+    pub method: Method,
+    /// Collision volume / mesh volume of the surface-patch parts.
+    pub shell_ratio: Option<f64>,
+    /// Fraction of the mesh volume outside every surface-patch part.
+    pub shell_uncovered: Option<f64>,
+    /// Collision volume / mesh volume of VHACD's parts.
+    pub vhacd_ratio: Option<f64>,
+}
+
 /// Convex parts of `mesh` (each a validated hull, m): the hull itself for a convex mesh, else
 /// VHACD's exact hulls, parts below 0.1 % of the mesh volume dropped, then merged down to at
-/// most `max_hulls` by [`merge_parts`] (parry's VHACD may return more than it was asked for).
+/// most `max_hulls` by [`merge_parts`] (parry's VHACD may return more than it was asked for),
+/// or the surface patches of a thin shell when they measure better ([`decompose`]).
 /// `Err` says why no decomposition came out (no hull, VHACD failure or no usable part).
 pub fn convex_parts(mesh: &Mesh, cfg: &DecompositionConfig) -> Result<Vec<Mesh>, String> {
     let hull = convex_hull(&mesh.vertices).map_err(|e| format!("no convex hull ({e})"))?;
@@ -63,13 +100,91 @@ pub fn convex_parts_with_hull(
     hull: Mesh,
     cfg: &DecompositionConfig,
 ) -> Result<Vec<Mesh>, String> {
-    if convex_within(
-        mesh.signed_volume(),
-        hull.signed_volume(),
-        cfg.convex_tolerance,
-    ) {
-        return Ok(vec![hull]);
+    decompose(mesh, hull, cfg).map(|d| d.parts)
+}
+
+/// The decomposition and how it was chosen. A convex mesh is its hull. Otherwise, when the
+/// solidity (mesh / hull volume) is below `cfg.shell.max_solidity`, the surface patches are
+/// built first; they are a candidate when they leave at most `max_uncovered_fraction` of the
+/// mesh volume outside every part (a solid's patches leave its core empty), and are kept
+/// without running VHACD when their collision volume is at most `accept_ratio` × the mesh's.
+/// Else VHACD runs and, of the candidates, the one with the smaller union volume is kept
+/// (VHACD on a tie), so solids keep VHACD's parts.
+pub fn decompose(
+    mesh: &Mesh,
+    hull: Mesh,
+    cfg: &DecompositionConfig,
+) -> Result<Decomposition, String> {
+    let volume = mesh.signed_volume();
+    let hull_volume = hull.signed_volume();
+    if convex_within(volume, hull_volume, cfg.convex_tolerance) {
+        return Ok(Decomposition {
+            parts: vec![hull],
+            method: Method::Hull,
+            shell_ratio: None,
+            shell_uncovered: None,
+            vhacd_ratio: None,
+        });
     }
+    let max_hulls = cfg.max_hulls.max(1) as usize;
+    let sc = &cfg.shell;
+    let mut shell = None;
+    let (mut shell_ratio, mut shell_uncovered) = (None, None);
+    if volume < sc.max_solidity * hull_volume
+        && let Some(parts) = shell_parts(mesh, max_hulls, sc)
+    {
+        let ratio = union_volume(&parts, 128) / volume;
+        let uncovered = volume_fit(&parts, mesh, sc.cells).uncovered_fraction();
+        shell_ratio = Some(ratio);
+        shell_uncovered = Some(uncovered);
+        if uncovered <= sc.max_uncovered_fraction {
+            if ratio <= sc.accept_ratio {
+                return Ok(Decomposition {
+                    parts,
+                    method: Method::Shell,
+                    shell_ratio,
+                    shell_uncovered,
+                    vhacd_ratio: None,
+                });
+            }
+            shell = Some((parts, ratio));
+        }
+    }
+    let vhacd = vhacd_parts(mesh, cfg);
+    match (vhacd, shell) {
+        (Ok(parts), shell) => {
+            let ratio = union_volume(&parts, 128) / volume;
+            match shell {
+                Some((sp, sr)) if sr < ratio => Ok(Decomposition {
+                    parts: sp,
+                    method: Method::Shell,
+                    shell_ratio,
+                    shell_uncovered,
+                    vhacd_ratio: Some(ratio),
+                }),
+                _ => Ok(Decomposition {
+                    parts,
+                    method: Method::Vhacd,
+                    shell_ratio,
+                    shell_uncovered,
+                    vhacd_ratio: Some(ratio),
+                }),
+            }
+        }
+        (Err(_), Some((parts, _))) => Ok(Decomposition {
+            parts,
+            method: Method::Shell,
+            shell_ratio,
+            shell_uncovered,
+            vhacd_ratio: None,
+        }),
+        (Err(e), None) => Err(e),
+    }
+}
+
+/// VHACD's exact hulls, parts below 0.1 % of the mesh volume dropped, merged down to
+/// `max_hulls` by [`merge_parts`].
+pub fn vhacd_parts(mesh: &Mesh, cfg: &DecompositionConfig) -> Result<Vec<Mesh>, String> {
     let pts: Vec<Vector> = mesh
         .vertices
         .iter()

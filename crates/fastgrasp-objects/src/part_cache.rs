@@ -9,7 +9,7 @@ use crate::mesh::Mesh;
 
 /// Version of the cached layout and of the decomposition code; bump it when either changes
 /// so that old entries are not read.
-const CACHE_VERSION: u64 = 1;
+const CACHE_VERSION: u64 = 2;
 
 /// One convex part: vertices (m) and triangles.
 type Part = (Vec<[f64; 3]>, Vec<[u32; 3]>);
@@ -47,6 +47,20 @@ pub fn cache_key(mesh: &Mesh, cfg: &DecompositionConfig) -> String {
     fnv1a(&mut h, &cfg.max_hulls.to_le_bytes());
     fnv1a(&mut h, &cfg.concavity.to_bits().to_le_bytes());
     fnv1a(&mut h, &cfg.convex_tolerance.to_bits().to_le_bytes());
+    // The surface-patch rule (version 2): its settings choose between two decompositions.
+    let sh = &cfg.shell;
+    for x in [
+        sh.max_solidity,
+        sh.normal_weight,
+        sh.compactness,
+        sh.max_uncovered_fraction,
+        sh.accept_ratio,
+    ] {
+        fnv1a(&mut h, &x.to_bits().to_le_bytes());
+    }
+    for n in [sh.seeds, sh.iterations, sh.plane_rounds, sh.cells] {
+        fnv1a(&mut h, &(n as u64).to_le_bytes());
+    }
     format!("{h:016x}")
 }
 

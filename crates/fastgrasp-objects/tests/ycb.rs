@@ -9,10 +9,18 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use fastgrasp_core::{Difficulty, Split};
-use fastgrasp_objects::decompose::DecompositionConfig;
+use fastgrasp_objects::decompose::{
+    DecompositionConfig, Method, ShellConfig, decompose, shell_parts, uncovered_distance,
+    union_volume, vhacd_parts, volume_fit,
+};
+use fastgrasp_objects::geometry::norm;
+use fastgrasp_objects::hull::convex_hull;
+use fastgrasp_objects::import::read_mesh_file;
 use fastgrasp_objects::stl::write_binary_stl;
 use fastgrasp_objects::tessellate::box_mesh;
-use fastgrasp_objects::{ImportConfig, ImportManifest, ScaleMode, import_mesh, import_mesh_folder};
+use fastgrasp_objects::{
+    ImportConfig, ImportManifest, Mesh, ScaleMode, import_mesh, import_mesh_folder, repair_mesh,
+};
 
 fn scan(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -62,6 +70,19 @@ fn a_clean_convex_scan_is_one_easy_part() {
     assert!(r.seconds < 5.0, "{} s", r.seconds);
 }
 
+/// The importer's preparation of a mesh at scale 1: repaired, outward, recentred on its box.
+fn prepared(path: &Path) -> Mesh {
+    let mut mesh = read_mesh_file(path).unwrap();
+    let ext = norm(mesh.aabb().unwrap().size());
+    repair_mesh(&mut mesh, 1e-7 * ext);
+    if mesh.signed_volume() < 0.0 {
+        mesh.flip();
+    }
+    let c = mesh.aabb().unwrap().center();
+    mesh.translate([-c[0], -c[1], -c[2]]);
+    mesh
+}
+
 #[test]
 fn thin_walled_cups_respect_the_part_budget_and_their_fill_is_measured() {
     for max_hulls in [16, 6] {
@@ -85,8 +106,7 @@ fn thin_walled_cups_respect_the_part_budget_and_their_fill_is_measured() {
             r.solidity
         );
         assert!(o.geoms_xml.matches("<geom").count() == r.parts);
-        // Collision fill measured at 16 parts: 2.02x the 1-2 mm wall's volume (the goal of
-        // 1.5x is not met, docs/objects.md); more than the hull (1/solidity = 5.3x) never.
+        // More than the mesh and less than its hull (1/solidity = 5.3x) always.
         assert!(r.collision_ratio >= 1.0, "{}", r.collision_ratio);
         assert!(
             r.collision_ratio < 1.0 / r.solidity,
@@ -94,9 +114,119 @@ fn thin_walled_cups_respect_the_part_budget_and_their_fill_is_measured() {
             r.collision_ratio
         );
         if max_hulls == 16 {
-            assert!(r.collision_ratio < 2.3, "{}", r.collision_ratio);
+            // Measured 2.02x the 1-2 mm wall's volume at 16 parts: VHACD's parts, which beat
+            // the surface patches' 2.32x on this cup; the goal of 1.5x is not met
+            // (docs/objects.md, Real scans).
+            assert!(
+                r.collision_ratio < 2.1,
+                "collision / mesh volume {:.2}",
+                r.collision_ratio
+            );
         }
     }
+}
+
+#[test]
+fn surface_patches_of_a_scanned_cup_cover_its_surface_within_the_budget() {
+    let mesh = prepared(&scan("065-a_cups"));
+    let volume = mesh.signed_volume();
+    for max_hulls in [16, 6] {
+        let parts = shell_parts(&mesh, max_hulls, &ShellConfig::default()).unwrap();
+        assert!(parts.len() <= max_hulls, "{} parts", parts.len());
+        // Every vertex of the scan inside or on some part: fingers cannot pass the wall.
+        let gap = uncovered_distance(&parts, &mesh.vertices);
+        assert!(
+            gap <= 1e-3,
+            "a vertex lies {:.2} mm outside every part",
+            gap * 1e3
+        );
+        let fit = volume_fit(&parts, &mesh, 128);
+        assert!(
+            fit.uncovered_fraction() < 0.01,
+            "{:.3} of the wall's volume outside every part",
+            fit.uncovered_fraction()
+        );
+        let ratio = union_volume(&parts, 128) / volume;
+        assert!(ratio >= 1.0, "collision / mesh volume {ratio:.2}");
+        if max_hulls == 16 {
+            // Measured 2.32x (VHACD: 2.02x, so the importer keeps VHACD's parts on this cup).
+            assert!(ratio < 2.45, "collision / mesh volume {ratio:.2}");
+        }
+    }
+    // VHACD's parts, the importer's choice here, cover the surface too.
+    let cfg = DecompositionConfig::default();
+    let d = decompose(&mesh, convex_hull(&mesh.vertices).unwrap(), &cfg).unwrap();
+    assert_eq!(d.method, Method::Vhacd, "{d:?}");
+    assert!(d.shell_ratio.is_some_and(|s| s > d.vhacd_ratio.unwrap()));
+    let gap = uncovered_distance(&d.parts, &mesh.vertices);
+    assert!(
+        gap <= 1e-3,
+        "a vertex lies {:.2} mm outside every part",
+        gap * 1e3
+    );
+}
+
+#[test]
+fn the_choice_keeps_the_smaller_collision_volume_on_a_clean_thin_cup() {
+    // A stacking cup: 6.5 cm across, 6.5 cm tall, 1.5 mm walls and base, 64 segments of
+    // full-height triangles (no scan noise).
+    let (ro, ri, h, b) = (0.0325, 0.031, 0.065, 0.0015);
+    let cup = common::lathe(
+        &[(0.0, 0.0), (ro, 0.0), (ro, h), (ri, h), (ri, b), (0.0, b)],
+        64,
+    );
+    let volume = cup.signed_volume();
+    let cfg = DecompositionConfig::default();
+    let d = decompose(&cup, convex_hull(&cup.vertices).unwrap(), &cfg).unwrap();
+    assert!(d.parts.len() <= 16, "{} parts", d.parts.len());
+    let ratio = union_volume(&d.parts, 128) / volume;
+    let (shell, vhacd) = (d.shell_ratio.unwrap(), d.vhacd_ratio.unwrap());
+    eprintln!(
+        "clean thin cup: {:?}, collision / mesh volume {ratio:.2} (patches {shell:.2}, VHACD {vhacd:.2})",
+        d.method
+    );
+    // Measured: VHACD 1.91x, the surface patches 5.21x (patches of full-height slivers mix
+    // base and wall and fill the corner), so VHACD's parts are kept.
+    assert!(
+        ratio <= shell.min(vhacd) + 1e-12,
+        "kept {ratio:.2} of patches {shell:.2} / VHACD {vhacd:.2}"
+    );
+    assert!(ratio < 2.0, "collision / mesh volume {ratio:.2}");
+    let gap = uncovered_distance(&d.parts, &cup.vertices);
+    assert!(
+        gap <= 1e-3,
+        "a vertex lies {:.2} mm outside every part",
+        gap * 1e3
+    );
+}
+
+#[test]
+fn solid_scans_keep_their_decomposition() {
+    let cfg = DecompositionConfig::default();
+    // The tuna can (solidity 0.82): VHACD's parts, unchanged by the shell rule.
+    let tuna = prepared(&scan("007_tuna_fish_can"));
+    let d = decompose(&tuna, convex_hull(&tuna.vertices).unwrap(), &cfg).unwrap();
+    assert_eq!(d.method, Method::Vhacd);
+    assert!(d.shell_ratio.is_none(), "the shell is not tried on a solid");
+    assert_eq!(d.parts, vhacd_parts(&tuna, &cfg).unwrap());
+    assert_eq!(d.parts.len(), 14);
+    let ratio = union_volume(&d.parts, 128) / tuna.signed_volume();
+    assert!(
+        (ratio - 1.08).abs() < 0.02,
+        "collision / mesh volume {ratio:.3}"
+    );
+    let gap = uncovered_distance(&d.parts, &tuna.vertices);
+    assert!(
+        gap <= 1e-3,
+        "a vertex lies {:.2} mm outside every part",
+        gap * 1e3
+    );
+    // The lemon (convex): its hull.
+    let lemon = prepared(&scan("014_lemon"));
+    let d = decompose(&lemon, convex_hull(&lemon.vertices).unwrap(), &cfg).unwrap();
+    assert_eq!(d.method, Method::Hull);
+    assert_eq!(d.parts.len(), 1);
+    assert_eq!(uncovered_distance(&d.parts, &lemon.vertices), 0.0);
 }
 
 #[test]
