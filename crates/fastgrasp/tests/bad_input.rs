@@ -50,6 +50,8 @@ fn refused(args: &[&str], names: &[&str]) -> String {
             "{what}: the error does not name `{n}`: {err}"
         );
     }
+    // One line per case (`--nocapture` lists and counts them).
+    println!("refused: {what}");
     err
 }
 
@@ -1037,4 +1039,80 @@ fn cvae_eval_flag_misuse_is_refused() {
         refused(&args, &names);
     }
     assert!(!d.path().join("pics").exists(), "nothing written");
+}
+
+// ---------------------------------------------------------------------------------------
+// The small tools and the demo: wrong counts, NaN/inf, empty clouds, unknown names, flags
+// that leave nothing to run; the demo refuses before it generates or writes anything.
+
+#[test]
+fn hand_quality_reach_tables_and_demo_inputs_are_refused() {
+    let d = tmp();
+    let zeros15 = vec!["0"; 15].join(",");
+    refused(
+        &["hand", "fk", "--qpos", "1,2,3"],
+        &["--qpos", "16", "got 3"],
+    );
+    refused(
+        &["hand", "fk", "--qpos", &format!("nan,{zeros15}")],
+        &["--qpos entry 0", "finite"],
+    );
+    refused(
+        &["grasp", "reach", "--pos", "nan,0.7,0.8", "--rot", "0,0,0"],
+        &["--pos entry 0", "finite"],
+    );
+    refused(
+        &["grasp", "reach", "--pos", "0.1,0.7", "--rot", "0,0,0"],
+        &["--pos", "3", "got 2"],
+    );
+    refused(
+        &["grasp", "reach", "--pos", "0.1,0.7,0.8", "--rot", "0,inf,0"],
+        &["--rot entry 1", "finite"],
+    );
+    let q = |name: &str, text: &str| write(d.path(), name, text);
+    let hand = r#""thumb": [0,0,0], "fingers": [[0,0,0],[0,0,0],[0,0,0]], "palm_center": [0,0,0]"#;
+    let empty = q(
+        "empty.json",
+        &format!(r#"{{"points": [], {hand}, "palm_normal": [0,0,1]}}"#),
+    );
+    refused(&["quality", "--input", &empty], &["points", "empty"]);
+    let zero_normal = q(
+        "zero.json",
+        &format!(r#"{{"points": [[0,0,0.1],[0.1,0,0]], {hand}, "palm_normal": [0,0,0]}}"#),
+    );
+    refused(
+        &["quality", "--input", &zero_normal],
+        &["palm_normal", "non-zero"],
+    );
+    let cut = q("cut.json", r#"{"points": [[0,0,"#);
+    refused(&["quality", "--input", &cut], &["cut.json", "quality JSON"]);
+    refused(&["tables", "table9"], &["table9", "table1 or table2"]);
+    let bad_tables = q("tables.toml", "bogus = 1\n");
+    refused(
+        &[
+            "tables",
+            "table1",
+            "--config",
+            &bad_tables,
+            "--out",
+            d.path().join("t").to_str().unwrap(),
+        ],
+        &["tables.toml", "bogus"],
+    );
+    let out = d.path().join("demo");
+    let o = out.to_str().unwrap();
+    refused(
+        &["demo", "--out", o, "--trials-per-object", "0"],
+        &["--trials-per-object 0"],
+    );
+    refused(
+        &["demo", "--out", o, "--easy", "0", "--hard", "0"],
+        &["--easy 0 --hard 0"],
+    );
+    let missing = d.path().join("no-policy");
+    refused(
+        &["demo", "--out", o, "--policy", missing.to_str().unwrap()],
+        &["--policy", "no-policy", "--baseline"],
+    );
+    assert!(!out.exists(), "a refused demo wrote {o}");
 }

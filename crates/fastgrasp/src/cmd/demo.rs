@@ -8,7 +8,8 @@
 //! `fastgrasp train`) guided by the shipped CVAE (`models/cvae-default`) through the grasp
 //! pipeline of its training preset; the report adds its reward curve and keyframes of one
 //! episode. Without a shipped policy (or with `--baseline`) the demo runs the Burgess et al.
-//! reactive QP baseline (paper Table I row 1) with the heuristic guidance and says so.
+//! reactive QP baseline (paper Table I row 1) with the heuristic guidance and says so; a
+//! `--policy` other than the shipped one that names no folder is an error, not a fallback.
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -44,7 +45,7 @@ pub struct Args {
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
     /// Learned policy (checkpoint or run folder with its preset.toml).
-    #[arg(long, default_value = "models/policy-default")]
+    #[arg(long, default_value = SHIPPED_POLICY)]
     pub policy: PathBuf,
     /// Run the Burgess QP baseline instead of the learned policy.
     #[arg(long)]
@@ -56,8 +57,25 @@ pub struct Args {
     pub json: bool,
 }
 
+/// The shipped policy `--policy` defaults to; only its absence falls back to the baseline.
+const SHIPPED_POLICY: &str = "models/policy-default";
+
 pub fn run(a: Args) -> anyhow::Result<Output> {
     let t0 = Instant::now();
+    // Flags first: nothing is generated or written for a demo that cannot run.
+    if a.trials_per_object == 0 {
+        anyhow::bail!("--trials-per-object 0: run at least 1 trial per object (default 2)");
+    }
+    if a.easy + a.hard == 0 {
+        anyhow::bail!("--easy 0 --hard 0: evaluate at least one held-out object (default 6 + 4)");
+    }
+    if !a.baseline && !a.policy.exists() && a.policy != std::path::Path::new(SHIPPED_POLICY) {
+        anyhow::bail!(
+            "--policy {}: no checkpoint or run folder there; pass one written by `fastgrasp train`, \
+             or --baseline for the Burgess QP baseline",
+            a.policy.display()
+        );
+    }
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("cannot create {}", a.out.display()))?;
     // 1. Objects: reuse out/demo/objects when it holds a set, else generate the default set.
