@@ -18,6 +18,9 @@ pub const MAX_PHYSICS_HZ: f64 = 1000.0;
 pub const MAX_DECIMATION: u32 = 100;
 /// Largest `control.substeps` (MuJoCo steps per physics step).
 pub const MAX_SUBSTEPS: u32 = 100;
+/// Largest `control.noslip_iterations` (each is a pass of MuJoCo's noslip solver over every
+/// contact, per MuJoCo step).
+pub const MAX_NOSLIP_ITERATIONS: u32 = 100;
 /// Largest `episode.time_limit_s` (s).
 pub const MAX_TIME_LIMIT_S: f64 = 600.0;
 
@@ -33,6 +36,11 @@ pub struct ControlConfig {
     pub decimation: u32,
     /// MuJoCo steps per physics step (the MJCF timestep must equal 1/(physics_hz·substeps)).
     pub substeps: u32,
+    /// Iterations of MuJoCo's noslip solver after the main solver, every MuJoCo step (0 =
+    /// off). MuJoCo's soft contacts let a held object creep out of the fingers (a closed
+    /// hand around a 6 cm cylinder: 16–17 mm in the 1.75 s after settling without it,
+    /// ≈ 3 mm with 10 iterations); docs/decisions.md "noslip".
+    pub noslip_iterations: u32,
 }
 
 impl Default for ControlConfig {
@@ -41,6 +49,7 @@ impl Default for ControlConfig {
             physics_hz: 60.0,
             decimation: 4,
             substeps: 8,
+            noslip_iterations: 10,
         }
     }
 }
@@ -305,6 +314,13 @@ impl EnvConfig {
             return Err(Error::config(
                 "control.substeps",
                 format!("must be in [1, {MAX_SUBSTEPS}] (default 8), got {sub}"),
+            ));
+        }
+        let ns = self.control.noslip_iterations;
+        if ns > MAX_NOSLIP_ITERATIONS {
+            return Err(Error::config(
+                "control.noslip_iterations",
+                format!("must be in [0, {MAX_NOSLIP_ITERATIONS}] (default 10, 0 = off), got {ns}"),
             ));
         }
         pos("robot.max_forward_speed", self.robot.max_forward_speed)?;

@@ -319,6 +319,8 @@ impl FastGraspEnv {
         data.reset();
         // The MuJoCo timestep follows the control config (physics_hz × substeps).
         data.model_opt_mut().timestep = cfg.control.mj_dt();
+        // Noslip passes (the MJCF's own option has none; the synthesis validation keeps that).
+        data.model_opt_mut().noslip_iterations = cfg.control.noslip_iterations as i32;
         apply_model_scales(data, &scene, &scales);
         // Table: its top at the body origin (mocap), centred on the object region in x.
         let table = self.bank.table();

@@ -3,13 +3,15 @@
 //! A closed LEAP posture around a 5 cm cube and a 6 cm cylinder must hold each object against
 //! gravity for 2 s once its support is removed — with the base still and while the base drives
 //! at 0.65 m/s. "Held" = still touched by ≥ 2 hand geoms, no more than 2 cm lower, and less than
-//! 40 mm of in-palm displacement (the grasp creeps: measured 6–31 mm, chaotic in the closing
+//! 40 mm of in-palm displacement (the grasp creeps: measured 6–31 mm without MuJoCo's noslip
+//! solver, 6–22 mm with `control.noslip_iterations` = 10, chaotic in the closing
 //! time, see `hold_is_robust_to_the_closing_time`); the base must reach 1.3 m/s in 0.7 s ± 0.05 s; joint targets move no faster
 //! than their rate limits (100°/s arm, 90°/s hand).
 
 use std::sync::Arc;
 
 use fastgrasp_core::ObjectModel;
+use fastgrasp_env::config::ControlConfig;
 use fastgrasp_env::hand_posture::{POWER_GRASP, close_on_object, object_in_palm, run_physics};
 use fastgrasp_env::randomization::RandomizationConfig;
 use fastgrasp_env::*;
@@ -17,11 +19,17 @@ use fastgrasp_sim::Part;
 use fastgrasp_sim::primitives::{box_object, cylinder_object};
 
 fn env_for(obj: ObjectModel) -> FastGraspEnv {
+    env_with_noslip(obj, ControlConfig::default().noslip_iterations)
+}
+
+/// The env without randomization, MuJoCo's noslip solver at `noslip` iterations.
+fn env_with_noslip(obj: ObjectModel, noslip: u32) -> FastGraspEnv {
     let bank = Arc::new(ModelBank::new(vec![obj], Default::default()).unwrap());
-    let cfg = EnvConfig {
+    let mut cfg = EnvConfig {
         randomization: RandomizationConfig::none(),
         ..Default::default()
     };
+    cfg.control.noslip_iterations = noslip;
     let mut env = FastGraspEnv::new(
         Arc::new(cfg),
         bank,
@@ -39,7 +47,14 @@ fn env_for(obj: ObjectModel) -> FastGraspEnv {
 /// remove the support and hold for 2 s (driving at `speed`, m/s); returns the object's
 /// displacement in the palm frame (m) and whether it stayed within 2 cm of its height.
 fn hold_test_with(obj: ObjectModel, speed: f64, posture: [f64; 16]) -> (f64, bool) {
-    hold_test_close(obj, speed, posture, 1.5).0
+    hold_test_close(
+        obj,
+        speed,
+        posture,
+        1.5,
+        ControlConfig::default().noslip_iterations,
+    )
+    .0
 }
 
 /// As [`hold_test_with`] with the closing time as a parameter; also returns the slip after a
@@ -49,9 +64,10 @@ fn hold_test_close(
     speed: f64,
     posture: [f64; 16],
     close_s: f64,
+    noslip: u32,
 ) -> ((f64, bool), f64) {
     let half = obj.dims_m[0] / 2.0;
-    let mut env = env_for(obj);
+    let mut env = env_with_noslip(obj, noslip);
     let body = env.layout().body_object;
     let (mut filter, mut desired) = close_on_object(&mut env, half, posture, close_s);
     let start = object_in_palm(&env);
@@ -96,7 +112,8 @@ fn hold_is_robust_to_the_closing_time() {
             cylinder_object("cyl6", 0.06, 0.12, 0.20),
         ] {
             let id = obj.id.clone();
-            let ((slip, held), after) = hold_test_close(obj, 0.0, POWER_GRASP, close_s);
+            let noslip = ControlConfig::default().noslip_iterations;
+            let ((slip, held), after) = hold_test_close(obj, 0.0, POWER_GRASP, close_s, noslip);
             println!(
                 "close {close_s} s, {id}: {:.1} mm in 2 s ({:.1} mm after 0.25 s settling), held {held}",
                 slip * 1e3,
@@ -108,6 +125,43 @@ fn hold_is_robust_to_the_closing_time() {
                 slip * 1e3
             );
         }
+    }
+}
+
+/// MuJoCo's soft contacts let a held object creep out of a closed hand; the noslip solver
+/// (`control.noslip_iterations`, default 10) stops most of it. Measured in the palm frame over
+/// the 1.75 s after a 0.25 s settling (base still, support removed): without it the 6 cm
+/// cylinder creeps 16–17 mm and the 5 cm cube 6–9 mm, with 10 iterations 2–3 mm and 1–2 mm.
+#[test]
+fn noslip_stops_held_objects_creeping_out_of_the_hand() {
+    for obj in [
+        box_object("cube5", [0.05; 3], 0.10),
+        cylinder_object("cyl6", 0.06, 0.12, 0.20),
+    ] {
+        let id = obj.id.clone();
+        let (mut off, mut on) = (0.0f64, 0.0f64);
+        for close_s in [1.4, 1.6] {
+            let creep = |n| hold_test_close(obj.clone(), 0.0, POWER_GRASP, close_s, n).1;
+            let (a, b) = (creep(0), creep(ControlConfig::default().noslip_iterations));
+            println!(
+                "{id}, closed {close_s} s: creep after settling {:.1} mm without noslip, {:.1} mm with",
+                a * 1e3,
+                b * 1e3
+            );
+            off = off.max(a);
+            on = on.max(b);
+        }
+        assert!(
+            on < 0.005,
+            "{id}: crept {:.1} mm with noslip (limit 5 mm)",
+            on * 1e3
+        );
+        assert!(
+            off > 2.0 * on,
+            "{id}: {:.1} mm without noslip against {:.1} mm with: the solver no longer matters?",
+            off * 1e3,
+            on * 1e3
+        );
     }
 }
 
