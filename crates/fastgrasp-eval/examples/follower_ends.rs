@@ -173,6 +173,14 @@ fn main() -> Result<(), String> {
                     let dq: Vec<String> = (0..5)
                         .map(|i| format!("{:+.3}", env.desired_commands().arm[i] - q[i]))
                         .collect();
+                    // How far each arm command is inside the action box (rad; 0 = on its edge).
+                    let rc = &s.config().robot;
+                    let margin: Vec<String> = (0..5)
+                        .map(|i| {
+                            let c = env.desired_commands().arm[i] - rc.arm_home[i];
+                            format!("{:.2}", rc.arm_action_half_range[i] - c.abs())
+                        })
+                        .collect();
                     let hq = s.data().qpos();
                     let hl = s.layout().hand_qpos;
                     let hand_lag = (0..16)
@@ -182,12 +190,13 @@ fn main() -> Result<(), String> {
                         .map(|i| (env.desired_commands().hand[i] - env.sent_commands().hand[i]).abs())
                         .fold(0.0, f64::max);
                     println!(
-                        "{step:3} {:9} x {:.3} hand cmd-q {hand_lag:.2} cmd-sent {hand_sent:.2} palm {:.3} {:.3} {:.3} obj {:.3} {:.3} {:.3} g err {:.3} m [{:+.3} {:+.3} {:+.3}] {:.2} rad hand-obj {nc:2} touch {touch} tbl [{}] {:?} cmd-q [{}]",
+                        "{step:3} {:9} x {:.3} hand cmd-q {hand_lag:.2} cmd-sent {hand_sent:.2} palm {:.3} {:.3} {:.3} obj {:.3} {:.3} {:.3} g err {:.3} m [{:+.3} {:+.3} {:+.3}] {:.2} rad hand-obj {nc:2} touch {touch} tbl [{}] {:?} cmd-q [{}] box margin [{}]",
                         ph.lock().unwrap().get(&t).copied().unwrap_or("?"),
                         s.base_pose()[0], p[0], p[1], p[2], o[0], o[1], o[2], ep, pp[0] - g.pos[0], pp[1] - g.pos[1], pp[2] - g.pos[2], er,
                         table_contacts(&s),
                         result.end,
-                        dq.join(" ")
+                        dq.join(" "),
+                        margin.join(" ")
                     );
                 }
             })
