@@ -77,7 +77,10 @@ fn env_config_values_out_of_range_are_refused() {
         ("[control]\nphysics_hz = 0.0\n", "physics_hz"),
         ("[control]\nsubsteps = 100000\n", "substeps"),
         ("[control]\ndecimation = 0\n", "decimation"),
-        ("[control]\nnoslip_iterations = 100000\n", "noslip_iterations"),
+        (
+            "[control]\nnoslip_iterations = 100000\n",
+            "noslip_iterations",
+        ),
         ("[control]\nnoslip_iterations = -1\n", "noslip_iterations"),
         ("[scene]\ntable_near_edge_y = nan\n", "table_near_edge_y"),
         ("[scene]\nobject_yaw = -1.0\n", "object_yaw"),
