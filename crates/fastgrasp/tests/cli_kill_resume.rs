@@ -49,6 +49,24 @@ fn resumed_json(mut cmd: Command) -> serde_json::Value {
     serde_json::from_str(last).unwrap_or_else(|e| panic!("last line not JSON ({e}): {last:?}"))
 }
 
+/// Run `cmd` to its end with its output discarded, and check that it succeeded.
+fn run_uninterrupted(mut cmd: Command) {
+    let st = cmd
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .unwrap();
+    assert!(st.success(), "uninterrupted run failed: {st:?}");
+}
+
+/// Start `cmd` with its output discarded (to be killed by [`kill_when`]).
+fn spawn_quiet(mut cmd: Command) -> Child {
+    cmd.stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap()
+}
+
 fn kill_when(child: &mut Child, limit: Duration, ready: impl Fn() -> bool) {
     let t0 = Instant::now();
     while !ready() {
@@ -89,22 +107,13 @@ fn synth_killed_mid_run_resumes_to_the_same_shards() {
     std::fs::write(&cfg, TINY).unwrap();
     // The reference: one uninterrupted run.
     let whole = d.path().join("whole");
-    let st = synth(&cfg, &whole)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .status()
-        .unwrap();
-    assert!(st.success(), "uninterrupted run failed: {st:?}");
+    run_uninterrupted(synth(&cfg, &whole));
     let reference = shards(&whole);
     assert_eq!(reference.len(), 4, "one shard per primitive");
 
     // Killed as soon as its first shard exists.
     let cut = d.path().join("cut");
-    let mut child = synth(&cfg, &cut)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut child = spawn_quiet(synth(&cfg, &cut));
     kill_when(&mut child, Duration::from_secs(120), || {
         std::fs::read_dir(cut.join("shards"))
             .map(|r| {
@@ -183,11 +192,7 @@ fn eval_killed_after_a_checkpoint_resumes_to_the_same_trials() {
 
     // Killed as soon as its first checkpoint (32 trials) is on disk.
     let cut = d.path().join("cut");
-    let mut child = eval(&cut)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut child = spawn_quiet(eval(&cut));
     let shard = cut.join("shard-0000-of-0001.json");
     kill_when(&mut child, Duration::from_secs(300), || shard.exists());
     let done = trials(&cut).len();
@@ -277,21 +282,12 @@ fn ppo_train_killed_after_a_checkpoint_resumes_to_the_same_weights() {
     let cfg = d.path().join("small.toml");
     std::fs::write(&cfg, PPO_SMALL).unwrap();
     let whole = d.path().join("whole");
-    let st = ppo_train(&cfg, &whole, PPO_ITERATIONS, false)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .status()
-        .unwrap();
-    assert!(st.success(), "uninterrupted run failed: {st:?}");
+    run_uninterrupted(ppo_train(&cfg, &whole, PPO_ITERATIONS, false));
 
     // Killed once its second checkpoint is on disk (the first may be written before the
     // process is polled; a later one leaves iterations to resume).
     let cut = d.path().join("cut");
-    let mut child = ppo_train(&cfg, &cut, PPO_ITERATIONS, false)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut child = spawn_quiet(ppo_train(&cfg, &cut, PPO_ITERATIONS, false));
     kill_when(&mut child, Duration::from_secs(120), || {
         checkpoint_iterations(&cut).len() >= 2
     });
@@ -384,19 +380,10 @@ fn fastgrasp_train_killed_after_a_checkpoint_resumes_and_says_it_resumed_inexact
     )
     .unwrap();
     let whole = d.path().join("whole");
-    let st = fastgrasp_train(&preset, &whole, false)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .status()
-        .unwrap();
-    assert!(st.success(), "uninterrupted run failed: {st:?}");
+    run_uninterrupted(fastgrasp_train(&preset, &whole, false));
 
     let cut = d.path().join("cut");
-    let mut child = fastgrasp_train(&preset, &cut, false)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut child = spawn_quiet(fastgrasp_train(&preset, &cut, false));
     // Iteration 0 is the warm start's checkpoint; wait for a PPO one after it.
     kill_when(&mut child, Duration::from_secs(300), || {
         checkpoint_iterations(&cut).iter().any(|&i| i >= 2)
