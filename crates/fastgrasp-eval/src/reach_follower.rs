@@ -39,6 +39,12 @@ pub struct ReachFollowerParams {
     pub close_s: f64,
     /// Lift height of the palm above g (m).
     pub lift_m: f64,
+    /// The lift (and its retract toward the path) ramps in linearly over this long (s; 0 = a
+    /// step, which the arm's 100°/s rate limit alone shapes). A step shakes the held object
+    /// out of the fingers: with the dataset guidance on the 96 test objects × 5 (fingertips
+    /// allowed on the table, noslip on) 0 / 0.5 / 1.0 / 1.5 s gave 90 / 97 / 102 / 104
+    /// successes and 63 / 53 / 48 / 43 drops in the lift (`follower_ends` example).
+    pub lift_s: f64,
     /// While lifting, the palm also moves this far toward the base's path (m): the arm folds
     /// instead of stretching as the base drives on, which keeps the upper arm (link 2) above
     /// the table's near edge.
@@ -73,6 +79,7 @@ impl Default for ReachFollowerParams {
             close_distance_m: 0.02,
             close_s: 0.6,
             lift_m: 0.15,
+            lift_s: 1.0,
             lift_retract_m: 0.1,
             approach_clearance_m: 0.03,
             squeeze_depth_m: 0.02,
@@ -105,6 +112,7 @@ impl ReachFollowerParams {
             ("close_distance_m", self.close_distance_m),
             ("close_s", self.close_s),
             ("lift_m", self.lift_m),
+            ("lift_s", self.lift_s),
             ("lift_retract_m", self.lift_retract_m),
             ("approach_clearance_m", self.approach_clearance_m),
             ("squeeze_depth_m", self.squeeze_depth_m),
@@ -162,6 +170,8 @@ pub struct ReachFollower {
     t_close: f64,
     /// Base x when the lift began (m): the held object is carried along with the base.
     x_lift: f64,
+    /// Episode time when the lift began (s).
+    t_lift: f64,
     /// Episodes since creation whose g was reachable.
     pub planned: u64,
 }
@@ -193,6 +203,7 @@ impl ReachFollower {
             t: 0.0,
             t_close: 0.0,
             x_lift: 0.0,
+            t_lift: 0.0,
             planned: 0,
         }
     }
@@ -359,6 +370,7 @@ impl Controller for ReachFollower {
                     if self.t - self.t_close >= self.p.close_s {
                         self.phase = Phase::Lift;
                         self.x_lift = x;
+                        self.t_lift = self.t;
                     }
                 }
                 Phase::Lift => {
@@ -367,10 +379,14 @@ impl Controller for ReachFollower {
                     // stretching after it, pulls the object back down onto the table).
                     let toward_path = Vector3::new(0.0, -pose.pos.y.signum(), 0.0);
                     let carried = Vector3::x() * (lead - self.x_lift);
+                    let w = if self.p.lift_s > 0.0 {
+                        ((self.t + dt - self.t_lift) / self.p.lift_s).min(1.0)
+                    } else {
+                        1.0
+                    };
                     let up = pose.pos
                         + carried
-                        + Vector3::z() * self.p.lift_m
-                        + toward_path * self.p.lift_retract_m;
+                        + (Vector3::z() * self.p.lift_m + toward_path * self.p.lift_retract_m) * w;
                     let rot: Matrix3<f64> = pose.rot;
                     arm = reacher.track(&up, &rot, &close, lead, q).q_arm;
                     hand = close;
