@@ -283,103 +283,14 @@ pub fn union_volume(parts: &[Mesh], cells: usize) -> f64 {
         .iter()
         .flat_map(|p| p.vertices.iter().copied())
         .collect();
-    let Some(bb) = crate::geometry::Aabb::of(&all) else {
+    let Some((origin, h, dims)) = shell::line_grid(&all, cells) else {
         return 0.0;
     };
-    let size = bb.size();
-    let h = size[0].max(size[1]) / cells.max(1) as f64;
-    if h <= 0.0 {
-        return 0.0;
-    }
-    let (nx, ny) = (
-        ((size[0] / h).ceil() as usize).max(1),
-        ((size[1] / h).ceil() as usize).max(1),
-    );
-    // spans[line] = every part's (bottom, top) on that line.
-    let mut spans: Vec<Vec<(f64, f64)>> = vec![Vec::new(); nx * ny];
-    let mut lo = vec![f64::NAN; nx * ny];
-    let mut hi = vec![f64::NAN; nx * ny];
-    let mut touched: Vec<usize> = Vec::new();
-    for p in parts {
-        for f in 0..p.faces.len() {
-            let t = p.tri(f);
-            let n = crate::geometry::cross(
-                crate::geometry::sub(t[1], t[0]),
-                crate::geometry::sub(t[2], t[0]),
-            );
-            if n[2].abs() <= 1e-300 {
-                continue; // vertical face: no line crosses it inside
-            }
-            let (x0, x1) = (
-                t.iter().map(|v| v[0]).fold(f64::INFINITY, f64::min),
-                t.iter().map(|v| v[0]).fold(f64::NEG_INFINITY, f64::max),
-            );
-            let (y0, y1) = (
-                t.iter().map(|v| v[1]).fold(f64::INFINITY, f64::min),
-                t.iter().map(|v| v[1]).fold(f64::NEG_INFINITY, f64::max),
-            );
-            let ia = (((x0 - bb.min[0]) / h - 0.5).ceil().max(0.0)) as usize;
-            let ib = (((x1 - bb.min[0]) / h - 0.5).floor() as isize).min(nx as isize - 1);
-            let ja = (((y0 - bb.min[1]) / h - 0.5).ceil().max(0.0)) as usize;
-            let jb = (((y1 - bb.min[1]) / h - 0.5).floor() as isize).min(ny as isize - 1);
-            if ib < ia as isize || jb < ja as isize {
-                continue;
-            }
-            let d = crate::geometry::dot(n, t[0]);
-            let area2 = (t[1][0] - t[0][0]) * (t[2][1] - t[0][1])
-                - (t[2][0] - t[0][0]) * (t[1][1] - t[0][1]);
-            for i in ia..=ib as usize {
-                let x = bb.min[0] + (i as f64 + 0.5) * h;
-                for j in ja..=jb as usize {
-                    let y = bb.min[1] + (j as f64 + 0.5) * h;
-                    // 2-D inside test (edges included) by signed areas against the face's sign.
-                    let e = |a: [f64; 3], b: [f64; 3]| {
-                        ((b[0] - a[0]) * (y - a[1]) - (x - a[0]) * (b[1] - a[1])) * area2.signum()
-                    };
-                    if e(t[0], t[1]) < 0.0 || e(t[1], t[2]) < 0.0 || e(t[2], t[0]) < 0.0 {
-                        continue;
-                    }
-                    let z = (d - n[0] * x - n[1] * y) / n[2];
-                    let k = i * ny + j;
-                    if lo[k].is_nan() && hi[k].is_nan() {
-                        touched.push(k);
-                    }
-                    if n[2] > 0.0 {
-                        hi[k] = if hi[k].is_nan() { z } else { hi[k].max(z) };
-                    } else {
-                        lo[k] = if lo[k].is_nan() { z } else { lo[k].min(z) };
-                    }
-                }
-            }
-        }
-        for &k in &touched {
-            if lo[k] < hi[k] {
-                spans[k].push((lo[k], hi[k]));
-            }
-            lo[k] = f64::NAN;
-            hi[k] = f64::NAN;
-        }
-        touched.clear();
-    }
-    let mut total = 0.0;
-    for line in &mut spans {
-        line.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut cur: Option<(f64, f64)> = None;
-        for &(a, b) in line.iter() {
-            cur = match cur {
-                Some((ca, cb)) if a <= cb => Some((ca, cb.max(b))),
-                Some((ca, cb)) => {
-                    total += cb - ca;
-                    Some((a, b))
-                }
-                None => Some((a, b)),
-            };
-        }
-        if let Some((ca, cb)) = cur {
-            total += cb - ca;
-        }
-    }
-    total * h * h
+    let length: f64 = shell::part_spans(parts, origin, h, dims)
+        .iter_mut()
+        .map(|line| shell::merged(line).iter().map(|(a, b)| b - a).sum::<f64>())
+        .sum();
+    length * h * h
 }
 
 #[cfg(test)]

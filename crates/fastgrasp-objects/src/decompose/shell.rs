@@ -519,52 +519,15 @@ pub fn volume_fit(parts: &[Mesh], mesh: &Mesh, cells: usize) -> VolumeFit {
         .flat_map(|p| p.vertices.iter().copied())
         .chain(mesh.vertices.iter().copied())
         .collect();
-    let zero = VolumeFit {
-        union_m3: 0.0,
-        mesh_m3: 0.0,
-        overlap_m3: 0.0,
+    let Some((origin, h, dims)) = line_grid(&all, cells) else {
+        return VolumeFit {
+            union_m3: 0.0,
+            mesh_m3: 0.0,
+            overlap_m3: 0.0,
+        };
     };
-    let Some(bb) = Aabb::of(&all) else {
-        return zero;
-    };
-    let size = bb.size();
-    let h = size[0].max(size[1]) / cells.max(1) as f64;
-    if h <= 0.0 {
-        return zero;
-    }
-    let dims = (
-        ((size[0] / h).ceil() as usize).max(1),
-        ((size[1] / h).ceil() as usize).max(1),
-    );
-    let origin = [bb.min[0], bb.min[1]];
     let lines = dims.0 * dims.1;
-    // Parts: each one's (bottom, top) on a line.
-    let mut part_spans: Vec<Vec<(f64, f64)>> = vec![Vec::new(); lines];
-    let mut lo = vec![f64::NAN; lines];
-    let mut hi = vec![f64::NAN; lines];
-    let mut touched: Vec<usize> = Vec::new();
-    for p in parts {
-        for f in 0..p.faces.len() {
-            rasterise(p.tri(f), origin, h, dims, |k, z, up| {
-                if lo[k].is_nan() && hi[k].is_nan() {
-                    touched.push(k);
-                }
-                if up {
-                    hi[k] = if hi[k].is_nan() { z } else { hi[k].max(z) };
-                } else {
-                    lo[k] = if lo[k].is_nan() { z } else { lo[k].min(z) };
-                }
-            });
-        }
-        for &k in &touched {
-            if lo[k] < hi[k] {
-                part_spans[k].push((lo[k], hi[k]));
-            }
-            lo[k] = f64::NAN;
-            hi[k] = f64::NAN;
-        }
-        touched.clear();
-    }
+    let mut part_spans = part_spans(parts, origin, h, dims);
     // Mesh: signed crossings (+1 entering through a downward face, -1 leaving upward).
     let mut crossings: Vec<Vec<(f64, i32)>> = vec![Vec::new(); lines];
     for f in 0..mesh.faces.len() {
@@ -607,8 +570,62 @@ pub fn volume_fit(parts: &[Mesh], mesh: &Mesh, cells: usize) -> VolumeFit {
     }
 }
 
+/// The vertical grid lines of [`volume_fit`] and [`union_volume`](super::union_volume) over the
+/// points' bounding box: the xy origin (m), the spacing `h` (m: the longer horizontal extent
+/// over `cells`) and the line counts; `None` for no points or a zero extent.
+pub(crate) fn line_grid(points: &[V3], cells: usize) -> Option<([f64; 2], f64, (usize, usize))> {
+    let bb = Aabb::of(points)?;
+    let size = bb.size();
+    let h = size[0].max(size[1]) / cells.max(1) as f64;
+    if h <= 0.0 {
+        return None;
+    }
+    let dims = (
+        ((size[0] / h).ceil() as usize).max(1),
+        ((size[1] / h).ceil() as usize).max(1),
+    );
+    Some(([bb.min[0], bb.min[1]], h, dims))
+}
+
+/// Every convex part's (bottom, top) on each grid line of [`line_grid`], unsorted.
+pub(crate) fn part_spans(
+    parts: &[Mesh],
+    origin: [f64; 2],
+    h: f64,
+    dims: (usize, usize),
+) -> Vec<Vec<(f64, f64)>> {
+    let lines = dims.0 * dims.1;
+    let mut spans: Vec<Vec<(f64, f64)>> = vec![Vec::new(); lines];
+    let mut lo = vec![f64::NAN; lines];
+    let mut hi = vec![f64::NAN; lines];
+    let mut touched: Vec<usize> = Vec::new();
+    for p in parts {
+        for f in 0..p.faces.len() {
+            rasterise(p.tri(f), origin, h, dims, |k, z, up| {
+                if lo[k].is_nan() && hi[k].is_nan() {
+                    touched.push(k);
+                }
+                if up {
+                    hi[k] = if hi[k].is_nan() { z } else { hi[k].max(z) };
+                } else {
+                    lo[k] = if lo[k].is_nan() { z } else { lo[k].min(z) };
+                }
+            });
+        }
+        for &k in &touched {
+            if lo[k] < hi[k] {
+                spans[k].push((lo[k], hi[k]));
+            }
+            lo[k] = f64::NAN;
+            hi[k] = f64::NAN;
+        }
+        touched.clear();
+    }
+    spans
+}
+
 /// Sorted, disjoint union of intervals.
-fn merged(spans: &mut [(f64, f64)]) -> Vec<(f64, f64)> {
+pub(crate) fn merged(spans: &mut [(f64, f64)]) -> Vec<(f64, f64)> {
     spans.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut out: Vec<(f64, f64)> = Vec::new();
     for &(a, b) in spans.iter() {
