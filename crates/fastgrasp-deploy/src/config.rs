@@ -6,6 +6,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::error::{DeployError, Result};
+
 /// The whole deployment configuration.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -224,27 +226,33 @@ impl Default for SimConfig {
 
 impl DeployConfig {
     /// Parse and validate a TOML text; errors name the key and the fix.
-    pub fn from_toml_str(text: &str) -> Result<Self, String> {
+    pub fn from_toml_str(text: &str) -> Result<Self> {
         let cfg: DeployConfig =
-            toml::from_str(text).map_err(|e| format!("deploy config: {}", e.message()))?;
+            toml::from_str(text).map_err(|e| DeployError::ConfigSyntax(e.message().to_string()))?;
         cfg.validate()?;
         Ok(cfg)
     }
 
     /// Read a TOML file; errors name the file.
-    pub fn from_toml_file(path: &std::path::Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read deploy config {}: {e}", path.display()))?;
-        Self::from_toml_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+    pub fn from_toml_file(path: &std::path::Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|source| DeployError::Io {
+            what: "deploy config",
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_toml_str(&text).map_err(|e| DeployError::ConfigFile {
+            path: path.to_path_buf(),
+            source: Box::new(e),
+        })
     }
 
     /// Check ranges; the message names the key.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<()> {
         let pos = |k: &str, v: f64| {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(format!("{k} = {v}: must be a positive number"))
+                Err(DeployError::config(k, v, "must be a positive number"))
             }
         };
         pos("loop.rate_hz", self.control.rate_hz)?;
@@ -258,12 +266,18 @@ impl DeployConfig {
         pos("limits.arm_max_deg_s", self.limits.arm_max_deg_s)?;
         pos("limits.hand_max_deg_s", self.limits.hand_max_deg_s)?;
         if self.control.episodes == 0 {
-            return Err("loop.episodes = 0: run at least one episode".into());
+            return Err(DeployError::config(
+                "loop.episodes",
+                0,
+                "run at least one episode",
+            ));
         }
         let a = self.low_pass.alpha;
         if !(a.is_finite() && (0.0..1.0).contains(&a)) {
-            return Err(format!(
-                "low_pass.alpha = {a}: must be in [0, 1) (paper: 0.3)"
+            return Err(DeployError::config(
+                "low_pass.alpha",
+                a,
+                "must be in [0, 1) (paper: 0.3)",
             ));
         }
         for (k, r) in [
@@ -271,43 +285,57 @@ impl DeployConfig {
             ("limits.v_y", self.limits.v_y),
         ] {
             if !(r[0].is_finite() && r[1].is_finite() && r[0] <= 0.0 && r[1] >= 0.0) {
-                return Err(format!(
-                    "{k} = {r:?}: must be [lo, hi] with lo ≤ 0 ≤ hi (zero must be allowed)"
+                return Err(DeployError::config(
+                    k,
+                    format!("{r:?}"),
+                    "must be [lo, hi] with lo ≤ 0 ≤ hi (zero must be allowed)",
                 ));
             }
         }
         let t = self.tactile.tighten_rad;
         if !(t.is_finite() && (0.0..=0.5).contains(&t)) {
-            return Err(format!(
-                "tactile.tighten_rad = {t}: must be in [0, 0.5] rad"
+            return Err(DeployError::config(
+                "tactile.tighten_rad",
+                t,
+                "must be in [0, 0.5] rad",
             ));
         }
         let n = self.control.toward_robot;
         let norm = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
         if !(norm.is_finite() && norm > 1e-9) {
-            return Err(format!(
-                "loop.toward_robot = {n:?}: must be a non-zero direction"
+            return Err(DeployError::config(
+                "loop.toward_robot",
+                format!("{n:?}"),
+                "must be a non-zero direction",
             ));
         }
         if self.topics.domain_id > 232 {
-            return Err(format!(
-                "topics.domain_id = {}: DDS domain ids are 0..=232",
-                self.topics.domain_id
+            return Err(DeployError::config(
+                "topics.domain_id",
+                self.topics.domain_id,
+                "DDS domain ids are 0..=232",
             ));
         }
         if self.sim.end_pause_s < 0.0 || !self.sim.end_pause_s.is_finite() {
-            return Err("sim.end_pause_s: must be ≥ 0 s".into());
+            return Err(DeployError::config(
+                "sim.end_pause_s",
+                self.sim.end_pause_s,
+                "must be ≥ 0 s",
+            ));
         }
         Ok(())
     }
 
     /// The env configuration of the simulator (file or default).
-    pub fn env_config(&self) -> Result<fastgrasp_env::EnvConfig, String> {
+    pub fn env_config(&self) -> Result<fastgrasp_env::EnvConfig> {
         if self.sim.env_config.is_empty() {
             Ok(fastgrasp_env::EnvConfig::default())
         } else {
             fastgrasp_env::EnvConfig::from_toml_file(std::path::Path::new(&self.sim.env_config))
-                .map_err(|e| format!("sim.env_config {}: {e}", self.sim.env_config))
+                .map_err(|source| DeployError::EnvConfig {
+                    path: self.sim.env_config.clone(),
+                    source,
+                })
         }
     }
 }
@@ -319,10 +347,10 @@ mod tests {
     #[test]
     fn bad_values_name_the_key() {
         let e = DeployConfig::from_toml_str("[low_pass]\nalpha = 1.5\n").unwrap_err();
-        assert!(e.contains("low_pass.alpha"), "{e}");
+        assert!(e.to_string().contains("low_pass.alpha"), "{e}");
         let e = DeployConfig::from_toml_str("[watchdog]\ndeadline = 1.0\n").unwrap_err();
-        assert!(e.contains("deadline"), "{e}");
+        assert!(e.to_string().contains("deadline"), "{e}");
         let e = DeployConfig::from_toml_str("[limits]\nv_f = [0.5, 1.3]\n").unwrap_err();
-        assert!(e.contains("limits.v_f"), "{e}");
+        assert!(e.to_string().contains("limits.v_f"), "{e}");
     }
 }

@@ -6,21 +6,23 @@ use fastgrasp_core::HAND_DOF;
 use fastgrasp_env::observation::idx;
 use fastgrasp_env::{ACT_DIM, OBS_DIM};
 
+use crate::error::{DeployError, Result};
+
 /// An observation (length [`OBS_DIM`]) → action (length [`ACT_DIM`], in [−1, 1]) map.
 pub trait Controller {
     /// Short name for reports (`"policy:<dir>"`, `"scripted"`).
     fn name(&self) -> &str;
     /// Write the action for `obs` into `action`. Errors name the cause.
-    fn act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), String>;
+    fn act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<()>;
     /// Called at each episode start.
     fn reset(&mut self) {}
 }
 
-impl<F: FnMut(&[f32], &mut [f32]) -> Result<(), String>> Controller for (String, F) {
+impl<F: FnMut(&[f32], &mut [f32]) -> Result<()>> Controller for (String, F) {
     fn name(&self) -> &str {
         &self.0
     }
-    fn act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), String> {
+    fn act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<()> {
         (self.1)(obs, action)
     }
 }
@@ -83,12 +85,15 @@ impl Controller for ScriptedBaseline {
     fn name(&self) -> &str {
         "scripted"
     }
-    fn act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), String> {
+    fn act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<()> {
         if obs.len() != OBS_DIM || action.len() != ACT_DIM {
-            return Err(format!(
-                "scripted baseline: observation {} / action {} long, expected {OBS_DIM} / {ACT_DIM}",
-                obs.len(),
-                action.len()
+            return Err(DeployError::input(
+                "scripted baseline",
+                format!(
+                    "observation {} / action {} long, expected {OBS_DIM} / {ACT_DIM}",
+                    obs.len(),
+                    action.len()
+                ),
             ));
         }
         let p = &self.params;

@@ -80,7 +80,7 @@ impl OdometrySource for DummySensors {
     }
 }
 impl DepthCloudSource for DummySensors {
-    fn capture_cloud(&mut self) -> Result<Vec<[f64; 3]>, String> {
+    fn capture_cloud(&mut self) -> crate::Result<Vec<[f64; 3]>> {
         Ok(self.cloud.clone())
     }
 }

@@ -9,6 +9,15 @@ use fastgrasp_env::config::{ObservationConfig, RobotConfig};
 use fastgrasp_env::{EnvConfig, ModelBank};
 use fastgrasp_sim::RobotLayout;
 
+use crate::error::{DeployError, Result};
+
+fn model_err(source: fastgrasp_core::Error) -> DeployError {
+    DeployError::Model {
+        what: "robot model",
+        source,
+    }
+}
+
 /// The robot description the loop decodes actions and clamps with.
 #[derive(Debug, Clone)]
 pub struct RobotModel {
@@ -23,13 +32,12 @@ pub struct RobotModel {
 impl RobotModel {
     /// Compile the robot model (with a small box as the object; the robot's joints do not
     /// depend on it) and read its layout. Errors name the model.
-    pub fn from_env_config(env: &EnvConfig) -> Result<Self, String> {
+    pub fn from_env_config(env: &EnvConfig) -> Result<Self> {
         let obj = fastgrasp_sim::primitives::box_object("probe_box", [0.05, 0.05, 0.05], 0.1);
         let bank = Arc::new(
-            ModelBank::for_robot(vec![obj], Default::default(), &env.robot)
-                .map_err(|e| format!("robot model: {e}"))?,
+            ModelBank::for_robot(vec![obj], Default::default(), &env.robot).map_err(model_err)?,
         );
-        let scene = bank.scene(0).map_err(|e| format!("robot model: {e}"))?;
+        let scene = bank.scene(0).map_err(model_err)?;
         Ok(RobotModel {
             layout: scene.layout.clone(),
             robot: env.robot.clone(),

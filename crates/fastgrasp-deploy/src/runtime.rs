@@ -15,6 +15,7 @@ use serde::Serialize;
 use crate::RobotIo;
 use crate::config::DeployConfig;
 use crate::controller::Controller;
+use crate::error::{DeployError, Result};
 use crate::model::RobotModel;
 use crate::sensors::Sensors;
 use crate::stack::{SafetyStacks, Sent};
@@ -131,7 +132,7 @@ fn read_measurements(s: &mut dyn Sensors) -> Option<(Measurements, f64)> {
 impl DeployLoop<'_> {
     /// Run `cfg.loop.episodes` episodes on `io`. Errors (no episode starting, a guidance or
     /// controller failure) stop the robot first and name the cause.
-    pub fn run(&mut self, io: RobotIo) -> Result<LoopReport, String> {
+    pub fn run(&mut self, io: RobotIo) -> Result<LoopReport> {
         let cfg = self.cfg;
         let model = self.model;
         let RobotIo { sinks, mut sensors } = io;
@@ -176,8 +177,8 @@ impl DeployLoop<'_> {
         let mut last_finished: Option<u64> = None;
         let mut idle_since = sensors.now();
         let mut next = sensors.now();
-        let mut cloud_error = String::new();
-        let result: Result<(), String> = loop {
+        let mut cloud_error: Option<DeployError> = None;
+        let result: Result<()> = loop {
             sensors.wait_until(next);
             let t = sensors.now();
             let late = t - next;
@@ -225,8 +226,11 @@ impl DeployLoop<'_> {
                         Ok(cloud) => {
                             let g = match self.guidance.guidance_from_cloud(&cloud, toward) {
                                 Ok(g) => g,
-                                Err(e) => {
-                                    break Err(format!("guidance ({}): {e}", report.guidance));
+                                Err(msg) => {
+                                    break Err(DeployError::Guidance {
+                                        name: report.guidance.clone(),
+                                        msg,
+                                    });
                                 }
                             };
                             let guidance_s = g0.elapsed().as_secs_f64();
@@ -243,19 +247,20 @@ impl DeployLoop<'_> {
                                 guidance_s,
                             });
                         }
-                        Err(e) => cloud_error = e,
+                        Err(e) => cloud_error = Some(e),
                     }
                 }
                 if active.is_none() && t - idle_since > cfg.control.start_timeout_s {
-                    let why = if cloud_error.is_empty() {
-                        "no episode signal; is the robot/bridge running and publishing?".into()
-                    } else {
-                        format!("the last cloud capture failed: {cloud_error}")
+                    let why = match &cloud_error {
+                        None => {
+                            "no episode signal; is the robot/bridge running and publishing?".into()
+                        }
+                        Some(e) => format!("the last cloud capture failed: {e}"),
                     };
-                    break Err(format!(
-                        "no episode started within loop.start_timeout_s = {} s: {why}",
-                        cfg.control.start_timeout_s
-                    ));
+                    break Err(DeployError::NoEpisode {
+                        timeout_s: cfg.control.start_timeout_s,
+                        why,
+                    });
                 }
             }
             // Control.
@@ -277,7 +282,10 @@ impl DeployLoop<'_> {
                                 &mut obs,
                             );
                             if let Err(e) = self.controller.act(&obs, &mut action) {
-                                break Err(format!("controller {}: {e}", report.controller));
+                                break Err(DeployError::Controller {
+                                    name: report.controller.clone(),
+                                    source: Box::new(e),
+                                });
                             }
                             let c = decode_action(&action, &model.robot, &model.layout);
                             let mut hand = c.hand;

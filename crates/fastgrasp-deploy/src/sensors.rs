@@ -61,7 +61,7 @@ pub trait TactileSource {
 /// The wrist depth camera: a segmented object point cloud (N×3, m, world/odometry frame).
 pub trait DepthCloudSource {
     /// Capture one cloud now. Errors name what is missing (object not in view, too few points).
-    fn capture_cloud(&mut self) -> Result<Vec<[f64; 3]>, String>;
+    fn capture_cloud(&mut self) -> crate::Result<Vec<[f64; 3]>>;
 }
 
 /// The tracked object (wrist-camera frame).

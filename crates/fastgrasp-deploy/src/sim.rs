@@ -20,6 +20,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::clock::Clock;
 use crate::command::CommandSink;
 use crate::config::DeployConfig;
+use crate::error::{DeployError, Result};
 use crate::sensors::*;
 use crate::stack::RobotSinks;
 
@@ -42,6 +43,13 @@ pub fn encode_commands(
     for i in 0..HAND_DOF {
         let [lo, hi] = layout.hand_range[i];
         action[7 + i] = c(2.0 * (hand[i] - lo) / (hi - lo) - 1.0);
+    }
+}
+
+fn reset_err(source: fastgrasp_core::Error) -> DeployError {
+    DeployError::Sim {
+        what: "simulator reset",
+        source,
     }
 }
 
@@ -79,10 +87,8 @@ impl SimCore {
         );
     }
 
-    fn start_episode(&mut self) -> Result<(), String> {
-        self.env
-            .reset(&mut self.obs)
-            .map_err(|e| format!("simulator reset: {e}"))?;
+    fn start_episode(&mut self) -> Result<()> {
+        self.env.reset(&mut self.obs).map_err(reset_err)?;
         self.after_reset();
         Ok(())
     }
@@ -105,7 +111,7 @@ impl SimCore {
 
     /// Advance one policy period: step the env with the latest commands, or, after an episode
     /// ended, wait `end_pause_s` and start the next one.
-    pub fn advance(&mut self) -> Result<(), String> {
+    pub fn advance(&mut self) -> Result<()> {
         let dt = self.cfg.control.policy_dt();
         if self.status.done {
             if self.t - self.done_at >= self.end_pause_s - 1e-9 {
@@ -185,7 +191,7 @@ impl SimCore {
     /// cloud is taken by the same depth-camera model placed `view_distance_m` from the object
     /// on the robot side, `view_elevation_deg` up, looking at it: the stand-in for pointing the
     /// camera at the table before the run (docs/decisions.md, Deployment).
-    pub fn capture_cloud(&mut self) -> Result<Vec<[f64; 3]>, String> {
+    pub fn capture_cloud(&mut self) -> Result<Vec<[f64; 3]>> {
         let cam = self.layout.camera_wrist;
         let objects = self.layout.object_geoms.clone();
         let body_object = self.layout.body_object;
@@ -208,7 +214,7 @@ impl SimCore {
         self.camera
             .capture(data, &pose, &objects, &mut self.cloud_rng)
             .map(|c| c.points)
-            .map_err(|e| format!("wrist camera: {e}"))
+            .map_err(DeployError::Camera)
     }
 }
 
@@ -221,25 +227,32 @@ pub struct SimRobot {
 impl SimRobot {
     /// The simulator with the env config of `cfg.sim` (object `cfg.sim.object` of the default
     /// primitives, seed `cfg.sim.seed`), reset to its first episode.
-    pub fn new(cfg: &DeployConfig) -> Result<Self, String> {
+    pub fn new(cfg: &DeployConfig) -> Result<Self> {
         Self::with_env_config(cfg, cfg.env_config()?)
     }
 
     /// The simulator with an explicit env config (tests: e.g. observation noise off).
-    pub fn with_env_config(cfg: &DeployConfig, env_cfg: EnvConfig) -> Result<Self, String> {
+    pub fn with_env_config(cfg: &DeployConfig, env_cfg: EnvConfig) -> Result<Self> {
         let env_cfg = Arc::new(env_cfg);
         let prims = fastgrasp_sim::primitives::default_primitives();
         let obj = prims.get(cfg.sim.object).cloned().ok_or_else(|| {
-            format!(
-                "sim.object = {}: there are {} default primitives (0..{})",
+            DeployError::config(
+                "sim.object",
                 cfg.sim.object,
-                prims.len(),
-                prims.len() - 1
+                format!(
+                    "there are {} default primitives (0..{})",
+                    prims.len(),
+                    prims.len() - 1
+                ),
             )
         })?;
         let bank = Arc::new(
-            ModelBank::for_robot(vec![obj], Default::default(), &env_cfg.robot)
-                .map_err(|e| format!("sim: {e}"))?,
+            ModelBank::for_robot(vec![obj], Default::default(), &env_cfg.robot).map_err(
+                |source| DeployError::Model {
+                    what: "simulator model",
+                    source,
+                },
+            )?,
         );
         let mut env = FastGraspEnv::new(
             env_cfg.clone(),
@@ -250,11 +263,10 @@ impl SimRobot {
             ObjectSchedule::Fixed(0),
         );
         let mut obs = vec![0f32; OBS_DIM];
-        env.reset(&mut obs)
-            .map_err(|e| format!("simulator reset: {e}"))?;
+        env.reset(&mut obs).map_err(reset_err)?;
         let layout = env.layout().clone();
-        let camera = DepthCamera::new(PartialCloudConfig::default())
-            .map_err(|e| format!("wrist camera config: {e}"))?;
+        let camera =
+            DepthCamera::new(PartialCloudConfig::default()).map_err(DeployError::CameraConfig)?;
         let mut core = SimCore {
             env,
             cfg: env_cfg,
@@ -366,7 +378,7 @@ impl OdometrySource for SimRobot {
     }
 }
 impl DepthCloudSource for SimRobot {
-    fn capture_cloud(&mut self) -> Result<Vec<[f64; 3]>, String> {
+    fn capture_cloud(&mut self) -> Result<Vec<[f64; 3]>> {
         self.core().capture_cloud()
     }
 }

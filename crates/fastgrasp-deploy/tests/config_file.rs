@@ -26,5 +26,5 @@ fn shipped_deploy_toml_equals_the_defaults() {
 #[test]
 fn unknown_keys_are_named() {
     let e = DeployConfig::from_toml_str("[topics]\nbase_command = \"/x\"\n").unwrap_err();
-    assert!(e.contains("base_command"), "{e}");
+    assert!(e.to_string().contains("base_command"), "{e}");
 }

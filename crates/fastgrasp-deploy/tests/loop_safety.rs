@@ -82,7 +82,7 @@ impl fastgrasp_env::CloudGuidance for SlowGuidance {
         &mut self,
         cloud: &[[f64; 3]],
         toward: [f64; 3],
-    ) -> Result<fastgrasp_env::Guidance, String> {
+    ) -> std::result::Result<fastgrasp_env::Guidance, String> {
         std::thread::sleep(std::time::Duration::from_millis(40));
         HeuristicGuidance.guidance_from_cloud(cloud, toward)
     }

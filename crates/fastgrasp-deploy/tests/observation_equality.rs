@@ -16,7 +16,11 @@ impl CloudGuidance for Fixed {
     fn name(&self) -> &str {
         "fixed"
     }
-    fn guidance_from_cloud(&mut self, c: &[[f64; 3]], _: [f64; 3]) -> Result<Guidance, String> {
+    fn guidance_from_cloud(
+        &mut self,
+        c: &[[f64; 3]],
+        _: [f64; 3],
+    ) -> std::result::Result<Guidance, String> {
         assert!(!c.is_empty());
         Ok(self.0)
     }

@@ -5,10 +5,10 @@
 //! fastgrasp-bridge [--config configs/deploy.toml] [--episodes N] [--silence-after-s S] [--max-s T]
 //! ```
 
-use fastgrasp_deploy::DeployConfig;
 use fastgrasp_deploy::ros2::{BridgeOptions, run_bridge};
+use fastgrasp_deploy::{DeployConfig, DeployError, Result};
 
-fn parse() -> Result<(DeployConfig, BridgeOptions), String> {
+fn parse() -> Result<(DeployConfig, BridgeOptions)> {
     let mut cfg = DeployConfig::default();
     let mut opts = BridgeOptions {
         episodes: 0,
@@ -16,17 +16,21 @@ fn parse() -> Result<(DeployConfig, BridgeOptions), String> {
         max_s: 120.0,
     };
     let mut args = std::env::args().skip(1);
-    let num = |flag: &str, v: Option<String>| -> Result<f64, String> {
-        let v = v.ok_or_else(|| format!("{flag} needs a value"))?;
+    let num = |flag: &str, v: Option<String>| -> Result<f64> {
+        let v = v.ok_or_else(|| DeployError::arg(flag, "needs a value"))?;
         v.parse::<f64>()
             .ok()
             .filter(|x| x.is_finite() && *x >= 0.0)
-            .ok_or_else(|| format!("{flag} {v}: expected a non-negative number"))
+            .ok_or_else(|| {
+                DeployError::arg(format!("{flag} {v}"), "expected a non-negative number")
+            })
     };
     while let Some(a) = args.next() {
         match a.as_str() {
             "--config" => {
-                let p = args.next().ok_or("--config needs a file")?;
+                let p = args
+                    .next()
+                    .ok_or_else(|| DeployError::arg("--config", "needs a file"))?;
                 cfg = DeployConfig::from_toml_file(std::path::Path::new(&p))?;
             }
             "--episodes" => opts.episodes = num("--episodes", args.next())?.max(1.0) as u32,
@@ -40,7 +44,12 @@ fn parse() -> Result<(DeployConfig, BridgeOptions), String> {
                 );
                 std::process::exit(0);
             }
-            other => return Err(format!("unknown argument `{other}` (see --help)")),
+            other => {
+                return Err(DeployError::arg(
+                    format!("`{other}`"),
+                    "unknown argument (see --help)",
+                ));
+            }
         }
     }
     if opts.episodes == 0 {
@@ -56,7 +65,10 @@ fn main() {
         Ok(r) => println!("{}", serde_json::to_string(&r).unwrap_or_default()),
         Err(e) => {
             eprintln!("error: {e}");
-            println!("{}", serde_json::json!({"ok": false, "error": e}));
+            println!(
+                "{}",
+                serde_json::json!({"ok": false, "error": e.to_string()})
+            );
             std::process::exit(1);
         }
     }

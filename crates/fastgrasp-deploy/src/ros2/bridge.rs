@@ -11,6 +11,7 @@ use super::msgs;
 use super::node::{loopback_node, topic};
 use crate::clock::{Clock, WallClock};
 use crate::config::DeployConfig;
+use crate::error::{DeployError, Result};
 use crate::sim::SimRobot;
 
 /// Options of a bridge run.
@@ -54,10 +55,10 @@ fn publisher<M: serde::Serialize>(
     name: &str,
     pkg: &str,
     ty: &str,
-) -> Result<Publisher<M>, String> {
+) -> Result<Publisher<M>> {
     let t = topic(n, name, pkg, ty)?;
     n.create_publisher(&t, None)
-        .map_err(|e| format!("publisher {name}: {e:?}"))
+        .map_err(|e| DeployError::ros2(format!("publisher {name}"), format!("{e:?}")))
 }
 
 fn subscription<M: 'static>(
@@ -65,15 +66,15 @@ fn subscription<M: 'static>(
     name: &str,
     pkg: &str,
     ty: &str,
-) -> Result<Subscription<M>, String> {
+) -> Result<Subscription<M>> {
     let t = topic(n, name, pkg, ty)?;
     n.create_subscription(&t, None)
-        .map_err(|e| format!("subscription {name}: {e:?}"))
+        .map_err(|e| DeployError::ros2(format!("subscription {name}"), format!("{e:?}")))
 }
 
 /// Run the bridge until `opts.episodes` episodes ended (and their status was published for
 /// `cfg.sim.end_pause_s`) or `opts.max_s` passed.
-pub fn run_bridge(cfg: &DeployConfig, opts: BridgeOptions) -> Result<BridgeReport, String> {
+pub fn run_bridge(cfg: &DeployConfig, opts: BridgeOptions) -> Result<BridgeReport> {
     let sim = SimRobot::new(cfg)?;
     let topics = &cfg.topics;
     let mut node = loopback_node(topics.domain_id, "sim_bridge")?;

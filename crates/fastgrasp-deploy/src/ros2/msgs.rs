@@ -22,6 +22,15 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::error::{DeployError, Result};
+
+fn cloud_err(msg: impl Into<String>) -> DeployError {
+    DeployError::Message {
+        ty: "PointCloud2",
+        msg: msg.into(),
+    }
+}
+
 /// builtin_interfaces/Time.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct Time {
@@ -137,25 +146,25 @@ impl PointCloud2 {
     }
 
     /// The x, y, z points of a float32 little-endian cloud; errors name what is unsupported.
-    pub fn to_points(&self) -> Result<Vec<[f64; 3]>, String> {
+    pub fn to_points(&self) -> Result<Vec<[f64; 3]>> {
         if self.is_bigendian {
-            return Err("PointCloud2: big-endian clouds are not supported".into());
+            return Err(cloud_err("big-endian clouds are not supported"));
         }
         let off = |n: &str| {
             self.fields
                 .iter()
                 .find(|f| f.name == n && f.datatype == 7)
                 .map(|f| f.offset as usize)
-                .ok_or_else(|| format!("PointCloud2: no float32 field `{n}`"))
+                .ok_or_else(|| cloud_err(format!("no float32 field `{n}`")))
         };
         let (ox, oy, oz) = (off("x")?, off("y")?, off("z")?);
         let step = self.point_step as usize;
         let n = (self.width * self.height) as usize;
         if step < 12 || self.data.len() < n * step {
-            return Err(format!(
-                "PointCloud2: {} bytes for {n} points of {step} bytes",
+            return Err(cloud_err(format!(
+                "{} bytes for {n} points of {step} bytes",
                 self.data.len()
-            ));
+            )));
         }
         let f = |i: usize| {
             f32::from_le_bytes([

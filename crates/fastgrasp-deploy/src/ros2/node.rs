@@ -7,19 +7,28 @@ use ros2_client::dds::rustdds::Topic;
 use ros2_client::qos::{Durability, History, WhenFull};
 use ros2_client::{Context, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile};
 
+use crate::error::{DeployError, Result};
+
 /// A node named `name` on DDS domain `domain_id`, bound to 127.0.0.1.
-pub fn loopback_node(domain_id: u16, name: &str) -> Result<Node, String> {
+pub fn loopback_node(domain_id: u16, name: &str) -> Result<Node> {
     let dp = DomainParticipantBuilder::new(domain_id)
         .with_only_networks([std::net::IpAddr::from([127, 0, 0, 1])])
         .same_host_loopback(true)
         .build()
-        .map_err(|e| format!("DDS participant on domain {domain_id}: {e:?}"))?;
-    let ctx = Context::from_domain_participant(dp).map_err(|e| format!("ROS 2 context: {e:?}"))?;
+        .map_err(|e| {
+            DeployError::ros2(
+                format!("DDS participant on domain {domain_id}"),
+                format!("{e:?}"),
+            )
+        })?;
+    let ctx = Context::from_domain_participant(dp)
+        .map_err(|e| DeployError::ros2("ROS 2 context", format!("{e:?}")))?;
     ctx.new_node(
-        NodeName::new("/fastgrasp", name).map_err(|e| format!("node name `{name}`: {e}"))?,
+        NodeName::new("/fastgrasp", name)
+            .map_err(|e| DeployError::ros2(format!("node name `{name}`"), e.to_string()))?,
         NodeOptions::new().enable_rosout(false),
     )
-    .map_err(|e| format!("ROS 2 node `{name}`: {e:?}"))
+    .map_err(|e| DeployError::ros2(format!("ROS 2 node `{name}`"), format!("{e:?}")))
 }
 
 /// Reliable (a full send window fails the publish at once: the 15 Hz loop never blocks),
@@ -32,20 +41,18 @@ pub fn qos() -> QosProfile {
 }
 
 /// The topic `full_name` (e.g. `/arm/joint_command`) of type `package/type_name`.
-pub fn topic(
-    node: &mut Node,
-    full_name: &str,
-    package: &str,
-    type_name: &str,
-) -> Result<Topic, String> {
+pub fn topic(node: &mut Node, full_name: &str, package: &str, type_name: &str) -> Result<Topic> {
     let (ns, base) = match full_name.rsplit_once('/') {
         Some(("", b)) => ("/", b),
         Some((ns, b)) => (ns, b),
         None => ("/", full_name),
     };
     let name = Name::new(ns, base).map_err(|e| {
-        format!("topic name `{full_name}`: {e}; use /namespace/name with letters, digits, _")
+        DeployError::ros2(
+            format!("topic name `{full_name}`"),
+            format!("{e}; use /namespace/name with letters, digits, _"),
+        )
     })?;
     node.create_topic(&name, MessageTypeName::new(package, type_name), &qos())
-        .map_err(|e| format!("topic `{full_name}`: {e:?}"))
+        .map_err(|e| DeployError::ros2(format!("topic `{full_name}`"), format!("{e:?}")))
 }

@@ -10,6 +10,7 @@ use super::node::{loopback_node, topic};
 use crate::clock::{Clock, WallClock};
 use crate::command::CommandSink;
 use crate::config::TopicsConfig;
+use crate::error::{DeployError, Result};
 use crate::sensors::*;
 use crate::stack::RobotSinks;
 
@@ -28,16 +29,11 @@ impl<M: 'static + DeserializeOwned> Latest<M> {
     }
 }
 
-fn subscribe<M: 'static>(
-    node: &mut Node,
-    name: &str,
-    pkg: &str,
-    ty: &str,
-) -> Result<Latest<M>, String> {
+fn subscribe<M: 'static>(node: &mut Node, name: &str, pkg: &str, ty: &str) -> Result<Latest<M>> {
     let t = topic(node, name, pkg, ty)?;
     let sub = node
         .create_subscription::<M>(&t, None)
-        .map_err(|e| format!("subscribe {name}: {e:?}"))?;
+        .map_err(|e| DeployError::ros2(format!("subscribe {name}"), format!("{e:?}")))?;
     Ok(Latest { sub, last: None })
 }
 
@@ -62,13 +58,13 @@ pub struct Ros2Robot {
 
 impl Ros2Robot {
     /// Join DDS domain `topics.domain_id` on loopback and open every topic of `topics`.
-    pub fn connect(topics: &TopicsConfig) -> Result<Self, String> {
+    pub fn connect(topics: &TopicsConfig) -> Result<Self> {
         let mut node = loopback_node(topics.domain_id, "deploy")?;
         let n = &mut node;
         let base_t = topic(n, &topics.base_cmd, "geometry_msgs", "Twist")?;
         let arm_t = topic(n, &topics.arm_cmd, "sensor_msgs", "JointState")?;
         let hand_t = topic(n, &topics.hand_cmd, "sensor_msgs", "JointState")?;
-        let publish_err = |e| format!("publisher: {e:?}");
+        let publish_err = |e| DeployError::ros2("publisher", format!("{e:?}"));
         let base = n.create_publisher(&base_t, None).map_err(publish_err)?;
         let arm = n.create_publisher(&arm_t, None).map_err(publish_err)?;
         let hand = n.create_publisher(&hand_t, None).map_err(publish_err)?;
@@ -244,12 +240,15 @@ impl OdometrySource for Ros2Sensors {
 }
 impl DepthCloudSource for Ros2Sensors {
     /// The newest cloud that arrived after the current episode's first status.
-    fn capture_cloud(&mut self) -> Result<Vec<[f64; 3]>, String> {
+    fn capture_cloud(&mut self) -> Result<Vec<[f64; 3]>> {
         let now = self.clock.now();
         let since = self.episode_seen.map_or(f64::INFINITY, |(_, t)| t);
         match self.cloud.drain(now) {
             Some((t, m)) if *t >= since => m.to_points(),
-            _ => Err("no point cloud received on the cloud topic since the episode started".into()),
+            _ => Err(DeployError::Sensor {
+                stream: "wrist camera".into(),
+                msg: "no point cloud received on the cloud topic since the episode started".into(),
+            }),
         }
     }
 }

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, anyhow, bail};
 use fastgrasp_deploy::{
-    Controller, DeployConfig, DeployLoop, RobotModel, ScriptedBaseline, SimRobot,
+    Controller, DeployConfig, DeployError, DeployLoop, RobotModel, ScriptedBaseline, SimRobot,
 };
 use fastgrasp_env::{CloudGuidance, HeuristicGuidance, OBS_DIM};
 use fastgrasp_pipeline::{GraspPipeline, GuidanceSource};
@@ -65,7 +65,9 @@ fn load_policy(dir: &Path) -> anyhow::Result<Box<dyn Controller>> {
     }
     let name = format!("policy:{}", dir.display());
     Ok(Box::new((name, move |obs: &[f32], act: &mut [f32]| {
-        let a = policy.act(obs).map_err(|e| e.to_string())?;
+        let a = policy
+            .act(obs)
+            .map_err(|e| DeployError::Other(e.to_string()))?;
         act.copy_from_slice(&a);
         Ok(())
     })))
