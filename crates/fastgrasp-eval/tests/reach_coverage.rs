@@ -157,3 +157,72 @@ fn reach_follower_plans_on_reachable_guidance() {
     let arm_moves = a[2..7].iter().any(|v| v.abs() > 1e-3);
     assert_eq!(arm_moves, reachable, "arm action {:?}", &a[2..7]);
 }
+
+/// The reach follower grasps and holds (2 s, the evaluation's success criterion) at the
+/// paper's setting (1.3 m/s) from reachable dataset guidance, fingertips allowed on the table,
+/// with its base at 3 % of the speed limit while the hand closes (the default); at 10 % the
+/// arm, holding the palm on g against the moving base, sweeps into the table while closing.
+/// Six trials (of the 96 test objects × 5, seed 0, `follower_ends` example) that ended
+/// arm–table while closing at 10 % and are held at 3 % (docs/decisions.md "follower grasp
+/// speed"): a regression test of that measured effect, both ways.
+#[test]
+fn reach_follower_holds_where_a_faster_base_put_the_arm_on_the_table() {
+    use fastgrasp_eval::controller::{ControllerFactory, PointCloudKind};
+    use fastgrasp_eval::reach_follower::{ReachFollowerFactory, ReachFollowerParams};
+    use fastgrasp_eval::trial::TrialRunner;
+    let objects = fastgrasp_eval::objects::load_objects("test", 0).unwrap();
+    let mut cfg = EnvConfig::default();
+    cfg.episode.finger_table_allowed = true;
+    assert_eq!(
+        cfg.robot.max_forward_speed, 1.3,
+        "the paper's speed limit (m/s)"
+    );
+    let bank =
+        Arc::new(ModelBank::for_robot(objects.clone(), Default::default(), &cfg.robot).unwrap());
+    let grasps = fastgrasp_eval::dataset_guidance::load_dataset(dataset(), &objects, 0).unwrap();
+    let guidance = Arc::new(
+        ReachableDatasetGuidance::new(bank.clone(), grasps, cfg.clone(), ReachParams::default())
+            .unwrap(),
+    );
+    // box_026, box_029, sphere_012, sphere_023, can_008, mug_007.
+    let trials = [15u64, 28, 115, 126, 226, 447];
+    let run = |slow_fraction: f64| {
+        let factory = ReachFollowerFactory {
+            params: ReachFollowerParams {
+                slow_fraction,
+                ..Default::default()
+            },
+        };
+        let runner = TrialRunner {
+            env_config: Arc::new(cfg.clone()),
+            bank: bank.clone(),
+            guidance: guidance.clone(),
+            factory: &factory as &dyn ControllerFactory,
+            point_cloud: PointCloudKind::Full,
+            seed: 0,
+            trials_per_object: 5,
+        };
+        let recs: Vec<_> = trials.iter().map(|&t| runner.run(t).unwrap()).collect();
+        for r in &recs {
+            eprintln!(
+                "slow {slow_fraction}: trial {} {} {} {}",
+                r.trial, objects[r.object].id, r.reason, r.detail
+            );
+        }
+        let held = recs.iter().filter(|r| r.success).count();
+        let arm_table = recs
+            .iter()
+            .filter(|r| r.detail.contains("arm-table"))
+            .count();
+        (held, arm_table)
+    };
+    assert_eq!(ReachFollowerParams::default().slow_fraction, 0.03);
+    let (held, arm_table) = run(0.03);
+    assert!(held >= 5, "3 %: {held} of 6 trials held the object 2 s");
+    assert_eq!(arm_table, 0, "3 %: arm–table ends");
+    let (held_fast, arm_table_fast) = run(0.1);
+    assert!(
+        arm_table_fast >= 4 && held_fast <= 1,
+        "10 %: {arm_table_fast} of 6 arm–table ends, {held_fast} held"
+    );
+}

@@ -792,6 +792,40 @@ fn burgess_parameters_and_eval_overrides_are_validated() {
             &[key, "--burgess-config"],
         );
     }
+    // Reach-follower parameters: a bad value names its key; a file given to another
+    // controller is refused rather than silently ignored.
+    for (toml, key) in [
+        ("slow_fraction = 1.5\n", "slow_fraction"),
+        ("lift_s = nan\n", "lift_s"),
+        ("no_such_key = 1.0\n", "no_such_key"),
+    ] {
+        let p = write(d.path(), "f.toml", toml);
+        refused(
+            &[
+                "eval",
+                "--controller",
+                "reach-follower",
+                "--follower-config",
+                &p,
+                "--trials-per-object",
+                "1",
+            ],
+            &[key, "--follower-config"],
+        );
+    }
+    let p = write(d.path(), "f.toml", "slow_fraction = 0.03\n");
+    refused(
+        &[
+            "eval",
+            "--controller",
+            "burgess",
+            "--follower-config",
+            &p,
+            "--trials-per-object",
+            "1",
+        ],
+        &["--follower-config", "reach-follower"],
+    );
     refused(
         &[
             "eval",

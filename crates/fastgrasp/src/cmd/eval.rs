@@ -112,6 +112,10 @@ pub struct RunArgs {
     /// Burgess parameters TOML (every key optional; default: BurgessParams::default()).
     #[arg(long)]
     pub burgess_config: Option<PathBuf>,
+    /// Reach-follower parameters TOML (every key optional; default:
+    /// ReachFollowerParams::default(); `--controller reach-follower` only).
+    #[arg(long)]
+    pub follower_config: Option<PathBuf>,
     /// Guidance of a scripted controller: `heuristic` (palm beside the object centre) or
     /// `dataset:DIR` (the first validated grasp of a `fastgrasp synth` dataset that the
     /// whole-body reach check accepts at the episode's object pose; an oracle that measures the
@@ -222,7 +226,11 @@ pub(super) fn factory(a: &RunArgs, point_cloud: PointCloudKind) -> anyhow::Resul
         return learned_setup(c, a.preset.as_deref(), point_cloud, a.threads);
     }
     Ok((
-        factory_by_name(&a.controller, a.burgess_config.as_deref())?,
+        factory_by_name(
+            &a.controller,
+            a.burgess_config.as_deref(),
+            a.follower_config.as_deref(),
+        )?,
         Arc::new(HeuristicGuidance),
         None,
     ))
@@ -359,11 +367,20 @@ fn rayon_threads() -> usize {
         .unwrap_or(1)
 }
 
-/// The controller factory named `controller` (`burgess` reads `burgess_config` if given).
+/// The controller factory named `controller` (`burgess` reads `burgess_config`,
+/// `reach-follower` reads `follower_config`, if given; either file given to another
+/// controller is an error, not silently ignored).
 pub fn factory_by_name(
     controller: &str,
     burgess_config: Option<&Path>,
+    follower_config: Option<&Path>,
 ) -> anyhow::Result<Box<dyn ControllerFactory>> {
+    if burgess_config.is_some() && controller != "burgess" {
+        anyhow::bail!("--burgess-config is for --controller burgess, not `{controller}`");
+    }
+    if follower_config.is_some() && controller != "reach-follower" {
+        anyhow::bail!("--follower-config is for --controller reach-follower, not `{controller}`");
+    }
     Ok(match controller {
         "burgess" => {
             let params = match burgess_config {
@@ -384,7 +401,21 @@ pub fn factory_by_name(
         // The reach-following demonstrator (follows g's reach solution; give it reachable
         // guidance, e.g. --guidance dataset:DIR).
         "reach-follower" => {
-            Box::new(fastgrasp_eval::reach_follower::ReachFollowerFactory::default())
+            use fastgrasp_eval::reach_follower::{ReachFollowerFactory, ReachFollowerParams};
+            let params = match follower_config {
+                Some(p) => {
+                    let s = std::fs::read_to_string(p)
+                        .with_context(|| format!("cannot read {}", p.display()))?;
+                    let params = ReachFollowerParams::from_toml_str(&s)
+                        .map_err(|e| anyhow::anyhow!("--follower-config {}: {e}", p.display()))?;
+                    params
+                        .validate()
+                        .map_err(|e| anyhow::anyhow!("--follower-config {}: {e}", p.display()))?;
+                    params
+                }
+                None => ReachFollowerParams::default(),
+            };
+            Box::new(ReachFollowerFactory { params })
         }
         "zero" => Box::new(ZeroFactory),
         "random" => Box::new(RandomFactory),

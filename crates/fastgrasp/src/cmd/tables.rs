@@ -107,7 +107,7 @@ fn table1(cfg: &TablesConfig, a: &Args) -> anyhow::Result<Output> {
             let (factory, guidance, trained_env): super::eval::Setup = match &row.ckpt {
                 Some(ck) => super::eval::learned_setup(ck, None, pc, a.threads)?,
                 None => (
-                    super::eval::factory_by_name(&row.controller, None)?,
+                    super::eval::factory_by_name(&row.controller, None, None)?,
                     Arc::new(HeuristicGuidance),
                     None,
                 ),
