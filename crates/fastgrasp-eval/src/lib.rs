@@ -11,6 +11,7 @@ pub mod objects;
 pub mod reach_coverage;
 pub mod reach_follower;
 pub mod report;
+pub mod scripted;
 pub mod shard;
 pub mod shard_file;
 pub mod simple;

@@ -11,8 +11,6 @@ use std::time::Instant;
 
 use anyhow::Context;
 use fastgrasp_env::{GuidanceProvider, HeuristicGuidance};
-use fastgrasp_eval::burgess::{BurgessFactory, BurgessParams};
-use fastgrasp_eval::simple::{RandomFactory, ZeroFactory};
 use fastgrasp_eval::tables::{per_object_csv, table1_csv, table1_markdown};
 use fastgrasp_eval::{
     BootstrapConfig, ControllerFactory, EvalSpec, PointCloudKind, Report, ShardSpec, merge_dirs,
@@ -367,62 +365,26 @@ fn rayon_threads() -> usize {
         .unwrap_or(1)
 }
 
-/// The controller factory named `controller` (`burgess` reads `burgess_config`,
-/// `reach-follower` reads `follower_config`, if given; either file given to another
-/// controller is an error, not silently ignored).
+/// The scripted controller `controller` (`fastgrasp_eval::scripted`) with its parameter
+/// file, if given: `--burgess-config` for `burgess`, `--follower-config` for
+/// `reach-follower`; either file given to another controller is refused, not ignored.
 pub fn factory_by_name(
     controller: &str,
     burgess_config: Option<&Path>,
     follower_config: Option<&Path>,
 ) -> anyhow::Result<Box<dyn ControllerFactory>> {
+    use fastgrasp_eval::scripted::{burgess_params, follower_params, scripted_factory};
     if burgess_config.is_some() && controller != "burgess" {
         anyhow::bail!("--burgess-config is for --controller burgess, not `{controller}`");
     }
     if follower_config.is_some() && controller != "reach-follower" {
         anyhow::bail!("--follower-config is for --controller reach-follower, not `{controller}`");
     }
-    Ok(match controller {
-        "burgess" => {
-            let params = match burgess_config {
-                Some(p) => {
-                    let s = std::fs::read_to_string(p)
-                        .with_context(|| format!("cannot read {}", p.display()))?;
-                    let params = BurgessParams::from_toml_str(&s)
-                        .map_err(|e| anyhow::anyhow!("--burgess-config {}: {e}", p.display()))?;
-                    params
-                        .validate()
-                        .map_err(|e| anyhow::anyhow!("--burgess-config {}: {e}", p.display()))?;
-                    params
-                }
-                None => BurgessParams::default(),
-            };
-            Box::new(BurgessFactory { params })
-        }
-        // The reach-following demonstrator (follows g's reach solution; give it reachable
-        // guidance, e.g. --guidance dataset:DIR).
-        "reach-follower" => {
-            use fastgrasp_eval::reach_follower::{ReachFollowerFactory, ReachFollowerParams};
-            let params = match follower_config {
-                Some(p) => {
-                    let s = std::fs::read_to_string(p)
-                        .with_context(|| format!("cannot read {}", p.display()))?;
-                    let params = ReachFollowerParams::from_toml_str(&s)
-                        .map_err(|e| anyhow::anyhow!("--follower-config {}: {e}", p.display()))?;
-                    params
-                        .validate()
-                        .map_err(|e| anyhow::anyhow!("--follower-config {}: {e}", p.display()))?;
-                    params
-                }
-                None => ReachFollowerParams::default(),
-            };
-            Box::new(ReachFollowerFactory { params })
-        }
-        "zero" => Box::new(ZeroFactory),
-        "random" => Box::new(RandomFactory),
-        other => anyhow::bail!(
-            "unknown controller `{other}`: use burgess, reach-follower, zero or random"
-        ),
-    })
+    let burgess =
+        burgess_params(burgess_config).map_err(|e| anyhow::anyhow!("--burgess-config {e}"))?;
+    let follower =
+        follower_params(follower_config).map_err(|e| anyhow::anyhow!("--follower-config {e}"))?;
+    Ok(scripted_factory(controller, burgess, follower)?)
 }
 
 pub fn write_tables(dir: &Path, r: &Report) -> anyhow::Result<Vec<PathBuf>> {
