@@ -17,6 +17,7 @@ use fastgrasp_env::ModelBank;
 use fastgrasp_pipeline::preset::TrainPreset;
 use fastgrasp_pipeline::train::{guidance_provider, training_objects};
 use fastgrasp_pipeline::warm_start::imitation_block_mse;
+use fastgrasp_pipeline::{PipelineError, Result};
 use fastgrasp_rl::Demonstrations;
 
 const BLOCK: usize = 2_000;
@@ -45,22 +46,26 @@ fn split(d: &Demonstrations, thin: usize) -> (Demonstrations, Demonstrations) {
     (fit, held)
 }
 
-fn main() -> Result<(), String> {
+fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let usage = "usage: clone_fit PRESET.toml ANCHOR.bin [EPOCHS] [THIN]";
-    let preset = TrainPreset::load(Path::new(args.first().ok_or(usage)?))?;
-    let anchor = fastgrasp_rl::load_anchor(Path::new(args.get(1).ok_or(usage)?))
-        .map_err(|e| e.to_string())?;
+    let preset = TrainPreset::load(Path::new(
+        args.first().ok_or_else(|| PipelineError::other(usage))?,
+    ))?;
+    let anchor = fastgrasp_rl::load_anchor(Path::new(
+        args.get(1).ok_or_else(|| PipelineError::other(usage))?,
+    ))
+    .map_err(PipelineError::other)?;
     let mut bc = preset.warm_start.bc.clone();
     if let Some(e) = args.get(2) {
-        bc.epochs = e.parse().map_err(|e| format!("EPOCHS: {e}"))?;
+        bc.epochs = e.parse().map_err(|e| PipelineError::arg("EPOCHS", e))?;
     }
     let thin: usize = match args.get(3) {
-        Some(k) => k.parse().map_err(|e| format!("THIN: {e}"))?,
+        Some(k) => k.parse().map_err(|e| PipelineError::arg("THIN", e))?,
         None => 1,
     };
     if thin == 0 {
-        return Err("THIN must be ≥ 1".into());
+        return Err(PipelineError::arg("THIN", "must be ≥ 1"));
     }
     let (fit, held) = split(&anchor, thin);
     let bank = Arc::new(
@@ -69,7 +74,7 @@ fn main() -> Result<(), String> {
             Default::default(),
             &preset.env.robot,
         )
-        .map_err(|e| e.to_string())?,
+        .map_err(PipelineError::other)?,
     );
     let (provider, _) = guidance_provider(&preset, 1)?;
     let env = fastgrasp_env::vec_env::VecFastGrasp::new(
@@ -80,14 +85,14 @@ fn main() -> Result<(), String> {
         1,
         preset.ppo.runner.seed,
     )
-    .map_err(|e| e.to_string())?;
-    let dir = tempfile::tempdir().map_err(|e| e.to_string())?;
+    .map_err(PipelineError::other)?;
+    let dir = tempfile::tempdir().map_err(PipelineError::other)?;
     let mut runner = fastgrasp_rl::Runner::new(Box::new(env), preset.ppo.clone(), dir.path())
-        .map_err(|e| e.to_string())?;
+        .map_err(PipelineError::other)?;
     let t0 = std::time::Instant::now();
     let stats = runner
         .behaviour_clone(&fit, &bc)
-        .map_err(|e| e.to_string())?;
+        .map_err(PipelineError::other)?;
     let policy = runner.policy();
     let f = imitation_block_mse(&policy, &fit, 20_000)?;
     let h = imitation_block_mse(&policy, &held, 20_000)?;

@@ -11,18 +11,19 @@ use fastgrasp_env::ModelBank;
 use fastgrasp_pipeline::preset::TrainPreset;
 use fastgrasp_pipeline::train::{guidance_provider, training_objects};
 use fastgrasp_pipeline::warm_start::collect_demonstrations;
+use fastgrasp_pipeline::{PipelineError, Result};
 
-fn main() -> Result<(), String> {
+fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let path = args
         .first()
-        .ok_or("usage: demonstrations PRESET.toml [EPISODES]")?;
+        .ok_or_else(|| PipelineError::other("usage: demonstrations PRESET.toml [EPISODES]"))?;
     let mut preset = TrainPreset::load(Path::new(path))?;
     if let Some(n) = args.get(1) {
-        preset.warm_start.episodes = n.parse().map_err(|e| format!("EPISODES: {e}"))?;
+        preset.warm_start.episodes = n.parse().map_err(|e| PipelineError::arg("EPISODES", e))?;
     }
     let objects = training_objects(&preset.objects)?;
-    let bank = Arc::new(ModelBank::new(objects, Default::default()).map_err(|e| e.to_string())?);
+    let bank = Arc::new(ModelBank::new(objects, Default::default()).map_err(PipelineError::other)?);
     let (provider, _) = guidance_provider(&preset, preset.run.threads)?;
     let (demos, stats) = collect_demonstrations(
         &preset.env,
@@ -35,7 +36,7 @@ fn main() -> Result<(), String> {
     )?;
     println!(
         "{}",
-        serde_json::to_string_pretty(&stats).map_err(|e| e.to_string())?
+        serde_json::to_string_pretty(&stats).map_err(PipelineError::other)?
     );
     println!("{} transitions kept", demos.len());
     Ok(())

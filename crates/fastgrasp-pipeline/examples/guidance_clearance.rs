@@ -14,23 +14,24 @@ use fastgrasp_grasp::grasp::{Grasp, WorldFrame};
 use fastgrasp_grasp::hand_kinematics::HandKinematics;
 use fastgrasp_pipeline::preset::TrainPreset;
 use fastgrasp_pipeline::train::{guidance_provider, training_objects};
+use fastgrasp_pipeline::{PipelineError, Result};
 use nalgebra::Vector3;
 
-fn main() -> Result<(), String> {
+fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let path = args
         .first()
-        .ok_or("usage: guidance_clearance PRESET.toml [EPISODES]")?;
+        .ok_or_else(|| PipelineError::other("usage: guidance_clearance PRESET.toml [EPISODES]"))?;
     let episodes: usize = args
         .get(1)
         .map_or(Ok(60), |s| s.parse())
-        .map_err(|e| format!("EPISODES: {e}"))?;
+        .map_err(|e| PipelineError::arg("EPISODES", e))?;
     let preset = TrainPreset::load(Path::new(path))?;
     let objects = training_objects(&preset.objects)?;
     let n_obj = objects.len();
-    let bank = Arc::new(ModelBank::new(objects, Default::default()).map_err(|e| e.to_string())?);
+    let bank = Arc::new(ModelBank::new(objects, Default::default()).map_err(PipelineError::other)?);
     let (provider, pipeline) = guidance_provider(&preset, 1)?;
-    let mut kin = HandKinematics::new().map_err(|e| e.to_string())?;
+    let mut kin = HandKinematics::new().map_err(PipelineError::other)?;
     let (mut below, mut below_2cm, mut tips_below) = (0, 0, 0);
     let mut clear = Vec::new();
     let mut obj_h = Vec::new();
@@ -44,11 +45,11 @@ fn main() -> Result<(), String> {
             ObjectSchedule::Fixed((ep * 7) % n_obj),
         );
         let mut obs = vec![0f32; FastGraspEnv::obs_dim()];
-        env.reset(&mut obs).map_err(|e| e.to_string())?;
+        env.reset(&mut obs).map_err(PipelineError::other)?;
         let g = *env.guidance();
         let top = env.table_top();
         let grasp = Grasp::<WorldFrame>::new(Vector3::from(g.pos), g.rot, g.qpos);
-        let k = kin.keypoints(&grasp).map_err(|e| e.to_string())?;
+        let k = kin.keypoints(&grasp).map_err(PipelineError::other)?;
         let lowest = k
             .tips()
             .iter()

@@ -14,23 +14,25 @@ use fastgrasp_env::{FastGraspEnv, ModelBank, ObjectSchedule};
 use fastgrasp_grasp::{FrameTransform, Grasp, ObjectFrame, WorldFrame};
 use fastgrasp_pipeline::preset::TrainPreset;
 use fastgrasp_pipeline::train::{guidance_provider, training_objects};
+use fastgrasp_pipeline::{PipelineError, Result};
 use fastgrasp_synth::{ValidationParams, Validator};
 use nalgebra::{Matrix3, Vector3};
 
-fn main() -> Result<(), String> {
+fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let path = args
         .first()
-        .ok_or("usage: guidance_validity PRESET.toml [EPISODES]")?;
+        .ok_or_else(|| PipelineError::other("usage: guidance_validity PRESET.toml [EPISODES]"))?;
     let episodes: usize = args
         .get(1)
         .map_or(Ok(60), |s| s.parse())
-        .map_err(|e| format!("EPISODES: {e}"))?;
+        .map_err(|e| PipelineError::arg("EPISODES", e))?;
     let preset = TrainPreset::load(Path::new(path))?;
     let objects = training_objects(&preset.objects)?;
     let n_obj = objects.len();
-    let bank =
-        Arc::new(ModelBank::new(objects.clone(), Default::default()).map_err(|e| e.to_string())?);
+    let bank = Arc::new(
+        ModelBank::new(objects.clone(), Default::default()).map_err(PipelineError::other)?,
+    );
     let (provider, pipeline) = guidance_provider(&preset, 1)?;
     let mut validators: BTreeMap<String, Validator> = BTreeMap::new();
     let (mut valid, mut pen_sum) = (0usize, 0.0);
@@ -47,7 +49,7 @@ fn main() -> Result<(), String> {
             ObjectSchedule::Fixed(k),
         );
         let mut obs = vec![0f32; FastGraspEnv::obs_dim()];
-        env.reset(&mut obs).map_err(|e| e.to_string())?;
+        env.reset(&mut obs).map_err(PipelineError::other)?;
         let g = *env.guidance();
         let d = env.data();
         let b = env.layout().body_object;
@@ -59,12 +61,13 @@ fn main() -> Result<(), String> {
             .to_frame(&to_world.inverse());
         let obj = &objects[k];
         if !validators.contains_key(&obj.id) {
-            let v = Validator::new(obj, &ValidationParams::default()).map_err(|e| e.to_string())?;
+            let v =
+                Validator::new(obj, &ValidationParams::default()).map_err(PipelineError::other)?;
             validators.insert(obj.id.clone(), v);
         }
         let r = validators
             .get_mut(&obj.id)
-            .ok_or("validator cache")?
+            .ok_or_else(|| PipelineError::other("validator cache"))?
             .validate(&grasp);
         valid += r.valid as usize;
         if r.penetration_mm.is_finite() {

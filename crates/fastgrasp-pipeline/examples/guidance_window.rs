@@ -10,15 +10,16 @@ use std::sync::Arc;
 use fastgrasp_env::{ACT_DIM, FastGraspEnv, ModelBank, ObjectSchedule};
 use fastgrasp_pipeline::preset::TrainPreset;
 use fastgrasp_pipeline::train::{guidance_provider, training_objects};
+use fastgrasp_pipeline::{PipelineError, Result};
 
-fn main() -> Result<(), String> {
+fn main() -> Result<()> {
     let path = std::env::args()
         .nth(1)
         .unwrap_or_else(|| "configs/fastgrasp.toml".into());
     let preset = TrainPreset::load(std::path::Path::new(&path))?;
     let objects = training_objects(&preset.objects)?;
     let n = objects.len().min(6);
-    let bank = Arc::new(ModelBank::new(objects, Default::default()).map_err(|e| e.to_string())?);
+    let bank = Arc::new(ModelBank::new(objects, Default::default()).map_err(PipelineError::other)?);
     let (provider, _) = guidance_provider(&preset, 1)?;
     let gate = preset.env.rewards.params.reach_gate;
     println!("speed scale | object | closest approach (m) | steps within {gate} m");
@@ -34,7 +35,7 @@ fn main() -> Result<(), String> {
             );
             env.set_difficulty(difficulty);
             let mut obs = vec![0f32; FastGraspEnv::obs_dim()];
-            env.reset(&mut obs).map_err(|e| e.to_string())?;
+            env.reset(&mut obs).map_err(PipelineError::other)?;
             let g = env.guidance().pos;
             let palm = env.layout().body_palm;
             // Full forward speed, no turn, arm at home (a = 0), hand at its lower limits.

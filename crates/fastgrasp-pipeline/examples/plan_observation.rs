@@ -19,6 +19,7 @@ use fastgrasp_eval::{ControllerFactory, EpisodeContext, PointCloudKind, StateVie
 use fastgrasp_pipeline::preset::TrainPreset;
 use fastgrasp_pipeline::train::{guidance_provider, training_objects};
 use fastgrasp_pipeline::warm_start::imitation_block_mse;
+use fastgrasp_pipeline::{PipelineError, Result};
 use fastgrasp_rl::Demonstrations;
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -57,17 +58,19 @@ struct Episode {
     rewards: Vec<f32>,
 }
 
-fn main() -> Result<(), String> {
+fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let usage = "usage: plan_observation PRESET.toml [EPISODES] [EPOCHS]";
-    let preset = TrainPreset::load(Path::new(args.first().ok_or(usage)?))?;
+    let preset = TrainPreset::load(Path::new(
+        args.first().ok_or_else(|| PipelineError::other(usage))?,
+    ))?;
     let episodes: usize = match args.get(1) {
-        Some(n) => n.parse().map_err(|e| format!("EPISODES: {e}"))?,
+        Some(n) => n.parse().map_err(|e| PipelineError::arg("EPISODES", e))?,
         None => 400,
     };
     let mut bc = preset.warm_start.bc.clone();
     if let Some(e) = args.get(2) {
-        bc.epochs = e.parse().map_err(|e| format!("EPOCHS: {e}"))?;
+        bc.epochs = e.parse().map_err(|e| PipelineError::arg("EPOCHS", e))?;
     }
     let bank = Arc::new(
         ModelBank::for_robot(
@@ -75,7 +78,7 @@ fn main() -> Result<(), String> {
             Default::default(),
             &preset.env.robot,
         )
-        .map_err(|e| e.to_string())?,
+        .map_err(PipelineError::other)?,
     );
     let (provider, _) = guidance_provider(&preset, preset.run.threads)?;
     let env_cfg = Arc::new(preset.env.clone());
@@ -86,7 +89,7 @@ fn main() -> Result<(), String> {
     let t0 = std::time::Instant::now();
     let eps: Vec<Episode> = (0..episodes)
         .into_par_iter()
-        .map(|i| -> Result<Episode, String> {
+        .map(|i| -> Result<Episode> {
             let obj = i % bank.len();
             let mut e = FastGraspEnv::new(
                 env_cfg.clone(),
@@ -98,7 +101,7 @@ fn main() -> Result<(), String> {
             );
             e.set_difficulty(1.0);
             let mut obs = vec![0f32; FastGraspEnv::obs_dim()];
-            e.reset(&mut obs).map_err(|x| x.to_string())?;
+            e.reset(&mut obs).map_err(PipelineError::other)?;
             let g = *e.guidance();
             // g's reach solution, as the follower computes it at reset.
             let (q_pre, q_gr, x_pre, x_gr, ok) = {
@@ -108,7 +111,7 @@ fn main() -> Result<(), String> {
                     layout: s.layout().clone(),
                 };
                 let mut r = Reacher::new(&scene, s.config(), s.table_top(), params.reach.clone())
-                    .map_err(|x| x.to_string())?;
+                    .map_err(PipelineError::other)?;
                 let res = r.check(&GraspPose {
                     pos: Vector3::from(g.pos),
                     rot: fastgrasp_core::matrix_from_euler(g.rot),
@@ -153,7 +156,7 @@ fn main() -> Result<(), String> {
                 }
             }
         })
-        .collect::<Result<_, _>>()?;
+        .collect::<Result<_>>()?;
     let od = FastGraspEnv::obs_dim();
     let (mut fit, mut held) = (
         [
@@ -198,14 +201,14 @@ fn main() -> Result<(), String> {
         .iter()
         .enumerate()
     {
-        let dir = tempfile::tempdir().map_err(|e| e.to_string())?;
+        let dir = tempfile::tempdir().map_err(PipelineError::other)?;
         let mut ppo = preset.ppo.clone();
         ppo.runner.num_envs = 1;
         let mut runner = fastgrasp_rl::Runner::new(Box::new(Dims(fit[k].obs_dim)), ppo, dir.path())
-            .map_err(|e| e.to_string())?;
+            .map_err(PipelineError::other)?;
         runner
             .behaviour_clone(&fit[k], &bc)
-            .map_err(|e| e.to_string())?;
+            .map_err(PipelineError::other)?;
         let p = runner.policy();
         let f = imitation_block_mse(&p, &fit[k], 0)?;
         let h = imitation_block_mse(&p, &held[k], 0)?;

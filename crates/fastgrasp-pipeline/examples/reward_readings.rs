@@ -21,6 +21,7 @@ use fastgrasp_eval::reach_follower::{ReachFollowerFactory, ReachFollowerParams};
 use fastgrasp_eval::{ControllerFactory, EpisodeContext, PointCloudKind, StateView};
 use fastgrasp_pipeline::preset::TrainPreset;
 use fastgrasp_pipeline::train::{guidance_provider, training_objects};
+use fastgrasp_pipeline::{PipelineError, Result};
 use rayon::prelude::*;
 
 /// One episode: its end reason and every step's reward inputs.
@@ -35,7 +36,7 @@ fn run(
     provider: &Arc<dyn fastgrasp_env::GuidanceProvider>,
     params: ReachFollowerParams,
     episodes: usize,
-) -> Result<Vec<Trace>, String> {
+) -> Result<Vec<Trace>> {
     let env_cfg = Arc::new(preset.env.clone());
     let factory = ReachFollowerFactory { params };
     (0..episodes)
@@ -52,7 +53,7 @@ fn run(
             );
             e.set_difficulty(1.0);
             let mut obs = vec![0f32; FastGraspEnv::obs_dim()];
-            e.reset(&mut obs).map_err(|x| x.to_string())?;
+            e.reset(&mut obs).map_err(PipelineError::other)?;
             let mut ctl = factory.make();
             let g = *e.guidance();
             ctl.reset(&EpisodeContext {
@@ -83,20 +84,20 @@ fn run(
         .collect()
 }
 
-fn main() -> Result<(), String> {
+fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let path = args
         .first()
-        .ok_or("usage: reward_readings PRESET.toml [EPISODES]")?;
+        .ok_or_else(|| PipelineError::other("usage: reward_readings PRESET.toml [EPISODES]"))?;
     let preset = TrainPreset::load(Path::new(path))?;
     let episodes: usize = match args.get(1) {
-        Some(n) => n.parse().map_err(|e| format!("EPISODES: {e}"))?,
+        Some(n) => n.parse().map_err(|e| PipelineError::arg("EPISODES", e))?,
         None => 192,
     };
     let objects = training_objects(&preset.objects)?;
     let bank = Arc::new(
         ModelBank::for_robot(objects, Default::default(), &preset.env.robot)
-            .map_err(|e| e.to_string())?,
+            .map_err(PipelineError::other)?,
     );
     let (provider, _) = guidance_provider(&preset, preset.run.threads)?;
     let grasp = run(

@@ -17,6 +17,8 @@ use nalgebra::{Matrix3, Vector3};
 use rand::{Rng, RngExt};
 use std::collections::HashMap;
 
+use crate::error::{PipelineError, Result};
+
 /// Which cloud the pipeline uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
@@ -70,24 +72,20 @@ impl Default for CloudConfig {
 
 /// Dense area-uniform surface samples of `object` in its own frame (m), `n` points.
 /// Errors name the object when its mesh cannot be sampled.
-pub fn dense_surface<R: Rng>(
-    object: &ObjectModel,
-    n: usize,
-    rng: &mut R,
-) -> Result<Vec<[f64; 3]>, String> {
+pub fn dense_surface<R: Rng>(object: &ObjectModel, n: usize, rng: &mut R) -> Result<Vec<[f64; 3]>> {
     let mesh = Mesh::new(object.vertices.clone(), object.faces.clone());
-    mesh.validate().map_err(|issue| {
-        format!(
-            "object `{}`: its surface mesh is unusable ({issue:?}); re-import or regenerate the object",
-            object.id
-        )
+    mesh.validate().map_err(|issue| PipelineError::Object {
+        id: object.id.clone(),
+        msg: format!(
+            "its surface mesh is unusable ({issue:?}); re-import or regenerate the object"
+        ),
     })?;
     let pts = sample_surface(&mesh, n, rng);
     if pts.is_empty() {
-        return Err(format!(
-            "object `{}`: its surface mesh has zero area; re-import or regenerate the object",
-            object.id
-        ));
+        return Err(PipelineError::Object {
+            id: object.id.clone(),
+            msg: "its surface mesh has zero area; re-import or regenerate the object".into(),
+        });
     }
     Ok(pts)
 }
@@ -174,7 +172,7 @@ pub fn episode_cloud<R: Rng>(
     eye: [f64; 3],
     cfg: &CloudConfig,
     rng: &mut R,
-) -> Result<Vec<[f64; 3]>, String> {
+) -> Result<Vec<[f64; 3]>> {
     let world = to_world(dense, pos, rot);
     let mut pts = match kind {
         CloudKind::Full => world,
@@ -193,9 +191,7 @@ pub fn episode_cloud<R: Rng>(
         }
     };
     if pts.is_empty() {
-        return Err(format!(
-            "no object point is visible from the camera at {eye:?}; check the camera pose"
-        ));
+        return Err(PipelineError::NothingVisible { eye });
     }
     if pts.len() > cfg.points {
         let start = rng.random_range(0..pts.len());

@@ -8,6 +8,7 @@ use std::sync::{Arc, Mutex};
 use fastgrasp_cvae::CvaeSampler;
 use fastgrasp_grasp::{Grasp, WorldFrame};
 
+use crate::error::{PipelineError, Result};
 use crate::sampler::{CandidateSampler, SampleRequest};
 
 /// A loaded CVAE checkpoint (one model shared by every env; sampling is serialised).
@@ -18,12 +19,10 @@ pub struct CvaeCandidates {
 
 /// Load the CVAE checkpoint at `dir` (a checkpoint or run folder); the error names the folder
 /// and the fix.
-pub fn load(dir: &Path) -> Result<Arc<dyn CandidateSampler>, String> {
-    let s = CvaeSampler::load(dir).map_err(|e| {
-        format!(
-            "pipeline.cvae = {}: cannot load the CVAE ({e}); train one with `fastgrasp cvae train` or use the shipped models/cvae-default",
-            dir.display()
-        )
+pub fn load(dir: &Path) -> Result<Arc<dyn CandidateSampler>> {
+    let s = CvaeSampler::load(dir).map_err(|source| PipelineError::CvaeLoad {
+        dir: dir.to_path_buf(),
+        source,
     })?;
     Ok(Arc::new(CvaeCandidates {
         inner: Mutex::new(s),
@@ -35,9 +34,15 @@ impl CandidateSampler for CvaeCandidates {
     fn name(&self) -> String {
         self.name.clone()
     }
-    fn sample(&self, req: &SampleRequest<'_>) -> Result<Vec<Grasp<WorldFrame>>, String> {
-        let s = self.inner.lock().map_err(|e| format!("cvae lock: {e}"))?;
+    fn sample(&self, req: &SampleRequest<'_>) -> Result<Vec<Grasp<WorldFrame>>> {
+        let s = self
+            .inner
+            .lock()
+            .map_err(|e| PipelineError::lock("cvae lock", e))?;
         s.sample::<WorldFrame>(req.cloud_world, req.n, req.seed)
-            .map_err(|e| format!("{}: {e}", self.name))
+            .map_err(|e| PipelineError::Sampler {
+                name: self.name.clone(),
+                msg: e.to_string(),
+            })
     }
 }

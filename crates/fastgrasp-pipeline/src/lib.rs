@@ -6,6 +6,7 @@
 
 pub mod cloud;
 pub mod cvae_sampler;
+pub mod error;
 pub mod pipeline;
 pub mod policy_controller;
 pub mod preset;
@@ -15,6 +16,7 @@ pub mod train;
 pub mod warm_start;
 
 pub use cloud::{CloudConfig, CloudKind};
+pub use error::{PipelineError, Result};
 pub use pipeline::{GraspPipeline, PipelineStats};
 pub use policy_controller::PolicyFactory;
 pub use preset::{GuidanceSource, PipelineConfig, TrainPreset};

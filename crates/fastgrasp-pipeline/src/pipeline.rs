@@ -19,6 +19,7 @@ use nalgebra::Vector3;
 use rand::RngExt;
 
 use crate::cloud::{self, CloudConfig, CloudKind};
+use crate::error::{PipelineError, Result};
 use crate::refine::{GuidanceRefineConfig, GuidanceRefiner, ObjectPose};
 use crate::sampler::{CandidateSampler, SampleRequest};
 use fastgrasp_cvae::{RefinedChoice, keep_reachable, lowest_energy};
@@ -135,37 +136,56 @@ impl Default for CollisionConfig {
 
 impl SelectionConfig {
     /// The parsed selection mode; the error names the key and the accepted values.
-    pub fn mode(&self) -> Result<SelectionMode, String> {
+    pub fn mode(&self) -> Result<SelectionMode> {
         SelectionMode::parse(&self.selection).ok_or_else(|| {
-            format!(
-                "pipeline.selection = `{}`: use es, fs, gdc, gwc or random",
-                self.selection
+            PipelineError::value(
+                "pipeline.selection",
+                format!("`{}`", self.selection),
+                "use es, fs, gdc, gwc or random",
             )
         })
     }
 
     /// Check ranges; errors name the key.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<()> {
         self.mode()?;
         if self.candidates == 0 {
-            return Err("pipeline.candidates must be ≥ 1 (paper: 150)".into());
+            return Err(PipelineError::config(
+                "pipeline.candidates",
+                "must be ≥ 1 (paper: 150)",
+            ));
         }
         if self.cloud_params.points == 0 || self.cloud_params.dense_samples == 0 {
-            return Err("pipeline.cloud_params.points and dense_samples must be ≥ 1".into());
+            return Err(PipelineError::config(
+                "pipeline.cloud_params.points and dense_samples",
+                "must be ≥ 1",
+            ));
         }
         if !self.collision.clearance_m.is_finite() {
-            return Err("pipeline.select.collision.clearance_m must be finite (m)".into());
+            return Err(PipelineError::config(
+                "pipeline.select.collision.clearance_m",
+                "must be finite (m)",
+            ));
         }
         if !(self.forward_cone_deg.is_finite() && (0.0..=180.0).contains(&self.forward_cone_deg)) {
-            return Err("pipeline.select.forward_cone_deg must be in [0, 180] (deg)".into());
+            return Err(PipelineError::config(
+                "pipeline.select.forward_cone_deg",
+                "must be in [0, 180] (deg)",
+            ));
         }
         if self.reach.max_checks == 0 || self.reach.max_checks > 1024 {
-            return Err("pipeline.select.reach.max_checks must be in 1..=1024".into());
+            return Err(PipelineError::config(
+                "pipeline.select.reach.max_checks",
+                "must be in 1..=1024",
+            ));
         }
         self.reach
             .params
             .validate()
-            .map_err(|e| format!("pipeline.select.{e}"))?;
+            .map_err(|source| PipelineError::Reach {
+                what: "pipeline.select",
+                source,
+            })?;
         self.refine.validate()
     }
 }
@@ -254,7 +274,7 @@ impl GraspPipeline {
         cfg: SelectionConfig,
         sampler: Arc<dyn CandidateSampler>,
         slots: usize,
-    ) -> Result<Self, String> {
+    ) -> Result<Self> {
         cfg.validate()?;
         let mode = cfg.mode()?;
         let params = cfg.selection_params();
@@ -262,9 +282,9 @@ impl GraspPipeline {
             .map(|_| {
                 Selector::new(params)
                     .map(Mutex::new)
-                    .map_err(|e| format!("grasp selector: {e}"))
+                    .map_err(PipelineError::Selector)
             })
-            .collect::<Result<Vec<_>, _>>()?;
+            .collect::<Result<Vec<_>>>()?;
         let refiner = if cfg.refine.enabled {
             Some(GuidanceRefiner::new(cfg.refine.clone())?)
         } else {
@@ -299,11 +319,14 @@ impl GraspPipeline {
 
     /// Turn the reach filter on for the robot of `env` when `[pipeline.select.reach] enabled`
     /// (its joint-4 lock, action box and scene layout; no-op otherwise).
-    pub fn with_reach(mut self, env: &fastgrasp_env::EnvConfig) -> Result<Self, String> {
+    pub fn with_reach(mut self, env: &fastgrasp_env::EnvConfig) -> Result<Self> {
         if self.cfg.reach.enabled {
             self.reach = Some(
                 fastgrasp_env::ReachFilter::new(env.clone(), self.cfg.reach.params.clone())
-                    .map_err(|e| format!("pipeline.select.reach: {e}"))?,
+                    .map_err(|source| PipelineError::Reach {
+                        what: "pipeline.select.reach",
+                        source,
+                    })?,
             );
             self.name += "+reach";
         }
@@ -367,11 +390,11 @@ impl GraspPipeline {
 
     /// The dense object-frame surface sample of `object` and its area (cached per id; its
     /// seed depends on the id alone).
-    fn dense_of(&self, object: &ObjectModel) -> Result<DenseSurface, String> {
+    fn dense_of(&self, object: &ObjectModel) -> Result<DenseSurface> {
         if let Some(d) = self
             .dense
             .lock()
-            .map_err(|e| e.to_string())?
+            .map_err(|e| PipelineError::lock("dense cloud cache", e))?
             .get(&object.id)
         {
             return Ok(d.clone());
@@ -381,7 +404,7 @@ impl GraspPipeline {
         let d = Arc::new((pts, cloud::surface_area(object)));
         self.dense
             .lock()
-            .map_err(|e| e.to_string())?
+            .map_err(|e| PipelineError::lock("dense cloud cache", e))?
             .insert(object.id.clone(), d.clone());
         Ok(d)
     }
@@ -398,15 +421,17 @@ impl GraspPipeline {
         toward_robot: [f64; 3],
         seed: u64,
         object: Option<ObjectPose<'_>>,
-    ) -> Result<(Guidance, Vec<Grasp<WorldFrame>>, usize), String> {
-        check_cloud(cloud_world)?;
+    ) -> Result<(Guidance, Vec<Grasp<WorldFrame>>, usize)> {
+        check_cloud(cloud_world).map_err(PipelineError::Cloud)?;
         let cands = self.sampler.sample(&SampleRequest {
             cloud_world,
             n: self.cfg.candidates,
             seed,
         })?;
         if cands.is_empty() {
-            return Err(format!("{} returned no candidates", self.sampler.name()));
+            return Err(PipelineError::NoCandidates {
+                sampler: self.sampler.name(),
+            });
         }
         let robot_dir = Vector3::from(toward_robot);
         // The refinement needs the object's mesh (training / evaluation only).
@@ -421,13 +446,14 @@ impl GraspPipeline {
         } else {
             let mut sel = self.selectors[slot % self.selectors.len()]
                 .lock()
-                .map_err(|e| format!("selector lock: {e}"))?;
+                .map_err(|e| PipelineError::lock("selector lock", e))?;
             let s = sel
                 .select(cloud_world, &cands, self.mode, robot_dir)
-                .map_err(|e| format!("grasp selection: {e}"))?;
-            let mut c = s
-                .chosen
-                .ok_or_else(|| "no candidate could be scored".to_string())?;
+                .map_err(|source| PipelineError::Selection {
+                    what: "grasp selection",
+                    source,
+                })?;
+            let mut c = s.chosen.ok_or(PipelineError::Unscored)?;
             // Reach-aware refinement wants the first `top_k` reachable, else the first.
             let want = match refiner {
                 Some((r, _)) if r.config().reach_aware => r.config().top_k.max(1),
@@ -485,12 +511,15 @@ impl GraspPipeline {
             } else if keep.len() > 1 {
                 let mut sel = self.selectors[slot % self.selectors.len()]
                     .lock()
-                    .map_err(|e| format!("selector lock: {e}"))?;
+                    .map_err(|e| PipelineError::lock("selector lock", e))?;
                 let kept: Vec<Grasp<WorldFrame>> =
                     keep.iter().map(|&j| refined.grasps[j]).collect();
                 let s = sel
                     .select(cloud_world, &kept, self.mode, robot_dir)
-                    .map_err(|e| format!("grasp selection (refined): {e}"))?;
+                    .map_err(|source| PipelineError::Selection {
+                        what: "grasp selection (refined)",
+                        source,
+                    })?;
                 pick = keep[s.chosen.unwrap_or(0)];
             }
             chosen = ranked[pick];
@@ -519,12 +548,16 @@ impl GraspPipeline {
         cands: &[Grasp<WorldFrame>],
         ranked: &[usize],
         want: usize,
-    ) -> Result<(Vec<usize>, fastgrasp_env::Reacher), String> {
+    ) -> Result<(Vec<usize>, fastgrasp_env::Reacher)> {
         let t0 = std::time::Instant::now();
         let table_top = pose.pos[2] - pose.object.rest_z;
-        let mut reacher = reach
-            .reacher(pose.object, table_top)
-            .map_err(|e| format!("reach filter: {e}"))?;
+        let mut reacher =
+            reach
+                .reacher(pose.object, table_top)
+                .map_err(|source| PipelineError::Reach {
+                    what: "reach filter",
+                    source,
+                })?;
         let mut found = Vec::new();
         let mut checked = 0u64;
         for &i in ranked {
@@ -552,7 +585,7 @@ impl GraspPipeline {
         req: &GuidanceRequest<'_>,
         cloud_world: &[[f64; 3]],
         seed: u64,
-    ) -> Result<(Guidance, Vec<Grasp<WorldFrame>>, usize), String> {
+    ) -> Result<(Guidance, Vec<Grasp<WorldFrame>>, usize)> {
         let pose = ObjectPose {
             object: req.object,
             pos: req.object_pos,
@@ -568,7 +601,7 @@ impl GraspPipeline {
     }
 
     /// The episode cloud of a guidance request (world frame).
-    pub fn cloud_for(&self, req: &GuidanceRequest<'_>, seed: u64) -> Result<Vec<[f64; 3]>, String> {
+    pub fn cloud_for(&self, req: &GuidanceRequest<'_>, seed: u64) -> Result<Vec<[f64; 3]>> {
         let d = self.dense_of(req.object)?;
         let mut rng = seeded_rng(seed, SeedStream::Misc, 2);
         cloud::episode_cloud(
@@ -623,11 +656,13 @@ impl CloudGuidance for GraspPipeline {
         &mut self,
         cloud_world: &[[f64; 3]],
         toward_robot: [f64; 3],
-    ) -> Result<Guidance, String> {
+    ) -> std::result::Result<Guidance, String> {
+        // The signature is `fastgrasp_env::CloudGuidance`'s: its errors are messages.
         self.episodes.fetch_add(1, Ordering::Relaxed);
         let ep = self.deploy_episode.fetch_add(1, Ordering::Relaxed) + 1;
         let seed = episode_seed(self.cfg.seed, 0, ep);
         self.select_for_cloud(0, cloud_world, toward_robot, seed, None)
             .map(|r| r.0)
+            .map_err(|e| e.to_string())
     }
 }

@@ -9,6 +9,8 @@ use fastgrasp_env::actions::ACT_DIM;
 use fastgrasp_eval::{Controller, ControllerFactory, EpisodeContext, StateView};
 use fastgrasp_rl::Policy;
 
+use crate::error::{PipelineError, Result};
+
 /// Makes controllers that share one loaded policy.
 pub struct PolicyFactory {
     policy: Arc<Policy>,
@@ -19,26 +21,26 @@ pub struct PolicyFactory {
 impl PolicyFactory {
     /// Load the checkpoint at `path` (a checkpoint folder or a run folder: its latest);
     /// the error names the path and the fix. Checks the policy's sizes against the env's.
-    pub fn load(path: &Path) -> Result<Self, String> {
-        let policy = Policy::load(path).map_err(|e| {
-            format!(
-                "cannot load a policy from {}: {e} (train one with `fastgrasp train`)",
-                path.display()
-            )
+    pub fn load(path: &Path) -> Result<Self> {
+        let policy = Policy::load(path).map_err(|source| PipelineError::PolicyLoad {
+            path: path.to_path_buf(),
+            source,
         })?;
         let plan = fastgrasp_env::OBS_DIM + fastgrasp_env::observation::PLAN_DIM;
         if ![fastgrasp_env::OBS_DIM, plan].contains(&policy.obs_dim())
             || policy.act_dim() != ACT_DIM
         {
-            return Err(format!(
-                "{}: policy sizes obs {} / act {} do not match the FastGrasp env ({} or, with observation.reach_plan, {} / {})",
-                path.display(),
-                policy.obs_dim(),
-                policy.act_dim(),
-                fastgrasp_env::OBS_DIM,
-                plan,
-                ACT_DIM
-            ));
+            return Err(PipelineError::Checkpoint {
+                path: path.to_path_buf(),
+                msg: format!(
+                    "policy sizes obs {} / act {} do not match the FastGrasp env ({} or, with observation.reach_plan, {} / {})",
+                    policy.obs_dim(),
+                    policy.act_dim(),
+                    fastgrasp_env::OBS_DIM,
+                    plan,
+                    ACT_DIM
+                ),
+            });
         }
         let name = path
             .file_name()

@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use fastgrasp_env::EnvConfig;
 use fastgrasp_rl::TrainConfig;
 
+use crate::error::{PipelineError, Result};
 use crate::pipeline::SelectionConfig;
 
 /// Where an episode's guidance comes from.
@@ -215,49 +216,60 @@ fn merge(base: &mut toml::Table, over: toml::Table) {
 }
 
 /// Read `path` as a TOML table with its `extends` chain resolved (at most 8 deep).
-fn resolved_table(path: &Path, depth: usize) -> Result<toml::Table, String> {
+fn resolved_table(path: &Path, depth: usize) -> Result<toml::Table> {
     if depth > 8 {
-        return Err(format!(
-            "{}: `extends` chain deeper than 8 (a cycle?)",
-            path.display()
-        ));
+        return Err(PipelineError::Preset {
+            path: path.to_path_buf(),
+            msg: "`extends` chain deeper than 8 (a cycle?)".into(),
+        });
     }
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read preset {}: {e}", path.display()))?;
-    let mut t: toml::Table = text
-        .parse()
-        .map_err(|e| format!("{}: not valid TOML: {e}", path.display()))?;
+    let text = std::fs::read_to_string(path).map_err(|source| PipelineError::Io {
+        what: "preset",
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let mut t: toml::Table = text.parse().map_err(|source| PipelineError::PresetToml {
+        path: path.to_path_buf(),
+        source,
+    })?;
     match t.remove("extends") {
         None => Ok(t),
         Some(toml::Value::String(rel)) => {
             let base_path = path.parent().unwrap_or(Path::new(".")).join(&rel);
-            let mut base = resolved_table(&base_path, depth + 1)
-                .map_err(|e| format!("{} extends `{rel}`: {e}", path.display()))?;
+            let mut base =
+                resolved_table(&base_path, depth + 1).map_err(|e| PipelineError::Extends {
+                    path: path.to_path_buf(),
+                    base: rel.clone(),
+                    source: Box::new(e),
+                })?;
             merge(&mut base, t);
             Ok(base)
         }
-        Some(other) => Err(format!(
-            "{}: `extends` must be a file name string, got {other}",
-            path.display()
-        )),
+        Some(other) => Err(PipelineError::Preset {
+            path: path.to_path_buf(),
+            msg: format!("`extends` must be a file name string, got {other}"),
+        }),
     }
 }
 
 impl TrainPreset {
     /// Load a preset file (resolving `extends`) and validate it; errors name the file and key.
-    pub fn load(path: &Path) -> Result<Self, String> {
+    pub fn load(path: &Path) -> Result<Self> {
+        let in_file = |e: PipelineError| PipelineError::PresetFile {
+            path: path.to_path_buf(),
+            source: Box::new(e),
+        };
         let t = resolved_table(path, 0)?;
         let p: TrainPreset = toml::Value::Table(t)
             .try_into()
-            .map_err(|e| format!("{}: {e}", path.display()))?;
-        p.validate()
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+            .map_err(|e| in_file(PipelineError::PresetSyntax(e)))?;
+        p.validate().map_err(in_file)?;
         Ok(p)
     }
 
     /// Parse preset text without `extends` (tests, embedded presets).
-    pub fn from_toml_str(text: &str) -> Result<Self, String> {
-        let p: TrainPreset = toml::from_str(text).map_err(|e| e.to_string())?;
+    pub fn from_toml_str(text: &str) -> Result<Self> {
+        let p: TrainPreset = toml::from_str(text).map_err(PipelineError::PresetSyntax)?;
         p.validate()?;
         Ok(p)
     }
@@ -268,16 +280,17 @@ impl TrainPreset {
     }
 
     /// Check every part; errors name the key.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<()> {
         self.pipeline.select.validate()?;
-        self.env.validate().map_err(|e| format!("env: {e}"))?;
-        self.ppo.validate().map_err(|e| format!("ppo: {e}"))?;
+        self.env.validate().map_err(PipelineError::EnvConfig)?;
+        self.ppo.validate().map_err(PipelineError::PpoConfig)?;
         self.warm_start.validate()?;
         if self.pipeline.guidance == GuidanceSource::None && self.env.observation.guidance {
-            return Err(
-                "pipeline.guidance = \"none\" needs env.observation.guidance = false (one-stage)"
-                    .into(),
-            );
+            return Err(PipelineError::value(
+                "pipeline.guidance",
+                "\"none\"",
+                "needs env.observation.guidance = false (one-stage)",
+            ));
         }
         Ok(())
     }
@@ -327,19 +340,19 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let f = dir.path().join("bad.toml");
         std::fs::write(&f, "[pipeline.select]\nselection = \"best\"\n").unwrap();
-        let e = TrainPreset::load(&f).unwrap_err();
+        let e = TrainPreset::load(&f).unwrap_err().to_string();
         assert!(
             e.contains("pipeline.selection") && e.contains("bad.toml"),
             "{e}"
         );
         std::fs::write(&f, "extends = \"missing.toml\"\n").unwrap();
-        let e = TrainPreset::load(&f).unwrap_err();
+        let e = TrainPreset::load(&f).unwrap_err().to_string();
         assert!(e.contains("missing.toml"), "{e}");
         std::fs::write(&f, "[pipeline]\nguidanse = \"cvae\"\n").unwrap();
-        let e = TrainPreset::load(&f).unwrap_err();
+        let e = TrainPreset::load(&f).unwrap_err().to_string();
         assert!(e.contains("guidanse"), "{e}");
         std::fs::write(&f, "extends = \"bad.toml\"\n").unwrap();
-        let e = TrainPreset::load(&f).unwrap_err();
+        let e = TrainPreset::load(&f).unwrap_err().to_string();
         assert!(e.contains("deeper"), "{e}");
     }
 }

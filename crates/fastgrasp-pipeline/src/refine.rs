@@ -18,6 +18,8 @@ use fastgrasp_grasp::{FrameTransform, Grasp, ObjectFrame, WorldFrame};
 use fastgrasp_synth::ValidationParams;
 use nalgebra::{Matrix3, Vector3};
 
+use crate::error::{PipelineError, Result};
+
 /// The `[pipeline.select.refine]` table.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -57,16 +59,20 @@ impl Default for GuidanceRefineConfig {
 
 impl GuidanceRefineConfig {
     /// Check ranges; errors name the key.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<()> {
         if self.top_k == 0 {
-            return Err("pipeline.select.refine.top_k must be ≥ 1".into());
+            return Err(PipelineError::config(
+                "pipeline.select.refine.top_k",
+                "must be ≥ 1",
+            ));
         }
         if self.cache_objects == 0 {
-            return Err("pipeline.select.refine.cache_objects must be ≥ 1".into());
+            return Err(PipelineError::config(
+                "pipeline.select.refine.cache_objects",
+                "must be ≥ 1",
+            ));
         }
-        self.stages
-            .validate()
-            .map_err(|e| format!("pipeline.select.refine.stages: {e}"))
+        self.stages.validate().map_err(PipelineError::RefineConfig)
     }
 }
 
@@ -109,7 +115,7 @@ pub struct GuidanceRefiner {
 impl GuidanceRefiner {
     /// A refiner measuring contacts in the synthesis validation scene (`ValidationParams`
     /// defaults: the same scene the grasps were validated in).
-    pub fn new(cfg: GuidanceRefineConfig) -> Result<Self, String> {
+    pub fn new(cfg: GuidanceRefineConfig) -> Result<Self> {
         cfg.validate()?;
         Ok(GuidanceRefiner {
             cfg,
@@ -123,19 +129,23 @@ impl GuidanceRefiner {
         &self.cfg
     }
 
-    fn refiner_of(&self, object: &ObjectModel) -> Result<Arc<Mutex<Refiner>>, String> {
+    fn refiner_of(&self, object: &ObjectModel) -> Result<Arc<Mutex<Refiner>>> {
         let mut cache = self
             .cache
             .lock()
-            .map_err(|e| format!("refiner cache: {e}"))?;
+            .map_err(|e| PipelineError::lock("refiner cache", e))?;
         if let Some(r) = cache.get(&object.id) {
             return Ok(r.clone());
         }
         if cache.len() >= self.cfg.cache_objects {
             cache.clear();
         }
-        let r = Refiner::new(object, &self.cfg.stages, &self.validation)
-            .map_err(|e| format!("guidance refinement of `{}`: {e}", object.id))?;
+        let r = Refiner::new(object, &self.cfg.stages, &self.validation).map_err(|source| {
+            PipelineError::Refine {
+                object: object.id.clone(),
+                source,
+            }
+        })?;
         let r = Arc::new(Mutex::new(r));
         cache.insert(object.id.clone(), r.clone());
         Ok(r)
@@ -146,9 +156,11 @@ impl GuidanceRefiner {
         &self,
         pose: &ObjectPose<'_>,
         grasps: &[Grasp<WorldFrame>],
-    ) -> Result<RefinedSet, String> {
+    ) -> Result<RefinedSet> {
         let refiner = self.refiner_of(pose.object)?;
-        let mut r = refiner.lock().map_err(|e| format!("refiner lock: {e}"))?;
+        let mut r = refiner
+            .lock()
+            .map_err(|e| PipelineError::lock("refiner lock", e))?;
         let to_world = pose.transform();
         let to_object = to_world.inverse();
         let mut out = RefinedSet {
@@ -182,6 +194,6 @@ mod tests {
             top_k: 0,
             ..Default::default()
         };
-        assert!(c.validate().unwrap_err().contains("top_k"));
+        assert!(c.validate().unwrap_err().to_string().contains("top_k"));
     }
 }

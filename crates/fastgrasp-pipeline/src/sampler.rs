@@ -18,6 +18,7 @@ pub struct SampleRequest<'a> {
 pub trait CandidateSampler: Send + Sync {
     /// Short name for logs and reports (`"cvae:models/cvae-default"`).
     fn name(&self) -> String;
-    /// `req.n` candidates in the world frame; errors are messages naming the input.
-    fn sample(&self, req: &SampleRequest<'_>) -> Result<Vec<Grasp<WorldFrame>>, String>;
+    /// `req.n` candidates in the world frame; errors name the input (a sampler of its own
+    /// reports its failures as [`PipelineError::Sampler`](crate::PipelineError::Sampler)).
+    fn sample(&self, req: &SampleRequest<'_>) -> crate::Result<Vec<Grasp<WorldFrame>>>;
 }

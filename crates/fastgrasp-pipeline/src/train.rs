@@ -11,6 +11,7 @@ use fastgrasp_core::{ObjectModel, Split};
 use fastgrasp_env::{GuidanceProvider, HeuristicGuidance, ModelBank, VecFastGrasp};
 use fastgrasp_rl::{Runner, TrainSummary};
 
+use crate::error::{PipelineError, Result};
 use crate::pipeline::{GraspPipeline, PipelineStats};
 use crate::preset::{GuidanceSource, ObjectsConfig, TrainPreset};
 use crate::sampler::CandidateSampler;
@@ -42,20 +43,30 @@ fn residual_terms(
 
 /// The training objects of `cfg`: `train` (the default library's training split),
 /// `primitives`, or a set folder (its train split; every object when it has no split).
-pub fn training_objects(cfg: &ObjectsConfig) -> Result<Vec<ObjectModel>, String> {
+pub fn training_objects(cfg: &ObjectsConfig) -> Result<Vec<ObjectModel>> {
     let mut objs = match cfg.source.as_str() {
         "train" | "primitives" => {
-            fastgrasp_eval::objects::load_objects(&cfg.source, cfg.library_seed)
-                .map_err(|e| format!("objects.source = `{}`: {e}", cfg.source))?
+            fastgrasp_eval::objects::load_objects(&cfg.source, cfg.library_seed).map_err(
+                |source| PipelineError::ObjectLibrary {
+                    name: cfg.source.clone(),
+                    source,
+                },
+            )?
         }
         dir => {
             let p = Path::new(dir);
             if !p.is_dir() {
-                return Err(format!(
-                    "objects.source = `{dir}`: neither `train`, `primitives` nor a set folder (write one with `fastgrasp objects generate --out DIR`)"
+                return Err(PipelineError::value(
+                    "objects.source",
+                    format!("`{dir}`"),
+                    "neither `train`, `primitives` nor a set folder (write one with `fastgrasp objects generate --out DIR`)",
                 ));
             }
-            let all = fastgrasp_objects::load_set(p).map_err(|e| format!("{dir}: {e}"))?;
+            let all =
+                fastgrasp_objects::load_set(p).map_err(|source| PipelineError::ObjectSet {
+                    dir: dir.to_string(),
+                    source,
+                })?;
             let train: Vec<ObjectModel> = all
                 .iter()
                 .filter(|o| o.split == Split::Train)
@@ -68,18 +79,27 @@ pub fn training_objects(cfg: &ObjectsConfig) -> Result<Vec<ObjectModel>, String>
         objs.truncate(cfg.limit);
     }
     if objs.is_empty() {
-        return Err(format!("objects.source = `{}` gave no objects", cfg.source));
+        return Err(PipelineError::value(
+            "objects.source",
+            format!("`{}`", cfg.source),
+            "gave no objects",
+        ));
     }
     Ok(objs)
 }
 
 /// The candidate sampler of a preset's guidance source.
-pub fn candidate_sampler(preset: &TrainPreset) -> Result<Arc<dyn CandidateSampler>, String> {
+pub fn candidate_sampler(preset: &TrainPreset) -> Result<Arc<dyn CandidateSampler>> {
     match preset.pipeline.guidance {
         GuidanceSource::Cvae => crate::cvae_sampler::load(&preset.pipeline.cvae),
-        other => Err(format!(
-            "guidance source {other:?} has no candidate sampler"
-        )),
+        other => {
+            let name = format!("{other:?}").to_lowercase();
+            Err(PipelineError::value(
+                "pipeline.guidance",
+                format!("\"{name}\""),
+                "has no candidate sampler (only \"cvae\" has)",
+            ))
+        }
     }
 }
 
@@ -88,7 +108,7 @@ pub type Provider = (Arc<dyn GuidanceProvider>, Option<Arc<GraspPipeline>>);
 
 /// The guidance provider of a preset (`slots` selectors: one per worker thread), and the
 /// pipeline itself when there is one (its counters go into the run summary).
-pub fn guidance_provider(preset: &TrainPreset, slots: usize) -> Result<Provider, String> {
+pub fn guidance_provider(preset: &TrainPreset, slots: usize) -> Result<Provider> {
     match preset.pipeline.guidance {
         GuidanceSource::Heuristic | GuidanceSource::None => Ok((Arc::new(HeuristicGuidance), None)),
         GuidanceSource::Cvae => {

@@ -20,6 +20,8 @@ use rand::RngExt;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::error::{PipelineError, Result};
+
 /// The `[warm_start]` table of a training preset.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -90,18 +92,25 @@ impl DaggerConfig {
     }
 
     /// Errors name the key.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<()> {
         if self.rounds > 0 && self.episodes == 0 {
-            return Err("warm_start.dagger.episodes must be ≥ 1 when rounds > 0".into());
+            return Err(PipelineError::config(
+                "warm_start.dagger.episodes",
+                "must be ≥ 1 when rounds > 0",
+            ));
         }
         if !(self.beta.is_finite() && (0.0..=1.0).contains(&self.beta)) {
-            return Err(format!(
-                "warm_start.dagger.beta = {}: must be in [0, 1]",
-                self.beta
+            return Err(PipelineError::value(
+                "warm_start.dagger.beta",
+                self.beta,
+                "must be in [0, 1]",
             ));
         }
         if self.rounds > 0 && self.epochs == 0 {
-            return Err("warm_start.dagger.epochs must be ≥ 1 when rounds > 0".into());
+            return Err(PipelineError::config(
+                "warm_start.dagger.epochs",
+                "must be ≥ 1 when rounds > 0",
+            ));
         }
         Ok(())
     }
@@ -126,7 +135,7 @@ impl Default for WarmStartConfig {
 
 impl WarmStartConfig {
     /// The demonstrator's factory; the error names the key and the accepted values.
-    pub fn factory(&self) -> Result<Box<dyn ControllerFactory>, String> {
+    pub fn factory(&self) -> Result<Box<dyn ControllerFactory>> {
         let follow_guidance = match self.controller.as_str() {
             "burgess" => false,
             "burgess-guided" => true,
@@ -136,8 +145,10 @@ impl WarmStartConfig {
                 }));
             }
             other => {
-                return Err(format!(
-                    "warm_start.controller = \"{other}\": use \"burgess\", \"burgess-guided\" or \"reach-follower\""
+                return Err(PipelineError::value(
+                    "warm_start.controller",
+                    format!("\"{other}\""),
+                    "use \"burgess\", \"burgess-guided\" or \"reach-follower\"",
                 ));
             }
         };
@@ -150,16 +161,20 @@ impl WarmStartConfig {
     }
 
     /// Errors name the key.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<()> {
         self.factory()?;
         self.burgess
             .validate()
-            .map_err(|e| format!("warm_start.burgess: {e}"))?;
+            .map_err(|e| PipelineError::Demonstrator(format!("burgess: {e}")))?;
+        // The follower's messages name their key from `reach_follower.` on.
         self.reach_follower
             .validate()
-            .map_err(|e| format!("warm_start.{e}"))?;
+            .map_err(PipelineError::Demonstrator)?;
         if self.enabled && self.episodes == 0 {
-            return Err("warm_start.episodes must be ≥ 1 when warm_start.enabled".into());
+            return Err(PipelineError::config(
+                "warm_start.episodes",
+                "must be ≥ 1 when warm_start.enabled",
+            ));
         }
         if self.difficulties.is_empty()
             || self
@@ -167,10 +182,13 @@ impl WarmStartConfig {
                 .iter()
                 .any(|d| !(d.is_finite() && (0.0..=1.0).contains(d)))
         {
-            return Err("warm_start.difficulties: one or more values in [0, 1]".into());
+            return Err(PipelineError::config(
+                "warm_start.difficulties",
+                "must hold one or more values in [0, 1]",
+            ));
         }
         self.dagger.validate()?;
-        self.bc.validate().map_err(|e| e.to_string())
+        self.bc.validate().map_err(PipelineError::BcConfig)
     }
 }
 
@@ -270,15 +288,15 @@ fn run_episodes(
     count: usize,
     threads: usize,
     tick: &(dyn Fn() + Sync),
-) -> Result<Vec<Episode>, String> {
+) -> Result<Vec<Episode>> {
     let env_cfg = Arc::new(env.clone());
     let factory = cfg.factory()?;
     let n_obj = bank.len();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.max(1))
         .build()
-        .map_err(|e| format!("warm-start thread pool: {e}"))?;
-    let run = |j: usize| -> Result<Episode, String> {
+        .map_err(PipelineError::ThreadPool)?;
+    let run = |j: usize| -> Result<Episode> {
         let level = j % cfg.difficulties.len();
         // Global episode number: rounds continue where the previous one stopped.
         let i = j + round * 1_000_003;
@@ -294,7 +312,10 @@ fn run_episodes(
         );
         e.set_difficulty(cfg.difficulties[level]);
         let mut obs = vec![0f32; e.obs_len()];
-        e.reset(&mut obs).map_err(|x| x.to_string())?;
+        e.reset(&mut obs).map_err(|source| PipelineError::Sim {
+            what: "demonstration episode reset",
+            source,
+        })?;
         let mut ctl = factory.make();
         let guidance = *e.guidance();
         ctl.reset(&EpisodeContext {
@@ -327,7 +348,7 @@ fn run_episodes(
                     if beta > 0.0 && mix.random::<f64>() < beta {
                         label.to_vec()
                     } else {
-                        let a = policy.act(&obs).map_err(|x| x.to_string())?;
+                        let a = policy.act(&obs).map_err(PipelineError::PolicyAct)?;
                         ctl.executed(&a, &StateView::new(&e));
                         a
                     }
@@ -354,7 +375,7 @@ fn run_episodes(
         (0..count)
             .into_par_iter()
             .map(run)
-            .collect::<Result<Vec<_>, String>>()
+            .collect::<Result<Vec<_>>>()
     })
 }
 
@@ -426,7 +447,7 @@ pub fn collect_demonstrations(
     gamma: f64,
     threads: usize,
     tick: &(dyn Fn() + Sync),
-) -> Result<(Demonstrations, DemoStats), String> {
+) -> Result<(Demonstrations, DemoStats)> {
     cfg.validate()?;
     let t0 = std::time::Instant::now();
     let episodes = run_episodes(
@@ -469,7 +490,7 @@ pub fn dagger_round(
     demos: &mut Demonstrations,
     threads: usize,
     tick: &(dyn Fn() + Sync),
-) -> Result<DemoStats, String> {
+) -> Result<DemoStats> {
     cfg.validate()?;
     let t0 = std::time::Instant::now();
     let beta = cfg.dagger.beta_of_round(round);
@@ -502,9 +523,12 @@ pub fn imitation_block_mse(
     policy: &Policy,
     demos: &Demonstrations,
     max_samples: usize,
-) -> Result<[f64; 3], String> {
+) -> Result<[f64; 3]> {
     if demos.is_empty() {
-        return Err("imitation_block_mse: no transitions".into());
+        return Err(PipelineError::input(
+            "imitation_block_mse",
+            "no transitions",
+        ));
     }
     let (d, a) = (demos.obs_dim, demos.act_dim);
     let stride = if max_samples == 0 {
@@ -517,7 +541,7 @@ pub fn imitation_block_mse(
         n += 1;
         let act = policy
             .act(&demos.obs[i * d..(i + 1) * d])
-            .map_err(|e| e.to_string())?;
+            .map_err(PipelineError::PolicyAct)?;
         for (j, (x, y)) in act
             .iter()
             .zip(&demos.actions[i * a..(i + 1) * a])
@@ -561,7 +585,7 @@ mod tests {
         c.controller = "reach-follower".into();
         assert_eq!(c.factory().unwrap().name(), "reach-follower");
         c.controller = "ppo".into();
-        let e = c.validate().unwrap_err();
+        let e = c.validate().unwrap_err().to_string();
         assert!(
             e.contains("warm_start.controller") && e.contains("reach-follower"),
             "{e}"

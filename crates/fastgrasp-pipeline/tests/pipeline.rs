@@ -35,7 +35,10 @@ impl CandidateSampler for ScriptedSampler {
     fn name(&self) -> String {
         "scripted".into()
     }
-    fn sample(&self, req: &SampleRequest<'_>) -> Result<Vec<Grasp<WorldFrame>>, String> {
+    fn sample(
+        &self,
+        req: &SampleRequest<'_>,
+    ) -> fastgrasp_pipeline::Result<Vec<Grasp<WorldFrame>>> {
         let (centre, base) = side_grasp(req.cloud_world);
         let turn = Rotation3::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI);
         Ok((0..req.n)
@@ -133,11 +136,13 @@ fn empty_or_nan_clouds_are_errors_not_panics() {
     let p = pipeline("es");
     let e = p
         .select_for_cloud(0, &[], [0.0, -1.0, 0.0], 0, None)
-        .unwrap_err();
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("empty"), "{e}");
     let e = p
         .select_for_cloud(0, &[[f64::NAN, 0.0, 0.0]], [0.0, -1.0, 0.0], 0, None)
-        .unwrap_err();
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("not finite"), "{e}");
 }
 
@@ -190,7 +195,10 @@ impl CandidateSampler for PenetratingSampler {
     fn name(&self) -> String {
         "penetrating".into()
     }
-    fn sample(&self, req: &SampleRequest<'_>) -> Result<Vec<Grasp<WorldFrame>>, String> {
+    fn sample(
+        &self,
+        req: &SampleRequest<'_>,
+    ) -> fastgrasp_pipeline::Result<Vec<Grasp<WorldFrame>>> {
         let (_, base) = side_grasp(req.cloud_world);
         Ok((0..req.n)
             .map(|i| {
@@ -210,7 +218,10 @@ impl CandidateSampler for SpreadSampler {
     fn name(&self) -> String {
         "spread".into()
     }
-    fn sample(&self, req: &SampleRequest<'_>) -> Result<Vec<Grasp<WorldFrame>>, String> {
+    fn sample(
+        &self,
+        req: &SampleRequest<'_>,
+    ) -> fastgrasp_pipeline::Result<Vec<Grasp<WorldFrame>>> {
         let (_, base) = side_grasp(req.cloud_world);
         Ok((0..req.n)
             .map(|i| {
@@ -358,7 +369,8 @@ fn bad_refine_settings_are_refused_by_key() {
         1,
     )
     .err()
-    .unwrap();
+    .unwrap()
+    .to_string();
     assert!(e.contains("pipeline.select.refine.top_k"), "{e}");
 }
 
@@ -370,7 +382,10 @@ impl CandidateSampler for SideAndTopSampler {
     fn name(&self) -> String {
         "side-and-top".into()
     }
-    fn sample(&self, req: &SampleRequest<'_>) -> Result<Vec<Grasp<WorldFrame>>, String> {
+    fn sample(
+        &self,
+        req: &SampleRequest<'_>,
+    ) -> fastgrasp_pipeline::Result<Vec<Grasp<WorldFrame>>> {
         let (centre, base) = side_grasp(req.cloud_world);
         let gc = Vector3::from(fastgrasp_env::hand_posture::GRASP_CENTER_IN_PALM);
         Ok((0..req.n)
