@@ -7,6 +7,7 @@
 pub mod cloud;
 pub mod cvae_sampler;
 pub mod error;
+pub mod learned;
 pub mod pipeline;
 pub mod policy_controller;
 pub mod preset;
@@ -17,6 +18,7 @@ pub mod warm_start;
 
 pub use cloud::{CloudConfig, CloudKind};
 pub use error::{PipelineError, Result};
+pub use learned::{LearnedSetup, learned_setup, preset_of};
 pub use pipeline::{GraspPipeline, PipelineStats};
 pub use policy_controller::PolicyFactory;
 pub use preset::{GuidanceSource, PipelineConfig, TrainPreset};

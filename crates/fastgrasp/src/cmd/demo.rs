@@ -119,7 +119,8 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
         EnvConfig,
         String,
     ) = if learned {
-        let mut preset = super::eval::preset_of(&a.policy, None)?;
+        let mut preset =
+            fastgrasp_pipeline::preset_of(&a.policy, None).map_err(anyhow::Error::msg)?;
         // The paper's evaluation speed, whatever a curriculum trained at.
         preset.env.robot = preset.env.robot.clone().at_paper_speed();
         let f = PolicyFactory::load(&a.policy).map_err(anyhow::Error::msg)?;

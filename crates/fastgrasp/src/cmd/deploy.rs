@@ -96,7 +96,7 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
     // mapping (arm home and ranges, speed limits); the deploy config's clamps still apply.
     let preset = policy_dir
         .as_ref()
-        .map(|dir| super::eval::preset_of(dir, None));
+        .map(|dir| fastgrasp_pipeline::preset_of(dir, None));
     if let Some(Ok(p)) = &preset {
         model.observation = p.env.observation.clone();
         model.robot = p.env.robot.clone();

@@ -9,14 +9,13 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
-use anyhow::Context;
 use fastgrasp_env::{GuidanceProvider, HeuristicGuidance};
 use fastgrasp_eval::tables::{per_object_csv, table1_csv, table1_markdown};
 use fastgrasp_eval::{
     BootstrapConfig, ControllerFactory, EvalSpec, PointCloudKind, Report, ShardSpec, merge_dirs,
     report_of, run_shard,
 };
-use fastgrasp_pipeline::{CloudKind, GraspPipeline, PolicyFactory, TrainPreset};
+use fastgrasp_pipeline::{CloudKind, GraspPipeline, TrainPreset};
 use serde_json::json;
 
 use super::Output;
@@ -156,26 +155,6 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
     }
 }
 
-/// The preset a checkpoint was trained with: `--preset`, else `preset.toml` in the checkpoint
-/// folder or up to two folders above it (run/checkpoints/iter_N → run).
-pub fn preset_of(ckpt: &Path, preset: Option<&Path>) -> anyhow::Result<TrainPreset> {
-    let path = match preset {
-        Some(p) => p.to_path_buf(),
-        None => ckpt
-            .ancestors()
-            .take(3)
-            .map(|d| d.join("preset.toml"))
-            .find(|p| p.is_file())
-            .with_context(|| {
-                format!(
-                    "--ckpt {}: no preset.toml in its run folder; pass --preset with the training preset",
-                    ckpt.display()
-                )
-            })?,
-    };
-    TrainPreset::load(&path).map_err(anyhow::Error::msg)
-}
-
 /// Controller, guidance provider and (for learned policies) the training env config.
 pub type Setup = (
     Box<dyn ControllerFactory>,
@@ -183,8 +162,30 @@ pub type Setup = (
     Option<fastgrasp_env::EnvConfig>,
 );
 
-/// The controller, guidance and env config of a learned policy at `ckpt` (its preset from
-/// `preset` or its run folder), with the preset's cloud replaced by `point_cloud`.
+/// The learned policy at `ckpt` (`fastgrasp_pipeline::learned_setup`) with the preset's cloud
+/// replaced by `point_cloud` and `threads` selectors (0 = rayon's default pool), as a
+/// [`Setup`], with the run's grasp pipeline when its guidance comes from one.
+pub fn learned_setup_with_pipeline(
+    ckpt: &Path,
+    preset: Option<&Path>,
+    point_cloud: PointCloudKind,
+    threads: usize,
+) -> anyhow::Result<(Setup, Option<Arc<GraspPipeline>>)> {
+    let cloud = match point_cloud {
+        PointCloudKind::Full => CloudKind::Full,
+        PointCloudKind::Partial => CloudKind::Partial,
+    };
+    let threads = if threads == 0 {
+        rayon_threads()
+    } else {
+        threads
+    };
+    let s = fastgrasp_pipeline::learned_setup(ckpt, preset, cloud, threads)
+        .map_err(|e| anyhow::anyhow!("--ckpt {e}"))?;
+    Ok(((Box::new(s.factory), s.guidance, Some(s.env)), s.pipeline))
+}
+
+/// [`learned_setup_with_pipeline`] without the pipeline.
 pub fn learned_setup(
     ckpt: &Path,
     preset: Option<&Path>,
@@ -192,31 +193,6 @@ pub fn learned_setup(
     threads: usize,
 ) -> anyhow::Result<Setup> {
     learned_setup_with_pipeline(ckpt, preset, point_cloud, threads).map(|(s, _)| s)
-}
-
-/// [`learned_setup`], also returning the run's grasp pipeline when its guidance comes from one
-/// (`eval record` shows its cloud and candidates).
-pub fn learned_setup_with_pipeline(
-    ckpt: &Path,
-    preset: Option<&Path>,
-    point_cloud: PointCloudKind,
-    threads: usize,
-) -> anyhow::Result<(Setup, Option<Arc<GraspPipeline>>)> {
-    let mut preset = preset_of(ckpt, preset)?;
-    preset.pipeline.select.cloud = match point_cloud {
-        PointCloudKind::Full => CloudKind::Full,
-        PointCloudKind::Partial => CloudKind::Partial,
-    };
-    let f = PolicyFactory::load(ckpt).map_err(anyhow::Error::msg)?;
-    let threads = if threads == 0 {
-        rayon_threads()
-    } else {
-        threads
-    };
-    let (g, pipeline) = fastgrasp_pipeline::train::guidance_provider(&preset, threads)
-        .map_err(anyhow::Error::msg)?;
-    let env = fastgrasp_pipeline::preset::evaluation_env(preset.env);
-    Ok(((Box::new(f), g, Some(env)), pipeline))
 }
 
 pub(super) fn factory(a: &RunArgs, point_cloud: PointCloudKind) -> anyhow::Result<Setup> {
