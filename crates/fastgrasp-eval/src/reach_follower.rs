@@ -61,8 +61,11 @@ pub struct ReachFollowerParams {
     /// Squeeze depth (m): the closing posture moves each fingertip pad this far into the object
     /// along the inward surface normal, as the dataset's MuJoCo validation does. The
     /// validation uses 0.01 m on an object at rest in zero gravity; while the base moves and
-    /// the object must be carried against gravity, 0.02 m held more (base stopped, no noise,
-    /// 96 test objects × 1: 20 successes against 13 at 0.01 m; 0.03–0.06 m: 18–19).
+    /// the object must be carried against gravity, deeper holds more. With the base stopped
+    /// (96 test objects × 1, no noise) 0.01 / 0.02 / 0.03–0.06 m held 13 / 20 / 18–19; at the
+    /// default base speed (3 %, 96 × 5 with the dataset guidance, fingertips allowed on the
+    /// table, `follower_ends` example) 0.02 / 0.025 / 0.03 / 0.04 m held 132 / 138 / 142 / 137
+    /// of 480, and with the pipeline guidance 0.02 / 0.03 m 176 / 184 (under 9 cm 78 / 77).
     pub squeeze_depth_m: f64,
     /// Fallback when the object's surface cannot be built: added to g's flexion joints (all but
     /// the abductions) when closing (rad), as the guided Burgess demonstrator does.
@@ -88,7 +91,7 @@ impl Default for ReachFollowerParams {
             lift_s: 1.0,
             lift_retract_m: 0.1,
             approach_clearance_m: 0.03,
-            squeeze_depth_m: 0.02,
+            squeeze_depth_m: 0.03,
             squeeze_rad: 0.35,
             preshape_fraction: 0.5,
             wrap_s: 0.3,
