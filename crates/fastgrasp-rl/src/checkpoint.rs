@@ -126,11 +126,20 @@ pub fn save(
     Ok(dir)
 }
 
-/// Resolve a checkpoint path: a checkpoint directory itself, or a run directory / its
-/// `checkpoints/` folder (then the one named by `latest`).
+/// Resolve a checkpoint path: a checkpoint directory itself, a run directory / its
+/// `checkpoints/` folder (then the one named by `latest`), or the `checkpoints/latest`
+/// pointer file itself.
 pub fn resolve(path: &Path) -> Result<PathBuf> {
     if path.join("state.json").exists() {
         return Ok(path.to_path_buf());
+    }
+    if path.is_file()
+        && let (Ok(name), Some(base)) = (std::fs::read_to_string(path), path.parent())
+    {
+        let dir = base.join(name.trim());
+        if dir.join("state.json").exists() {
+            return Ok(dir);
+        }
     }
     for base in [path.join("checkpoints"), path.to_path_buf()] {
         let latest = base.join("latest");
@@ -296,6 +305,28 @@ mod tests {
     fn write_model(dir: &Path, m: &ActorCritic) {
         let mut store = BurnpackStore::from_file(dir.join("model.bpk")).overwrite(true);
         m.save_into(&mut store).unwrap();
+    }
+
+    #[test]
+    fn a_run_its_checkpoints_folder_and_the_latest_pointer_all_resolve() {
+        let d = tempfile::tempdir().unwrap();
+        let ck = d.path().join("checkpoints");
+        let it = ck.join("iter_000100");
+        std::fs::create_dir_all(&it).unwrap();
+        std::fs::write(it.join("state.json"), "{}").unwrap();
+        std::fs::write(ck.join("latest"), "iter_000100").unwrap();
+        for p in [
+            d.path().to_path_buf(),
+            ck.clone(),
+            ck.join("latest"),
+            it.clone(),
+        ] {
+            assert_eq!(resolve(&p).unwrap(), it, "{}", p.display());
+        }
+        // A pointer to a missing checkpoint names the path given.
+        std::fs::write(ck.join("latest"), "iter_000200").unwrap();
+        let e = resolve(&ck.join("latest")).unwrap_err().to_string();
+        assert!(e.contains("latest") && e.contains("no checkpoint"), "{e}");
     }
 
     #[test]
