@@ -90,6 +90,13 @@ pub enum ResidualActions {
     Arm,
     /// The arm and the sixteen hand joint targets.
     ArmHand,
+    /// The five arm joint targets pass through g's planned *grasp* joints (the reach-plan
+    /// block of the observation, `observation.reach_plan = true` required): the network
+    /// outputs the difference from "go to g's whole-body reach solution", so a clone of the
+    /// reach follower copies an observed configuration instead of re-deriving an IK solution
+    /// (docs/train.md "Limits"). Where g is not reachable the plan block is zeros and the
+    /// network sees its reachable flag at 0.
+    ArmPlan,
 }
 
 /// One pass-through: `action[action] += gain · obs[obs] + bias` (raw observation units).
@@ -117,6 +124,17 @@ pub fn residual_maps(
             let h = cfg.arm_action_half_range[i];
             out.push(ResidualMap {
                 obs: idx::Q_ARM + i,
+                action: ARM_ACTIONS.start + i,
+                gain: 1.0 / h,
+                bias: -cfg.arm_home[i] / h,
+            });
+        }
+    }
+    if mode == ResidualActions::ArmPlan {
+        for i in 0..5 {
+            let h = cfg.arm_action_half_range[i];
+            out.push(ResidualMap {
+                obs: crate::observation::OBS_DIM + 5 + i,
                 action: ARM_ACTIONS.start + i,
                 gain: 1.0 / h,
                 bias: -cfg.arm_home[i] / h,

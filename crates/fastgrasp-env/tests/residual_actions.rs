@@ -33,3 +33,40 @@ fn hold_actions_decode_to_the_measured_joints() {
         }
     }
 }
+
+/// `arm_plan`: an action built from the observation's reach-plan block alone decodes to g's
+/// planned grasp joints (rad), whatever the measured joints are.
+#[test]
+fn plan_actions_decode_to_the_planned_grasp_joints() {
+    use fastgrasp_env::observation::{PLAN_DIM, ReachPlan, assemble_plan};
+    let mut v = common::primitives_vec_env(1, 1, 9);
+    let mut obs0 = vec![0f32; OBS_DIM];
+    v.reset(9, &mut obs0, &mut []);
+    let env = &v.envs()[0];
+    let (cfg, layout) = (env.robot_limits(), env.layout());
+    let maps = residual_maps(ResidualActions::ArmPlan, cfg, layout);
+    assert_eq!(maps.len(), 5);
+    let plan = ReachPlan {
+        q_pre: [3.0, 0.2, -1.4, 0.5, 1.9],
+        q_grasp: [2.9, 0.6, -1.9, 1.1, 2.2],
+        x_pre: 1.7,
+        x_grasp: 1.8,
+    };
+    let mut obs = obs0.clone();
+    obs.resize(OBS_DIM + PLAN_DIM, 0.0);
+    assemble_plan(Some(&plan), 0.4, &mut obs[OBS_DIM..]);
+    let mut a = vec![0f32; ACT_DIM];
+    for m in &maps {
+        assert!(m.obs >= OBS_DIM, "reads the plan block, not the measured joints");
+        a[m.action] = (m.gain * obs[m.obs] as f64 + m.bias) as f32;
+    }
+    let c = decode_action(&a, cfg, layout);
+    for i in 0..5 {
+        assert!(
+            (c.arm[i] - plan.q_grasp[i]).abs() < 1e-5,
+            "arm {i}: {} vs {}",
+            c.arm[i],
+            plan.q_grasp[i]
+        );
+    }
+}

@@ -292,6 +292,15 @@ impl TrainPreset {
                 "needs env.observation.guidance = false (one-stage)",
             ));
         }
+        if self.pipeline.residual_actions == fastgrasp_env::ResidualActions::ArmPlan
+            && !self.env.observation.reach_plan
+        {
+            return Err(PipelineError::value(
+                "pipeline.residual_actions",
+                "\"arm_plan\"",
+                "passes the observation's reach plan through: needs env.observation.reach_plan = true",
+            ));
+        }
         Ok(())
     }
 }

@@ -185,6 +185,22 @@ fn every_shipped_preset_loads_and_ablations_change_only_what_they_say() {
         res, dagger,
         "ours-residual changes more than the residual heads"
     );
+    // ours-follower-plan-residual differs from ours-follower-plan only by the arm heads'
+    // pass-through of the reach plan; without the plan in the observation it is refused.
+    let plan = TrainPreset::load(&configs().join("train/ours-follower-plan.toml")).unwrap();
+    let mut pres =
+        TrainPreset::load(&configs().join("train/ours-follower-plan-residual.toml")).unwrap();
+    assert_eq!(
+        pres.pipeline.residual_actions,
+        fastgrasp_env::ResidualActions::ArmPlan
+    );
+    let mut no_plan = pres.clone();
+    no_plan.env.observation.reach_plan = false;
+    let e = no_plan.validate().unwrap_err().to_string();
+    assert!(e.contains("arm_plan") && e.contains("reach_plan"), "{e}");
+    pres.pipeline.residual_actions = plan.pipeline.residual_actions;
+    (pres.name, pres.description) = (plan.name.clone(), plan.description.clone());
+    assert_eq!(pres, plan, "ours-follower-plan-residual changes more than the heads");
     // The shipped recipe's ablations change only what their names say.
     let same_but = |file: &str, undo: &dyn Fn(&mut TrainPreset)| {
         let mut p = TrainPreset::load(&configs().join("train").join(file)).unwrap();
