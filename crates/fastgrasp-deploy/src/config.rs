@@ -327,6 +327,23 @@ impl DeployConfig {
     }
 
     /// The env configuration of the simulator (file or default).
+    /// The loop must run at the control rate the controller was trained or tuned at
+    /// (`env`'s 1 / policy_dt, 15 Hz by default; paper §III): a policy run at another rate
+    /// sees other dynamics per step (its rate limits and low-pass filter are per step).
+    pub fn check_rate(&self, env: &fastgrasp_env::EnvConfig) -> Result<()> {
+        let hz = 1.0 / env.control.policy_dt();
+        if (self.control.rate_hz - hz).abs() > 1e-6 * hz {
+            return Err(DeployError::config(
+                "loop.rate_hz",
+                self.control.rate_hz,
+                format!(
+                    "the controller acts at {hz} Hz (its env's physics_hz / decimation): set loop.rate_hz = {hz}"
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     pub fn env_config(&self) -> Result<fastgrasp_env::EnvConfig> {
         if self.sim.env_config.is_empty() {
             Ok(fastgrasp_env::EnvConfig::default())
@@ -343,6 +360,16 @@ impl DeployConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_loop_rate_must_be_the_controllers_15_hz() {
+        let env = fastgrasp_env::EnvConfig::default();
+        let mut c = DeployConfig::default();
+        c.check_rate(&env).unwrap();
+        c.control.rate_hz = 30.0;
+        let e = c.check_rate(&env).unwrap_err().to_string();
+        assert!(e.contains("loop.rate_hz") && e.contains("15"), "{e}");
+    }
 
     #[test]
     fn bad_values_name_the_key() {

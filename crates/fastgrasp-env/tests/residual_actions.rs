@@ -57,7 +57,10 @@ fn plan_actions_decode_to_the_planned_grasp_joints() {
     assemble_plan(Some(&plan), 0.4, &mut obs[OBS_DIM..]);
     let mut a = vec![0f32; ACT_DIM];
     for m in &maps {
-        assert!(m.obs >= OBS_DIM, "reads the plan block, not the measured joints");
+        assert!(
+            m.obs >= OBS_DIM,
+            "reads the plan block, not the measured joints"
+        );
         a[m.action] = (m.gain * obs[m.obs] as f64 + m.bias) as f32;
     }
     let c = decode_action(&a, cfg, layout);

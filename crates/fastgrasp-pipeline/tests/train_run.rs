@@ -200,7 +200,10 @@ fn every_shipped_preset_loads_and_ablations_change_only_what_they_say() {
     assert!(e.contains("arm_plan") && e.contains("reach_plan"), "{e}");
     pres.pipeline.residual_actions = plan.pipeline.residual_actions;
     (pres.name, pres.description) = (plan.name.clone(), plan.description.clone());
-    assert_eq!(pres, plan, "ours-follower-plan-residual changes more than the heads");
+    assert_eq!(
+        pres, plan,
+        "ours-follower-plan-residual changes more than the heads"
+    );
     // The shipped recipe's ablations change only what their names say.
     let same_but = |file: &str, undo: &dyn Fn(&mut TrainPreset)| {
         let mut p = TrainPreset::load(&configs().join("train").join(file)).unwrap();

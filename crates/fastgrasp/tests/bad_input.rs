@@ -1155,3 +1155,15 @@ fn hand_quality_reach_tables_and_demo_inputs_are_refused() {
     );
     assert!(!out.exists(), "a refused demo wrote {o}");
 }
+
+/// A deploy loop at a rate other than the controller's 15 Hz (its env's physics_hz /
+/// decimation) is refused before the loop starts, naming the key and the rate to set.
+#[test]
+fn a_deploy_loop_rate_other_than_the_controllers_is_refused() {
+    let d = tmp();
+    let p = write(d.path(), "deploy.toml", "[loop]\nrate_hz = 30.0\n");
+    refused(
+        &["deploy", "--config", &p, "--scripted", "--episodes", "1"],
+        &["loop.rate_hz", "15"],
+    );
+}

@@ -101,6 +101,12 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
         model.observation = p.env.observation.clone();
         model.robot = p.env.robot.clone();
     }
+    let trained_env = match &preset {
+        Some(Ok(p)) => &p.env,
+        _ => &env_cfg,
+    };
+    cfg.check_rate(trained_env)
+        .map_err(|e| anyhow!("--config: {e}"))?;
     let mut controller: Box<dyn Controller> = match &policy_dir {
         Some(dir) => load_policy(dir)?,
         None => Box::new(ScriptedBaseline::new(&model, Default::default())),
