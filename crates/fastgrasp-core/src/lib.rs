@@ -1,5 +1,6 @@
 //! FastGrasp core: rotation conventions, poses, seeded RNG streams and the shared error type.
 
+pub mod atomic_file;
 pub mod error;
 pub mod npy_guard;
 pub mod object_model;
@@ -11,6 +12,7 @@ pub mod vec_env;
 /// the one source of the 16 for every crate (`fastgrasp_grasp::HAND_DOF` re-exports it).
 pub const HAND_DOF: usize = 16;
 
+pub use atomic_file::{write_atomic, write_atomic_with};
 pub use error::{Error, Result};
 pub use object_model::{Difficulty, OBJECT_GEOM_ATTRS, ObjectModel, Split};
 pub use rng::{SeedStream, seeded_rng};

@@ -102,11 +102,12 @@ fn write_csv(path: &Path, history: &[EpochLog]) -> Result<()> {
     atomic_write(path, s.as_bytes())
 }
 
-/// Write `bytes` to `path` through a temporary file and a rename.
+/// Write `bytes` to `path` atomically (`fastgrasp_core::write_atomic`).
 pub fn atomic_write(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, bytes).map_err(|e| CvaeError::io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| CvaeError::io(path, e))
+    fastgrasp_core::write_atomic(path, bytes).map_err(|e| match e {
+        fastgrasp_core::Error::Io { path, source } => CvaeError::io(&path, source),
+        other => CvaeError::Other(other.to_string()),
+    })
 }
 
 /// Validation loss: every validation object once (fixed augmentation seed), all its grasps.

@@ -54,30 +54,12 @@ pub struct ShardFile {
     pub complete: bool,
 }
 
-/// Write `bytes` to `path` atomically: a sibling temporary file, fsync, rename.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> fastgrasp_core::Result<()> {
-    use std::io::Write;
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    {
-        let mut f = std::fs::File::create(&tmp).map_err(|e| Error::io(&tmp, e))?;
-        f.write_all(bytes).map_err(|e| Error::io(&tmp, e))?;
-        f.sync_all().map_err(|e| Error::io(&tmp, e))?;
-    }
-    std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
-}
-
 impl ShardFile {
     /// Save atomically.
     pub fn save(&self, path: &Path) -> fastgrasp_core::Result<()> {
         let bytes =
             serde_json::to_vec(self).map_err(|e| Error::Other(format!("serialize shard: {e}")))?;
-        write_atomic(path, &bytes)
+        fastgrasp_core::write_atomic(path, &bytes)
     }
 
     /// Load a shard file; errors name the file and what is wrong with it.

@@ -94,9 +94,11 @@ pub fn store(dir: &Path, key: &str, parts: &[Mesh]) -> std::io::Result<()> {
             .collect(),
     };
     let path = entry_path(dir, key);
-    let tmp = path.with_extension(format!("json.tmp{}", std::process::id()));
-    std::fs::write(&tmp, serde_json::to_string(&e).expect("entry serialises"))?;
-    std::fs::rename(&tmp, &path)
+    let text = serde_json::to_string(&e).expect("entry serialises");
+    fastgrasp_core::write_atomic(&path, text.as_bytes()).map_err(|e| match e {
+        fastgrasp_core::Error::Io { source, .. } => source,
+        other => std::io::Error::other(other.to_string()),
+    })
 }
 
 #[cfg(test)]

@@ -248,7 +248,7 @@ pub fn train(preset: &TrainPreset, opts: &TrainOptions) -> anyhow::Result<TrainO
     } else {
         None
     };
-    fastgrasp_eval::shard_file::write_atomic(
+    fastgrasp_core::write_atomic(
         &opts.out.join("preset.toml"),
         preset.to_toml_string().as_bytes(),
     )?;
@@ -270,7 +270,7 @@ pub fn train(preset: &TrainPreset, opts: &TrainOptions) -> anyhow::Result<TrainO
         pipeline_last_error: pipeline.as_ref().and_then(|p| p.last_error()),
         warm_start,
     };
-    fastgrasp_eval::shard_file::write_atomic(
+    fastgrasp_core::write_atomic(
         &opts.out.join("summary.json"),
         serde_json::to_string_pretty(&outcome)?.as_bytes(),
     )?;
@@ -364,7 +364,7 @@ fn warm_start(
         fit,
         dagger,
     };
-    fastgrasp_eval::shard_file::write_atomic(
+    fastgrasp_core::write_atomic(
         &opts.out.join("warm_start.json"),
         serde_json::to_string_pretty(&outcome)?.as_bytes(),
     )?;

@@ -103,9 +103,7 @@ impl BcBatches {
 
 /// Write `demos` to `path` atomically (a temporary file renamed over it).
 pub fn save_anchor(demos: &Demonstrations, path: &Path) -> Result<()> {
-    let tmp = path.with_extension("bin.tmp");
-    let write = || -> std::io::Result<()> {
-        let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
+    fastgrasp_core::write_atomic_with(path, |f| {
         f.write_all(MAGIC)?;
         for v in [demos.obs_dim, demos.act_dim, demos.len()] {
             f.write_all(&(v as u64).to_le_bytes())?;
@@ -113,10 +111,8 @@ pub fn save_anchor(demos: &Demonstrations, path: &Path) -> Result<()> {
         for x in demos.obs.iter().chain(&demos.actions).chain(&demos.returns) {
             f.write_all(&x.to_le_bytes())?;
         }
-        f.into_inner().map_err(|e| e.into_error())?.sync_all()?;
-        std::fs::rename(&tmp, path)
-    };
-    write().map_err(|e| Error::io(path, e))
+        Ok(())
+    })
 }
 
 /// Read an anchor written by [`save_anchor`]; a wrong header, a truncated file or

@@ -104,10 +104,8 @@ fn thread_cpu_s() -> Option<f64> {
 }
 
 fn write_atomic(path: &Path, text: &str) -> Result<(), SynthError> {
-    let tmp = tmp_path(path);
-    std::fs::write(&tmp, text).map_err(|e| SynthError::io(&tmp, format!("cannot write: {e}")))?;
-    std::fs::rename(&tmp, path)
-        .map_err(|e| SynthError::io(path, format!("cannot move into place: {e}")))
+    fastgrasp_core::write_atomic(path, text.as_bytes())
+        .map_err(|e| SynthError::io(path, format!("cannot write: {e}")))
 }
 
 fn run_json(cfg: &SynthConfig, objects: &[RunObject]) -> Value {

@@ -373,7 +373,7 @@ pub fn write_tables(dir: &Path, r: &Report) -> anyhow::Result<Vec<PathBuf>> {
     let mut out = Vec::new();
     for (name, text) in files {
         let p = dir.join(name);
-        fastgrasp_eval::shard_file::write_atomic(&p, text.as_bytes())?;
+        fastgrasp_core::write_atomic(&p, text.as_bytes())?;
         out.push(p);
     }
     Ok(out)

@@ -281,14 +281,14 @@ fn coverage(
     });
     if let Some(out) = &a.out {
         std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-        fastgrasp_eval::shard_file::write_atomic(&out.join("reach_coverage.md"), md.as_bytes())?;
-        fastgrasp_eval::shard_file::write_atomic(
+        fastgrasp_core::write_atomic(&out.join("reach_coverage.md"), md.as_bytes())?;
+        fastgrasp_core::write_atomic(
             &out.join("reach_coverage.csv"),
             coverage_csv(&cov).as_bytes(),
         )?;
         let mut full = value.clone();
         full["per_object"] = serde_json::to_value(&cov.objects)?;
-        fastgrasp_eval::shard_file::write_atomic(
+        fastgrasp_core::write_atomic(
             &out.join("reach_coverage.json"),
             serde_json::to_string_pretty(&full)?.as_bytes(),
         )?;

@@ -151,7 +151,7 @@ fn table1(cfg: &TablesConfig, a: &Args) -> anyhow::Result<Output> {
     }
     let md = table1_with_paper(&runs);
     let path = a.out.join("table1.md");
-    fastgrasp_eval::shard_file::write_atomic(&path, md.as_bytes())?;
+    fastgrasp_core::write_atomic(&path, md.as_bytes())?;
     let v = json!({"table": "table1", "rows": rows_json, "markdown": path, "wall_s": t0.elapsed().as_secs_f64()});
     Ok(Output {
         json: a.json,
@@ -211,7 +211,7 @@ fn table2(cfg: &TablesConfig, a: &Args) -> anyhow::Result<Output> {
     let md = table2_with_paper(&runs);
     let path = a.out.join("table2.md");
     std::fs::create_dir_all(&a.out)?;
-    fastgrasp_eval::shard_file::write_atomic(&path, md.as_bytes())?;
+    fastgrasp_core::write_atomic(&path, md.as_bytes())?;
     let v = json!({"table": "table2", "rows": rows_json, "markdown": path, "wall_s": t0.elapsed().as_secs_f64()});
     Ok(Output {
         json: a.json,
