@@ -1,6 +1,7 @@
 //! FastGrasp core: rotation conventions, poses, seeded RNG streams and the shared error type.
 
 pub mod atomic_file;
+pub mod checkpoint_dir;
 pub mod error;
 pub mod npy_guard;
 pub mod object_model;
@@ -13,6 +14,7 @@ pub mod vec_env;
 pub const HAND_DOF: usize = 16;
 
 pub use atomic_file::{write_atomic, write_atomic_with};
+pub use checkpoint_dir::{DirWrite, resolve_checkpoint};
 pub use error::{Error, Result};
 pub use object_model::{Difficulty, OBJECT_GEOM_ATTRS, ObjectModel, Split};
 pub use rng::{SeedStream, seeded_rng};

@@ -95,12 +95,12 @@ pub fn save(
     model: &Cvae,
     optim: &ModuleOptimizer,
 ) -> Result<PathBuf> {
-    let dir = checkpoint_dir(out, state.epoch);
-    let tmp = dir.with_extension("tmp");
-    if tmp.exists() {
-        std::fs::remove_dir_all(&tmp).map_err(io(&tmp))?;
-    }
-    std::fs::create_dir_all(&tmp).map_err(io(&tmp))?;
+    let core = |e: fastgrasp_core::Error| match e {
+        fastgrasp_core::Error::Io { path, source } => CvaeError::io(&path, source),
+        other => CvaeError::Other(other.to_string()),
+    };
+    let w = fastgrasp_core::DirWrite::begin(&checkpoint_dir(out, state.epoch)).map_err(core)?;
+    let tmp = w.path().to_path_buf();
     let mut store = BurnpackStore::from_file(tmp.join("model.bpk")).overwrite(true);
     model
         .save_into(&mut store)
@@ -108,29 +108,17 @@ pub fn save(
     optim
         .save(tmp.join("optim.bpk"))
         .map_err(|e| CvaeError::checkpoint(&tmp, format!("saving optimizer: {e:?}")))?;
-    let w = |name: &str, bytes: Vec<u8>| {
+    let w_file = |name: &str, bytes: Vec<u8>| {
         let p = tmp.join(name);
         std::fs::write(&p, bytes).map_err(|e| CvaeError::io(&p, e))
     };
-    w("config.toml", cfg.to_toml().into_bytes())?;
-    w(
+    w_file("config.toml", cfg.to_toml().into_bytes())?;
+    w_file(
         "stats.json",
         serde_json::to_vec_pretty(stats).expect("json"),
     )?;
-    w("state.json", serde_json::to_vec(state).expect("json"))?;
-    if dir.exists() {
-        std::fs::remove_dir_all(&dir).map_err(io(&dir))?;
-    }
-    std::fs::rename(&tmp, &dir).map_err(io(&dir))?;
-    let latest = out.join("checkpoints").join("latest");
-    let latest_tmp = latest.with_extension("tmp");
-    let name = dir
-        .file_name()
-        .expect("named")
-        .to_string_lossy()
-        .into_owned();
-    std::fs::write(&latest_tmp, &name).map_err(io(&latest_tmp))?;
-    std::fs::rename(&latest_tmp, &latest).map_err(io(&latest))?;
+    w_file("state.json", serde_json::to_vec(state).expect("json"))?;
+    let dir = w.commit().map_err(core)?;
     prune(out, 2)?;
     Ok(dir)
 }
@@ -160,25 +148,17 @@ fn is_checkpoint(dir: &Path) -> bool {
     dir.join("model.bpk").is_file() && dir.join("stats.json").is_file()
 }
 
-/// Resolve a checkpoint: a checkpoint directory itself, or a run directory / its
-/// `checkpoints/` folder (then the one named by `latest`).
+/// Resolve a checkpoint: a checkpoint directory itself, a run directory / its
+/// `checkpoints/` folder (then the one named by `latest`), or the `latest` pointer file
+/// (`fastgrasp_core::resolve_checkpoint`).
 pub fn resolve(path: &Path) -> Result<PathBuf> {
-    if is_checkpoint(path) {
-        return Ok(path.to_path_buf());
-    }
-    for base in [path.join("checkpoints"), path.to_path_buf()] {
-        if let Ok(name) = std::fs::read_to_string(base.join("latest")) {
-            let dir = base.join(name.trim());
-            if is_checkpoint(&dir) {
-                return Ok(dir);
-            }
-        }
-    }
-    Err(CvaeError::checkpoint(
-        path,
-        "no CVAE checkpoint here (expected model.bpk + stats.json, or checkpoints/latest); \
-         train one with `fastgrasp cvae train --dataset DIR --out CKPT` or pass models/cvae-default",
-    ))
+    fastgrasp_core::resolve_checkpoint(path, is_checkpoint).ok_or_else(|| {
+        CvaeError::checkpoint(
+            path,
+            "no CVAE checkpoint here (expected model.bpk + stats.json, or checkpoints/latest); \
+             train one with `fastgrasp cvae train --dataset DIR --out CKPT` or pass models/cvae-default",
+        )
+    })
 }
 
 /// Read config, stats and state of a resolved checkpoint directory.

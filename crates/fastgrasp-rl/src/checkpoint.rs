@@ -96,12 +96,8 @@ pub fn save(
     optim: &ModuleOptimizer,
     env_state: Option<&[u8]>,
 ) -> Result<PathBuf> {
-    let dir = checkpoint_dir(out_dir, state.iteration);
-    let tmp = dir.with_extension("tmp");
-    if tmp.exists() {
-        std::fs::remove_dir_all(&tmp).map_err(io(&tmp))?;
-    }
-    std::fs::create_dir_all(&tmp).map_err(io(&tmp))?;
+    let w = fastgrasp_core::DirWrite::begin(&checkpoint_dir(out_dir, state.iteration))?;
+    let tmp = w.path();
     let mut store = BurnpackStore::from_file(tmp.join("model.bpk")).overwrite(true);
     model
         .save_into(&mut store)
@@ -110,49 +106,22 @@ pub fn save(
         .save(tmp.join("optim.bpk"))
         .map_err(|e| Error::Other(format!("saving optimizer: {e:?}")))?;
     let json = serde_json::to_vec(state).map_err(|e| Error::Other(e.to_string()))?;
-    std::fs::write(tmp.join("state.json"), json).map_err(io(&tmp))?;
+    std::fs::write(tmp.join("state.json"), json).map_err(io(tmp))?;
     if let Some(bytes) = env_state {
-        std::fs::write(tmp.join("env.bin"), bytes).map_err(io(&tmp))?;
+        std::fs::write(tmp.join("env.bin"), bytes).map_err(io(tmp))?;
     }
-    if dir.exists() {
-        std::fs::remove_dir_all(&dir).map_err(io(&dir))?;
-    }
-    std::fs::rename(&tmp, &dir).map_err(io(&dir))?;
-    let latest = out_dir.join("checkpoints").join("latest");
-    let latest_tmp = latest.with_extension("tmp");
-    let name = dir.file_name().unwrap().to_string_lossy().into_owned();
-    std::fs::write(&latest_tmp, name).map_err(io(&latest_tmp))?;
-    std::fs::rename(&latest_tmp, &latest).map_err(io(&latest))?;
-    Ok(dir)
+    w.commit()
 }
 
 /// Resolve a checkpoint path: a checkpoint directory itself, a run directory / its
 /// `checkpoints/` folder (then the one named by `latest`), or the `checkpoints/latest`
 /// pointer file itself.
 pub fn resolve(path: &Path) -> Result<PathBuf> {
-    if path.join("state.json").exists() {
-        return Ok(path.to_path_buf());
-    }
-    if path.is_file()
-        && let (Ok(name), Some(base)) = (std::fs::read_to_string(path), path.parent())
-    {
-        let dir = base.join(name.trim());
-        if dir.join("state.json").exists() {
-            return Ok(dir);
+    fastgrasp_core::resolve_checkpoint(path, |d| d.join("state.json").exists()).ok_or_else(|| {
+        Error::Input {
+            path: path.into(),
+            msg: "no checkpoint here (expected state.json, or checkpoints/latest)".into(),
         }
-    }
-    for base in [path.join("checkpoints"), path.to_path_buf()] {
-        let latest = base.join("latest");
-        if let Ok(name) = std::fs::read_to_string(&latest) {
-            let dir = base.join(name.trim());
-            if dir.join("state.json").exists() {
-                return Ok(dir);
-            }
-        }
-    }
-    Err(Error::Input {
-        path: path.into(),
-        msg: "no checkpoint here (expected state.json, or checkpoints/latest)".into(),
     })
 }
 
