@@ -52,7 +52,8 @@ mod tests {
 
     #[test]
     fn a_failed_write_leaves_the_old_file_and_no_temporary() {
-        let d = std::env::temp_dir().join(format!("fg-atomic-{}", std::process::id()));
+        let t = tempfile::tempdir().unwrap();
+        let d = t.path();
         let p = d.join("sub/out.txt");
         write_atomic(&p, b"old").unwrap();
         assert_eq!(std::fs::read(&p).unwrap(), b"old");
@@ -68,6 +69,5 @@ mod tests {
         assert_eq!(left.len(), 1, "no temporary left behind");
         write_atomic(&p, b"new").unwrap();
         assert_eq!(std::fs::read(&p).unwrap(), b"new");
-        std::fs::remove_dir_all(&d).ok();
     }
 }

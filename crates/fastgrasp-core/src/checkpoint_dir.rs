@@ -79,7 +79,8 @@ mod tests {
 
     #[test]
     fn a_committed_checkpoint_is_found_from_every_spelling_and_a_stale_tmp_is_replaced() {
-        let d = std::env::temp_dir().join(format!("fg-ckdir-{}", std::process::id()));
+        let t = tempfile::tempdir().unwrap();
+        let d = t.path();
         let run = d.join("run");
         let dir = run.join("checkpoints/iter_000007");
         // A killed run's leftover temporary folder.
@@ -106,8 +107,7 @@ mod tests {
                 p.display()
             );
         }
-        assert_eq!(resolve_checkpoint(&d, is), None);
+        assert_eq!(resolve_checkpoint(d, is), None);
         assert!(!dir.with_extension("tmp").exists());
-        std::fs::remove_dir_all(&d).ok();
     }
 }

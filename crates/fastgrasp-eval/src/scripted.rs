@@ -95,8 +95,8 @@ mod tests {
 
     #[test]
     fn a_parameter_file_is_read_and_its_bad_key_named() {
-        let d = std::env::temp_dir().join(format!("fg-scripted-{}", std::process::id()));
-        std::fs::create_dir_all(&d).unwrap();
+        let t = tempfile::tempdir().unwrap();
+        let d = t.path();
         let ok = d.join("ok.toml");
         std::fs::write(&ok, "slow_fraction = 0.05\n").unwrap();
         assert_eq!(follower_params(Some(&ok)).unwrap().slow_fraction, 0.05);
@@ -108,6 +108,5 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("missing.toml"), "{e}");
-        std::fs::remove_dir_all(&d).ok();
     }
 }

@@ -68,7 +68,8 @@ mod tests {
 
     #[test]
     fn a_checkpoint_without_a_run_folder_preset_is_refused_with_the_fix() {
-        let d = std::env::temp_dir().join(format!("fg-learned-{}", std::process::id()));
+        let t = tempfile::tempdir().unwrap();
+        let d = t.path();
         let ck = d.join("run/checkpoints/iter_000001");
         std::fs::create_dir_all(&ck).unwrap();
         let e = preset_of(&ck, None).err().unwrap().to_string();
@@ -77,6 +78,5 @@ mod tests {
         std::fs::write(d.join("run/preset.toml"), "name = \"x\"\n").unwrap();
         let p = preset_of(&ck, None).unwrap();
         assert_eq!(p.name, "x");
-        std::fs::remove_dir_all(&d).ok();
     }
 }
