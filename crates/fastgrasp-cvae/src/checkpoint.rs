@@ -95,11 +95,7 @@ pub fn save(
     model: &Cvae,
     optim: &ModuleOptimizer,
 ) -> Result<PathBuf> {
-    let core = |e: fastgrasp_core::Error| match e {
-        fastgrasp_core::Error::Io { path, source } => CvaeError::io(&path, source),
-        other => CvaeError::Other(other.to_string()),
-    };
-    let w = fastgrasp_core::DirWrite::begin(&checkpoint_dir(out, state.epoch)).map_err(core)?;
+    let w = fastgrasp_core::DirWrite::begin(&checkpoint_dir(out, state.epoch))?;
     let tmp = w.path().to_path_buf();
     let mut store = BurnpackStore::from_file(tmp.join("model.bpk")).overwrite(true);
     model
@@ -118,7 +114,7 @@ pub fn save(
         serde_json::to_vec_pretty(stats).expect("json"),
     )?;
     w_file("state.json", serde_json::to_vec(state).expect("json"))?;
-    let dir = w.commit().map_err(core)?;
+    let dir = w.commit()?;
     prune(out, 2)?;
     Ok(dir)
 }

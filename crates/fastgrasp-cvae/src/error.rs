@@ -50,6 +50,17 @@ pub enum CvaeError {
     Other(String),
 }
 
+/// A failure of the shared file plumbing (`fastgrasp_core::{write_atomic, DirWrite}`): its
+/// I/O errors keep their path, anything else its message.
+impl From<fastgrasp_core::Error> for CvaeError {
+    fn from(e: fastgrasp_core::Error) -> Self {
+        match e {
+            fastgrasp_core::Error::Io { path, source } => CvaeError::io(&path, source),
+            other => CvaeError::Other(other.to_string()),
+        }
+    }
+}
+
 impl CvaeError {
     /// An I/O error on `path`.
     pub fn io(path: &Path, source: std::io::Error) -> Self {

@@ -104,10 +104,7 @@ fn write_csv(path: &Path, history: &[EpochLog]) -> Result<()> {
 
 /// Write `bytes` to `path` atomically (`fastgrasp_core::write_atomic`).
 pub fn atomic_write(path: &Path, bytes: &[u8]) -> Result<()> {
-    fastgrasp_core::write_atomic(path, bytes).map_err(|e| match e {
-        fastgrasp_core::Error::Io { path, source } => CvaeError::io(&path, source),
-        other => CvaeError::Other(other.to_string()),
-    })
+    Ok(fastgrasp_core::write_atomic(path, bytes)?)
 }
 
 /// Validation loss: every validation object once (fixed augmentation seed), all its grasps.

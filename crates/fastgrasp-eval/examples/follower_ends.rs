@@ -105,13 +105,12 @@ fn main() -> Result<(), String> {
         .get(1)
         .map_or(Ok(1), |s| s.parse())
         .map_err(|e| format!("TRIALS_PER_OBJECT: {e}"))?;
-    let params: ReachFollowerParams = match args.get(2) {
-        Some(p) if p != "-" => {
-            toml::from_str(&std::fs::read_to_string(p).map_err(|e| format!("{p}: {e}"))?)
-                .map_err(|e| format!("{p}: {e}"))?
-        }
-        _ => ReachFollowerParams::default(),
-    };
+    let params: ReachFollowerParams = fastgrasp_eval::scripted::follower_params(
+        args.get(2)
+            .filter(|p| p.as_str() != "-")
+            .map(std::path::Path::new),
+    )
+    .map_err(|e| e.to_string())?;
     let cfg = match args.get(3) {
         Some(p) => EnvConfig::from_toml_file(std::path::Path::new(p)).map_err(|e| e.to_string())?,
         None => EnvConfig::default(),
