@@ -97,6 +97,12 @@ pub enum ResidualActions {
     /// (docs/train.md "Limits"). Where g is not reachable the plan block is zeros and the
     /// network sees its reachable flag at 0.
     ArmPlan,
+    /// Every action entry passes through the demonstrator's action, which the observation
+    /// carries (`observation.demonstrator` required; [`demonstrator_maps`]): the network
+    /// outputs a correction of the scripted demonstrator, and an untrained policy (its
+    /// residual outputs start at 0) acts as the demonstrator does (docs/decisions.md
+    /// "residual on the demonstrator").
+    Demonstrator,
 }
 
 /// One pass-through: `action[action] += gain · obs[obs] + bias` (raw observation units).
@@ -154,6 +160,25 @@ pub fn residual_maps(
         }
     }
     out
+}
+
+/// The pass-throughs of [`ResidualActions::Demonstrator`]: `action[i] += obs[offset + i]`
+/// for every action entry, `offset` = [`crate::config::ObservationConfig::demonstrator_offset`]
+/// (the demonstrator's block holds actions already in action units). Empty when the
+/// observation carries no demonstrator.
+pub fn demonstrator_maps(obs: &crate::config::ObservationConfig) -> Vec<ResidualMap> {
+    if obs.demonstrator.is_none() {
+        return Vec::new();
+    }
+    let off = obs.demonstrator_offset();
+    (0..ACT_DIM)
+        .map(|i| ResidualMap {
+            obs: off + i,
+            action: i,
+            gain: 1.0,
+            bias: 0.0,
+        })
+        .collect()
 }
 
 /// Move `current` toward `target` by at most `max_rate·dt` (rate limit, paper §III Robot Setup).

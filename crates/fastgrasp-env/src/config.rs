@@ -221,6 +221,13 @@ pub struct ObservationConfig {
     /// observation"). A deviation from the paper's O_t, off by default; policies trained with
     /// it have a longer observation.
     pub reach_plan: bool,
+    /// Append the action of this scripted demonstrator, run inside the env beside the policy
+    /// ([`crate::actions::ACT_DIM`] entries after the reach plan, in action units; a name
+    /// registered in [`crate::prior`], e.g. `"reach-follower"`). With `[pipeline]
+    /// residual_actions = "demonstrator"` the policy is a residual on it (docs/decisions.md
+    /// "residual on the demonstrator"). A deviation from the paper's O_t; None by default.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub demonstrator: Option<String>,
 }
 
 impl Default for ObservationConfig {
@@ -229,6 +236,7 @@ impl Default for ObservationConfig {
             tactile: true,
             guidance: true,
             reach_plan: false,
+            demonstrator: None,
         }
     }
 }
@@ -236,6 +244,17 @@ impl Default for ObservationConfig {
 impl ObservationConfig {
     /// Length of the observation vector these switches give.
     pub fn obs_dim(&self) -> usize {
+        self.demonstrator_offset()
+            + if self.demonstrator.is_some() {
+                crate::actions::ACT_DIM
+            } else {
+                0
+            }
+    }
+
+    /// Where the demonstrator's action block starts in the observation (after O_t and the
+    /// reach plan).
+    pub fn demonstrator_offset(&self) -> usize {
         crate::observation::OBS_DIM
             + if self.reach_plan {
                 crate::observation::PLAN_DIM

@@ -137,6 +137,9 @@ pub struct FastGraspEnv {
     difficulty: f64,
     /// The robot limits of the current episode (`cfg.robot` at difficulty 1).
     robot: RobotConfig,
+    /// The scripted demonstrator whose action the observation carries
+    /// (`observation.demonstrator`; made at the first reset).
+    prior: Option<Box<dyn crate::prior::ActionPrior>>,
 }
 
 fn mat_from_mj(x: &[f64; 9]) -> Matrix3<f64> {
@@ -191,6 +194,7 @@ impl FastGraspEnv {
             ctrl_record: None,
             difficulty: 1.0,
             robot: cfg.robot.clone(),
+            prior: None,
             cfg,
         }
     }
@@ -383,7 +387,28 @@ impl FastGraspEnv {
         self.last_detail.clear();
         self.last_palm_pos = Vector3::from(data.xpos()[layout.body_palm]);
         self.observe(obs);
+        if let Some(name) = &cfg.observation.demonstrator {
+            let mut prior = match self.prior.take() {
+                Some(p) => p,
+                None => crate::prior::make(name)?,
+            };
+            prior.reset(self);
+            self.prior = Some(prior);
+            self.observe_prior(obs);
+        }
         Ok(())
+    }
+
+    /// Write the demonstrator's action for the current state into its observation block
+    /// (`observation.demonstrator`; a no-op without one).
+    fn observe_prior(&mut self, obs: &mut [f32]) {
+        let Some(mut prior) = self.prior.take() else {
+            return;
+        };
+        let off = self.cfg.observation.demonstrator_offset();
+        let a = prior.act(&obs[..off], self);
+        obs[off..off + ACT_DIM].copy_from_slice(&a);
+        self.prior = Some(prior);
     }
 
     /// Palm-frame position of the object centre.
@@ -558,6 +583,7 @@ impl FastGraspEnv {
             res.reward = cfg.rewards.evaluate(&x, &mut res.terms);
             self.last_inputs = Some(x);
             self.observe(obs);
+            self.observe_prior(obs);
         }
         self.ret += res.reward;
         for i in 0..10 {

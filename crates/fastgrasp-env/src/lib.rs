@@ -12,6 +12,7 @@ pub mod guidance;
 pub mod hand_posture;
 pub mod model_bank;
 pub mod observation;
+pub mod prior;
 pub mod randomization;
 pub mod reach;
 pub mod registry;

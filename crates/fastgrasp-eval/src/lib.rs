@@ -8,6 +8,7 @@ pub mod dataset_guidance;
 pub mod harness;
 pub mod keyframes;
 pub mod objects;
+pub mod priors;
 pub mod reach_coverage;
 pub mod reach_follower;
 pub mod report;

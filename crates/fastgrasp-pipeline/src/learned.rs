@@ -52,6 +52,8 @@ pub fn learned_setup(
 ) -> Result<LearnedSetup> {
     let mut preset = preset_of(ckpt, preset)?;
     preset.pipeline.select.cloud = cloud;
+    // `env.observation.demonstrator` names a scripted demonstrator run inside the env.
+    fastgrasp_eval::priors::register();
     let factory = PolicyFactory::load(ckpt)?;
     let (guidance, pipeline) = crate::train::guidance_provider(&preset, threads.max(1))?;
     Ok(LearnedSetup {

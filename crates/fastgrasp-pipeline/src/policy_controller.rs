@@ -27,17 +27,22 @@ impl PolicyFactory {
             source,
         })?;
         let plan = fastgrasp_env::OBS_DIM + fastgrasp_env::observation::PLAN_DIM;
-        if ![fastgrasp_env::OBS_DIM, plan].contains(&policy.obs_dim())
+        // O_t, + the reach plan, + the demonstrator's action (either or both).
+        let sizes = [fastgrasp_env::OBS_DIM, plan];
+        if !sizes
+            .iter()
+            .any(|&n| [n, n + ACT_DIM].contains(&policy.obs_dim()))
             || policy.act_dim() != ACT_DIM
         {
             return Err(PipelineError::Checkpoint {
                 path: path.to_path_buf(),
                 msg: format!(
-                    "policy sizes obs {} / act {} do not match the FastGrasp env ({} or, with observation.reach_plan, {} / {})",
+                    "policy sizes obs {} / act {} do not match the FastGrasp env ({} or, with observation.reach_plan, {}; + {} with observation.demonstrator / {})",
                     policy.obs_dim(),
                     policy.act_dim(),
                     fastgrasp_env::OBS_DIM,
                     plan,
+                    ACT_DIM,
                     ACT_DIM
                 ),
             });

@@ -301,6 +301,15 @@ impl TrainPreset {
                 "passes the observation's reach plan through: needs env.observation.reach_plan = true",
             ));
         }
+        if self.pipeline.residual_actions == fastgrasp_env::ResidualActions::Demonstrator
+            && self.env.observation.demonstrator.is_none()
+        {
+            return Err(PipelineError::value(
+                "pipeline.residual_actions",
+                "\"demonstrator\"",
+                "passes the demonstrator's action through: needs env.observation.demonstrator = \"reach-follower\"",
+            ));
+        }
         Ok(())
     }
 }
@@ -342,6 +351,33 @@ mod tests {
         assert_eq!(p.env.rewards.weights.tactile, 0.0);
         assert_eq!(p.env.rewards.weights.stable, 1.0);
         assert_eq!(p.ppo.runner.num_envs, 8);
+    }
+
+    /// `ours-follower-residual`: every action entry passes the follower's action through, no
+    /// warm start; the residual mode without the observation's demonstrator block is refused.
+    #[test]
+    fn the_follower_residual_preset_passes_the_demonstrator_through() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../configs/train/ours-follower-residual.toml");
+        let p = TrainPreset::load(&path).unwrap();
+        assert_eq!(
+            p.pipeline.residual_actions,
+            fastgrasp_env::ResidualActions::Demonstrator
+        );
+        assert_eq!(
+            p.env.observation.demonstrator.as_deref(),
+            Some("reach-follower")
+        );
+        assert!(!p.warm_start.enabled);
+        assert_eq!(
+            p.env.observation.obs_dim(),
+            fastgrasp_env::OBS_DIM + fastgrasp_env::ACT_DIM
+        );
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join("no-block.toml");
+        std::fs::write(&f, "[pipeline]\nresidual_actions = \"demonstrator\"\n").unwrap();
+        let e = TrainPreset::load(&f).unwrap_err().to_string();
+        assert!(e.contains("env.observation.demonstrator"), "{e}");
     }
 
     #[test]

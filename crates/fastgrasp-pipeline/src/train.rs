@@ -26,19 +26,24 @@ fn residual_terms(
         return Ok(Vec::new());
     }
     let scene = bank.scene(0)?;
-    Ok(fastgrasp_env::residual_maps(
-        preset.pipeline.residual_actions,
-        &preset.env.robot,
-        &scene.layout,
-    )
-    .into_iter()
-    .map(|m| fastgrasp_rl::ResidualTerm {
-        obs: m.obs,
-        action: m.action,
-        gain: m.gain,
-        bias: m.bias,
-    })
-    .collect())
+    let maps = if preset.pipeline.residual_actions == fastgrasp_env::ResidualActions::Demonstrator {
+        fastgrasp_env::actions::demonstrator_maps(&preset.env.observation)
+    } else {
+        fastgrasp_env::residual_maps(
+            preset.pipeline.residual_actions,
+            &preset.env.robot,
+            &scene.layout,
+        )
+    };
+    Ok(maps
+        .into_iter()
+        .map(|m| fastgrasp_rl::ResidualTerm {
+            obs: m.obs,
+            action: m.action,
+            gain: m.gain,
+            bias: m.bias,
+        })
+        .collect())
 }
 
 /// The training objects of `cfg`: `train` (the default library's training split),
@@ -215,6 +220,8 @@ pub fn train(preset: &TrainPreset, opts: &TrainOptions) -> anyhow::Result<TrainO
         guidance_provider(preset, threads.max(1)).map_err(anyhow::Error::msg)?;
     let guidance = provider.name().to_string();
     let (bank_for_demos, provider_for_demos) = (bank.clone(), provider.clone());
+    // `env.observation.demonstrator` names a scripted demonstrator run inside the env.
+    fastgrasp_eval::priors::register();
     let env = VecFastGrasp::new(
         preset.env.clone(),
         bank,

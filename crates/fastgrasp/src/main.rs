@@ -53,6 +53,8 @@ enum Command {
 
 fn main() {
     fastgrasp_sim::mj_log::route_mujoco_log();
+    // Env configs may name a scripted demonstrator (`observation.demonstrator`).
+    fastgrasp_eval::priors::register();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Demo(a) => cmd::demo::run(a),

@@ -1,0 +1,81 @@
+//! The reach follower as an env action prior (`observation.demonstrator = "reach-follower"`):
+//! a controller that executes the observation's demonstrator block unchanged — what a
+//! `residual_actions = "demonstrator"` policy does before training — grasps and holds (2 s,
+//! the evaluation's success criterion) where the follower itself does, at the paper's
+//! setting (1.3 m/s) from reachable dataset guidance, fingertips allowed on the table.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use fastgrasp_env::{ACT_DIM, EnvConfig, ModelBank, ReachParams};
+use fastgrasp_eval::controller::{Controller, ControllerFactory, PointCloudKind};
+use fastgrasp_eval::dataset_guidance::ReachableDatasetGuidance;
+use fastgrasp_eval::trial::TrialRunner;
+use fastgrasp_eval::{EpisodeContext, StateView};
+
+/// Executes the demonstrator's block of the observation.
+struct PassThrough(usize);
+
+impl Controller for PassThrough {
+    fn reset(&mut self, _ctx: &EpisodeContext<'_>) {}
+    fn act(&mut self, obs: &[f32], _state: &StateView<'_>) -> [f32; ACT_DIM] {
+        std::array::from_fn(|i| obs[self.0 + i])
+    }
+}
+
+struct PassThroughFactory(usize);
+
+impl ControllerFactory for PassThroughFactory {
+    fn name(&self) -> String {
+        "demonstrator-block".into()
+    }
+    fn params(&self) -> serde_json::Value {
+        serde_json::Value::Null
+    }
+    fn make(&self) -> Box<dyn Controller> {
+        Box::new(PassThrough(self.0))
+    }
+}
+
+#[test]
+fn the_follower_prior_holds_what_the_follower_holds() {
+    fastgrasp_eval::priors::register();
+    let objects = fastgrasp_eval::objects::load_objects("test", 0).unwrap();
+    let mut cfg = EnvConfig::default();
+    cfg.episode.finger_table_allowed = true;
+    cfg.observation.demonstrator = Some("reach-follower".into());
+    assert_eq!(cfg.robot.max_forward_speed, 1.3, "the paper's speed (m/s)");
+    let bank =
+        Arc::new(ModelBank::for_robot(objects.clone(), Default::default(), &cfg.robot).unwrap());
+    let dataset = Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/grasps/test-table"
+    ));
+    let grasps = fastgrasp_eval::dataset_guidance::load_dataset(dataset, &objects, 0).unwrap();
+    let guidance = Arc::new(
+        ReachableDatasetGuidance::new(bank.clone(), grasps, cfg.clone(), ReachParams::default())
+            .unwrap(),
+    );
+    let factory = PassThroughFactory(cfg.observation.demonstrator_offset());
+    let runner = TrialRunner {
+        env_config: Arc::new(cfg),
+        bank,
+        guidance,
+        factory: &factory as &dyn ControllerFactory,
+        point_cloud: PointCloudKind::Full,
+        seed: 0,
+        trials_per_object: 5,
+    };
+    // box_026, box_029, sphere_012, sphere_023, can_008, mug_007: held by the follower
+    // (tests/reach_coverage.rs, 5 or more of 6).
+    let trials = [15u64, 28, 115, 126, 226, 447];
+    let recs: Vec<_> = trials.iter().map(|&t| runner.run(t).unwrap()).collect();
+    for r in &recs {
+        eprintln!(
+            "trial {} {} {} {}",
+            r.trial, objects[r.object].id, r.reason, r.detail
+        );
+    }
+    let held = recs.iter().filter(|r| r.success).count();
+    assert!(held >= 5, "{held} of 6 trials held the object 2 s");
+}
