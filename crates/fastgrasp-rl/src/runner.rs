@@ -3,19 +3,23 @@
 //!
 //! The autodiff device lives only here and in [`crate::ppo`]: rollouts use a plain copy of
 //! the model (`Module::valid`), inference handles ([`crate::Policy`]) never see autodiff.
+//!
+//! An iteration (`Runner::iterate`) is three phases: the rollout and its returns
+//! (`runner/rollout.rs`), the PPO update (here), and its log and CSV row (`runner/metrics.rs`).
+
+mod metrics;
+mod rollout;
 
 use crate::actor_critic::ActorCritic;
 use crate::checkpoint::{self, HistoryPoint, RunnerState, STATE_FORMAT};
 use crate::config::TrainConfig;
 use crate::csv_log::CsvLog;
-use crate::flat_mlp::{FlatActorCritic, Tape};
-use crate::gaussian;
 use crate::normalizer::RunningNormalizer;
 use crate::plot;
 use crate::policy::Policy;
 use crate::ppo::{UpdateStats, ppo_update};
 use crate::residual;
-use crate::storage::{RolloutStorage, bootstrap_timeouts};
+use crate::storage::RolloutStorage;
 use burn::module::Module;
 use burn::optim::{AdamConfig, ModuleOptimizer};
 use burn::tensor::Device;
@@ -24,6 +28,8 @@ use serde::Serialize;
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+use metrics::PhaseTimes;
 
 /// The CPU device the library uses when the caller picks none: burn's `flex` backend.
 pub fn default_device() -> Device {
@@ -398,38 +404,6 @@ impl Runner {
         self.model.as_ref().expect("model present")
     }
 
-    fn csv_columns(&self) -> Vec<String> {
-        let mut c: Vec<String> = [
-            "iteration",
-            "env_steps",
-            "time_s",
-            "charts/SPS",
-            "time/rollout_s",
-            "time/env_s",
-            "time/update_s",
-            "charts/episodic_return",
-            "charts/episodic_length",
-            "charts/success_rate",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-        c.extend(
-            UpdateStats::default()
-                .pairs()
-                .iter()
-                .map(|(k, _)| k.to_string()),
-        );
-        if self.cfg.algorithm.bc_coef > 0.0 {
-            c.extend(["losses/bc_loss", "losses/bc_mse", "charts/bc_weight"].map(String::from));
-        }
-        c.extend(self.state.term_names.iter().map(|t| format!("reward/{t}")));
-        if self.env.curriculum().is_some() {
-            c.push("charts/curriculum".into());
-        }
-        c
-    }
-
     /// Write a checkpoint of the current state now.
     pub fn save_checkpoint(&self) -> Result<PathBuf> {
         let env_state = self.env.save_state();
@@ -566,121 +540,27 @@ impl Runner {
         }
     }
 
-    /// One PPO iteration: rollout, returns, update, log.
+    /// One PPO iteration: rollout (with its returns), update, log.
     fn iterate(&mut self) -> Result<IterationLog> {
         let t0 = Instant::now();
-        let (n, d, dc) = (
-            self.env.num_envs(),
-            self.state.obs_dim,
-            self.state.critic_obs_dim,
-        );
-        let separate = dc > 0;
-        let gamma = self.cfg.algorithm.gamma;
-        self.sync_residual();
-        // Rollout inference on the same flat kernels as the update (`crate::flat_mlp`).
-        let inference = FlatActorCritic::from_model(self.model());
-        let log_std = inference.log_std();
-        self.storage.log_std = log_std.clone();
-        let mut env_s = 0.0;
-        // One tape each for the actor and the critic, reused by every step of the rollout.
-        let (mut tape_a, mut tape_c) = (Tape::default(), Tape::default());
-        let mut values_of = |m: &FlatActorCritic, x: &[f32], w: usize| -> Vec<f32> {
-            m.value(x, x.len() / w, &mut tape_c)
-        };
-        for _ in 0..self.cfg.runner.num_steps_per_env {
-            let obs_n = self.norm_obs(true);
-            let cobs_n = if separate {
-                self.norm_critic_obs(true)
-            } else {
-                Vec::new()
-            };
-            let mean = inference.action_mean(&obs_n, n, &mut tape_a);
-            let values = if separate {
-                values_of(&inference, &cobs_n, dc)
-            } else {
-                values_of(&inference, &obs_n, d)
-            };
-            let (actions, log_probs) = gaussian::sample(&mean, &log_std, &mut self.state.rng);
-            let clipped: Vec<f32> = actions.iter().map(|x| x.clamp(-1.0, 1.0)).collect();
-            let te = Instant::now();
-            self.env.step(&clipped, &mut self.step_out);
-            env_s += te.elapsed().as_secs_f64();
-            let out = &self.step_out;
-            let mut rewards = out.reward.clone();
-            if out
-                .truncated
-                .iter()
-                .zip(&out.terminated)
-                .any(|(&tr, &te)| tr && !te)
-            {
-                // V(terminal obs) with the current statistics (critic obs: the env reports no
-                // terminal critic obs, so the reset one stands in, as in rsl_rl).
-                let term_v = if separate {
-                    let c = self
-                        .state
-                        .critic_norm
-                        .as_ref()
-                        .map(|nm| nm.normalize(&out.critic_obs))
-                        .unwrap_or_else(|| out.critic_obs.clone());
-                    values_of(&inference, &c, dc)
-                } else {
-                    let o = self
-                        .state
-                        .obs_norm
-                        .as_ref()
-                        .map(|nm| nm.normalize(&out.terminal_obs))
-                        .unwrap_or_else(|| out.terminal_obs.clone());
-                    values_of(&inference, &o, d)
-                };
-                bootstrap_timeouts(
-                    &mut rewards,
-                    &out.terminated,
-                    &out.truncated,
-                    &term_v,
-                    gamma,
-                );
-            }
-            let dones: Vec<bool> = out
-                .terminated
-                .iter()
-                .zip(&out.truncated)
-                .map(|(&a, &b)| a || b)
-                .collect();
-            self.storage.add(
-                &obs_n, &cobs_n, &actions, &rewards, &dones, &values, &log_probs, &mean,
-            );
-            let w = self.cfg.runner.stats_window;
-            for e in &out.episodes {
-                self.state.episodes_total += 1;
-                self.state.diverged_total += e.diverged() as u64;
-                push_window(&mut self.state.ep_returns, e.ret, w);
-                push_window(&mut self.state.ep_lengths, e.length as f64, w);
-                push_window(&mut self.state.ep_success, e.success as u8 as f64, w);
-                self.state.ep_terms.push_back(e.term_sums.clone());
-                while self.state.ep_terms.len() > w {
-                    self.state.ep_terms.pop_front();
-                }
-            }
-            self.state.obs.copy_from_slice(&out.obs);
-            if separate {
-                self.state.critic_obs.copy_from_slice(&out.critic_obs);
-            }
-        }
-        let last_values = if separate {
-            let c = self.norm_critic_obs(false);
-            values_of(&inference, &c, dc)
-        } else {
-            let o = self.norm_obs(false);
-            values_of(&inference, &o, d)
-        };
-        let alg = self.cfg.algorithm.clone();
-        self.storage
-            .compute_returns(&last_values, alg.gamma, alg.lam, alg.normalize_advantage);
-        self.state.env_steps += (n * self.cfg.runner.num_steps_per_env) as u64;
+        let env_s = self.collect_rollout();
         let rollout_s = t0.elapsed().as_secs_f64();
-        drop(inference);
-
         let t1 = Instant::now();
+        let stats = self.update();
+        let update_s = t1.elapsed().as_secs_f64();
+        check_finite_update(&stats, self.state.iteration)?;
+        let times = PhaseTimes {
+            rollout_s,
+            env_s,
+            update_s,
+        };
+        self.log_iteration(times, stats)
+    }
+
+    /// The PPO update of the model on the collected rollout, with the BC regulariser's
+    /// batches (drawn first) once the critic warm-up is over and when `bc_coef > 0`.
+    fn update(&mut self) -> UpdateStats {
+        let alg = self.cfg.algorithm.clone();
         let model = self.model.take().expect("model present");
         let train_actor = self.state.iteration >= alg.critic_warmup_iterations;
         let bc = match (&self.bc_anchor, train_actor && alg.bc_coef > 0.0) {
@@ -710,76 +590,7 @@ impl Runner {
             bc.as_ref(),
         );
         self.model = Some(model);
-        let update_s = t1.elapsed().as_secs_f64();
-        check_finite_update(&stats, self.state.iteration)?;
-
-        self.state.iteration += 1;
-        let total = rollout_s + update_s;
-        self.state.elapsed_s += total;
-        let (mean_return, mean_length) = self.recent_means();
-        let success_rate = mean(&self.state.ep_success);
-        let nt = self.state.term_names.len();
-        let terms: Vec<f64> = if self.state.ep_terms.is_empty() {
-            vec![f64::NAN; nt]
-        } else {
-            (0..nt)
-                .map(|k| {
-                    self.state
-                        .ep_terms
-                        .iter()
-                        .map(|t| t.get(k).copied().unwrap_or(0.0))
-                        .sum::<f64>()
-                        / self.state.ep_terms.len() as f64
-                })
-                .collect()
-        };
-        let log = IterationLog {
-            iteration: self.state.iteration,
-            env_steps: self.state.env_steps,
-            sps: (n * self.cfg.runner.num_steps_per_env) as f64 / total.max(1e-9),
-            rollout_s,
-            env_s,
-            update_s,
-            mean_return,
-            mean_length,
-            success_rate,
-            terms: terms.clone(),
-            stats,
-        };
-        self.state.history.push(HistoryPoint {
-            iteration: log.iteration,
-            env_steps: log.env_steps,
-            mean_return,
-            terms: if mean_return.is_some() {
-                terms
-            } else {
-                Vec::new()
-            },
-            success_rate,
-        });
-        let mut row = vec![
-            log.iteration as f64,
-            log.env_steps as f64,
-            self.state.elapsed_s,
-            log.sps,
-            rollout_s,
-            env_s,
-            update_s,
-            mean_return.unwrap_or(f64::NAN),
-            mean_length.unwrap_or(f64::NAN),
-            success_rate.unwrap_or(f64::NAN),
-        ];
-        row.extend(log.stats.pairs().iter().map(|(_, v)| *v));
-        if alg.bc_coef > 0.0 {
-            row.extend([log.stats.bc_loss, log.stats.bc_mse, log.stats.bc_weight]);
-        }
-        row.extend(log.terms.iter().copied());
-        self.state.curriculum = self.env.curriculum();
-        if let Some(d) = self.state.curriculum {
-            row.push(d);
-        }
-        self.csv.as_mut().expect("csv open").append(&row)?;
-        Ok(log)
+        stats
     }
 }
 
