@@ -1,10 +1,12 @@
-//! FastGrasp core: rotation conventions, poses, seeded RNG streams and the shared error type.
+//! FastGrasp core: rotation conventions, poses, seeded RNG streams, the shared error type and the
+//! plotting plumbing of the PNG pictures (`plot`).
 
 pub mod atomic_file;
 pub mod checkpoint_dir;
 pub mod error;
 pub mod npy_guard;
 pub mod object_model;
+pub mod plot;
 pub mod rng;
 pub mod rotation;
 pub mod vec_env;

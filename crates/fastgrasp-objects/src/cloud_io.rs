@@ -1,8 +1,9 @@
 //! Point clouds to files a person opens: (N, 3) float32 `.npy` (numpy) and a PNG of three
-//! orthographic views drawn with plotters (bitmap backend, embedded DejaVu Sans font).
+//! orthographic views (`fastgrasp_core::plot::three_views`: plotters, embedded DejaVu Sans).
 
 use std::path::Path;
 
+use fastgrasp_core::plot::{ViewStyle, three_views};
 use ndarray::Array2;
 use plotters::prelude::*;
 
@@ -37,71 +38,24 @@ pub fn read_npy(path: &Path) -> Result<Vec<V3>, ObjectError> {
         .collect())
 }
 
-fn ensure_font() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| {
-        // The embedded DejaVu Sans parses; a failure would only lose the labels.
-        let _ = plotters::style::register_font(
-            "sans-serif",
-            FontStyle::Normal,
-            dejavu::sans::regular(),
-        );
-    });
-}
-
 /// Draw `points` (m) as top (x–y), front (x–z) and side (y–z) views, 1200 × 420 px, with
 /// `title` above; equal axis scales in every view.
 pub fn write_png(path: &Path, points: &[V3], title: &str) -> Result<(), ObjectError> {
-    ensure_font();
-    let err = |e: String| ObjectError::Other(format!("cannot draw {}: {e}", path.display()));
-    let root = BitMapBackend::new(path, (1200, 420)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let root = root
-        .titled(title, ("sans-serif", 20))
-        .map_err(|e| err(e.to_string()))?;
-    let panels = root.split_evenly((1, 3));
-    let views = [
-        (0usize, 1usize, "top: x-y (m)"),
-        (0, 2, "front: x-z (m)"),
-        (1, 2, "side: y-z (m)"),
-    ];
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in points {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
-    let span = (0..3).map(|k| hi[k] - lo[k]).fold(0.01f64, f64::max) * 0.55;
-    for (panel, (a, b, name)) in panels.iter().zip(views) {
-        let (ca, cb) = if points.is_empty() {
-            (0.0, 0.0)
-        } else {
-            ((lo[a] + hi[a]) / 2.0, (lo[b] + hi[b]) / 2.0)
-        };
-        let mut chart = ChartBuilder::on(panel)
-            .caption(name, ("sans-serif", 16))
-            .margin(10)
-            .x_label_area_size(30)
-            .y_label_area_size(50)
-            .build_cartesian_2d(ca - span..ca + span, cb - span..cb + span)
-            .map_err(|e| err(e.to_string()))?;
-        chart
-            .configure_mesh()
-            .x_labels(5)
-            .y_labels(5)
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
-        chart
-            .draw_series(
-                points
-                    .iter()
-                    .map(|p| Circle::new((p[a], p[b]), 2, RGBColor(200, 90, 20).filled())),
-            )
-            .map_err(|e| err(e.to_string()))?;
-    }
-    root.present().map_err(|e| err(e.to_string()))
+    let style = ViewStyle {
+        title: 20,
+        caption: 16,
+        x_label_area: 30,
+        y_label_area: 50,
+    };
+    three_views(path, title, &style, points, |chart, a, b| {
+        chart.draw_series(
+            points
+                .iter()
+                .map(|p| Circle::new((p[a], p[b]), 2, RGBColor(200, 90, 20).filled())),
+        )?;
+        Ok(())
+    })
+    .map_err(|e| ObjectError::Other(format!("cannot draw {}: {e}", path.display())))
 }
 
 #[cfg(test)]

@@ -1,24 +1,12 @@
 //! Reward-curve PNG like the paper's Fig. 3: the total (mean episode return) in red, each
-//! reward term's mean per-episode sum in its own colour, against environment steps.
-//! Bitmap backend with an embedded font (no system font libraries).
+//! reward term's mean per-episode sum in its own colour, against environment steps
+//! (`fastgrasp_core::plot::line_chart`).
 
 use crate::checkpoint::HistoryPoint;
+use fastgrasp_core::plot::{LineChart, Series, line_chart};
 use fastgrasp_core::{Error, Result};
 use plotters::prelude::*;
 use std::path::Path;
-use std::sync::Once;
-
-static FONT: Once = Once::new();
-
-fn register_font() {
-    FONT.call_once(|| {
-        let _ = plotters::style::register_font(
-            "sans-serif",
-            FontStyle::Normal,
-            epaint_default_fonts::UBUNTU_LIGHT,
-        );
-    });
-}
 
 const TERM_COLOURS: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
@@ -38,11 +26,7 @@ pub fn reward_curve(
     term_names: &[String],
     history: &[HistoryPoint],
 ) -> Result<()> {
-    register_font();
     let pts: Vec<&HistoryPoint> = history.iter().filter(|h| h.mean_return.is_some()).collect();
-    let err = |e: String| Error::Other(format!("plotting {}: {e}", path.display()));
-    let root = BitMapBackend::new(path, (1200, 700)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let x_max = pts
         .last()
         .map(|h| h.env_steps as f64)
@@ -60,47 +44,39 @@ pub fn reward_curve(
         (lo, hi) = (0.0, 1.0);
     }
     let pad = ((hi - lo) * 0.05).max(1e-3);
-    let mut chart = ChartBuilder::on(&root)
-        .caption(format!("{title}: reward over training"), ("sans-serif", 28))
-        .margin(15)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d(0f64..x_max, (lo - pad)..(hi + pad))
-        .map_err(|e| err(e.to_string()))?;
-    chart
-        .configure_mesh()
-        .x_desc("environment steps")
-        .y_desc("mean per-episode sum")
-        .label_style(("sans-serif", 16))
-        .draw()
-        .map_err(|e| err(e.to_string()))?;
-    for (k, name) in term_names.iter().enumerate() {
-        let c = TERM_COLOURS[k % TERM_COLOURS.len()];
-        let series = pts
-            .iter()
-            .filter_map(|h| h.terms.get(k).map(|&v| (h.env_steps as f64, v)));
-        chart
-            .draw_series(LineSeries::new(series, c.stroke_width(2)))
-            .map_err(|e| err(e.to_string()))?
-            .label(name.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
-    }
-    let total = pts
+    let mut series: Vec<Series> = term_names
         .iter()
-        .map(|h| (h.env_steps as f64, h.mean_return.unwrap()));
-    chart
-        .draw_series(LineSeries::new(total, RED.stroke_width(3)))
-        .map_err(|e| err(e.to_string()))?
-        .label("total (episode return)")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(3)));
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 16))
-        .position(SeriesLabelPosition::LowerRight)
-        .draw()
-        .map_err(|e| err(e.to_string()))?;
-    root.present().map_err(|e| err(e.to_string()))?;
-    Ok(())
+        .enumerate()
+        .map(|(k, name)| Series {
+            name: name.clone(),
+            colour: TERM_COLOURS[k % TERM_COLOURS.len()],
+            width: 2,
+            points: pts
+                .iter()
+                .filter_map(|h| h.terms.get(k).map(|&v| (h.env_steps as f64, v)))
+                .collect(),
+        })
+        .collect();
+    series.push(Series {
+        name: "total (episode return)".into(),
+        colour: RED,
+        width: 3,
+        points: pts
+            .iter()
+            .map(|h| (h.env_steps as f64, h.mean_return.unwrap()))
+            .collect(),
+    });
+    let caption = format!("{title}: reward over training");
+    let chart = LineChart {
+        caption: &caption,
+        x_desc: "environment steps",
+        y_desc: "mean per-episode sum",
+        x_range: 0f64..x_max,
+        y_range: (lo - pad)..(hi + pad),
+        log_y: false,
+        y_label_area: 70,
+        legend: SeriesLabelPosition::LowerRight,
+    };
+    line_chart(path, &chart, &series)
+        .map_err(|e| Error::Other(format!("plotting {}: {e}", path.display())))
 }
