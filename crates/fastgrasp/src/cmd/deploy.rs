@@ -55,7 +55,7 @@ fn load_policy(dir: &Path) -> anyhow::Result<Box<dyn Controller>> {
         .with_context(|| format!("--ckpt {}: cannot load the policy", dir.display()))?;
     if policy.obs_dim() != OBS_DIM || policy.act_dim() != fastgrasp_env::ACT_DIM {
         bail!(
-            "--ckpt {}: the policy maps {} → {} values, the FastGrasp task needs {} → {}; pass a FastGrasp policy checkpoint",
+            "--ckpt {}: the policy maps {} → {} values, the deployed FastGrasp loop gives the paper's {} → {}; pass a FastGrasp policy checkpoint trained without `env.observation.reach_plan` or `env.observation.demonstrator` (their extra inputs are computed in simulation only)",
             dir.display(),
             policy.obs_dim(),
             policy.act_dim(),
