@@ -1,11 +1,11 @@
-//! The crate's error type: every variant names the input (preset key, file, object, sampler,
-//! checkpoint) and the fix.
+//! The crate's error type: every variant names the input (key, object, sampler, checkpoint)
+//! and the fix.
 
 use std::fmt::Display;
 use std::path::PathBuf;
 
-/// What can go wrong loading a preset, building the grasp pipeline, choosing an episode's
-/// guidance, collecting the warm start's demonstrations or loading a policy.
+/// What can go wrong building the grasp pipeline or choosing an episode's guidance (the
+/// episode cloud, the candidate sampler, the §IV-C filters and selection, the refinement).
 #[derive(Debug, thiserror::Error)]
 pub enum PipelineError {
     /// A preset value is out of range or inconsistent
@@ -28,20 +28,6 @@ pub enum PipelineError {
         /// What is accepted instead.
         msg: String,
     },
-    /// The env part of a preset (`[env]`) is invalid.
-    #[error("env: {0}")]
-    EnvConfig(#[source] fastgrasp_core::Error),
-    /// The PPO part of a preset (`[ppo]`) is invalid.
-    #[error("ppo: {0}")]
-    PpoConfig(#[source] fastgrasp_core::Error),
-    /// The warm start's behaviour-cloning fit (`[warm_start.bc]`) is invalid.
-    #[error("warm_start: {0}")]
-    BcConfig(#[source] fastgrasp_core::Error),
-    /// The warm start's demonstrator parameters (`[warm_start.burgess]`,
-    /// `[warm_start.reach_follower]`) are invalid; the message names the key below
-    /// `warm_start.`.
-    #[error("warm_start.{0}")]
-    Demonstrator(String),
     /// The refinement stages (`[pipeline.select.refine.stages]`) are invalid.
     #[error("pipeline.select.refine.stages: {0}")]
     RefineConfig(#[source] fastgrasp_cvae::CvaeError),
@@ -53,70 +39,6 @@ pub enum PipelineError {
         what: &'static str,
         /// Why.
         source: fastgrasp_core::Error,
-    },
-    /// A preset file is unusable (its `extends` chain, ...).
-    #[error("{}: {msg}", path.display())]
-    Preset {
-        /// The preset file.
-        path: PathBuf,
-        /// What is wrong and how to fix it.
-        msg: String,
-    },
-    /// A preset file is not valid TOML.
-    #[error("{}: not valid TOML: {source}", path.display())]
-    PresetToml {
-        /// The preset file.
-        path: PathBuf,
-        /// The TOML parser's error (names the line).
-        source: toml::de::Error,
-    },
-    /// Preset text has an unknown key or a value of the wrong type (the TOML parser's message
-    /// names the key).
-    #[error("{0}")]
-    PresetSyntax(#[source] toml::de::Error),
-    /// A preset file's `extends` base is unusable.
-    #[error("{} extends `{base}`: {source}", path.display())]
-    Extends {
-        /// The extending preset.
-        path: PathBuf,
-        /// The base, as written after `extends`.
-        base: String,
-        /// What is wrong with the base.
-        source: Box<PipelineError>,
-    },
-    /// A preset file's contents are invalid (the wrapped error names the key).
-    #[error("{}: {source}", path.display())]
-    PresetFile {
-        /// The preset file.
-        path: PathBuf,
-        /// What is wrong with its contents.
-        source: Box<PipelineError>,
-    },
-    /// A file could not be read.
-    #[error("cannot read {what} {}: {source}", path.display())]
-    Io {
-        /// What the file is (`preset`, ...).
-        what: &'static str,
-        /// The path.
-        path: PathBuf,
-        /// The OS error.
-        source: std::io::Error,
-    },
-    /// The default object library named by `objects.source` could not be built.
-    #[error("objects.source = `{name}`: {source}")]
-    ObjectLibrary {
-        /// `train` or `primitives`.
-        name: String,
-        /// Why it failed.
-        source: fastgrasp_core::Error,
-    },
-    /// The object set folder named by `objects.source` could not be loaded.
-    #[error("objects.source = `{dir}`: {source}")]
-    ObjectSet {
-        /// The folder, as given.
-        dir: String,
-        /// Why it failed (names the file).
-        source: fastgrasp_objects::ObjectError,
     },
     /// An object's mesh cannot give the pipeline a cloud.
     #[error("object `{id}`: {msg}")]
@@ -191,58 +113,6 @@ pub enum PipelineError {
         /// The poison error.
         msg: String,
     },
-    /// A policy checkpoint cannot be loaded.
-    #[error(
-        "cannot load a policy from {}: {source} (train one with `fastgrasp train`)",
-        path.display()
-    )]
-    PolicyLoad {
-        /// The checkpoint or run folder.
-        path: PathBuf,
-        /// Why it failed.
-        source: fastgrasp_core::Error,
-    },
-    /// A policy checkpoint does not fit the FastGrasp env.
-    #[error("{}: {msg}", path.display())]
-    Checkpoint {
-        /// The checkpoint or run folder.
-        path: PathBuf,
-        /// What does not match and what is expected.
-        msg: String,
-    },
-    /// A policy could not act (an observation of the wrong size or non-finite).
-    #[error("policy action: {0}")]
-    PolicyAct(#[source] fastgrasp_core::Error),
-    /// A demonstration episode failed in the simulator (a reset that did not settle, ...).
-    #[error("{what}: {source}")]
-    Sim {
-        /// What was running (`demonstration episode reset`).
-        what: &'static str,
-        /// Why it failed.
-        source: fastgrasp_core::Error,
-    },
-    /// The warm start's worker threads could not be started.
-    #[error("warm-start thread pool: {0}")]
-    ThreadPool(#[source] rayon::ThreadPoolBuildError),
-    /// A caller-supplied value is unusable.
-    #[error("{what}: {msg}")]
-    Input {
-        /// Who refused it (`imitation_block_mse`, ...).
-        what: String,
-        /// What is wrong and what was expected.
-        msg: String,
-    },
-    /// A command-line argument of an example is missing or invalid.
-    #[error("{arg}: {msg}")]
-    Arg {
-        /// The argument (`EPISODES`, ...).
-        arg: String,
-        /// What is wrong and what is expected.
-        msg: String,
-    },
-    /// A failure from outside the crate with its context (an example's model bank, ...).
-    #[error("{0}")]
-    Other(String),
 }
 
 impl PipelineError {
@@ -269,27 +139,6 @@ impl PipelineError {
             what,
             msg: e.to_string(),
         }
-    }
-
-    /// A bad caller input refused by `what`.
-    pub fn input(what: impl Into<String>, msg: impl Into<String>) -> Self {
-        PipelineError::Input {
-            what: what.into(),
-            msg: msg.into(),
-        }
-    }
-
-    /// A missing or invalid command-line argument.
-    pub fn arg(arg: impl Into<String>, msg: impl Display) -> Self {
-        PipelineError::Arg {
-            arg: arg.into(),
-            msg: msg.to_string(),
-        }
-    }
-
-    /// A failure from outside the crate (its message names the input).
-    pub fn other(e: impl Display) -> Self {
-        PipelineError::Other(e.to_string())
     }
 }
 

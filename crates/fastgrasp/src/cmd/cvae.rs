@@ -508,10 +508,10 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
                 bail!("--standoff-offset-m {o}: must be a finite distance (m)");
             }
             let preset = match &preset {
-                Some(path) => fastgrasp_pipeline::TrainPreset::load(path)
+                Some(path) => fastgrasp_train::TrainPreset::load(path)
                     .map_err(anyhow::Error::msg)
                     .with_context(|| format!("--preset {}", path.display()))?,
-                None => fastgrasp_pipeline::TrainPreset::default(),
+                None => fastgrasp_train::TrainPreset::default(),
             };
             let mut sampler = CvaeSampler::load_on(&ckpt, dev)?;
             if no_standoff_correction {

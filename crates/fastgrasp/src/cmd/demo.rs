@@ -21,7 +21,7 @@ use fastgrasp_env::{EnvConfig, GuidanceProvider, HeuristicGuidance, ModelBank};
 use fastgrasp_eval::ControllerFactory;
 use fastgrasp_eval::burgess::controller::BurgessFactory;
 use fastgrasp_eval::{BootstrapConfig, EvalSpec, PointCloudKind, ShardSpec, report_of, run_shard};
-use fastgrasp_pipeline::PolicyFactory;
+use fastgrasp_train::PolicyFactory;
 use serde_json::json;
 
 use super::Output;
@@ -119,13 +119,12 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
         EnvConfig,
         String,
     ) = if learned {
-        let mut preset =
-            fastgrasp_pipeline::preset_of(&a.policy, None).map_err(anyhow::Error::msg)?;
+        let mut preset = fastgrasp_train::preset_of(&a.policy, None).map_err(anyhow::Error::msg)?;
         // The paper's evaluation speed, whatever a curriculum trained at.
         preset.env.robot = preset.env.robot.clone().at_paper_speed();
         let f = PolicyFactory::load(&a.policy).map_err(anyhow::Error::msg)?;
         let (g, _) =
-            fastgrasp_pipeline::train::guidance_provider(&preset, 2).map_err(anyhow::Error::msg)?;
+            fastgrasp_train::train::guidance_provider(&preset, 2).map_err(anyhow::Error::msg)?;
         let what = format!(
             "the shipped whole-body policy `{}` (preset `{}`), guidance {}",
             a.policy.display(),
@@ -135,7 +134,7 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
         (
             Box::new(f),
             g,
-            fastgrasp_pipeline::preset::evaluation_env(preset.env),
+            fastgrasp_train::preset::evaluation_env(preset.env),
             what,
         )
     } else {

@@ -11,7 +11,8 @@ use fastgrasp_deploy::{
     Controller, DeployConfig, DeployError, DeployLoop, RobotModel, ScriptedBaseline, SimRobot,
 };
 use fastgrasp_env::{CloudGuidance, HeuristicGuidance, OBS_DIM};
-use fastgrasp_pipeline::{GraspPipeline, GuidanceSource};
+use fastgrasp_pipeline::GraspPipeline;
+use fastgrasp_train::GuidanceSource;
 use serde_json::json;
 
 use super::Output;
@@ -96,7 +97,7 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
     // mapping (arm home and ranges, speed limits); the deploy config's clamps still apply.
     let preset = policy_dir
         .as_ref()
-        .map(|dir| fastgrasp_pipeline::preset_of(dir, None));
+        .map(|dir| fastgrasp_train::preset_of(dir, None));
     if let Some(Ok(p)) = &preset {
         model.observation = p.env.observation.clone();
         model.robot = p.env.robot.clone();
@@ -116,7 +117,7 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
     let mut guidance: Box<dyn CloudGuidance> = match &preset {
         Some(Ok(preset)) if preset.pipeline.guidance == GuidanceSource::Cvae => {
             let sampler =
-                fastgrasp_pipeline::train::candidate_sampler(preset).map_err(anyhow::Error::msg)?;
+                fastgrasp_train::train::candidate_sampler(preset).map_err(anyhow::Error::msg)?;
             Box::new(
                 GraspPipeline::new(preset.pipeline.select.clone(), sampler, 1)
                     .map_err(anyhow::Error::msg)?,

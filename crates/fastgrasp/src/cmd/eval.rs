@@ -15,7 +15,8 @@ use fastgrasp_eval::{
     BootstrapConfig, ControllerFactory, EvalSpec, PointCloudKind, Report, ShardSpec, merge_dirs,
     report_of, run_shard,
 };
-use fastgrasp_pipeline::{CloudKind, GraspPipeline, TrainPreset};
+use fastgrasp_pipeline::{CloudKind, GraspPipeline};
+use fastgrasp_train::TrainPreset;
 use serde_json::json;
 
 use super::Output;
@@ -162,7 +163,7 @@ pub type Setup = (
     Option<fastgrasp_env::EnvConfig>,
 );
 
-/// The learned policy at `ckpt` (`fastgrasp_pipeline::learned_setup`) with the preset's cloud
+/// The learned policy at `ckpt` (`fastgrasp_train::learned_setup`) with the preset's cloud
 /// replaced by `point_cloud` and `threads` selectors (0 = rayon's default pool), as a
 /// [`Setup`], with the run's grasp pipeline when its guidance comes from one.
 pub fn learned_setup_with_pipeline(
@@ -180,7 +181,7 @@ pub fn learned_setup_with_pipeline(
     } else {
         threads
     };
-    let s = fastgrasp_pipeline::learned_setup(ckpt, preset, cloud, threads)
+    let s = fastgrasp_train::learned_setup(ckpt, preset, cloud, threads)
         .map_err(|e| anyhow::anyhow!("--ckpt {e}"))?;
     Ok(((Box::new(s.factory), s.guidance, Some(s.env)), s.pipeline))
 }
@@ -287,7 +288,7 @@ fn pipeline_guidance(
     } else {
         threads
     };
-    let (g, _) = fastgrasp_pipeline::train::guidance_provider(&preset, threads)
+    let (g, _) = fastgrasp_train::train::guidance_provider(&preset, threads)
         .map_err(|e| anyhow::anyhow!("--guidance pipeline:{}: {e}", file.display()))?;
     Ok(g)
 }

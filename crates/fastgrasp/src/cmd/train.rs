@@ -10,8 +10,8 @@
 //! `last_checkpoint`.
 
 use super::Output;
-use fastgrasp_pipeline::TrainPreset;
-use fastgrasp_pipeline::train::{TrainOptions, train};
+use fastgrasp_train::TrainPreset;
+use fastgrasp_train::train::{TrainOptions, train};
 use serde_json::json;
 use std::path::PathBuf;
 

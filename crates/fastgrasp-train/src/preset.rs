@@ -7,10 +7,10 @@
 use std::path::{Path, PathBuf};
 
 use fastgrasp_env::EnvConfig;
+use fastgrasp_pipeline::pipeline::SelectionConfig;
 use fastgrasp_rl::TrainConfig;
 
-use crate::error::{PipelineError, Result};
-use crate::pipeline::SelectionConfig;
+use crate::error::{Result, TrainError};
 
 /// Where an episode's guidance comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, Default)]
@@ -218,17 +218,17 @@ fn merge(base: &mut toml::Table, over: toml::Table) {
 /// Read `path` as a TOML table with its `extends` chain resolved (at most 8 deep).
 fn resolved_table(path: &Path, depth: usize) -> Result<toml::Table> {
     if depth > 8 {
-        return Err(PipelineError::Preset {
+        return Err(TrainError::Preset {
             path: path.to_path_buf(),
             msg: "`extends` chain deeper than 8 (a cycle?)".into(),
         });
     }
-    let text = std::fs::read_to_string(path).map_err(|source| PipelineError::Io {
+    let text = std::fs::read_to_string(path).map_err(|source| TrainError::Io {
         what: "preset",
         path: path.to_path_buf(),
         source,
     })?;
-    let mut t: toml::Table = text.parse().map_err(|source| PipelineError::PresetToml {
+    let mut t: toml::Table = text.parse().map_err(|source| TrainError::PresetToml {
         path: path.to_path_buf(),
         source,
     })?;
@@ -237,7 +237,7 @@ fn resolved_table(path: &Path, depth: usize) -> Result<toml::Table> {
         Some(toml::Value::String(rel)) => {
             let base_path = path.parent().unwrap_or(Path::new(".")).join(&rel);
             let mut base =
-                resolved_table(&base_path, depth + 1).map_err(|e| PipelineError::Extends {
+                resolved_table(&base_path, depth + 1).map_err(|e| TrainError::Extends {
                     path: path.to_path_buf(),
                     base: rel.clone(),
                     source: Box::new(e),
@@ -245,7 +245,7 @@ fn resolved_table(path: &Path, depth: usize) -> Result<toml::Table> {
             merge(&mut base, t);
             Ok(base)
         }
-        Some(other) => Err(PipelineError::Preset {
+        Some(other) => Err(TrainError::Preset {
             path: path.to_path_buf(),
             msg: format!("`extends` must be a file name string, got {other}"),
         }),
@@ -255,21 +255,21 @@ fn resolved_table(path: &Path, depth: usize) -> Result<toml::Table> {
 impl TrainPreset {
     /// Load a preset file (resolving `extends`) and validate it; errors name the file and key.
     pub fn load(path: &Path) -> Result<Self> {
-        let in_file = |e: PipelineError| PipelineError::PresetFile {
+        let in_file = |e: TrainError| TrainError::PresetFile {
             path: path.to_path_buf(),
             source: Box::new(e),
         };
         let t = resolved_table(path, 0)?;
         let p: TrainPreset = toml::Value::Table(t)
             .try_into()
-            .map_err(|e| in_file(PipelineError::PresetSyntax(e)))?;
+            .map_err(|e| in_file(TrainError::PresetSyntax(e)))?;
         p.validate().map_err(in_file)?;
         Ok(p)
     }
 
     /// Parse preset text without `extends` (tests, embedded presets).
     pub fn from_toml_str(text: &str) -> Result<Self> {
-        let p: TrainPreset = toml::from_str(text).map_err(PipelineError::PresetSyntax)?;
+        let p: TrainPreset = toml::from_str(text).map_err(TrainError::PresetSyntax)?;
         p.validate()?;
         Ok(p)
     }
@@ -282,11 +282,11 @@ impl TrainPreset {
     /// Check every part; errors name the key.
     pub fn validate(&self) -> Result<()> {
         self.pipeline.select.validate()?;
-        self.env.validate().map_err(PipelineError::EnvConfig)?;
-        self.ppo.validate().map_err(PipelineError::PpoConfig)?;
+        self.env.validate().map_err(TrainError::EnvConfig)?;
+        self.ppo.validate().map_err(TrainError::PpoConfig)?;
         self.warm_start.validate()?;
         if self.pipeline.guidance == GuidanceSource::None && self.env.observation.guidance {
-            return Err(PipelineError::value(
+            return Err(TrainError::value(
                 "pipeline.guidance",
                 "\"none\"",
                 "needs env.observation.guidance = false (one-stage)",
@@ -295,7 +295,7 @@ impl TrainPreset {
         if self.pipeline.residual_actions == fastgrasp_env::ResidualActions::ArmPlan
             && !self.env.observation.reach_plan
         {
-            return Err(PipelineError::value(
+            return Err(TrainError::value(
                 "pipeline.residual_actions",
                 "\"arm_plan\"",
                 "passes the observation's reach plan through: needs env.observation.reach_plan = true",

@@ -6,7 +6,7 @@
 //! then fits the same actor twice — on the observation alone and on the observation plus the
 //! solution — with every fifth episode held out, and prints the held-out MSE per block.
 //!
-//! `cargo run --release -p fastgrasp-pipeline --example plan_observation -- PRESET.toml [EPISODES] [EPOCHS]`
+//! `cargo run --release -p fastgrasp-train --example plan_observation -- PRESET.toml [EPISODES] [EPOCHS]`
 
 use std::path::Path;
 use std::sync::Arc;
@@ -16,11 +16,11 @@ use fastgrasp_env::model_bank::CompiledScene;
 use fastgrasp_env::{ACT_DIM, FastGraspEnv, GraspPose, ModelBank, ObjectSchedule, Reacher};
 use fastgrasp_eval::reach_follower::{ReachFollowerFactory, ReachFollowerParams};
 use fastgrasp_eval::{ControllerFactory, EpisodeContext, PointCloudKind, StateView};
-use fastgrasp_pipeline::preset::TrainPreset;
-use fastgrasp_pipeline::train::{guidance_provider, training_objects};
-use fastgrasp_pipeline::warm_start::imitation_block_mse;
-use fastgrasp_pipeline::{PipelineError, Result};
 use fastgrasp_rl::Demonstrations;
+use fastgrasp_train::preset::TrainPreset;
+use fastgrasp_train::train::{guidance_provider, training_objects};
+use fastgrasp_train::warm_start::imitation_block_mse;
+use fastgrasp_train::{Result, TrainError};
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
@@ -62,15 +62,15 @@ fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let usage = "usage: plan_observation PRESET.toml [EPISODES] [EPOCHS]";
     let preset = TrainPreset::load(Path::new(
-        args.first().ok_or_else(|| PipelineError::other(usage))?,
+        args.first().ok_or_else(|| TrainError::other(usage))?,
     ))?;
     let episodes: usize = match args.get(1) {
-        Some(n) => n.parse().map_err(|e| PipelineError::arg("EPISODES", e))?,
+        Some(n) => n.parse().map_err(|e| TrainError::arg("EPISODES", e))?,
         None => 400,
     };
     let mut bc = preset.warm_start.bc.clone();
     if let Some(e) = args.get(2) {
-        bc.epochs = e.parse().map_err(|e| PipelineError::arg("EPOCHS", e))?;
+        bc.epochs = e.parse().map_err(|e| TrainError::arg("EPOCHS", e))?;
     }
     let bank = Arc::new(
         ModelBank::for_robot(
@@ -78,7 +78,7 @@ fn main() -> Result<()> {
             Default::default(),
             &preset.env.robot,
         )
-        .map_err(PipelineError::other)?,
+        .map_err(TrainError::other)?,
     );
     let (provider, _) = guidance_provider(&preset, preset.run.threads)?;
     let env_cfg = Arc::new(preset.env.clone());
@@ -101,7 +101,7 @@ fn main() -> Result<()> {
             );
             e.set_difficulty(1.0);
             let mut obs = vec![0f32; FastGraspEnv::obs_dim()];
-            e.reset(&mut obs).map_err(PipelineError::other)?;
+            e.reset(&mut obs).map_err(TrainError::other)?;
             let g = *e.guidance();
             // g's reach solution, as the follower computes it at reset.
             let (q_pre, q_gr, x_pre, x_gr, ok) = {
@@ -111,7 +111,7 @@ fn main() -> Result<()> {
                     layout: s.layout().clone(),
                 };
                 let mut r = Reacher::new(&scene, s.config(), s.table_top(), params.reach.clone())
-                    .map_err(PipelineError::other)?;
+                    .map_err(TrainError::other)?;
                 let res = r.check(&GraspPose {
                     pos: Vector3::from(g.pos),
                     rot: fastgrasp_core::matrix_from_euler(g.rot),
@@ -201,14 +201,14 @@ fn main() -> Result<()> {
         .iter()
         .enumerate()
     {
-        let dir = tempfile::tempdir().map_err(PipelineError::other)?;
+        let dir = tempfile::tempdir().map_err(TrainError::other)?;
         let mut ppo = preset.ppo.clone();
         ppo.runner.num_envs = 1;
         let mut runner = fastgrasp_rl::Runner::new(Box::new(Dims(fit[k].obs_dim)), ppo, dir.path())
-            .map_err(PipelineError::other)?;
+            .map_err(TrainError::other)?;
         runner
             .behaviour_clone(&fit[k], &bc)
-            .map_err(PipelineError::other)?;
+            .map_err(TrainError::other)?;
         let p = runner.policy();
         let f = imitation_block_mse(&p, &fit[k], 0)?;
         let h = imitation_block_mse(&p, &held[k], 0)?;

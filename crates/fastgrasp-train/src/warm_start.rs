@@ -20,7 +20,7 @@ use rand::RngExt;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::error::{PipelineError, Result};
+use crate::error::{Result, TrainError};
 
 /// The `[warm_start]` table of a training preset.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -94,20 +94,20 @@ impl DaggerConfig {
     /// Errors name the key.
     pub fn validate(&self) -> Result<()> {
         if self.rounds > 0 && self.episodes == 0 {
-            return Err(PipelineError::config(
+            return Err(TrainError::config(
                 "warm_start.dagger.episodes",
                 "must be ≥ 1 when rounds > 0",
             ));
         }
         if !(self.beta.is_finite() && (0.0..=1.0).contains(&self.beta)) {
-            return Err(PipelineError::value(
+            return Err(TrainError::value(
                 "warm_start.dagger.beta",
                 self.beta,
                 "must be in [0, 1]",
             ));
         }
         if self.rounds > 0 && self.epochs == 0 {
-            return Err(PipelineError::config(
+            return Err(TrainError::config(
                 "warm_start.dagger.epochs",
                 "must be ≥ 1 when rounds > 0",
             ));
@@ -145,7 +145,7 @@ impl WarmStartConfig {
                 }));
             }
             other => {
-                return Err(PipelineError::value(
+                return Err(TrainError::value(
                     "warm_start.controller",
                     format!("\"{other}\""),
                     "use \"burgess\", \"burgess-guided\" or \"reach-follower\"",
@@ -165,13 +165,13 @@ impl WarmStartConfig {
         self.factory()?;
         self.burgess
             .validate()
-            .map_err(|e| PipelineError::Demonstrator(format!("burgess: {e}")))?;
+            .map_err(|e| TrainError::Demonstrator(format!("burgess: {e}")))?;
         // The follower's messages name their key from `reach_follower.` on.
         self.reach_follower
             .validate()
-            .map_err(PipelineError::Demonstrator)?;
+            .map_err(TrainError::Demonstrator)?;
         if self.enabled && self.episodes == 0 {
-            return Err(PipelineError::config(
+            return Err(TrainError::config(
                 "warm_start.episodes",
                 "must be ≥ 1 when warm_start.enabled",
             ));
@@ -182,13 +182,13 @@ impl WarmStartConfig {
                 .iter()
                 .any(|d| !(d.is_finite() && (0.0..=1.0).contains(d)))
         {
-            return Err(PipelineError::config(
+            return Err(TrainError::config(
                 "warm_start.difficulties",
                 "must hold one or more values in [0, 1]",
             ));
         }
         self.dagger.validate()?;
-        self.bc.validate().map_err(PipelineError::BcConfig)
+        self.bc.validate().map_err(TrainError::BcConfig)
     }
 }
 
@@ -295,7 +295,7 @@ fn run_episodes(
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.max(1))
         .build()
-        .map_err(PipelineError::ThreadPool)?;
+        .map_err(TrainError::ThreadPool)?;
     let run = |j: usize| -> Result<Episode> {
         let level = j % cfg.difficulties.len();
         // Global episode number: rounds continue where the previous one stopped.
@@ -312,7 +312,7 @@ fn run_episodes(
         );
         e.set_difficulty(cfg.difficulties[level]);
         let mut obs = vec![0f32; e.obs_len()];
-        e.reset(&mut obs).map_err(|source| PipelineError::Sim {
+        e.reset(&mut obs).map_err(|source| TrainError::Sim {
             what: "demonstration episode reset",
             source,
         })?;
@@ -348,7 +348,7 @@ fn run_episodes(
                     if beta > 0.0 && mix.random::<f64>() < beta {
                         label.to_vec()
                     } else {
-                        let a = policy.act(&obs).map_err(PipelineError::PolicyAct)?;
+                        let a = policy.act(&obs).map_err(TrainError::PolicyAct)?;
                         ctl.executed(&a, &StateView::new(&e));
                         a
                     }
@@ -525,10 +525,7 @@ pub fn imitation_block_mse(
     max_samples: usize,
 ) -> Result<[f64; 3]> {
     if demos.is_empty() {
-        return Err(PipelineError::input(
-            "imitation_block_mse",
-            "no transitions",
-        ));
+        return Err(TrainError::input("imitation_block_mse", "no transitions"));
     }
     let (d, a) = (demos.obs_dim, demos.act_dim);
     let stride = if max_samples == 0 {
@@ -541,7 +538,7 @@ pub fn imitation_block_mse(
         n += 1;
         let act = policy
             .act(&demos.obs[i * d..(i + 1) * d])
-            .map_err(PipelineError::PolicyAct)?;
+            .map_err(TrainError::PolicyAct)?;
         for (j, (x, y)) in act
             .iter()
             .zip(&demos.actions[i * a..(i + 1) * a])

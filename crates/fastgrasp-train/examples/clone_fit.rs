@@ -5,7 +5,7 @@
 //! demonstrator's labels do not generalise from these observations (more data or a label the
 //! observation determines is the lever); two equal, high errors say the fit is too weak.
 //!
-//! `cargo run --release -p fastgrasp-pipeline --example clone_fit -- PRESET.toml ANCHOR.bin [EPOCHS] [THIN]`
+//! `cargo run --release -p fastgrasp-train --example clone_fit -- PRESET.toml ANCHOR.bin [EPOCHS] [THIN]`
 //!
 //! `THIN` = k fits every k-th of the non-held-out blocks (1: all): the held-out error against
 //! the amount of data.
@@ -14,11 +14,11 @@ use std::path::Path;
 use std::sync::Arc;
 
 use fastgrasp_env::ModelBank;
-use fastgrasp_pipeline::preset::TrainPreset;
-use fastgrasp_pipeline::train::{guidance_provider, training_objects};
-use fastgrasp_pipeline::warm_start::imitation_block_mse;
-use fastgrasp_pipeline::{PipelineError, Result};
 use fastgrasp_rl::Demonstrations;
+use fastgrasp_train::preset::TrainPreset;
+use fastgrasp_train::train::{guidance_provider, training_objects};
+use fastgrasp_train::warm_start::imitation_block_mse;
+use fastgrasp_train::{Result, TrainError};
 
 const BLOCK: usize = 2_000;
 
@@ -50,22 +50,22 @@ fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let usage = "usage: clone_fit PRESET.toml ANCHOR.bin [EPOCHS] [THIN]";
     let preset = TrainPreset::load(Path::new(
-        args.first().ok_or_else(|| PipelineError::other(usage))?,
+        args.first().ok_or_else(|| TrainError::other(usage))?,
     ))?;
     let anchor = fastgrasp_rl::load_anchor(Path::new(
-        args.get(1).ok_or_else(|| PipelineError::other(usage))?,
+        args.get(1).ok_or_else(|| TrainError::other(usage))?,
     ))
-    .map_err(PipelineError::other)?;
+    .map_err(TrainError::other)?;
     let mut bc = preset.warm_start.bc.clone();
     if let Some(e) = args.get(2) {
-        bc.epochs = e.parse().map_err(|e| PipelineError::arg("EPOCHS", e))?;
+        bc.epochs = e.parse().map_err(|e| TrainError::arg("EPOCHS", e))?;
     }
     let thin: usize = match args.get(3) {
-        Some(k) => k.parse().map_err(|e| PipelineError::arg("THIN", e))?,
+        Some(k) => k.parse().map_err(|e| TrainError::arg("THIN", e))?,
         None => 1,
     };
     if thin == 0 {
-        return Err(PipelineError::arg("THIN", "must be ≥ 1"));
+        return Err(TrainError::arg("THIN", "must be ≥ 1"));
     }
     let (fit, held) = split(&anchor, thin);
     let bank = Arc::new(
@@ -74,7 +74,7 @@ fn main() -> Result<()> {
             Default::default(),
             &preset.env.robot,
         )
-        .map_err(PipelineError::other)?,
+        .map_err(TrainError::other)?,
     );
     let (provider, _) = guidance_provider(&preset, 1)?;
     let env = fastgrasp_env::vec_env::VecFastGrasp::new(
@@ -85,14 +85,14 @@ fn main() -> Result<()> {
         1,
         preset.ppo.runner.seed,
     )
-    .map_err(PipelineError::other)?;
-    let dir = tempfile::tempdir().map_err(PipelineError::other)?;
+    .map_err(TrainError::other)?;
+    let dir = tempfile::tempdir().map_err(TrainError::other)?;
     let mut runner = fastgrasp_rl::Runner::new(Box::new(env), preset.ppo.clone(), dir.path())
-        .map_err(PipelineError::other)?;
+        .map_err(TrainError::other)?;
     let t0 = std::time::Instant::now();
     let stats = runner
         .behaviour_clone(&fit, &bc)
-        .map_err(PipelineError::other)?;
+        .map_err(TrainError::other)?;
     let policy = runner.policy();
     let f = imitation_block_mse(&policy, &fit, 20_000)?;
     let h = imitation_block_mse(&policy, &held, 20_000)?;

@@ -6,8 +6,8 @@
 
 use std::path::{Path, PathBuf};
 
-use fastgrasp_pipeline::TrainPreset;
-use fastgrasp_pipeline::train::{TrainOptions, train};
+use fastgrasp_train::TrainPreset;
+use fastgrasp_train::train::{TrainOptions, train};
 
 fn configs() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs")
@@ -37,7 +37,7 @@ fn smoke_run_with_the_reach_plan_observation_trains_a_71_entry_policy() {
         fastgrasp_env::OBS_DIM + fastgrasp_env::observation::PLAN_DIM
     );
     // The eval-side factory accepts it.
-    fastgrasp_pipeline::PolicyFactory::load(&out).unwrap();
+    fastgrasp_train::PolicyFactory::load(&out).unwrap();
 }
 
 #[test]

@@ -4,7 +4,7 @@
 //! displacement) — the test every dataset grasp passed. Compare a preset with
 //! `[pipeline.select.refine] enabled = true` against one without.
 //!
-//! `cargo run --release -p fastgrasp-pipeline --example guidance_validity -- PRESET.toml [EPISODES]`
+//! `cargo run --release -p fastgrasp-train --example guidance_validity -- PRESET.toml [EPISODES]`
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -12,27 +12,26 @@ use std::sync::Arc;
 
 use fastgrasp_env::{FastGraspEnv, ModelBank, ObjectSchedule};
 use fastgrasp_grasp::{FrameTransform, Grasp, ObjectFrame, WorldFrame};
-use fastgrasp_pipeline::preset::TrainPreset;
-use fastgrasp_pipeline::train::{guidance_provider, training_objects};
-use fastgrasp_pipeline::{PipelineError, Result};
 use fastgrasp_synth::{ValidationParams, Validator};
+use fastgrasp_train::preset::TrainPreset;
+use fastgrasp_train::train::{guidance_provider, training_objects};
+use fastgrasp_train::{Result, TrainError};
 use nalgebra::{Matrix3, Vector3};
 
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let path = args
         .first()
-        .ok_or_else(|| PipelineError::other("usage: guidance_validity PRESET.toml [EPISODES]"))?;
+        .ok_or_else(|| TrainError::other("usage: guidance_validity PRESET.toml [EPISODES]"))?;
     let episodes: usize = args
         .get(1)
         .map_or(Ok(60), |s| s.parse())
-        .map_err(|e| PipelineError::arg("EPISODES", e))?;
+        .map_err(|e| TrainError::arg("EPISODES", e))?;
     let preset = TrainPreset::load(Path::new(path))?;
     let objects = training_objects(&preset.objects)?;
     let n_obj = objects.len();
-    let bank = Arc::new(
-        ModelBank::new(objects.clone(), Default::default()).map_err(PipelineError::other)?,
-    );
+    let bank =
+        Arc::new(ModelBank::new(objects.clone(), Default::default()).map_err(TrainError::other)?);
     let (provider, pipeline) = guidance_provider(&preset, 1)?;
     let mut validators: BTreeMap<String, Validator> = BTreeMap::new();
     let (mut valid, mut pen_sum) = (0usize, 0.0);
@@ -49,7 +48,7 @@ fn main() -> Result<()> {
             ObjectSchedule::Fixed(k),
         );
         let mut obs = vec![0f32; FastGraspEnv::obs_dim()];
-        env.reset(&mut obs).map_err(PipelineError::other)?;
+        env.reset(&mut obs).map_err(TrainError::other)?;
         let g = *env.guidance();
         let d = env.data();
         let b = env.layout().body_object;
@@ -61,13 +60,12 @@ fn main() -> Result<()> {
             .to_frame(&to_world.inverse());
         let obj = &objects[k];
         if !validators.contains_key(&obj.id) {
-            let v =
-                Validator::new(obj, &ValidationParams::default()).map_err(PipelineError::other)?;
+            let v = Validator::new(obj, &ValidationParams::default()).map_err(TrainError::other)?;
             validators.insert(obj.id.clone(), v);
         }
         let r = validators
             .get_mut(&obj.id)
-            .ok_or_else(|| PipelineError::other("validator cache"))?
+            .ok_or_else(|| TrainError::other("validator cache"))?
             .validate(&grasp);
         valid += r.valid as usize;
         if r.penetration_mm.is_finite() {

@@ -9,7 +9,7 @@ use fastgrasp_env::actions::ACT_DIM;
 use fastgrasp_eval::{Controller, ControllerFactory, EpisodeContext, StateView};
 use fastgrasp_rl::Policy;
 
-use crate::error::{PipelineError, Result};
+use crate::error::{Result, TrainError};
 
 /// Makes controllers that share one loaded policy.
 pub struct PolicyFactory {
@@ -22,7 +22,7 @@ impl PolicyFactory {
     /// Load the checkpoint at `path` (a checkpoint folder or a run folder: its latest);
     /// the error names the path and the fix. Checks the policy's sizes against the env's.
     pub fn load(path: &Path) -> Result<Self> {
-        let policy = Policy::load(path).map_err(|source| PipelineError::PolicyLoad {
+        let policy = Policy::load(path).map_err(|source| TrainError::PolicyLoad {
             path: path.to_path_buf(),
             source,
         })?;
@@ -30,7 +30,7 @@ impl PolicyFactory {
         if ![fastgrasp_env::OBS_DIM, plan].contains(&policy.obs_dim())
             || policy.act_dim() != ACT_DIM
         {
-            return Err(PipelineError::Checkpoint {
+            return Err(TrainError::Checkpoint {
                 path: path.to_path_buf(),
                 msg: format!(
                     "policy sizes obs {} / act {} do not match the FastGrasp env ({} or, with observation.reach_plan, {} / {})",

@@ -9,12 +9,11 @@ use std::sync::Arc;
 
 use fastgrasp_core::{ObjectModel, Split};
 use fastgrasp_env::{GuidanceProvider, HeuristicGuidance, ModelBank, VecFastGrasp};
+use fastgrasp_pipeline::{CandidateSampler, GraspPipeline, PipelineStats};
 use fastgrasp_rl::{Runner, TrainSummary};
 
-use crate::error::{PipelineError, Result};
-use crate::pipeline::{GraspPipeline, PipelineStats};
+use crate::error::{Result, TrainError};
 use crate::preset::{GuidanceSource, ObjectsConfig, TrainPreset};
-use crate::sampler::CandidateSampler;
 
 /// The policy's residual pass-throughs for `[pipeline] residual_actions`, from the env's
 /// action decoding.
@@ -47,7 +46,7 @@ pub fn training_objects(cfg: &ObjectsConfig) -> Result<Vec<ObjectModel>> {
     let mut objs = match cfg.source.as_str() {
         "train" | "primitives" => {
             fastgrasp_eval::objects::load_objects(&cfg.source, cfg.library_seed).map_err(
-                |source| PipelineError::ObjectLibrary {
+                |source| TrainError::ObjectLibrary {
                     name: cfg.source.clone(),
                     source,
                 },
@@ -56,17 +55,16 @@ pub fn training_objects(cfg: &ObjectsConfig) -> Result<Vec<ObjectModel>> {
         dir => {
             let p = Path::new(dir);
             if !p.is_dir() {
-                return Err(PipelineError::value(
+                return Err(TrainError::value(
                     "objects.source",
                     format!("`{dir}`"),
                     "neither `train`, `primitives` nor a set folder (write one with `fastgrasp objects generate --out DIR`)",
                 ));
             }
-            let all =
-                fastgrasp_objects::load_set(p).map_err(|source| PipelineError::ObjectSet {
-                    dir: dir.to_string(),
-                    source,
-                })?;
+            let all = fastgrasp_objects::load_set(p).map_err(|source| TrainError::ObjectSet {
+                dir: dir.to_string(),
+                source,
+            })?;
             let train: Vec<ObjectModel> = all
                 .iter()
                 .filter(|o| o.split == Split::Train)
@@ -79,7 +77,7 @@ pub fn training_objects(cfg: &ObjectsConfig) -> Result<Vec<ObjectModel>> {
         objs.truncate(cfg.limit);
     }
     if objs.is_empty() {
-        return Err(PipelineError::value(
+        return Err(TrainError::value(
             "objects.source",
             format!("`{}`", cfg.source),
             "gave no objects",
@@ -91,10 +89,12 @@ pub fn training_objects(cfg: &ObjectsConfig) -> Result<Vec<ObjectModel>> {
 /// The candidate sampler of a preset's guidance source.
 pub fn candidate_sampler(preset: &TrainPreset) -> Result<Arc<dyn CandidateSampler>> {
     match preset.pipeline.guidance {
-        GuidanceSource::Cvae => crate::cvae_sampler::load(&preset.pipeline.cvae),
+        GuidanceSource::Cvae => {
+            fastgrasp_pipeline::cvae_sampler::load(&preset.pipeline.cvae).map_err(TrainError::from)
+        }
         other => {
             let name = format!("{other:?}").to_lowercase();
-            Err(PipelineError::value(
+            Err(TrainError::value(
                 "pipeline.guidance",
                 format!("\"{name}\""),
                 "has no candidate sampler (only \"cvae\" has)",

@@ -5,7 +5,7 @@
 //! reward inputs are re-scored under each reward reading (the preset's weights). A reading
 //! under which hovering out-earns a successful grasp teaches PPO to hover.
 //!
-//! `cargo run --release -p fastgrasp-pipeline --example reward_readings -- PRESET.toml [EPISODES]`
+//! `cargo run --release -p fastgrasp-train --example reward_readings -- PRESET.toml [EPISODES]`
 //!
 //! Prints a Markdown table: mean undiscounted return per episode for the grasping follower's
 //! successes, its drive-pasts (time limits: mostly no reachable g, arm at home), its
@@ -19,9 +19,9 @@ use fastgrasp_env::rewards::{HeightTarget, RewardConfig, RewardInputs};
 use fastgrasp_env::{FastGraspEnv, ModelBank, ObjectSchedule};
 use fastgrasp_eval::reach_follower::{ReachFollowerFactory, ReachFollowerParams};
 use fastgrasp_eval::{ControllerFactory, EpisodeContext, PointCloudKind, StateView};
-use fastgrasp_pipeline::preset::TrainPreset;
-use fastgrasp_pipeline::train::{guidance_provider, training_objects};
-use fastgrasp_pipeline::{PipelineError, Result};
+use fastgrasp_train::preset::TrainPreset;
+use fastgrasp_train::train::{guidance_provider, training_objects};
+use fastgrasp_train::{Result, TrainError};
 use rayon::prelude::*;
 
 /// One episode: its end reason and every step's reward inputs.
@@ -53,7 +53,7 @@ fn run(
             );
             e.set_difficulty(1.0);
             let mut obs = vec![0f32; FastGraspEnv::obs_dim()];
-            e.reset(&mut obs).map_err(PipelineError::other)?;
+            e.reset(&mut obs).map_err(TrainError::other)?;
             let mut ctl = factory.make();
             let g = *e.guidance();
             ctl.reset(&EpisodeContext {
@@ -88,16 +88,16 @@ fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let path = args
         .first()
-        .ok_or_else(|| PipelineError::other("usage: reward_readings PRESET.toml [EPISODES]"))?;
+        .ok_or_else(|| TrainError::other("usage: reward_readings PRESET.toml [EPISODES]"))?;
     let preset = TrainPreset::load(Path::new(path))?;
     let episodes: usize = match args.get(1) {
-        Some(n) => n.parse().map_err(|e| PipelineError::arg("EPISODES", e))?,
+        Some(n) => n.parse().map_err(|e| TrainError::arg("EPISODES", e))?,
         None => 192,
     };
     let objects = training_objects(&preset.objects)?;
     let bank = Arc::new(
         ModelBank::for_robot(objects, Default::default(), &preset.env.robot)
-            .map_err(PipelineError::other)?,
+            .map_err(TrainError::other)?,
     );
     let (provider, _) = guidance_provider(&preset, preset.run.threads)?;
     let grasp = run(

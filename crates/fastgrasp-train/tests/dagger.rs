@@ -6,10 +6,10 @@
 use std::sync::Arc;
 
 use fastgrasp_env::ModelBank;
-use fastgrasp_pipeline::TrainPreset;
-use fastgrasp_pipeline::train::{guidance_provider, training_objects};
-use fastgrasp_pipeline::warm_start::{collect_demonstrations, dagger_round};
 use fastgrasp_rl::Demonstrations;
+use fastgrasp_train::TrainPreset;
+use fastgrasp_train::train::{guidance_provider, training_objects};
+use fastgrasp_train::warm_start::{collect_demonstrations, dagger_round};
 
 /// The CI smoke preset.
 fn smoke() -> TrainPreset {
@@ -145,7 +145,7 @@ fn a_round_labels_the_policys_states_with_the_demonstrators_actions() {
 fn the_reach_follower_demonstrates_and_returns_are_counted_per_reason() {
     let mut preset = smoke();
     preset.warm_start.episodes = 3;
-    preset.warm_start.keep = fastgrasp_pipeline::warm_start::DemoFilter::All;
+    preset.warm_start.keep = fastgrasp_train::warm_start::DemoFilter::All;
     preset.warm_start.controller = "reach-follower".into();
     let (bank, provider) = bank_and_guidance(&preset);
     let (demos, stats) = collect_demonstrations(
@@ -196,7 +196,7 @@ fn imitation_error_is_measured_per_action_block() {
         let act = policy.act(&obs[k * d..(k + 1) * d]).unwrap();
         own.push_episode(&obs[k * d..(k + 1) * d], &act, &[0.0], 0.99);
     }
-    let m = fastgrasp_pipeline::warm_start::imitation_block_mse(&policy, &own, 0).unwrap();
+    let m = fastgrasp_train::warm_start::imitation_block_mse(&policy, &own, 0).unwrap();
     assert!(m.iter().all(|v| *v < 1e-12), "{m:?}");
     let mut off = own.clone();
     for k in 0..4 {
@@ -204,11 +204,11 @@ fn imitation_error_is_measured_per_action_block() {
             off.actions[k * a + j] += 0.1;
         }
     }
-    let m = fastgrasp_pipeline::warm_start::imitation_block_mse(&policy, &off, 0).unwrap();
+    let m = fastgrasp_train::warm_start::imitation_block_mse(&policy, &off, 0).unwrap();
     assert!(m[0] < 1e-12 && m[2] < 1e-12, "{m:?}");
     assert!((m[1] - 0.01).abs() < 1e-6, "arm 0.1² = 0.01: {m:?}");
     assert!(
-        fastgrasp_pipeline::warm_start::imitation_block_mse(&policy, &Demonstrations::new(d, a), 0)
+        fastgrasp_train::warm_start::imitation_block_mse(&policy, &Demonstrations::new(d, a), 0)
             .is_err()
     );
 }

@@ -4,7 +4,7 @@
 //! the table top, and the object centre's height. Keypoints below the top mean the guidance
 //! cannot be reached without the hand–table contact that ends an episode (`collision`).
 //!
-//! `cargo run --release -p fastgrasp-pipeline --example guidance_clearance -- PRESET.toml [EPISODES]`
+//! `cargo run --release -p fastgrasp-train --example guidance_clearance -- PRESET.toml [EPISODES]`
 
 use std::path::Path;
 use std::sync::Arc;
@@ -12,26 +12,26 @@ use std::sync::Arc;
 use fastgrasp_env::{FastGraspEnv, ModelBank, ObjectSchedule};
 use fastgrasp_grasp::grasp::{Grasp, WorldFrame};
 use fastgrasp_grasp::hand_kinematics::HandKinematics;
-use fastgrasp_pipeline::preset::TrainPreset;
-use fastgrasp_pipeline::train::{guidance_provider, training_objects};
-use fastgrasp_pipeline::{PipelineError, Result};
+use fastgrasp_train::preset::TrainPreset;
+use fastgrasp_train::train::{guidance_provider, training_objects};
+use fastgrasp_train::{Result, TrainError};
 use nalgebra::Vector3;
 
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let path = args
         .first()
-        .ok_or_else(|| PipelineError::other("usage: guidance_clearance PRESET.toml [EPISODES]"))?;
+        .ok_or_else(|| TrainError::other("usage: guidance_clearance PRESET.toml [EPISODES]"))?;
     let episodes: usize = args
         .get(1)
         .map_or(Ok(60), |s| s.parse())
-        .map_err(|e| PipelineError::arg("EPISODES", e))?;
+        .map_err(|e| TrainError::arg("EPISODES", e))?;
     let preset = TrainPreset::load(Path::new(path))?;
     let objects = training_objects(&preset.objects)?;
     let n_obj = objects.len();
-    let bank = Arc::new(ModelBank::new(objects, Default::default()).map_err(PipelineError::other)?);
+    let bank = Arc::new(ModelBank::new(objects, Default::default()).map_err(TrainError::other)?);
     let (provider, pipeline) = guidance_provider(&preset, 1)?;
-    let mut kin = HandKinematics::new().map_err(PipelineError::other)?;
+    let mut kin = HandKinematics::new().map_err(TrainError::other)?;
     let (mut below, mut below_2cm, mut tips_below) = (0, 0, 0);
     let mut clear = Vec::new();
     let mut obj_h = Vec::new();
@@ -45,11 +45,11 @@ fn main() -> Result<()> {
             ObjectSchedule::Fixed((ep * 7) % n_obj),
         );
         let mut obs = vec![0f32; FastGraspEnv::obs_dim()];
-        env.reset(&mut obs).map_err(PipelineError::other)?;
+        env.reset(&mut obs).map_err(TrainError::other)?;
         let g = *env.guidance();
         let top = env.table_top();
         let grasp = Grasp::<WorldFrame>::new(Vector3::from(g.pos), g.rot, g.qpos);
-        let k = kin.keypoints(&grasp).map_err(PipelineError::other)?;
+        let k = kin.keypoints(&grasp).map_err(TrainError::other)?;
         let lowest = k
             .tips()
             .iter()

@@ -3,14 +3,14 @@
 //! docs/decisions.md "curriculum"): for each speed scale, the closest approach (m) and the
 //! policy steps within R_reach's 0.25 m gate, over the first training objects.
 //!
-//! `cargo run --release -p fastgrasp-pipeline --example guidance_window [-- PRESET.toml]`
+//! `cargo run --release -p fastgrasp-train --example guidance_window [-- PRESET.toml]`
 
 use std::sync::Arc;
 
 use fastgrasp_env::{ACT_DIM, FastGraspEnv, ModelBank, ObjectSchedule};
-use fastgrasp_pipeline::preset::TrainPreset;
-use fastgrasp_pipeline::train::{guidance_provider, training_objects};
-use fastgrasp_pipeline::{PipelineError, Result};
+use fastgrasp_train::preset::TrainPreset;
+use fastgrasp_train::train::{guidance_provider, training_objects};
+use fastgrasp_train::{Result, TrainError};
 
 fn main() -> Result<()> {
     let path = std::env::args()
@@ -19,7 +19,7 @@ fn main() -> Result<()> {
     let preset = TrainPreset::load(std::path::Path::new(&path))?;
     let objects = training_objects(&preset.objects)?;
     let n = objects.len().min(6);
-    let bank = Arc::new(ModelBank::new(objects, Default::default()).map_err(PipelineError::other)?);
+    let bank = Arc::new(ModelBank::new(objects, Default::default()).map_err(TrainError::other)?);
     let (provider, _) = guidance_provider(&preset, 1)?;
     let gate = preset.env.rewards.params.reach_gate;
     println!("speed scale | object | closest approach (m) | steps within {gate} m");
@@ -35,7 +35,7 @@ fn main() -> Result<()> {
             );
             env.set_difficulty(difficulty);
             let mut obs = vec![0f32; FastGraspEnv::obs_dim()];
-            env.reset(&mut obs).map_err(PipelineError::other)?;
+            env.reset(&mut obs).map_err(TrainError::other)?;
             let g = env.guidance().pos;
             let palm = env.layout().body_palm;
             // Full forward speed, no turn, arm at home (a = 0), hand at its lower limits.

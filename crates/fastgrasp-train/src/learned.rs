@@ -6,8 +6,9 @@ use std::path::Path;
 use std::sync::Arc;
 
 use fastgrasp_env::{EnvConfig, GuidanceProvider};
+use fastgrasp_pipeline::{CloudKind, GraspPipeline};
 
-use crate::{CloudKind, GraspPipeline, PipelineError, PolicyFactory, Result, TrainPreset};
+use crate::{PolicyFactory, Result, TrainError, TrainPreset};
 
 /// The preset a checkpoint was trained with: `preset` if given, else `preset.toml` in the
 /// checkpoint folder or up to two folders above it (run/checkpoints/iter_N → run).
@@ -19,7 +20,7 @@ pub fn preset_of(ckpt: &Path, preset: Option<&Path>) -> Result<TrainPreset> {
             .take(3)
             .map(|d| d.join("preset.toml"))
             .find(|p| p.is_file())
-            .ok_or_else(|| PipelineError::Preset {
+            .ok_or_else(|| TrainError::Preset {
                 path: ckpt.to_path_buf(),
                 msg: "no preset.toml in its run folder; pass --preset with the training preset"
                     .into(),

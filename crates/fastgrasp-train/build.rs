@@ -1,0 +1,3 @@
+fn main() {
+    fastgrasp_build::emit_mujoco_rpath();
+}
