@@ -304,7 +304,7 @@ impl TrainPreset {
         if self.pipeline.residual_actions == fastgrasp_env::ResidualActions::Demonstrator
             && self.env.observation.demonstrator.is_none()
         {
-            return Err(PipelineError::value(
+            return Err(TrainError::value(
                 "pipeline.residual_actions",
                 "\"demonstrator\"",
                 "passes the demonstrator's action through: needs env.observation.demonstrator = \"reach-follower\"",
