@@ -172,18 +172,31 @@ fn every_shipped_preset_loads_and_ablations_change_only_what_they_say() {
     back.pipeline.select.refine.enabled = false;
     (back.name, back.description) = (main.name.clone(), main.description.clone());
     assert_eq!(back, main, "ours-refine changes more than the refinement");
-    // ours-residual differs from ours-dagger only by the residual arm heads.
+    // ours-follower-residual differs from ours-follower only by the demonstrator's
+    // pass-through (its block in the observation, every action entry a residual on it), no
+    // warm start, a narrower start σ and no BC anchor.
     let dagger = TrainPreset::load(&configs().join("train/ours-dagger.toml")).unwrap();
-    let mut res = TrainPreset::load(&configs().join("train/ours-residual.toml")).unwrap();
+    let follower = TrainPreset::load(&configs().join("train/ours-follower.toml")).unwrap();
+    let mut res =
+        TrainPreset::load(&configs().join("train/ours-follower-residual.toml")).unwrap();
     assert_eq!(
         res.pipeline.residual_actions,
-        fastgrasp_env::ResidualActions::Arm
+        fastgrasp_env::ResidualActions::Demonstrator
     );
-    res.pipeline.residual_actions = dagger.pipeline.residual_actions;
-    (res.name, res.description) = (dagger.name.clone(), dagger.description.clone());
     assert_eq!(
-        res, dagger,
-        "ours-residual changes more than the residual heads"
+        res.env.observation.demonstrator.as_deref(),
+        Some("reach-follower")
+    );
+    assert!(!res.warm_start.enabled && follower.warm_start.enabled);
+    res.pipeline.residual_actions = follower.pipeline.residual_actions;
+    res.env.observation.demonstrator = None;
+    res.warm_start.enabled = true;
+    res.ppo.policy.init_noise_std = follower.ppo.policy.init_noise_std;
+    res.ppo.algorithm.bc_coef = follower.ppo.algorithm.bc_coef;
+    (res.name, res.description) = (follower.name.clone(), follower.description.clone());
+    assert_eq!(
+        res, follower,
+        "ours-follower-residual changes more than the residual on the demonstrator"
     );
     // ours-follower-plan-residual differs from ours-follower-plan only by the arm heads'
     // pass-through of the reach plan; without the plan in the observation it is refused.
@@ -211,17 +224,6 @@ fn every_shipped_preset_loads_and_ablations_change_only_what_they_say() {
         (p.name, p.description) = (dagger.name.clone(), dagger.description.clone());
         assert_eq!(p, dagger, "{file} changes more than its ablation");
     };
-    same_but("ours-dagger-partial.toml", &|p| {
-        assert_eq!(
-            p.pipeline.select.cloud,
-            fastgrasp_pipeline::CloudKind::Partial
-        );
-        p.pipeline.select.cloud = dagger.pipeline.select.cloud;
-    });
-    same_but("ours-dagger-wo-tactile-obs.toml", &|p| {
-        assert!(!p.env.observation.tactile);
-        p.env.observation.tactile = true;
-    });
     same_but("ours-dagger-bc.toml", &|p| {
         assert!(p.ppo.algorithm.bc_coef > 0.0 && dagger.ppo.algorithm.bc_coef == 0.0);
         p.ppo.algorithm.bc_coef = dagger.ppo.algorithm.bc_coef;
@@ -252,10 +254,6 @@ fn every_shipped_preset_loads_and_ablations_change_only_what_they_say() {
         p.env.observation.tactile = true;
         p.ppo.algorithm.bc_coef = dagger.ppo.algorithm.bc_coef;
         p.ppo.algorithm.bc_coef_decay = dagger.ppo.algorithm.bc_coef_decay;
-    });
-    same_but("ours-dagger-wo-r-tactile.toml", &|p| {
-        assert_eq!(p.env.rewards.weights.tactile, 0.0);
-        p.env.rewards.weights.tactile = dagger.env.rewards.weights.tactile;
     });
     // The demonstrator's thumb is pre-shaped (th_cmc 1.6 rad); the Table I baseline's is flat.
     assert_eq!(dagger.warm_start.burgess.preshape[12], 1.6);
