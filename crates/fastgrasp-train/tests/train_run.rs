@@ -177,8 +177,7 @@ fn every_shipped_preset_loads_and_ablations_change_only_what_they_say() {
     // warm start, a narrower start σ and no BC anchor.
     let dagger = TrainPreset::load(&configs().join("train/ours-dagger.toml")).unwrap();
     let follower = TrainPreset::load(&configs().join("train/ours-follower.toml")).unwrap();
-    let mut res =
-        TrainPreset::load(&configs().join("train/ours-follower-residual.toml")).unwrap();
+    let mut res = TrainPreset::load(&configs().join("train/ours-follower-residual.toml")).unwrap();
     assert_eq!(
         res.pipeline.residual_actions,
         fastgrasp_env::ResidualActions::Demonstrator
