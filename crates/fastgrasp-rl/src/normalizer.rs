@@ -18,6 +18,11 @@ pub struct RunningNormalizer {
     /// the field existed load without a clip).
     #[serde(default = "no_clip", with = "clip_serde")]
     pub clip: f64,
+    /// Features never clipped (sorted indices): the observations a residual action head passes
+    /// through (`crate::residual`), whose affine map must reproduce the raw value whatever its
+    /// distance from the mean. Empty in checkpoints written before the field existed.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub unclipped: Vec<usize>,
 }
 
 fn no_clip() -> f64 {
@@ -48,7 +53,16 @@ impl RunningNormalizer {
             count: 0,
             eps: 1e-2,
             clip: f64::INFINITY,
+            unclipped: Vec::new(),
         }
+    }
+
+    /// The same with the features `idx` exempt from the clip.
+    pub fn with_unclipped(mut self, idx: impl IntoIterator<Item = usize>) -> Self {
+        self.unclipped = idx.into_iter().collect();
+        self.unclipped.sort_unstable();
+        self.unclipped.dedup();
+        self
     }
 
     /// The same with normalised values clipped to ±`clip` (`clip <= 0`: no clip).
@@ -150,6 +164,9 @@ impl RunningNormalizer {
                 let z = (row[i] as f64 - self.mean[i]) / (self.var[i].sqrt() + self.eps);
                 orow[i] = z.clamp(-clip, clip) as f32;
             }
+            for &i in self.unclipped.iter().filter(|&&i| i < d) {
+                orow[i] = ((row[i] as f64 - self.mean[i]) / (self.var[i].sqrt() + self.eps)) as f32;
+            }
         }
     }
 
@@ -164,6 +181,22 @@ impl RunningNormalizer {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A residual head's observation 3 σ... 40 σ from its mean keeps its value through the
+    /// normaliser while the clip (±5) holds every other feature.
+    #[test]
+    fn unclipped_features_pass_any_distance_from_the_mean() {
+        let mut n = RunningNormalizer::new(2).with_clip(5.0).with_unclipped([1]);
+        n.mean = vec![0.0, -0.6];
+        n.var = vec![0.01, 0.01];
+        // (raw − μ) / (σ + ε) with σ = 0.1, ε = 0.01: feature 0 at 1.0 → 9.09 → clipped to 5;
+        // feature 1 (a demonstrator's hand action, closing to +0.5) → 10.0, kept.
+        let out = n.normalize(&[1.0, 0.5]);
+        assert_eq!(out[0], 5.0);
+        assert!((out[1] - 10.0).abs() < 1e-5, "{}", out[1]);
+        let back = out[1] as f64 * (0.1 + 0.01) + -0.6;
+        assert!((back - 0.5).abs() < 1e-6, "raw value recovered: {back}");
+    }
 
     #[test]
     fn batched_statistics_equal_the_whole_sample_statistics() {

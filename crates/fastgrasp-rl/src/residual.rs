@@ -9,6 +9,9 @@
 //! `w = gain · (σ + ε)` and `b = gain · μ + bias` ([`residual_affine`]). The runner fixes
 //! (w, b) at the start of every PPO iteration and after the warm start's normaliser fit,
 //! so a rollout and the update that reuses its stored normalised observations see one map.
+//! The normaliser never clips the pass-through features (`RunningNormalizer::unclipped`):
+//! clipped at ±`obs_clip` normalised units, a demonstrator's hand action that rests near −0.67
+//! with σ ≈ 0.1 could not pass more than −0.1 through, so the closing was cut off.
 
 use crate::normalizer::RunningNormalizer;
 use burn::tensor::{Tensor, TensorData};

@@ -175,7 +175,13 @@ impl Runner {
             env_steps: 0,
             learning_rate: cfg.algorithm.learning_rate,
             rng: seeded_rng(seed, SeedStream::Policy, 0),
-            obs_norm: norm.then(|| RunningNormalizer::new(d).with_clip(cfg.runner.obs_clip)),
+            // The residual heads' pass-through observations are never clipped, so the affine
+            // map reproduces their raw values (`crate::residual`).
+            obs_norm: norm.then(|| {
+                RunningNormalizer::new(d)
+                    .with_clip(cfg.runner.obs_clip)
+                    .with_unclipped(cfg.policy.residual.iter().map(|t| t.obs))
+            }),
             critic_norm: (norm && dc > 0)
                 .then(|| RunningNormalizer::new(dc).with_clip(cfg.runner.obs_clip)),
             obs,
