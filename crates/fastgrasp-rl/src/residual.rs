@@ -10,8 +10,10 @@
 //! (w, b) at the start of every PPO iteration and after the warm start's normaliser fit,
 //! so a rollout and the update that reuses its stored normalised observations see one map.
 //! The normaliser never clips the pass-through features (`RunningNormalizer::unclipped`):
-//! clipped at ±`obs_clip` normalised units, a demonstrator's hand action that rests near −0.67
-//! with σ ≈ 0.1 could not pass more than −0.1 through, so the closing was cut off.
+//! clipped at ±`obs_clip` normalised units, a demonstrator's hand action whose running mean is
+//! −0.67 with σ ≈ 0.1 could not pass more than −0.1 through. (Measured on the reach follower's
+//! residual at iteration 20, 96 test objects × 5: 140 successes with and without the clip, so
+//! the follower's actions stayed inside it there; the map is exact now in any case.)
 
 use crate::normalizer::RunningNormalizer;
 use burn::tensor::{Tensor, TensorData};
