@@ -98,7 +98,9 @@ pub enum ResidualActions {
     /// network sees its reachable flag at 0.
     ArmPlan,
     /// Every action entry passes through the demonstrator's action, which the observation
-    /// carries (`observation.demonstrator` required; [`demonstrator_maps`]): the network
+    /// carries (`observation.demonstrator` required): `action[i] += obs[offset + i]`, offset
+    /// = [`crate::config::ObservationConfig::demonstrator_offset`], gain 1 (the block holds
+    /// actions already in action units); no maps without the block. The network
     /// outputs a correction of the scripted demonstrator, and an untrained policy (its
     /// residual outputs start at 0) acts as the demonstrator does (docs/decisions.md
     /// "residual on the demonstrator").
@@ -121,10 +123,20 @@ pub struct ResidualMap {
 pub fn residual_maps(
     mode: ResidualActions,
     cfg: &RobotConfig,
+    obs: &crate::config::ObservationConfig,
     layout: &RobotLayout,
 ) -> Vec<ResidualMap> {
     use crate::observation::idx;
     let mut out = Vec::new();
+    if mode == ResidualActions::Demonstrator && obs.demonstrator.is_some() {
+        let off = obs.demonstrator_offset();
+        out.extend((0..ACT_DIM).map(|i| ResidualMap {
+            obs: off + i,
+            action: i,
+            gain: 1.0,
+            bias: 0.0,
+        }));
+    }
     if matches!(mode, ResidualActions::Arm | ResidualActions::ArmHand) {
         for i in 0..5 {
             let h = cfg.arm_action_half_range[i];
@@ -160,25 +172,6 @@ pub fn residual_maps(
         }
     }
     out
-}
-
-/// The pass-throughs of [`ResidualActions::Demonstrator`]: `action[i] += obs[offset + i]`
-/// for every action entry, `offset` = [`crate::config::ObservationConfig::demonstrator_offset`]
-/// (the demonstrator's block holds actions already in action units). Empty when the
-/// observation carries no demonstrator.
-pub fn demonstrator_maps(obs: &crate::config::ObservationConfig) -> Vec<ResidualMap> {
-    if obs.demonstrator.is_none() {
-        return Vec::new();
-    }
-    let off = obs.demonstrator_offset();
-    (0..ACT_DIM)
-        .map(|i| ResidualMap {
-            obs: off + i,
-            action: i,
-            gain: 1.0,
-            bias: 0.0,
-        })
-        .collect()
 }
 
 /// Move `current` toward `target` by at most `max_rate·dt` (rate limit, paper §III Robot Setup).

@@ -76,12 +76,19 @@ fn the_observation_carries_the_demonstrators_action() {
     cfg.observation.demonstrator = Some("ramp-test".into());
     let off = OBS_DIM + observation::PLAN_DIM;
     assert_eq!(cfg.observation.demonstrator_offset(), off);
-    let maps = actions::demonstrator_maps(&cfg.observation);
+    let (robot, layout) = (e.robot_limits().clone(), e.layout().clone());
+    let maps = residual_maps(
+        ResidualActions::Demonstrator,
+        &robot,
+        &cfg.observation,
+        &layout,
+    );
     assert_eq!(maps.len(), ACT_DIM);
     for (i, m) in maps.iter().enumerate() {
         assert_eq!((m.obs, m.action, m.gain, m.bias), (off + i, i, 1.0, 0.0));
     }
-    assert!(actions::demonstrator_maps(&EnvConfig::default().observation).is_empty());
+    let plain = EnvConfig::default().observation;
+    assert!(residual_maps(ResidualActions::Demonstrator, &robot, &plain, &layout).is_empty());
 }
 
 #[test]

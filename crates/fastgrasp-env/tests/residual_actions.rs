@@ -15,9 +15,13 @@ fn hold_actions_decode_to_the_measured_joints() {
     v.reset(9, &mut obs, &mut []);
     let env = &v.envs()[0];
     let (cfg, layout) = (env.robot_limits(), env.layout());
-    assert!(residual_maps(ResidualActions::None, cfg, layout).is_empty());
-    assert_eq!(residual_maps(ResidualActions::Arm, cfg, layout).len(), 5);
-    let maps = residual_maps(ResidualActions::ArmHand, cfg, layout);
+    let obs_cfg = env.config().observation.clone();
+    assert!(residual_maps(ResidualActions::None, cfg, &obs_cfg, layout).is_empty());
+    assert_eq!(
+        residual_maps(ResidualActions::Arm, cfg, &obs_cfg, layout).len(),
+        5
+    );
+    let maps = residual_maps(ResidualActions::ArmHand, cfg, &obs_cfg, layout);
     assert_eq!(maps.len(), 21);
     for o in obs.chunks(OBS_DIM) {
         let mut a = vec![0f32; ACT_DIM];
@@ -44,7 +48,8 @@ fn plan_actions_decode_to_the_planned_grasp_joints() {
     v.reset(9, &mut obs0, &mut []);
     let env = &v.envs()[0];
     let (cfg, layout) = (env.robot_limits(), env.layout());
-    let maps = residual_maps(ResidualActions::ArmPlan, cfg, layout);
+    let obs_cfg = env.config().observation.clone();
+    let maps = residual_maps(ResidualActions::ArmPlan, cfg, &obs_cfg, layout);
     assert_eq!(maps.len(), 5);
     let plan = ReachPlan {
         q_pre: [3.0, 0.2, -1.4, 0.5, 1.9],

@@ -25,24 +25,20 @@ fn residual_terms(
         return Ok(Vec::new());
     }
     let scene = bank.scene(0)?;
-    let maps = if preset.pipeline.residual_actions == fastgrasp_env::ResidualActions::Demonstrator {
-        fastgrasp_env::actions::demonstrator_maps(&preset.env.observation)
-    } else {
-        fastgrasp_env::residual_maps(
-            preset.pipeline.residual_actions,
-            &preset.env.robot,
-            &scene.layout,
-        )
-    };
-    Ok(maps
-        .into_iter()
-        .map(|m| fastgrasp_rl::ResidualTerm {
-            obs: m.obs,
-            action: m.action,
-            gain: m.gain,
-            bias: m.bias,
-        })
-        .collect())
+    Ok(fastgrasp_env::residual_maps(
+        preset.pipeline.residual_actions,
+        &preset.env.robot,
+        &preset.env.observation,
+        &scene.layout,
+    )
+    .into_iter()
+    .map(|m| fastgrasp_rl::ResidualTerm {
+        obs: m.obs,
+        action: m.action,
+        gain: m.gain,
+        bias: m.bias,
+    })
+    .collect())
 }
 
 /// The training objects of `cfg`: `train` (the default library's training split),
