@@ -208,16 +208,24 @@ fn eval_killed_after_a_checkpoint_resumes_to_the_same_trials() {
     );
 }
 
-/// Checkpoint iterations present in `run/checkpoints` (folders `iter_NNNNNN`), ascending.
+/// The iterations of the run's committed checkpoints: complete (`state.json` written) and
+/// no newer than the one `checkpoints/latest` names. The pointer is written after the folder
+/// is renamed into place, so a kill between the two resumes from the previous checkpoint;
+/// counting the folder alone would expect the newer one.
 fn checkpoint_iterations(run: &Path) -> Vec<usize> {
+    let latest: Option<usize> = std::fs::read_to_string(run.join("checkpoints/latest"))
+        .ok()
+        .and_then(|s| s.trim().strip_prefix("iter_")?.parse().ok());
+    let Some(latest) = latest else {
+        return Vec::new();
+    };
     let mut v: Vec<usize> = std::fs::read_dir(run.join("checkpoints"))
         .map(|r| {
             r.filter_map(|e| e.ok())
                 .filter_map(|e| {
                     let n = e.file_name().to_string_lossy().to_string();
-                    let it = n.strip_prefix("iter_")?.parse().ok()?;
-                    // A checkpoint counts once its last file is written.
-                    e.path().join("state.json").exists().then_some(it)
+                    let it: usize = n.strip_prefix("iter_")?.parse().ok()?;
+                    (it <= latest && e.path().join("state.json").exists()).then_some(it)
                 })
                 .collect()
         })
