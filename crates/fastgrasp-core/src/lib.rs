@@ -3,6 +3,7 @@
 
 pub mod atomic_file;
 pub mod checkpoint_dir;
+pub mod cloud_kind;
 pub mod error;
 pub mod npy_guard;
 pub mod object_model;
@@ -17,6 +18,7 @@ pub const HAND_DOF: usize = 16;
 
 pub use atomic_file::{write_atomic, write_atomic_with};
 pub use checkpoint_dir::{DirWrite, resolve_checkpoint};
+pub use cloud_kind::CloudKind;
 pub use error::{Error, Result};
 pub use object_model::{Difficulty, OBJECT_GEOM_ATTRS, ObjectModel, Split};
 pub use rng::{SeedStream, seeded_rng};

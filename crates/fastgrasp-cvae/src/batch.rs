@@ -3,7 +3,7 @@
 
 use crate::augment::{normal, partial_view, yaw_and_jitter};
 use crate::cloud::{CloudScratch, centroid, push_network_input, resample_into};
-use crate::config::{CloudMode, CvaeConfig};
+use crate::config::{CloudKind, CvaeConfig};
 use crate::dataset::ObjectGrasps;
 use crate::grasp_vec::{GRASP_DIM, JOINTS, POS, ROT, rotate_yaw};
 use crate::stats::GraspStats;
@@ -74,8 +74,8 @@ pub fn augmented_cloud(
 ) -> AugmentedCloud {
     let n = cfg.model.pointnet.points;
     let mut points = match cfg.augment.cloud {
-        CloudMode::Full => o.subsets[rng.random_range(0..o.subsets.len())].clone(),
-        CloudMode::Partial => {
+        CloudKind::Full => o.subsets[rng.random_range(0..o.subsets.len())].clone(),
+        CloudKind::Partial => {
             let vis = partial_view(&o.cloud, &cfg.augment, rng);
             let mut out = Vec::with_capacity(n);
             let start = rng.random_range(0..vis.len());

@@ -3,6 +3,7 @@
 
 use crate::error::{CvaeError, Result};
 pub use crate::refine::RefineConfig;
+pub use fastgrasp_core::CloudKind;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -117,16 +118,6 @@ impl Default for LossConfig {
     }
 }
 
-/// Which cloud a training grasp is paired with.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum CloudMode {
-    /// The object's full surface cloud (the dataset's `cloud`).
-    Full,
-    /// A single-view partial cloud approximating the wrist camera (see `augment.rs`).
-    Partial,
-}
-
 /// Training-time augmentation of the cloud and the grasp (see `augment.rs`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -135,7 +126,7 @@ pub struct AugmentConfig {
     pub random_yaw: bool,
     /// Standard deviation of the Gaussian point jitter (m), per coordinate.
     pub jitter_std_m: f64,
-    pub cloud: CloudMode,
+    pub cloud: CloudKind,
     /// Partial clouds: visibility grid cell (m); one visible point per cell and depth layer.
     pub partial_cell_m: f64,
     /// Partial clouds: camera elevation range above the horizontal (deg).
@@ -149,7 +140,7 @@ impl Default for AugmentConfig {
         AugmentConfig {
             random_yaw: true,
             jitter_std_m: 0.001,
-            cloud: CloudMode::Full,
+            cloud: CloudKind::Full,
             partial_cell_m: 0.004,
             partial_elevation_deg: [10.0, 60.0],
             partial_depth_tol_m: 0.003,

@@ -20,7 +20,7 @@
 //! refinement per trial for `refine_top_k` = 1) is still measured on every trial.
 
 use crate::augment::partial_view;
-use crate::config::CloudMode;
+use crate::config::CloudKind;
 use crate::dataset::GraspDataset;
 use crate::diversity::{coverage, mean_pairwise};
 use crate::error::{CvaeError, Result};
@@ -58,7 +58,7 @@ pub struct EvalParams {
     /// Seed of the samples.
     pub seed: u64,
     /// Which cloud the sampler sees (`Partial`: the single-view approximation of `augment.rs`).
-    pub cloud: CloudMode,
+    pub cloud: CloudKind,
     pub validation: ValidationParams,
     pub selection: SelectionParams,
     /// Also evaluate the refined samples (None: unrefined figures only).
@@ -90,7 +90,7 @@ impl Default for EvalParams {
             n: 150,
             trials: 4,
             seed: 0,
-            cloud: CloudMode::Full,
+            cloud: CloudKind::Full,
             validation: ValidationParams::default(),
             selection: SelectionParams::default(),
             refine: None,
@@ -356,8 +356,8 @@ pub fn evaluate(
         for t in 0..p.trials {
             let seed = p.seed.wrapping_add(1_000 * k as u64 + t as u64);
             let cloud = match p.cloud {
-                CloudMode::Full => o.cloud.clone(),
-                CloudMode::Partial => partial_view(
+                CloudKind::Full => o.cloud.clone(),
+                CloudKind::Partial => partial_view(
                     &o.cloud,
                     &sampler.config().augment,
                     &mut seeded_rng(seed, SeedStream::Misc, 31),

@@ -39,7 +39,7 @@ pub mod stats;
 pub mod train;
 
 pub use config::{
-    AugmentConfig, BetaSchedule, CloudMode, CvaeConfig, LossConfig, ModelConfig, PointNetConfig,
+    AugmentConfig, BetaSchedule, CloudKind, CvaeConfig, LossConfig, ModelConfig, PointNetConfig,
     SamplingConfig, TrainConfig,
 };
 pub use dataset::{GraspDataset, ObjectGrasps};

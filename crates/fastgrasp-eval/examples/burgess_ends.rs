@@ -12,7 +12,7 @@ use fastgrasp_env::{EnvConfig, HeuristicGuidance, ModelBank};
 use fastgrasp_eval::burgess::controller::grasp_point;
 use fastgrasp_eval::burgess::{BurgessFactory, BurgessParams};
 use fastgrasp_eval::trial::{TrialEvent, TrialRunner};
-use fastgrasp_eval::{PointCloudKind, StateView};
+use fastgrasp_eval::{CloudKind, StateView};
 use rayon::prelude::*;
 
 fn main() -> Result<(), String> {
@@ -37,7 +37,7 @@ fn main() -> Result<(), String> {
         bank,
         guidance: Arc::new(HeuristicGuidance),
         factory: &factory,
-        point_cloud: PointCloudKind::Full,
+        point_cloud: CloudKind::Full,
         seed: 0,
         trials_per_object: per,
     };

@@ -13,7 +13,7 @@ use fastgrasp_eval::dataset_guidance::{ReachableDatasetGuidance, load_dataset};
 use fastgrasp_eval::reach_follower::{ReachFollower, ReachFollowerParams};
 use fastgrasp_eval::trial::TrialEvent;
 use fastgrasp_eval::trial::TrialRunner;
-use fastgrasp_eval::{Controller, ControllerFactory, EpisodeContext, PointCloudKind, StateView};
+use fastgrasp_eval::{CloudKind, Controller, ControllerFactory, EpisodeContext, StateView};
 use fastgrasp_sim::Part;
 use fastgrasp_sim::mujoco_rs::wrappers::mj_model::MjtObjBase;
 use rayon::prelude::*;
@@ -137,7 +137,7 @@ fn main() -> Result<(), String> {
         bank,
         guidance,
         factory: &factory,
-        point_cloud: PointCloudKind::Full,
+        point_cloud: CloudKind::Full,
         seed: 0,
         trials_per_object: per,
     };

@@ -6,38 +6,10 @@
 //! the object's position stands in for the perception the original system had, and the
 //! robot's own joint state and kinematics are what its controller reads on the real robot.
 
-use fastgrasp_core::ObjectModel;
+use fastgrasp_core::{CloudKind, ObjectModel};
 use fastgrasp_env::{ACT_DIM, EnvConfig, FastGraspEnv, Guidance};
 use fastgrasp_sim::RobotLayout;
 use fastgrasp_sim::mujoco_rs::prelude::*;
-
-/// Which object point cloud the method's perception gets (Table I column groups).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum PointCloudKind {
-    /// The full object surface cloud.
-    Full,
-    /// The wrist-camera (D435i) partial cloud.
-    Partial,
-}
-
-impl PointCloudKind {
-    pub fn parse(s: &str) -> Result<Self, String> {
-        match s {
-            "full" => Ok(PointCloudKind::Full),
-            "partial" => Ok(PointCloudKind::Partial),
-            other => Err(format!(
-                "unknown point cloud `{other}`: use full or partial"
-            )),
-        }
-    }
-    pub fn as_str(&self) -> &'static str {
-        match self {
-            PointCloudKind::Full => "full",
-            PointCloudKind::Partial => "partial",
-        }
-    }
-}
 
 /// What a controller learns at the start of an episode.
 pub struct EpisodeContext<'a> {
@@ -52,7 +24,7 @@ pub struct EpisodeContext<'a> {
     /// The episode's grasp guidance g (world frame), as the env computed it.
     pub guidance: &'a Guidance,
     /// Which point cloud the method's perception uses.
-    pub point_cloud: PointCloudKind,
+    pub point_cloud: CloudKind,
     /// Privileged state at reset (scripted controllers only).
     pub state: StateView<'a>,
 }

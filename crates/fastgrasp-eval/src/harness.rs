@@ -9,12 +9,13 @@ use fastgrasp_core::{Error, ObjectModel};
 use fastgrasp_env::{EnvConfig, GuidanceProvider, ModelBank};
 use rayon::prelude::*;
 
-use crate::controller::{ControllerFactory, PointCloudKind};
+use crate::controller::ControllerFactory;
 use crate::report::{ObjectInfo, Report, aggregate};
 use crate::shard::ShardSpec;
 use crate::shard_file::{FORMAT, RunHeader, ShardFile, shard_files, union_of_shards};
 use crate::stats::BootstrapConfig;
 use crate::trial::{TrialRecord, TrialRunner};
+use fastgrasp_core::CloudKind;
 
 /// What to evaluate (everything but the controller).
 #[derive(Clone)]
@@ -25,7 +26,7 @@ pub struct EvalSpec {
     pub objects_source: String,
     pub trials_per_object: u32,
     pub seed: u64,
-    pub point_cloud: PointCloudKind,
+    pub point_cloud: CloudKind,
     pub bootstrap: BootstrapConfig,
     /// Worker threads (0 = rayon's default).
     pub threads: usize,

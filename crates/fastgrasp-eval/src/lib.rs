@@ -21,7 +21,8 @@ pub mod table_runner;
 pub mod tables;
 pub mod trial;
 
-pub use controller::{Controller, ControllerFactory, EpisodeContext, PointCloudKind, StateView};
+pub use controller::{Controller, ControllerFactory, EpisodeContext, StateView};
+pub use fastgrasp_core::CloudKind;
 pub use harness::{EvalSpec, ShardRun, merge_dirs, report_of, run_header, run_shard};
 pub use report::{GroupResult, ObjectInfo, ObjectResult, Report};
 pub use shard::ShardSpec;

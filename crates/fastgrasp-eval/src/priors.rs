@@ -9,8 +9,9 @@ use std::sync::Arc;
 use fastgrasp_env::prior::{ActionPrior, register as register_prior};
 use fastgrasp_env::{ACT_DIM, FastGraspEnv};
 
-use crate::controller::{Controller, EpisodeContext, PointCloudKind, StateView};
+use crate::controller::{Controller, EpisodeContext, StateView};
 use crate::reach_follower::{ReachFollower, ReachFollowerParams};
+use fastgrasp_core::CloudKind;
 
 /// The reach follower (its default parameters) as an action prior.
 pub struct FollowerPrior {
@@ -39,7 +40,7 @@ impl ActionPrior for FollowerPrior {
             object,
             env_config: env.config(),
             guidance: env.guidance(),
-            point_cloud: PointCloudKind::Full,
+            point_cloud: CloudKind::Full,
             state: StateView::new(env),
         };
         self.inner.reset(&ctx);

@@ -7,11 +7,11 @@ use std::path::{Path, PathBuf};
 
 use fastgrasp_core::Error;
 
-use crate::controller::PointCloudKind;
 use crate::report::ObjectInfo;
 use crate::shard::ShardSpec;
 use crate::stats::BootstrapConfig;
 use crate::trial::TrialRecord;
+use fastgrasp_core::CloudKind;
 
 /// File format version.
 pub const FORMAT: u32 = 1;
@@ -25,7 +25,7 @@ pub struct RunHeader {
     pub controller_params: serde_json::Value,
     /// Name of the guidance provider (`"heuristic"`, ...).
     pub guidance: String,
-    pub point_cloud: PointCloudKind,
+    pub point_cloud: CloudKind,
     /// The `--objects` argument.
     pub objects_source: String,
     pub objects: Vec<ObjectInfo>,

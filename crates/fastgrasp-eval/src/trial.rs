@@ -10,7 +10,8 @@ use fastgrasp_env::{
 };
 use rand::RngExt;
 
-use crate::controller::{ControllerFactory, EpisodeContext, PointCloudKind, StateView};
+use crate::controller::{ControllerFactory, EpisodeContext, StateView};
+use fastgrasp_core::CloudKind;
 
 /// The outcome of one trial, as stored in shard files.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -50,7 +51,7 @@ pub struct TrialRunner<'a> {
     pub bank: Arc<ModelBank>,
     pub guidance: Arc<dyn GuidanceProvider>,
     pub factory: &'a dyn ControllerFactory,
-    pub point_cloud: PointCloudKind,
+    pub point_cloud: CloudKind,
     pub seed: u64,
     pub trials_per_object: u32,
 }

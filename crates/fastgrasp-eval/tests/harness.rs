@@ -19,7 +19,7 @@ fn spec(trials: u32) -> EvalSpec {
         objects_source: "primitives".into(),
         trials_per_object: trials,
         seed: 11,
-        point_cloud: PointCloudKind::Full,
+        point_cloud: CloudKind::Full,
         bootstrap: BootstrapConfig {
             resamples: 200,
             coverage: 0.95,
@@ -242,7 +242,7 @@ fn an_observed_replay_is_the_scored_trial() {
         bank,
         guidance: Arc::new(HeuristicGuidance),
         factory: &f,
-        point_cloud: PointCloudKind::Full,
+        point_cloud: CloudKind::Full,
         seed: s.seed,
         trials_per_object: 1,
     };
@@ -332,7 +332,7 @@ fn burgess_follows_the_executed_arm_target() {
         object: bank.object(0),
         env_config: &cfg,
         guidance: &g,
-        point_cloud: PointCloudKind::Full,
+        point_cloud: CloudKind::Full,
         state: StateView::new(&env),
     });
     let own = ctl.act(&obs, &StateView::new(&env));
@@ -404,7 +404,7 @@ fn burgess_reopens_a_closing_the_executed_actions_did_not_follow() {
                     object: bank.object(k),
                     env_config: &cfg,
                     guidance: &g,
-                    point_cloud: PointCloudKind::Full,
+                    point_cloud: CloudKind::Full,
                     state: StateView::new(&env),
                 });
             }

@@ -8,7 +8,8 @@ use std::path::Path;
 use std::sync::Arc;
 
 use fastgrasp_env::{ACT_DIM, EnvConfig, ModelBank, ReachParams};
-use fastgrasp_eval::controller::{Controller, ControllerFactory, PointCloudKind};
+use fastgrasp_eval::CloudKind;
+use fastgrasp_eval::controller::{Controller, ControllerFactory};
 use fastgrasp_eval::dataset_guidance::ReachableDatasetGuidance;
 use fastgrasp_eval::trial::TrialRunner;
 use fastgrasp_eval::{EpisodeContext, StateView};
@@ -62,7 +63,7 @@ fn the_follower_prior_holds_what_the_follower_holds() {
         bank,
         guidance,
         factory: &factory as &dyn ControllerFactory,
-        point_cloud: PointCloudKind::Full,
+        point_cloud: CloudKind::Full,
         seed: 0,
         trials_per_object: 5,
     };

@@ -107,7 +107,8 @@ fn dataset_guidance_hands_out_a_reachable_grasp() {
 /// pre-grasp; without a reachable g it plans nothing and holds the arm at home.
 #[test]
 fn reach_follower_plans_on_reachable_guidance() {
-    use fastgrasp_eval::controller::{Controller, EpisodeContext, PointCloudKind, StateView};
+    use fastgrasp_eval::CloudKind;
+    use fastgrasp_eval::controller::{Controller, EpisodeContext, StateView};
     use fastgrasp_eval::reach_follower::{ReachFollower, ReachFollowerParams};
     let objects: Vec<_> = fastgrasp_eval::objects::load_objects("test", 0)
         .unwrap()
@@ -143,7 +144,7 @@ fn reach_follower_plans_on_reachable_guidance() {
         object: &objects[0],
         env_config: &cfg,
         guidance: &g,
-        point_cloud: PointCloudKind::Full,
+        point_cloud: CloudKind::Full,
         state: StateView::new(&env),
     };
     c.reset(&ctx);
@@ -167,7 +168,8 @@ fn reach_follower_plans_on_reachable_guidance() {
 /// speed"): a regression test of that measured effect, both ways.
 #[test]
 fn reach_follower_holds_where_a_faster_base_put_the_arm_on_the_table() {
-    use fastgrasp_eval::controller::{ControllerFactory, PointCloudKind};
+    use fastgrasp_eval::CloudKind;
+    use fastgrasp_eval::controller::ControllerFactory;
     use fastgrasp_eval::reach_follower::{ReachFollowerFactory, ReachFollowerParams};
     use fastgrasp_eval::trial::TrialRunner;
     let objects = fastgrasp_eval::objects::load_objects("test", 0).unwrap();
@@ -198,7 +200,7 @@ fn reach_follower_holds_where_a_faster_base_put_the_arm_on_the_table() {
             bank: bank.clone(),
             guidance: guidance.clone(),
             factory: &factory as &dyn ControllerFactory,
-            point_cloud: PointCloudKind::Full,
+            point_cloud: CloudKind::Full,
             seed: 0,
             trials_per_object: 5,
         };

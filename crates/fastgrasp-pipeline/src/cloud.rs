@@ -19,26 +19,8 @@ use std::collections::HashMap;
 
 use crate::error::{PipelineError, Result};
 
-/// Which cloud the pipeline uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum CloudKind {
-    /// The whole surface.
-    #[default]
-    Full,
-    /// The side visible from the wrist camera.
-    Partial,
-}
-
-impl CloudKind {
-    /// `"full"` / `"partial"`.
-    pub fn name(self) -> &'static str {
-        match self {
-            CloudKind::Full => "full",
-            CloudKind::Partial => "partial",
-        }
-    }
-}
+/// Which cloud the pipeline uses (one enum for every crate, `fastgrasp_core::CloudKind`).
+pub use fastgrasp_core::CloudKind;
 
 /// Cloud parameters.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]

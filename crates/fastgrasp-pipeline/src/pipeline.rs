@@ -294,7 +294,7 @@ impl GraspPipeline {
             "{}+{}/{}{}",
             sampler.name(),
             mode.name(),
-            cfg.cloud.name(),
+            cfg.cloud.as_str(),
             if refiner.is_some() { "+refine" } else { "" }
         );
         Ok(GraspPipeline {

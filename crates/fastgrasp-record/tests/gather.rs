@@ -4,10 +4,9 @@
 
 mod common;
 
-use fastgrasp_eval::PointCloudKind;
+use fastgrasp_eval::CloudKind;
 use fastgrasp_eval::burgess::{BurgessFactory, BurgessParams};
 use fastgrasp_eval::simple::ZeroFactory;
-use fastgrasp_pipeline::CloudKind;
 use fastgrasp_record::{BodyGroup, CANDIDATES, TACTILE_NAMES, record_trial};
 
 #[test]
@@ -24,7 +23,7 @@ fn replay_scores_like_the_harness() {
             bank.clone(),
             common::heuristic(),
             f,
-            PointCloudKind::Full,
+            CloudKind::Full,
         );
         for trial in 0..bank.len() as u64 {
             let harness = r.run(trial).unwrap();
@@ -48,7 +47,7 @@ fn gathered_episode_has_the_expected_shapes() {
         bank.clone(),
         common::heuristic(),
         &burgess,
-        PointCloudKind::Full,
+        CloudKind::Full,
     );
     let p = common::pipeline(CloudKind::Full);
     let ep = record_trial(&r, 0, Some(&p)).unwrap();
@@ -121,11 +120,8 @@ fn gathered_episode_has_the_expected_shapes() {
 fn chosen_candidate_is_the_pipeline_guidance() {
     let bank = common::primitives();
     let zero = ZeroFactory;
-    for (cloud, pc) in [
-        (CloudKind::Full, PointCloudKind::Full),
-        (CloudKind::Partial, PointCloudKind::Partial),
-    ] {
-        let p = common::pipeline(cloud);
+    for pc in [CloudKind::Full, CloudKind::Partial] {
+        let p = common::pipeline(pc);
         let r = common::runner(
             common::env_config(Some(0.2)),
             bank.clone(),
@@ -139,7 +135,7 @@ fn chosen_candidate_is_the_pipeline_guidance() {
         assert_eq!(c.grasps.len(), CANDIDATES);
         assert!(
             ep.guidance_is_chosen,
-            "{cloud:?}: the rebuilt choice {:?} is the env's guidance {:?}",
+            "{pc:?}: the rebuilt choice {:?} is the env's guidance {:?}",
             c.chosen_guidance, ep.guidance_raw
         );
         assert_eq!(p.stats().errors, 0, "{:?}", p.last_error());
@@ -155,7 +151,7 @@ fn out_of_range_trial_names_the_trial_count() {
         bank.clone(),
         common::heuristic(),
         &zero,
-        PointCloudKind::Full,
+        CloudKind::Full,
     );
     let n = bank.len();
     let e = record_trial(&r, n as u64, None).unwrap_err().to_string();
@@ -226,7 +222,7 @@ fn cloud_lies_on_the_object_mesh_at_reset() {
             bank.clone(),
             common::heuristic(),
             &zero,
-            PointCloudKind::Full,
+            CloudKind::Full,
         );
         let p = common::pipeline(CloudKind::Full);
         let ep = record_trial(&r, trial, Some(&p)).unwrap();

@@ -6,9 +6,8 @@
 
 mod common;
 
-use fastgrasp_eval::PointCloudKind;
+use fastgrasp_eval::CloudKind;
 use fastgrasp_eval::simple::ZeroFactory;
-use fastgrasp_pipeline::CloudKind;
 use fastgrasp_record::{RRD_MAGIC, inspect_rrd, record_trial, write_rrd};
 
 #[test]
@@ -20,7 +19,7 @@ fn short_episode_writes_a_decodable_rrd() {
         bank,
         common::heuristic(),
         &zero,
-        PointCloudKind::Full,
+        CloudKind::Full,
     );
     let p = common::pipeline(CloudKind::Full);
     let ep = record_trial(&r, 0, Some(&p)).unwrap();

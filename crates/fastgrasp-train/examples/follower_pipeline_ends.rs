@@ -14,7 +14,7 @@ use std::sync::{Arc, Mutex};
 use fastgrasp_env::{EnvConfig, ModelBank};
 use fastgrasp_eval::reach_follower::{ReachFollower, ReachFollowerParams};
 use fastgrasp_eval::trial::TrialRunner;
-use fastgrasp_eval::{Controller, ControllerFactory, EpisodeContext, PointCloudKind, StateView};
+use fastgrasp_eval::{CloudKind, Controller, ControllerFactory, EpisodeContext, StateView};
 use rayon::prelude::*;
 
 /// Per trial: the phase after the last action, when closing and lifting began (s).
@@ -105,7 +105,7 @@ fn main() -> anyhow::Result<()> {
         bank,
         guidance,
         factory: &factory,
-        point_cloud: PointCloudKind::Full,
+        point_cloud: CloudKind::Full,
         seed: 0,
         trials_per_object: per,
     };

@@ -15,7 +15,7 @@ use fastgrasp_core::vec_env::{StepOut, VecEnv};
 use fastgrasp_env::model_bank::CompiledScene;
 use fastgrasp_env::{ACT_DIM, FastGraspEnv, GraspPose, ModelBank, ObjectSchedule, Reacher};
 use fastgrasp_eval::reach_follower::{ReachFollowerFactory, ReachFollowerParams};
-use fastgrasp_eval::{ControllerFactory, EpisodeContext, PointCloudKind, StateView};
+use fastgrasp_eval::{CloudKind, ControllerFactory, EpisodeContext, StateView};
 use fastgrasp_rl::Demonstrations;
 use fastgrasp_train::preset::TrainPreset;
 use fastgrasp_train::train::{guidance_provider, training_objects};
@@ -129,7 +129,7 @@ fn main() -> Result<()> {
                 object: bank.object(obj),
                 env_config: &env_cfg,
                 guidance: &g,
-                point_cloud: PointCloudKind::Full,
+                point_cloud: CloudKind::Full,
                 state: StateView::new(&e),
             });
             let mut ep = Episode {

@@ -18,7 +18,7 @@ use std::sync::Arc;
 use fastgrasp_env::rewards::{HeightTarget, RewardConfig, RewardInputs};
 use fastgrasp_env::{FastGraspEnv, ModelBank, ObjectSchedule};
 use fastgrasp_eval::reach_follower::{ReachFollowerFactory, ReachFollowerParams};
-use fastgrasp_eval::{ControllerFactory, EpisodeContext, PointCloudKind, StateView};
+use fastgrasp_eval::{CloudKind, ControllerFactory, EpisodeContext, StateView};
 use fastgrasp_train::preset::TrainPreset;
 use fastgrasp_train::train::{guidance_provider, training_objects};
 use fastgrasp_train::{Result, TrainError};
@@ -62,7 +62,7 @@ fn run(
                 object: bank.object(obj),
                 env_config: &env_cfg,
                 guidance: &g,
-                point_cloud: PointCloudKind::Full,
+                point_cloud: CloudKind::Full,
                 state: StateView::new(&e),
             });
             let mut t = Trace {

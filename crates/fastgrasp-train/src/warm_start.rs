@@ -14,7 +14,7 @@ use fastgrasp_env::{
 };
 use fastgrasp_eval::burgess::{BurgessFactory, BurgessParams};
 use fastgrasp_eval::reach_follower::{ReachFollowerFactory, ReachFollowerParams};
-use fastgrasp_eval::{ControllerFactory, EpisodeContext, PointCloudKind, StateView};
+use fastgrasp_eval::{CloudKind, ControllerFactory, EpisodeContext, StateView};
 use fastgrasp_rl::{BcConfig, Demonstrations, Policy};
 use rand::RngExt;
 use rayon::prelude::*;
@@ -324,7 +324,7 @@ fn run_episodes(
             object: bank.object((j + round * count) % n_obj),
             env_config: &env_cfg,
             guidance: &guidance,
-            point_cloud: PointCloudKind::Full,
+            point_cloud: CloudKind::Full,
             state: StateView::new(&e),
         });
         let mut mix =

@@ -8,9 +8,9 @@ use std::sync::Arc;
 
 use fastgrasp_env::{EnvConfig, GuidanceProvider, HeuristicGuidance, ModelBank};
 use fastgrasp_eval::trial::TrialRunner;
-use fastgrasp_eval::{ControllerFactory, PointCloudKind};
+use fastgrasp_eval::{CloudKind, ControllerFactory};
+use fastgrasp_pipeline::GraspPipeline;
 use fastgrasp_pipeline::pipeline::SelectionConfig;
-use fastgrasp_pipeline::{CloudKind, GraspPipeline};
 
 /// The shipped CVAE checkpoint.
 pub fn shipped_cvae() -> PathBuf {
@@ -49,7 +49,7 @@ pub fn runner<'a>(
     bank: Arc<ModelBank>,
     guidance: Arc<dyn GuidanceProvider>,
     factory: &'a dyn ControllerFactory,
-    point_cloud: PointCloudKind,
+    point_cloud: CloudKind,
 ) -> TrialRunner<'a> {
     TrialRunner {
         env_config,

@@ -17,7 +17,7 @@ use super::Output;
 use anyhow::{Context, bail};
 use fastgrasp_cvae::eval::{EvalParams, evaluate};
 use fastgrasp_cvae::{
-    CloudMode, CvaeConfig, CvaeSampler, GraspDataset, Refiner, TrainOptions, train,
+    CloudKind, CvaeConfig, CvaeSampler, GraspDataset, Refiner, TrainOptions, train,
 };
 use fastgrasp_grasp::{ObjectFrame, read_points, write_candidates};
 use fastgrasp_synth::ValidationParams;
@@ -279,7 +279,7 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
                 cfg.train.seed = s;
             }
             if partial {
-                cfg.augment.cloud = CloudMode::Partial;
+                cfg.augment.cloud = CloudKind::Partial;
             }
             let epochs = epochs.unwrap_or(cfg.train.epochs);
             let ds = GraspDataset::load(&dataset).with_context(|| "--dataset".to_string())?;
@@ -489,11 +489,7 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
                     bail!("--picture-size {picture_size}: must be in 16..=4096 pixels");
                 }
             }
-            let cloud = match cloud.as_str() {
-                "full" => CloudMode::Full,
-                "partial" => CloudMode::Partial,
-                other => bail!("--cloud {other}: expected full or partial"),
-            };
+            let cloud = CloudKind::parse(&cloud).map_err(|e| anyhow::anyhow!("--cloud: {e}"))?;
             if n == 0 || trials == 0 {
                 bail!("-n and --trials must be at least 1");
             }

@@ -20,7 +20,7 @@ use fastgrasp_core::{Difficulty, Split};
 use fastgrasp_env::{EnvConfig, GuidanceProvider, HeuristicGuidance, ModelBank};
 use fastgrasp_eval::ControllerFactory;
 use fastgrasp_eval::burgess::controller::BurgessFactory;
-use fastgrasp_eval::{BootstrapConfig, EvalSpec, PointCloudKind, ShardSpec, report_of, run_shard};
+use fastgrasp_eval::{BootstrapConfig, CloudKind, EvalSpec, ShardSpec, report_of, run_shard};
 use fastgrasp_train::PolicyFactory;
 use serde_json::json;
 
@@ -161,7 +161,7 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
         ),
         trials_per_object: a.trials_per_object,
         seed: a.seed,
-        point_cloud: PointCloudKind::Full,
+        point_cloud: CloudKind::Full,
         bootstrap: BootstrapConfig::default(),
         threads: a.threads,
         checkpoint_every: 8,
@@ -229,7 +229,7 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
                 )?),
                 guidance: guidance.clone(),
                 factory: factory.as_ref(),
-                point_cloud: PointCloudKind::Full,
+                point_cloud: CloudKind::Full,
                 seed: a.seed,
                 trials_per_object: a.trials_per_object,
             };

@@ -12,10 +12,10 @@ use std::time::Instant;
 use fastgrasp_env::{GuidanceProvider, HeuristicGuidance};
 use fastgrasp_eval::tables::{per_object_csv, table1_csv, table1_markdown};
 use fastgrasp_eval::{
-    BootstrapConfig, ControllerFactory, EvalSpec, PointCloudKind, Report, ShardSpec, merge_dirs,
+    BootstrapConfig, CloudKind, ControllerFactory, EvalSpec, Report, ShardSpec, merge_dirs,
     report_of, run_shard,
 };
-use fastgrasp_pipeline::{CloudKind, GraspPipeline};
+use fastgrasp_pipeline::GraspPipeline;
 use fastgrasp_train::TrainPreset;
 use serde_json::json;
 
@@ -169,13 +169,10 @@ pub type Setup = (
 pub fn learned_setup_with_pipeline(
     ckpt: &Path,
     preset: Option<&Path>,
-    point_cloud: PointCloudKind,
+    point_cloud: CloudKind,
     threads: usize,
 ) -> anyhow::Result<(Setup, Option<Arc<GraspPipeline>>)> {
-    let cloud = match point_cloud {
-        PointCloudKind::Full => CloudKind::Full,
-        PointCloudKind::Partial => CloudKind::Partial,
-    };
+    let cloud = point_cloud;
     let threads = if threads == 0 {
         rayon_threads()
     } else {
@@ -190,13 +187,13 @@ pub fn learned_setup_with_pipeline(
 pub fn learned_setup(
     ckpt: &Path,
     preset: Option<&Path>,
-    point_cloud: PointCloudKind,
+    point_cloud: CloudKind,
     threads: usize,
 ) -> anyhow::Result<Setup> {
     learned_setup_with_pipeline(ckpt, preset, point_cloud, threads).map(|(s, _)| s)
 }
 
-pub(super) fn factory(a: &RunArgs, point_cloud: PointCloudKind) -> anyhow::Result<Setup> {
+pub(super) fn factory(a: &RunArgs, point_cloud: CloudKind) -> anyhow::Result<Setup> {
     if let Some(c) = &a.ckpt {
         return learned_setup(c, a.preset.as_deref(), point_cloud, a.threads);
     }
@@ -409,7 +406,7 @@ fn human(r: &Report) -> String {
 
 fn run_eval(a: RunArgs) -> anyhow::Result<Output> {
     let t0 = Instant::now();
-    let point_cloud = PointCloudKind::parse(&a.pc).map_err(anyhow::Error::msg)?;
+    let point_cloud = CloudKind::parse(&a.pc).map_err(anyhow::Error::msg)?;
     let shard = match &a.shard {
         Some(s) => ShardSpec::parse(s).map_err(anyhow::Error::msg)?,
         None => ShardSpec::default(),
@@ -513,7 +510,7 @@ fn merge(dirs: &[PathBuf], out: Option<PathBuf>, json: bool) -> anyhow::Result<O
 }
 
 fn keyframes(trial: u64, size: u32, a: RunArgs) -> anyhow::Result<Output> {
-    let point_cloud = PointCloudKind::parse(&a.pc).map_err(anyhow::Error::msg)?;
+    let point_cloud = CloudKind::parse(&a.pc).map_err(anyhow::Error::msg)?;
     let (factory, guidance, trained_env) = factory(&a, point_cloud)?;
     let env_config = env_config_of(&a, trained_env)?;
     check_obs_dim(factory.as_ref(), &env_config)?;

@@ -5,9 +5,9 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use fastgrasp_eval::PointCloudKind;
+use fastgrasp_eval::CloudKind;
+use fastgrasp_pipeline::GraspPipeline;
 use fastgrasp_pipeline::pipeline::SelectionConfig;
-use fastgrasp_pipeline::{CloudKind, GraspPipeline};
 use serde_json::json;
 
 use super::Output;
@@ -18,14 +18,11 @@ pub const NO_RERUN: &str = "`fastgrasp eval record` writes rerun .rrd files, but
 
 /// The shipped-CVAE pipeline that proposes candidates for episodes whose guidance does not
 /// come from a pipeline (scripted controllers, heuristic presets).
-fn display_pipeline(cvae: &Path, point_cloud: PointCloudKind) -> anyhow::Result<GraspPipeline> {
+fn display_pipeline(cvae: &Path, point_cloud: CloudKind) -> anyhow::Result<GraspPipeline> {
     let sampler = fastgrasp_pipeline::cvae_sampler::load(cvae)
         .map_err(|e| anyhow::anyhow!("--cvae {}: {e}", cvae.display()))?;
     let cfg = SelectionConfig {
-        cloud: match point_cloud {
-            PointCloudKind::Full => CloudKind::Full,
-            PointCloudKind::Partial => CloudKind::Partial,
-        },
+        cloud: point_cloud,
         ..Default::default()
     };
     GraspPipeline::new(cfg, sampler, 1).map_err(anyhow::Error::msg)
@@ -63,7 +60,7 @@ pub fn record(trial: u64, cvae: &Path, force: bool, a: RunArgs) -> anyhow::Resul
     if !cfg!(feature = "rerun") {
         anyhow::bail!(NO_RERUN);
     }
-    let point_cloud = PointCloudKind::parse(&a.pc).map_err(anyhow::Error::msg)?;
+    let point_cloud = CloudKind::parse(&a.pc).map_err(anyhow::Error::msg)?;
     let out = a
         .out
         .clone()

@@ -12,7 +12,7 @@ use fastgrasp_env::HeuristicGuidance;
 use fastgrasp_eval::table_runner::{
     Table1Config, TablesConfig, table1_with_paper, table2_with_paper,
 };
-use fastgrasp_eval::{BootstrapConfig, EvalSpec, PointCloudKind, ShardSpec, report_of, run_shard};
+use fastgrasp_eval::{BootstrapConfig, CloudKind, EvalSpec, ShardSpec, report_of, run_shard};
 use serde_json::json;
 
 use super::Output;
@@ -103,7 +103,7 @@ fn table1(cfg: &TablesConfig, a: &Args) -> anyhow::Result<Output> {
             continue;
         }
         let mut reports = Vec::new();
-        for pc in [PointCloudKind::Full, PointCloudKind::Partial] {
+        for pc in [CloudKind::Full, CloudKind::Partial] {
             let (factory, guidance, trained_env): super::eval::Setup = match &row.ckpt {
                 Some(ck) => super::eval::learned_setup(ck, None, pc, a.threads)?,
                 None => (
@@ -179,14 +179,14 @@ fn table2(cfg: &TablesConfig, a: &Args) -> anyhow::Result<Output> {
             continue;
         }
         let (factory, guidance, trained_env) =
-            super::eval::learned_setup(&row.ckpt, None, PointCloudKind::Full, a.threads)?;
+            super::eval::learned_setup(&row.ckpt, None, CloudKind::Full, a.threads)?;
         let spec = EvalSpec {
             env_config: trained_env.unwrap_or_default(),
             objects: objects.clone(),
             objects_source: c.objects.clone(),
             trials_per_object: c.trials_per_object,
             seed: c.seed,
-            point_cloud: PointCloudKind::Full,
+            point_cloud: CloudKind::Full,
             bootstrap: BootstrapConfig::default(),
             threads: a.threads,
             checkpoint_every: 32,
