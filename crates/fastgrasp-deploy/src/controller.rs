@@ -1,29 +1,55 @@
-//! What maps an observation to an action in the loop: a trained policy (adapted by the binary,
-//! `fastgrasp_rl::Policy`) or the scripted baseline. The deploy crate does not depend on the RL
-//! crate (ARCHITECTURE.md boundaries).
+//! What maps an observation to an action in the loop: the project's one controller trait
+//! (`fastgrasp_env::controller`, re-exported here), implemented by the scripted baseline and,
+//! through [`FnController`], by a trained policy the binary adapts (`fastgrasp_rl::Policy`; the
+//! deploy crate does not depend on the RL crate, ARCHITECTURE.md boundaries). The loop has no
+//! simulator: it passes no [`fastgrasp_env::StateView`], and a controller that needs one
+//! (`burgess`, `reach-follower`) refuses to act.
 
 use fastgrasp_core::HAND_DOF;
 use fastgrasp_env::observation::idx;
 use fastgrasp_env::{ACT_DIM, OBS_DIM};
 
-use crate::error::{DeployError, Result};
+use fastgrasp_env::controller::StateView;
+pub use fastgrasp_env::controller::{ControlError, Controller, EpisodeContext};
 
-/// An observation (length [`OBS_DIM`]) → action (length [`ACT_DIM`], in [−1, 1]) map.
-pub trait Controller {
-    /// Short name for reports (`"policy:<dir>"`, `"scripted"`).
-    fn name(&self) -> &str;
-    /// Write the action for `obs` into `action`. Errors name the cause.
-    fn act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<()>;
-    /// Called at each episode start.
-    fn reset(&mut self) {}
+/// A named closure `(observation, action out) → Result` as a [`Controller`] that reads the
+/// observation only (a loaded policy, a test's stand-in).
+pub struct FnController<F> {
+    name: String,
+    f: F,
 }
 
-impl<F: FnMut(&[f32], &mut [f32]) -> Result<()>> Controller for (String, F) {
-    fn name(&self) -> &str {
-        &self.0
+impl<F> FnController<F>
+where
+    F: FnMut(&[f32], &mut [f32]) -> Result<(), ControlError> + Send,
+{
+    /// `f` under `name` (reports, errors).
+    pub fn new(name: impl Into<String>, f: F) -> Self {
+        FnController {
+            name: name.into(),
+            f,
+        }
     }
-    fn act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<()> {
-        (self.1)(obs, action)
+}
+
+impl<F> Controller for FnController<F>
+where
+    F: FnMut(&[f32], &mut [f32]) -> Result<(), ControlError> + Send,
+{
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn reset(&mut self, _ctx: &EpisodeContext<'_>) -> Result<(), ControlError> {
+        Ok(())
+    }
+    fn act(
+        &mut self,
+        obs: &[f32],
+        _state: Option<&StateView<'_>>,
+    ) -> Result<[f32; ACT_DIM], ControlError> {
+        let mut a = [0.0; ACT_DIM];
+        (self.f)(obs, &mut a)?;
+        Ok(a)
     }
 }
 
@@ -85,19 +111,26 @@ impl Controller for ScriptedBaseline {
     fn name(&self) -> &str {
         "scripted"
     }
-    fn act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<()> {
-        if obs.len() != OBS_DIM || action.len() != ACT_DIM {
-            return Err(DeployError::input(
-                "scripted baseline",
+    fn reset(&mut self, _ctx: &EpisodeContext<'_>) -> Result<(), ControlError> {
+        self.closed = false;
+        Ok(())
+    }
+    fn act(
+        &mut self,
+        obs: &[f32],
+        _state: Option<&StateView<'_>>,
+    ) -> Result<[f32; ACT_DIM], ControlError> {
+        if obs.len() != OBS_DIM {
+            return Err(ControlError::new(
+                "scripted",
                 format!(
-                    "observation {} / action {} long, expected {OBS_DIM} / {ACT_DIM}",
-                    obs.len(),
-                    action.len()
+                    "observation {} long, expected the paper's {OBS_DIM}",
+                    obs.len()
                 ),
             ));
         }
         let p = &self.params;
-        action.fill(0.0);
+        let mut action = [0.0; ACT_DIM];
         if obs[idx::OBJ_DIST] < p.close_distance_m {
             self.closed = true;
         }
@@ -109,9 +142,6 @@ impl Controller for ScriptedBaseline {
             &self.hand_open
         };
         action[7..].copy_from_slice(hand);
-        Ok(())
-    }
-    fn reset(&mut self) {
-        self.closed = false;
+        Ok(action)
     }
 }

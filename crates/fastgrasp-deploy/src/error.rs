@@ -103,14 +103,10 @@ pub enum DeployError {
         /// What is wrong and what was expected.
         msg: String,
     },
-    /// The controller failed during an episode.
-    #[error("controller {name}: {source}")]
-    Controller {
-        /// The controller's name (`scripted`, `policy:<dir>`).
-        name: String,
-        /// Its error.
-        source: Box<DeployError>,
-    },
+    /// The controller failed during an episode (the error names it: `scripted`,
+    /// `policy:<dir>`).
+    #[error("{0}")]
+    Controller(#[from] fastgrasp_env::ControlError),
     /// The guidance could not be computed from the episode's cloud.
     #[error("guidance ({name}): {msg}")]
     Guidance {

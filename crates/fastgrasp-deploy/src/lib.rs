@@ -37,7 +37,7 @@ pub use clamp::Clamp;
 pub use clock::{Clock, WallClock};
 pub use command::{CommandSink, DummySink, LatchSink};
 pub use config::DeployConfig;
-pub use controller::{Controller, ScriptedBaseline, ScriptedParams};
+pub use controller::{ControlError, Controller, FnController, ScriptedBaseline, ScriptedParams};
 pub use error::{DeployError, Result};
 pub use estop::EStop;
 pub use lowpass::{LowPass, low_pass_step};

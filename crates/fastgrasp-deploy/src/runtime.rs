@@ -9,18 +9,19 @@ use std::time::Instant;
 
 use fastgrasp_env::actions::decode_action;
 use fastgrasp_env::observation::{Measurements, ObsNoise, assemble_observation, observation_parts};
-use fastgrasp_env::{ACT_DIM, CloudGuidance, Guidance, OBS_DIM};
+use fastgrasp_env::{CloudGuidance, Guidance, OBS_DIM};
 use serde::Serialize;
 
 use crate::RobotIo;
 use crate::config::DeployConfig;
-use crate::controller::Controller;
+use crate::controller::{Controller, EpisodeContext};
 use crate::error::{DeployError, Result};
 use crate::model::RobotModel;
 use crate::sensors::Sensors;
 use crate::stack::{SafetyStacks, Sent};
 use crate::tactile::tighten;
 use crate::timing::{LoopTiming, percentile};
+use fastgrasp_core::CloudKind;
 
 /// One episode as the loop saw it.
 #[derive(Debug, Clone, Serialize)]
@@ -169,9 +170,13 @@ impl DeployLoop<'_> {
             sent_log: Vec::new(),
             stamp_log: Vec::new(),
         };
+        // What the controller is told at each episode start: the trained robot's action
+        // mapping and observation switches, the loop's g, no object model and no simulator.
+        let mut env_cfg = cfg.env_config()?;
+        env_cfg.robot = model.robot.clone();
+        env_cfg.observation = model.observation.clone();
         let mut timing = LoopTiming::default();
         let mut obs = [0f32; OBS_DIM];
-        let mut action = [0f32; ACT_DIM];
         let mut last = ([0.0; 2], arm0, hand0);
         let mut active: Option<Active> = None;
         let mut last_finished: Option<u64> = None;
@@ -235,7 +240,18 @@ impl DeployLoop<'_> {
                             };
                             let guidance_s = g0.elapsed().as_secs_f64();
                             timing.guidance_s.push(guidance_s);
-                            self.controller.reset();
+                            let ctx = EpisodeContext {
+                                trial: s.id,
+                                seed: s.id,
+                                object: None,
+                                env_config: &env_cfg,
+                                guidance: &g,
+                                point_cloud: CloudKind::Partial,
+                                state: None,
+                            };
+                            if let Err(e) = self.controller.reset(&ctx) {
+                                break Err(DeployError::Controller(e));
+                            }
                             stacks.reset(model);
                             last = ([0.0; 2], arm0, hand0);
                             active = Some(Active {
@@ -281,12 +297,10 @@ impl DeployLoop<'_> {
                                 model.observation.guidance,
                                 &mut obs,
                             );
-                            if let Err(e) = self.controller.act(&obs, &mut action) {
-                                break Err(DeployError::Controller {
-                                    name: report.controller.clone(),
-                                    source: Box::new(e),
-                                });
-                            }
+                            let action = match self.controller.act(&obs, None) {
+                                Ok(a) => a,
+                                Err(e) => break Err(DeployError::Controller(e)),
+                            };
                             let c = decode_action(&action, &model.robot, &model.layout);
                             let mut hand = c.hand;
                             report.tactile_tightenings +=

@@ -2,11 +2,13 @@
 //! reaches the robot (the NaN guard holds the last good command, counted), the loop ends an
 //! episode the robot never closes at `loop.episode_timeout_s`, and every base command respects
 //! the 1.3 m/s / 1.0 rad/s clamp; the control tick's time is reported apart from the
-//! once-per-episode guidance time.
+//! once-per-episode guidance time; a controller that needs the simulator state stops the loop
+//! with an error naming it.
 
 use fastgrasp_deploy::dummy::DummySensors;
 use fastgrasp_deploy::sensors::EpisodeStatus;
 use fastgrasp_deploy::*;
+use fastgrasp_env::EpisodeContext;
 use fastgrasp_env::{EnvConfig, HeuristicGuidance};
 
 /// Dummy sinks and sensors with a two-point object cloud and episode 1 running.
@@ -35,14 +37,11 @@ fn nan_actions_are_rejected_and_commands_stay_in_limits() {
     cfg.control.episode_timeout_s = 2.0;
     let model = RobotModel::from_env_config(&EnvConfig::default()).unwrap();
     let mut k = 0u32;
-    let mut ctl = (
-        "nan-every-3rd".to_string(),
-        move |_: &[f32], a: &mut [f32]| {
-            k += 1;
-            a.fill(if k.is_multiple_of(3) { f32::NAN } else { 1.0 });
-            Ok(())
-        },
-    );
+    let mut ctl = FnController::new("nan-every-3rd", move |_: &[f32], a: &mut [f32]| {
+        k += 1;
+        a.fill(if k.is_multiple_of(3) { f32::NAN } else { 1.0 });
+        Ok(())
+    });
     let io = dummy_robot();
     let r = DeployLoop {
         cfg: &cfg,
@@ -93,7 +92,7 @@ fn control_tick_time_is_reported_apart_from_the_guidance_time() {
     let mut cfg = DeployConfig::default();
     cfg.control.episode_timeout_s = 1.0;
     let model = RobotModel::from_env_config(&EnvConfig::default()).unwrap();
-    let mut ctl = ("hold".to_string(), |_: &[f32], a: &mut [f32]| {
+    let mut ctl = FnController::new("hold", |_: &[f32], a: &mut [f32]| {
         a.fill(0.0);
         Ok(())
     });
@@ -120,4 +119,50 @@ fn control_tick_time_is_reported_apart_from_the_guidance_time() {
         r.max_control_ms
     );
     assert!(r.p50_control_ms > 0.0 && r.p50_control_ms <= r.p99_control_ms);
+}
+
+/// A scripted controller that reads the simulator's state, as `burgess` and `reach-follower`
+/// do (the one `Controller` trait of the project).
+struct NeedsSim;
+
+impl Controller for NeedsSim {
+    fn name(&self) -> &str {
+        "sim-only"
+    }
+    fn reset(&mut self, ctx: &EpisodeContext<'_>) -> std::result::Result<(), ControlError> {
+        assert!(ctx.object.is_none(), "a real robot has no object model");
+        Ok(())
+    }
+    fn act(
+        &mut self,
+        _obs: &[f32],
+        state: Option<&fastgrasp_env::StateView<'_>>,
+    ) -> std::result::Result<[f32; fastgrasp_env::ACT_DIM], ControlError> {
+        let s = fastgrasp_env::require_state("sim-only", state)?;
+        Ok(std::array::from_fn(|i| {
+            s.arm_q().get(i).copied().unwrap_or(0.0) as f32
+        }))
+    }
+}
+
+#[test]
+fn a_controller_that_needs_the_simulator_stops_the_loop_with_its_name() {
+    let mut cfg = DeployConfig::default();
+    cfg.control.episode_timeout_s = 1.0;
+    let model = RobotModel::from_env_config(&EnvConfig::default()).unwrap();
+    let mut ctl = NeedsSim;
+    let err = DeployLoop {
+        cfg: &cfg,
+        model: &model,
+        controller: &mut ctl,
+        guidance: &mut HeuristicGuidance,
+        record: false,
+    }
+    .run(dummy_robot())
+    .unwrap_err()
+    .to_string();
+    assert!(
+        err.contains("sim-only") && err.contains("simulator state"),
+        "{err}"
+    );
 }

@@ -139,7 +139,12 @@ pub struct FastGraspEnv {
     robot: RobotConfig,
     /// The scripted demonstrator whose action the observation carries
     /// (`observation.demonstrator`; made at the first reset).
-    prior: Option<Box<dyn crate::prior::ActionPrior>>,
+    prior: Option<Box<dyn crate::controller::Controller>>,
+    /// The demonstrator's episode counter (its `EpisodeContext::trial`).
+    prior_episodes: u64,
+    /// An action error of the demonstrator in `step` (its block was zeroed); the next reset
+    /// reports it.
+    prior_error: Option<crate::controller::ControlError>,
 }
 
 fn mat_from_mj(x: &[f64; 9]) -> Matrix3<f64> {
@@ -195,6 +200,8 @@ impl FastGraspEnv {
             difficulty: 1.0,
             robot: cfg.robot.clone(),
             prior: None,
+            prior_episodes: 0,
+            prior_error: None,
             cfg,
         }
     }
@@ -392,9 +399,27 @@ impl FastGraspEnv {
                 Some(p) => p,
                 None => crate::prior::make(name)?,
             };
-            prior.reset(self);
+            if let Some(e) = self.prior_error.take() {
+                return Err(prior_error(name, &e));
+            }
+            let (bank, _) = self.shared();
+            let ctx = crate::controller::EpisodeContext {
+                trial: self.prior_episodes,
+                seed: self.object_index() as u64,
+                object: Some(bank.object(self.object_index())),
+                env_config: self.config(),
+                guidance: self.guidance(),
+                point_cloud: fastgrasp_core::CloudKind::Full,
+                state: Some(crate::controller::StateView::new(self)),
+            };
+            let reset = prior.reset(&ctx);
+            self.prior_episodes += 1;
+            reset.map_err(|e| prior_error(name, &e))?;
             self.prior = Some(prior);
             self.observe_prior(obs);
+            if let Some(e) = self.prior_error.take() {
+                return Err(prior_error(name, &e));
+            }
         }
         Ok(())
     }
@@ -406,8 +431,14 @@ impl FastGraspEnv {
             return;
         };
         let off = self.cfg.observation.demonstrator_offset();
-        let a = prior.act(&obs[..off], self);
-        obs[off..off + ACT_DIM].copy_from_slice(&a);
+        let state = crate::controller::StateView::new(self);
+        match prior.act(&obs[..off], Some(&state)) {
+            Ok(a) => obs[off..off + ACT_DIM].copy_from_slice(&a),
+            Err(e) => {
+                obs[off..off + ACT_DIM].fill(0.0);
+                self.prior_error = Some(e);
+            }
+        }
         self.prior = Some(prior);
     }
 
@@ -818,4 +849,12 @@ fn apply_model_scales(data: &mut MjData<Box<MjModel>>, scene: &CompiledScene, s:
             m.actuator_biasprm_mut()[a][1] = nbias[a][1] * s.hand_kp;
         }
     }
+}
+
+/// The env error for a demonstrator (`observation.demonstrator = name`) that failed.
+fn prior_error(name: &str, e: &crate::controller::ControlError) -> fastgrasp_core::Error {
+    fastgrasp_core::Error::config(
+        "observation.demonstrator",
+        format!("the demonstrator `{name}` failed: {e}"),
+    )
 }

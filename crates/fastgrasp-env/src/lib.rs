@@ -6,6 +6,7 @@ pub mod actions;
 pub mod bench;
 pub mod config;
 pub mod contacts;
+pub mod controller;
 pub mod curriculum;
 pub mod env;
 pub mod guidance;
@@ -26,6 +27,7 @@ pub use actions::{
     ACT_DIM, ARM_ACTIONS, BASE_ACTIONS, HAND_ACTIONS, ResidualActions, ResidualMap, residual_maps,
 };
 pub use config::{EnvConfig, RobotConfig};
+pub use controller::{ControlError, Controller, EpisodeContext, StateView, require_state};
 pub use curriculum::{CurriculumConfig, CurriculumState};
 pub use env::{EndReason, EpisodeSummary, FastGraspEnv, ObjectSchedule, StepResult};
 pub use guidance::{

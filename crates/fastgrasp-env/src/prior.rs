@@ -7,22 +7,14 @@
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, OnceLock};
 
-use crate::actions::ACT_DIM;
-use crate::env::FastGraspEnv;
+use crate::controller::Controller;
 
-/// A demonstrator the env steps beside the policy: reset once per episode after the scene
-/// and g are set, asked for its action (length [`ACT_DIM`], in [−1, 1]) each time the env
-/// writes an observation.
-pub trait ActionPrior: Send {
-    /// Start an episode (`env` is reset: object, g and the robot at home).
-    fn reset(&mut self, env: &FastGraspEnv);
-    /// The demonstrator's action for the state of `env` (`obs` is the observation just
-    /// written, without the prior's block).
-    fn act(&mut self, obs: &[f32], env: &FastGraspEnv) -> [f32; ACT_DIM];
-}
-
-/// Makes one prior per env.
-pub type PriorFactory = Arc<dyn Fn() -> Box<dyn ActionPrior> + Send + Sync>;
+/// Makes one demonstrator per env: a [`Controller`] the env resets once per episode after the
+/// scene and g are set and asks for its action (length [`crate::ACT_DIM`], in [−1, 1]) each
+/// time it writes an observation, with the simulator state ([`crate::controller::StateView`])
+/// of that env. Its episode seed is the object's index, so the block is a function of the
+/// episode's state.
+pub type PriorFactory = Arc<dyn Fn() -> Box<dyn Controller> + Send + Sync>;
 
 fn registry() -> &'static Mutex<HashMap<String, PriorFactory>> {
     static R: OnceLock<Mutex<HashMap<String, PriorFactory>>> = OnceLock::new();
@@ -38,7 +30,7 @@ pub fn register(name: &str, factory: PriorFactory) {
 }
 
 /// A new prior called `name`, or an error naming the registered ones.
-pub fn make(name: &str) -> fastgrasp_core::Result<Box<dyn ActionPrior>> {
+pub fn make(name: &str) -> fastgrasp_core::Result<Box<dyn Controller>> {
     let r = registry().lock().unwrap_or_else(|e| e.into_inner());
     match r.get(name) {
         Some(f) => Ok(f()),

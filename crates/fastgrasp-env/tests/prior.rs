@@ -6,7 +6,7 @@
 use std::sync::Arc;
 
 use fastgrasp_env::env::ObjectSchedule;
-use fastgrasp_env::prior::{ActionPrior, register};
+use fastgrasp_env::prior::register;
 use fastgrasp_env::*;
 
 /// A demonstrator whose action is a constant ramp, and counts its resets in entry 0.
@@ -14,11 +14,24 @@ struct Ramp {
     resets: f32,
 }
 
-impl ActionPrior for Ramp {
-    fn reset(&mut self, _env: &FastGraspEnv) {
-        self.resets += 1.0;
+impl Controller for Ramp {
+    fn name(&self) -> &str {
+        "ramp-test"
     }
-    fn act(&mut self, obs: &[f32], _env: &FastGraspEnv) -> [f32; ACT_DIM] {
+    fn reset(&mut self, ctx: &EpisodeContext<'_>) -> Result<(), ControlError> {
+        assert!(
+            ctx.state.is_some() && ctx.object.is_some(),
+            "the env gives its demonstrator the simulator state and the object"
+        );
+        self.resets += 1.0;
+        Ok(())
+    }
+    fn act(
+        &mut self,
+        obs: &[f32],
+        state: Option<&StateView<'_>>,
+    ) -> Result<[f32; ACT_DIM], ControlError> {
+        assert!(state.is_some(), "the env passes its state");
         assert_eq!(
             obs.len(),
             OBS_DIM,
@@ -26,8 +39,46 @@ impl ActionPrior for Ramp {
         );
         let mut a: [f32; ACT_DIM] = std::array::from_fn(|i| i as f32 / ACT_DIM as f32);
         a[0] = self.resets / 10.0;
-        a
+        Ok(a)
     }
+}
+
+/// A demonstrator that needs what the env cannot give (it fails at its first action).
+struct Failing;
+
+impl Controller for Failing {
+    fn name(&self) -> &str {
+        "failing-test"
+    }
+    fn reset(&mut self, _ctx: &EpisodeContext<'_>) -> Result<(), ControlError> {
+        Ok(())
+    }
+    fn act(
+        &mut self,
+        _obs: &[f32],
+        _state: Option<&StateView<'_>>,
+    ) -> Result<[f32; ACT_DIM], ControlError> {
+        Err(ControlError::new(
+            "failing-test",
+            "no camera in the simulator",
+        ))
+    }
+}
+
+#[test]
+fn a_demonstrator_that_cannot_act_fails_the_reset_with_its_name_and_cause() {
+    register("failing-test", Arc::new(|| Box::new(Failing)));
+    let mut cfg = EnvConfig::default();
+    cfg.observation.demonstrator = Some("failing-test".into());
+    let mut e = env(cfg);
+    let mut obs = vec![0f32; e.obs_len()];
+    let err = e.reset(&mut obs).unwrap_err().to_string();
+    assert!(
+        err.contains("observation.demonstrator")
+            && err.contains("failing-test")
+            && err.contains("no camera"),
+        "{err}"
+    );
 }
 
 fn env(cfg: EnvConfig) -> FastGraspEnv {

@@ -57,21 +57,29 @@ struct Probe {
 }
 
 impl Controller for Probe {
-    fn reset(&mut self, ctx: &EpisodeContext<'_>) {
-        self.trial = ctx.trial;
-        self.inner.reset(ctx);
-        self.phases
-            .lock()
-            .unwrap()
-            .insert(self.trial, self.inner.phase_name());
+    fn name(&self) -> &str {
+        "probe"
     }
-    fn act(&mut self, obs: &[f32], s: &StateView<'_>) -> [f32; fastgrasp_env::ACT_DIM] {
-        let a = self.inner.act(obs, s);
+    fn reset(&mut self, ctx: &EpisodeContext<'_>) -> Result<(), fastgrasp_eval::ControlError> {
+        self.trial = ctx.trial;
+        self.inner.reset(ctx)?;
         self.phases
             .lock()
             .unwrap()
             .insert(self.trial, self.inner.phase_name());
-        a
+        Ok(())
+    }
+    fn act(
+        &mut self,
+        obs: &[f32],
+        state: Option<&StateView<'_>>,
+    ) -> Result<[f32; fastgrasp_env::ACT_DIM], fastgrasp_eval::ControlError> {
+        let a = self.inner.act(obs, state)?;
+        self.phases
+            .lock()
+            .unwrap()
+            .insert(self.trial, self.inner.phase_name());
+        Ok(a)
     }
 }
 

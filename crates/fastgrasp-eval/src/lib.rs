@@ -21,7 +21,9 @@ pub mod table_runner;
 pub mod tables;
 pub mod trial;
 
-pub use controller::{Controller, ControllerFactory, EpisodeContext, StateView};
+pub use controller::{
+    ControlError, Controller, ControllerFactory, EpisodeContext, StateView, require_state,
+};
 pub use fastgrasp_core::CloudKind;
 pub use harness::{EvalSpec, ShardRun, merge_dirs, report_of, run_header, run_shard};
 pub use report::{GroupResult, ObjectInfo, ObjectResult, Report};

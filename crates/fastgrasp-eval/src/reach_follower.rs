@@ -18,7 +18,12 @@ use serde::{Deserialize, Serialize};
 
 use fastgrasp_env::{ACT_DIM, GraspPose, ReachParams, Reacher, model_bank::CompiledScene};
 
-use crate::controller::{Controller, ControllerFactory, EpisodeContext, StateView};
+use crate::controller::{
+    ControlError, Controller, ControllerFactory, EpisodeContext, StateView, require_state,
+};
+
+/// The follower's name in reports and errors.
+const NAME: &str = "reach-follower";
 
 /// Gains, speeds and triggers of the reach follower (m, s, rad, fractions of the limits).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -231,14 +236,19 @@ impl ReachFollower {
     /// The squeeze posture of g (world frame) on the episode's object: the dataset
     /// validation's pad targets `squeeze_depth_m` inside the object; g's joints plus
     /// `squeeze_rad` on the flexions when the object's surface or the hand model is missing.
-    fn squeeze_posture(&mut self, ctx: &EpisodeContext<'_>, pose: &GraspPose) -> [f64; HAND_DOF] {
-        let s = &ctx.state;
+    fn squeeze_posture(
+        &mut self,
+        s: &StateView<'_>,
+        object: &fastgrasp_core::ObjectModel,
+        seed: u64,
+        pose: &GraspPose,
+    ) -> [f64; HAND_DOF] {
         let d = s.data();
         let b = s.layout().body_object;
         let c = Vector3::from(d.xpos()[b]);
         let r = Matrix3::from_row_slice(&d.xmat()[b]);
-        let mut rng = fastgrasp_core::seeded_rng(ctx.seed, fastgrasp_core::SeedStream::Misc, 0);
-        let surf = fastgrasp_synth::surface::ObjectSurface::new(ctx.object, 2048, 0.01, &mut rng);
+        let mut rng = fastgrasp_core::seeded_rng(seed, fastgrasp_core::SeedStream::Misc, 0);
+        let surf = fastgrasp_synth::surface::ObjectSurface::new(object, 2048, 0.01, &mut rng);
         match (self.hand.as_mut(), surf) {
             (Some(hand), Ok(surf)) => {
                 let g = fastgrasp_grasp::Grasp::<fastgrasp_grasp::ObjectFrame>::from_matrix(
@@ -268,8 +278,13 @@ impl ReachFollower {
 }
 
 impl Controller for ReachFollower {
-    fn reset(&mut self, ctx: &EpisodeContext<'_>) {
-        let s = &ctx.state;
+    fn name(&self) -> &str {
+        NAME
+    }
+
+    fn reset(&mut self, ctx: &EpisodeContext<'_>) -> Result<(), ControlError> {
+        let s = require_state(NAME, ctx.state.as_ref())?;
+        let object = ctx.object.ok_or_else(|| ControlError::needs_state(NAME))?;
         self.phase = Phase::Approach;
         self.t = 0.0;
         self.x_lift = 0.0;
@@ -281,7 +296,7 @@ impl Controller for ReachFollower {
         };
         self.reacher = Reacher::new(&scene, s.config(), s.table_top(), self.p.reach.clone()).ok();
         let Some(reacher) = self.reacher.as_mut() else {
-            return;
+            return Ok(());
         };
         let g = ctx.guidance;
         let pose = GraspPose {
@@ -291,10 +306,10 @@ impl Controller for ReachFollower {
         };
         let r = reacher.check(&pose);
         if let (true, Some(pre), Some(gr)) = (r.reachable, r.pregrasp, r.grasp) {
-            let close = self.squeeze_posture(ctx, &pose);
+            let close = self.squeeze_posture(s, object, ctx.seed, &pose);
             self.grasp = Some((pose, close));
             let pre_pos = pose.pos + pose.rot.column(2) * self.p.reach.pregrasp_standoff_m;
-            let raise = ctx.object.dims_m[2] + self.p.approach_clearance_m;
+            let raise = object.dims_m[2] + self.p.approach_clearance_m;
             self.pre = Some(Plan {
                 q_pre: pre.q_arm,
                 x_pre: pre.base_x,
@@ -304,9 +319,15 @@ impl Controller for ReachFollower {
             });
             self.planned += 1;
         }
+        Ok(())
     }
 
-    fn act(&mut self, _obs: &[f32], s: &StateView<'_>) -> [f32; ACT_DIM] {
+    fn act(
+        &mut self,
+        _obs: &[f32],
+        state: Option<&StateView<'_>>,
+    ) -> Result<[f32; ACT_DIM], ControlError> {
+        let s = require_state(NAME, state)?;
         let cfg = s.config();
         let dt = cfg.control.policy_dt();
         let v_max = cfg.robot.max_forward_speed;
@@ -415,7 +436,11 @@ impl Controller for ReachFollower {
             arm,
             hand,
         };
-        fastgrasp_env::actions::encode_action(&c, &cfg.robot, s.layout())
+        Ok(fastgrasp_env::actions::encode_action(
+            &c,
+            &cfg.robot,
+            s.layout(),
+        ))
     }
 }
 
@@ -427,7 +452,7 @@ pub struct ReachFollowerFactory {
 
 impl ControllerFactory for ReachFollowerFactory {
     fn name(&self) -> String {
-        "reach-follower".into()
+        NAME.into()
     }
     fn params(&self) -> serde_json::Value {
         serde_json::to_value(&self.params).expect("params serialize")

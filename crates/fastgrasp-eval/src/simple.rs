@@ -7,16 +7,25 @@ use fastgrasp_env::ACT_DIM;
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 
-use crate::controller::{Controller, ControllerFactory, EpisodeContext, StateView};
+use crate::controller::{ControlError, Controller, ControllerFactory, EpisodeContext, StateView};
 
 /// The all-zero action.
 #[derive(Debug, Default, Clone)]
 pub struct ZeroController;
 
 impl Controller for ZeroController {
-    fn reset(&mut self, _ctx: &EpisodeContext<'_>) {}
-    fn act(&mut self, _obs: &[f32], _state: &StateView<'_>) -> [f32; ACT_DIM] {
-        [0.0; ACT_DIM]
+    fn name(&self) -> &str {
+        "zero"
+    }
+    fn reset(&mut self, _ctx: &EpisodeContext<'_>) -> Result<(), ControlError> {
+        Ok(())
+    }
+    fn act(
+        &mut self,
+        _obs: &[f32],
+        _state: Option<&StateView<'_>>,
+    ) -> Result<[f32; ACT_DIM], ControlError> {
+        Ok([0.0; ACT_DIM])
     }
 }
 
@@ -50,11 +59,21 @@ impl Default for RandomController {
 }
 
 impl Controller for RandomController {
-    fn reset(&mut self, ctx: &EpisodeContext<'_>) {
-        self.rng = seeded_rng(ctx.seed, SeedStream::Policy, 0);
+    fn name(&self) -> &str {
+        "random"
     }
-    fn act(&mut self, _obs: &[f32], _state: &StateView<'_>) -> [f32; ACT_DIM] {
-        std::array::from_fn(|_| self.rng.random_range(-1.0f32..=1.0))
+    fn reset(&mut self, ctx: &EpisodeContext<'_>) -> Result<(), ControlError> {
+        self.rng = seeded_rng(ctx.seed, SeedStream::Policy, 0);
+        Ok(())
+    }
+    fn act(
+        &mut self,
+        _obs: &[f32],
+        _state: Option<&StateView<'_>>,
+    ) -> Result<[f32; ACT_DIM], ControlError> {
+        Ok(std::array::from_fn(|_| {
+            self.rng.random_range(-1.0f32..=1.0)
+        }))
     }
 }
 

@@ -105,13 +105,13 @@ impl TrialRunner<'_> {
             let ctx = EpisodeContext {
                 trial,
                 seed: self.controller_seed(trial),
-                object: self.bank.object(object),
+                object: Some(self.bank.object(object)),
                 env_config: &self.env_config,
                 guidance: &guidance,
                 point_cloud: self.point_cloud,
-                state: StateView::new(&env),
+                state: Some(StateView::new(&env)),
             };
-            ctl.reset(&ctx);
+            ctl.reset(&ctx)?;
         }
         observe(TrialEvent::Reset, &mut env);
         let max_steps = (self.env_config.episode.time_limit_s / self.env_config.control.policy_dt())
@@ -119,7 +119,7 @@ impl TrialRunner<'_> {
             + 2;
         let mut nan_action = false;
         for step in 0..max_steps {
-            let a = ctl.act(&obs, &StateView::new(&env));
+            let a = ctl.act(&obs, Some(&StateView::new(&env)))?;
             nan_action |= a.iter().any(|v| !v.is_finite());
             let result = env.step(&a, &mut obs);
             observe(

@@ -329,13 +329,14 @@ fn burgess_follows_the_executed_arm_target() {
     ctl.reset(&EpisodeContext {
         trial: 0,
         seed: 0,
-        object: bank.object(0),
+        object: Some(bank.object(0)),
         env_config: &cfg,
         guidance: &g,
         point_cloud: CloudKind::Full,
-        state: StateView::new(&env),
-    });
-    let own = ctl.act(&obs, &StateView::new(&env));
+        state: Some(StateView::new(&env)),
+    })
+    .unwrap();
+    let own = ctl.act(&obs, Some(&StateView::new(&env))).unwrap();
     // Another driver sends the arm 0.15 action units (0.18–0.23 rad) away on every joint
     // (inside the controller's ±0.3 rad leash around the measured joints).
     let mut other = own;
@@ -344,7 +345,7 @@ fn burgess_follows_the_executed_arm_target() {
     }
     ctl.executed(&other, &StateView::new(&env));
     env.step(&other, &mut obs);
-    let next = ctl.act(&obs, &StateView::new(&env));
+    let next = ctl.act(&obs, Some(&StateView::new(&env))).unwrap();
     // One step moves a joint target by at most 0.95 · 100°/s · (1/15 s) = 0.11 rad, i.e.
     // < 0.1 action units on every joint (half-ranges ≥ 1.2 rad).
     for i in 2..7 {
@@ -401,19 +402,20 @@ fn burgess_reopens_a_closing_the_executed_actions_did_not_follow() {
                 c.reset(&EpisodeContext {
                     trial: 0,
                     seed: 0,
-                    object: bank.object(k),
+                    object: Some(bank.object(k)),
                     env_config: &cfg,
                     guidance: &g,
                     point_cloud: CloudKind::Full,
-                    state: StateView::new(&env),
-                });
+                    state: Some(StateView::new(&env)),
+                })
+                .unwrap();
             }
-            let open = reopening.act(&obs, &StateView::new(&env));
-            latched.act(&obs, &StateView::new(&env));
+            let open = reopening.act(&obs, Some(&StateView::new(&env))).unwrap();
+            latched.act(&obs, Some(&StateView::new(&env))).unwrap();
             env.step(&open, &mut obs);
             for _ in 0..200 {
-                let a = reopening.act(&obs, &StateView::new(&env));
-                let b = latched.act(&obs, &StateView::new(&env));
+                let a = reopening.act(&obs, Some(&StateView::new(&env))).unwrap();
+                let b = latched.act(&obs, Some(&StateView::new(&env))).unwrap();
                 assert_eq!(a, b, "the setting changed a self-driven step");
                 if a[7..] != open[7..] {
                     found = Some((env, obs, reopening, latched, open, a));
@@ -438,8 +440,8 @@ fn burgess_reopens_a_closing_the_executed_actions_did_not_follow() {
         if env.step(&other, &mut obs).end.is_some() {
             break;
         }
-        let a = reopening.act(&obs, &StateView::new(&env));
-        let b = latched.act(&obs, &StateView::new(&env));
+        let a = reopening.act(&obs, Some(&StateView::new(&env))).unwrap();
+        let b = latched.act(&obs, Some(&StateView::new(&env))).unwrap();
         assert_eq!(
             b[7..],
             closed[7..],

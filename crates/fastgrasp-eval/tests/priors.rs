@@ -12,15 +12,24 @@ use fastgrasp_eval::CloudKind;
 use fastgrasp_eval::controller::{Controller, ControllerFactory};
 use fastgrasp_eval::dataset_guidance::ReachableDatasetGuidance;
 use fastgrasp_eval::trial::TrialRunner;
-use fastgrasp_eval::{EpisodeContext, StateView};
+use fastgrasp_eval::{ControlError, EpisodeContext, StateView};
 
 /// Executes the demonstrator's block of the observation.
 struct PassThrough(usize);
 
 impl Controller for PassThrough {
-    fn reset(&mut self, _ctx: &EpisodeContext<'_>) {}
-    fn act(&mut self, obs: &[f32], _state: &StateView<'_>) -> [f32; ACT_DIM] {
-        std::array::from_fn(|i| obs[self.0 + i])
+    fn name(&self) -> &str {
+        "demonstrator-block"
+    }
+    fn reset(&mut self, _ctx: &EpisodeContext<'_>) -> Result<(), ControlError> {
+        Ok(())
+    }
+    fn act(
+        &mut self,
+        obs: &[f32],
+        _state: Option<&StateView<'_>>,
+    ) -> Result<[f32; ACT_DIM], ControlError> {
+        Ok(std::array::from_fn(|i| obs[self.0 + i]))
     }
 }
 

@@ -141,19 +141,19 @@ fn reach_follower_plans_on_reachable_guidance() {
     let ctx = EpisodeContext {
         trial: 0,
         seed: 0,
-        object: &objects[0],
+        object: Some(&objects[0]),
         env_config: &cfg,
         guidance: &g,
         point_cloud: CloudKind::Full,
-        state: StateView::new(&env),
+        state: Some(StateView::new(&env)),
     };
-    c.reset(&ctx);
+    c.reset(&ctx).unwrap();
     use std::sync::atomic::Ordering::Relaxed;
     let reachable = provider.reachable.load(Relaxed) == 1;
     // Seed 0's placement of the bottle has a reachable dataset grasp.
     assert!(reachable, "no reachable guidance at this placement");
     assert_eq!(c.planned, 1);
-    let a = c.act(&obs, &StateView::new(&env));
+    let a = c.act(&obs, Some(&StateView::new(&env))).unwrap();
     assert!(a[0] > 0.99, "base command {} of full speed", a[0]);
     let arm_moves = a[2..7].iter().any(|v| v.abs() > 1e-3);
     assert_eq!(arm_moves, reachable, "arm action {:?}", &a[2..7]);

@@ -28,15 +28,26 @@ struct Probe {
 }
 
 impl Controller for Probe {
-    fn reset(&mut self, ctx: &EpisodeContext<'_>) {
+    fn name(&self) -> &str {
+        "probe"
+    }
+    fn reset(&mut self, ctx: &EpisodeContext<'_>) -> Result<(), fastgrasp_eval::ControlError> {
         (self.trial, self.t) = (ctx.trial, 0.0);
-        self.inner.reset(ctx);
+        self.inner.reset(ctx)?;
         let first = (self.inner.phase_name(), -1.0, -1.0);
         self.phases.lock().unwrap().insert(self.trial, first);
+        Ok(())
     }
-    fn act(&mut self, obs: &[f32], s: &StateView<'_>) -> [f32; fastgrasp_env::ACT_DIM] {
-        let a = self.inner.act(obs, s);
-        self.t += s.config().control.policy_dt();
+    fn act(
+        &mut self,
+        obs: &[f32],
+        state: Option<&StateView<'_>>,
+    ) -> Result<[f32; fastgrasp_env::ACT_DIM], fastgrasp_eval::ControlError> {
+        let a = self.inner.act(obs, state)?;
+        self.t += fastgrasp_eval::require_state("probe", state)?
+            .config()
+            .control
+            .policy_dt();
         let ph = self.inner.phase_name();
         let mut m = self.phases.lock().unwrap();
         let e = m.entry(self.trial).or_insert((ph, -1.0, -1.0));
@@ -47,7 +58,7 @@ impl Controller for Probe {
             e.2 = self.t;
         }
         e.0 = ph;
-        a
+        Ok(a)
     }
 }
 

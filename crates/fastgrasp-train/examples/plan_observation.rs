@@ -126,12 +126,13 @@ fn main() -> Result<()> {
             ctl.reset(&EpisodeContext {
                 trial: i as u64,
                 seed: 11 ^ i as u64,
-                object: bank.object(obj),
+                object: Some(bank.object(obj)),
                 env_config: &env_cfg,
                 guidance: &g,
                 point_cloud: CloudKind::Full,
-                state: StateView::new(&e),
-            });
+                state: Some(StateView::new(&e)),
+            })
+            .unwrap();
             let mut ep = Episode {
                 obs: Vec::new(),
                 plan: Vec::new(),
@@ -140,7 +141,7 @@ fn main() -> Result<()> {
             };
             loop {
                 let x = StateView::new(&e).base_pose()[0];
-                let a = ctl.act(&obs, &StateView::new(&e));
+                let a = ctl.act(&obs, Some(&StateView::new(&e))).unwrap();
                 ep.obs.extend_from_slice(&obs);
                 ep.plan.extend(q_pre.iter().chain(&q_gr).map(|&v| v as f32));
                 ep.plan.extend([

@@ -59,18 +59,19 @@ fn run(
             ctl.reset(&EpisodeContext {
                 trial: i as u64,
                 seed: 7 ^ i as u64,
-                object: bank.object(obj),
+                object: Some(bank.object(obj)),
                 env_config: &env_cfg,
                 guidance: &g,
                 point_cloud: CloudKind::Full,
-                state: StateView::new(&e),
-            });
+                state: Some(StateView::new(&e)),
+            })
+            .unwrap();
             let mut t = Trace {
                 reason: String::new(),
                 inputs: Vec::new(),
             };
             loop {
-                let a = ctl.act(&obs, &StateView::new(&e));
+                let a = ctl.act(&obs, Some(&StateView::new(&e))).unwrap();
                 let r = e.step(&a, &mut obs);
                 if let Some(x) = e.last_reward_inputs() {
                     t.inputs.push(*x);

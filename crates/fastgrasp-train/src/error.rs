@@ -45,6 +45,9 @@ pub enum TrainError {
     /// `warm_start.`.
     #[error("warm_start.{0}")]
     Demonstrator(String),
+    /// The warm start's demonstrator could not start an episode or act.
+    #[error("warm start demonstrator: {0}")]
+    Control(#[from] fastgrasp_env::ControlError),
     /// A preset file is unusable (its `extends` chain, ...).
     #[error("{}: {msg}", path.display())]
     Preset {

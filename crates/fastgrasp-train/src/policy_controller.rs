@@ -6,7 +6,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use fastgrasp_env::actions::ACT_DIM;
-use fastgrasp_eval::{Controller, ControllerFactory, EpisodeContext, StateView};
+use fastgrasp_eval::{ControlError, Controller, ControllerFactory, EpisodeContext, StateView};
 use fastgrasp_rl::Policy;
 
 use crate::error::{Result, TrainError};
@@ -70,14 +70,23 @@ struct PolicyController {
 }
 
 impl Controller for PolicyController {
-    fn reset(&mut self, _ctx: &EpisodeContext<'_>) {}
-    fn act(&mut self, obs: &[f32], _state: &StateView<'_>) -> [f32; ACT_DIM] {
-        match self.policy.act(obs) {
+    fn name(&self) -> &str {
+        "policy"
+    }
+    fn reset(&mut self, _ctx: &EpisodeContext<'_>) -> std::result::Result<(), ControlError> {
+        Ok(())
+    }
+    fn act(
+        &mut self,
+        obs: &[f32],
+        _state: Option<&StateView<'_>>,
+    ) -> std::result::Result<[f32; ACT_DIM], ControlError> {
+        Ok(match self.policy.act(obs) {
             Ok(a) if a.len() == ACT_DIM => std::array::from_fn(|i| a[i]),
             // Sizes were checked at load; a failure here means a non-finite observation:
             // the zero action (base stops, arm/hand hold) is the safe answer.
             _ => [0.0; ACT_DIM],
-        }
+        })
     }
 }
 

@@ -321,12 +321,12 @@ fn run_episodes(
         ctl.reset(&EpisodeContext {
             trial: i as u64,
             seed: seed ^ i as u64,
-            object: bank.object((j + round * count) % n_obj),
+            object: Some(bank.object((j + round * count) % n_obj)),
             env_config: &env_cfg,
             guidance: &guidance,
             point_cloud: CloudKind::Full,
-            state: StateView::new(&e),
-        });
+            state: Some(StateView::new(&e)),
+        })?;
         let mut mix =
             fastgrasp_core::seeded_rng(seed, fastgrasp_core::SeedStream::Policy, i as u64);
         let mut ep = Episode {
@@ -341,7 +341,7 @@ fn run_episodes(
         let max_steps =
             (env_cfg.episode.time_limit_s / env_cfg.control.policy_dt()).ceil() as usize + 2;
         for _ in 0..max_steps {
-            let label = ctl.act(&obs, &StateView::new(&e));
+            let label = ctl.act(&obs, Some(&StateView::new(&e)))?;
             let executed: Vec<f32> = match driver {
                 Driver::Demonstrator => label.to_vec(),
                 Driver::Policy { policy, beta } => {

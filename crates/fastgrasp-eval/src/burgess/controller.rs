@@ -17,7 +17,9 @@ use fastgrasp_env::hand_posture::GRASP_CENTER_IN_PALM;
 use super::manipulability::{NA, manipulability_gradient};
 use super::params::BurgessParams;
 use super::qp::{NT, NU, VelocityQp};
-use crate::controller::{Controller, ControllerFactory, EpisodeContext, StateView};
+use crate::controller::{
+    ControlError, Controller, ControllerFactory, EpisodeContext, StateView, require_state,
+};
 
 /// Phases of one grasp.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -309,8 +311,16 @@ impl BurgessController {
 }
 
 impl Controller for BurgessController {
-    fn reset(&mut self, ctx: &EpisodeContext<'_>) {
-        let s = &ctx.state;
+    fn name(&self) -> &str {
+        if self.p.follow_guidance {
+            "burgess-guided"
+        } else {
+            "burgess"
+        }
+    }
+
+    fn reset(&mut self, ctx: &EpisodeContext<'_>) -> Result<(), ControlError> {
+        let s = require_state(self.name(), ctx.state.as_ref())?;
         self.phase = Phase::Approach;
         self.q_cmd = s.sent().arm;
         self.r_home = level_side_grasp(s.base_pose()[2]);
@@ -332,9 +342,15 @@ impl Controller for BurgessController {
         }
         self.t = 0.0;
         self.qp_failures = 0;
+        Ok(())
     }
 
-    fn act(&mut self, _obs: &[f32], s: &StateView<'_>) -> [f32; ACT_DIM] {
+    fn act(
+        &mut self,
+        _obs: &[f32],
+        state: Option<&StateView<'_>>,
+    ) -> Result<[f32; ACT_DIM], ControlError> {
+        let s = require_state(self.name(), state)?;
         let cfg = s.config();
         let dt = cfg.control.policy_dt();
         self.update_phase(s);
@@ -369,7 +385,7 @@ impl Controller for BurgessController {
         };
         let a = fastgrasp_env::actions::encode_action(&c, &cfg.robot, l);
         self.t += dt;
-        a
+        Ok(a)
     }
 
     /// The arm target becomes the executed action's (action = (q − home)/half-range).

@@ -8,7 +8,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, anyhow, bail};
 use fastgrasp_deploy::{
-    Controller, DeployConfig, DeployError, DeployLoop, RobotModel, ScriptedBaseline, SimRobot,
+    ControlError, Controller, DeployConfig, DeployLoop, FnController, RobotModel, ScriptedBaseline,
+    SimRobot,
 };
 use fastgrasp_env::{CloudGuidance, HeuristicGuidance, OBS_DIM};
 use fastgrasp_pipeline::GraspPipeline;
@@ -65,13 +66,17 @@ fn load_policy(dir: &Path) -> anyhow::Result<Box<dyn Controller>> {
         );
     }
     let name = format!("policy:{}", dir.display());
-    Ok(Box::new((name, move |obs: &[f32], act: &mut [f32]| {
-        let a = policy
-            .act(obs)
-            .map_err(|e| DeployError::Other(e.to_string()))?;
-        act.copy_from_slice(&a);
-        Ok(())
-    })))
+    let who = name.clone();
+    Ok(Box::new(FnController::new(
+        name,
+        move |obs: &[f32], act: &mut [f32]| {
+            let a = policy
+                .act(obs)
+                .map_err(|e| ControlError::new(who.as_str(), e.to_string()))?;
+            act.copy_from_slice(&a);
+            Ok(())
+        },
+    )))
 }
 
 pub fn run(a: Args) -> anyhow::Result<Output> {

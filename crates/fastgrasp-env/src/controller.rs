@@ -1,0 +1,173 @@
+//! The one controller interface of the project: whatever maps an observation O_t to an
+//! action — a learned policy, a scripted baseline, a demonstrator — in evaluation
+//! (`fastgrasp_eval`), in the env as an action prior ([`crate::prior`]) and in the deployed
+//! loop (`fastgrasp_deploy`).
+//!
+//! Learned policies read only the observation (paper §IV-D). Scripted controllers (the
+//! Burgess et al. baseline, the reach follower) may also read privileged simulator state
+//! through [`StateView`]: the object's position stands in for the perception the original
+//! system had, and the robot's own joint state and kinematics are what its controller reads
+//! on the real robot. A deployed loop has no simulator and passes `None`; a controller that
+//! needs the state then returns [`ControlError`] instead of acting.
+
+use fastgrasp_core::{CloudKind, ObjectModel};
+use fastgrasp_sim::RobotLayout;
+use fastgrasp_sim::mujoco_rs::prelude::*;
+
+use crate::actions::{ACT_DIM, Commands};
+use crate::config::EnvConfig;
+use crate::env::FastGraspEnv;
+use crate::guidance::Guidance;
+
+/// What a controller learns at the start of an episode.
+pub struct EpisodeContext<'a> {
+    /// Global trial id (unique over the whole evaluation; independent of sharding; the
+    /// episode counter of a deployed loop).
+    pub trial: u64,
+    /// Seed of this trial's controller randomness (derived from the run seed and `trial`).
+    pub seed: u64,
+    /// The object of this trial (`None` on a real robot: only its point cloud is known).
+    pub object: Option<&'a ObjectModel>,
+    /// The env configuration (limits, control period).
+    pub env_config: &'a EnvConfig,
+    /// The episode's grasp guidance g, as the env (or the deployed pipeline) computed it.
+    pub guidance: &'a Guidance,
+    /// Which point cloud the method's perception uses.
+    pub point_cloud: CloudKind,
+    /// Privileged state at reset (`None` outside the simulator).
+    pub state: Option<StateView<'a>>,
+}
+
+/// Read-only view of the simulator state, for scripted controllers only.
+///
+/// Everything is in the world frame (m, rad). Learned policies must not read it: the harness
+/// passes it to every controller, and a learned policy's `act` uses its `obs` argument alone.
+#[derive(Clone, Copy)]
+pub struct StateView<'a> {
+    env: &'a FastGraspEnv,
+}
+
+impl<'a> StateView<'a> {
+    /// A view of `env` (after its reset).
+    pub fn new(env: &'a FastGraspEnv) -> Self {
+        StateView { env }
+    }
+    /// The MuJoCo data (positions, velocities, kinematics after the last step).
+    pub fn data(&self) -> &'a MjData<Box<MjModel>> {
+        self.env.data()
+    }
+    /// Ids and addresses of the robot's joints, actuators, bodies and sites.
+    pub fn layout(&self) -> &'a RobotLayout {
+        self.env.layout()
+    }
+    /// Table-top height of this episode (m).
+    pub fn table_top(&self) -> f64 {
+        self.env.table_top()
+    }
+    /// Object centre of mass, world (m): "the object as a single point".
+    pub fn object_point(&self) -> [f64; 3] {
+        self.data().xipos()[self.layout().body_object]
+    }
+    /// Palm-centre site, world (m).
+    pub fn palm_center(&self) -> [f64; 3] {
+        self.data().site_xpos()[self.layout().site_palm_center]
+    }
+    /// Base pose (x, y, yaw) in the world (m, m, rad).
+    pub fn base_pose(&self) -> [f64; 3] {
+        let l = self.layout();
+        let q = self.data().qpos();
+        [q[l.base_qpos[0]], q[l.base_qpos[1]], q[l.base_qpos[2]]]
+    }
+    /// Arm joint positions j1 j2 j3 j5 j6 (rad).
+    pub fn arm_q(&self) -> [f64; 5] {
+        let l = self.layout();
+        let q = self.data().qpos();
+        std::array::from_fn(|i| q[l.arm_qpos[i]])
+    }
+    /// The 9 binary touch bits (palm first) of the last observation.
+    pub fn touch(&self) -> [bool; 9] {
+        self.env.touch()
+    }
+    /// The arm joint targets and base commands currently sent (after rate limiting).
+    pub fn sent(&self) -> &'a Commands {
+        self.env.sent_commands()
+    }
+    /// The env configuration.
+    pub fn config(&self) -> &'a EnvConfig {
+        self.env.config()
+    }
+}
+
+/// Why a controller could not start an episode or act: it names the controller and the
+/// cause (a scripted controller run without the simulator state it reads, an observation of
+/// the wrong length, a policy that returned a non-finite action).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ControlError {
+    /// The controller's [`Controller::name`].
+    pub controller: String,
+    /// What went wrong and what to do about it.
+    pub msg: String,
+}
+
+impl ControlError {
+    /// An error of `controller`.
+    pub fn new(controller: impl Into<String>, msg: impl Into<String>) -> Self {
+        ControlError {
+            controller: controller.into(),
+            msg: msg.into(),
+        }
+    }
+
+    /// `controller` reads simulator state ([`StateView`]) and was run without it.
+    pub fn needs_state(controller: &str) -> Self {
+        ControlError::new(
+            controller,
+            "reads the simulator state (object position, joint state), which only the \
+             simulator provides; run it in `fastgrasp eval`, or deploy a learned policy",
+        )
+    }
+}
+
+impl std::fmt::Display for ControlError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "controller `{}`: {}", self.controller, self.msg)
+    }
+}
+
+impl std::error::Error for ControlError {}
+
+/// `state`, or [`ControlError::needs_state`] naming `controller`: the first line of a
+/// scripted controller's `act`.
+pub fn require_state<'s, 'a>(
+    controller: &str,
+    state: Option<&'s StateView<'a>>,
+) -> Result<&'s StateView<'a>, ControlError> {
+    state.ok_or_else(|| ControlError::needs_state(controller))
+}
+
+/// A per-env controller: one instance drives one episode at a time.
+pub trait Controller: Send {
+    /// Short name for reports and errors (`"burgess"`, `"reach-follower"`, `"policy"`).
+    fn name(&self) -> &str;
+    /// Start an episode.
+    fn reset(&mut self, ctx: &EpisodeContext<'_>) -> Result<(), ControlError>;
+    /// The action for observation `obs` (length [`crate::OBS_DIM`] or the policy's own
+    /// observation length); entries in [-1, 1] (the env clips). `state` is the simulator's
+    /// (`None` on a real robot) and is for scripted controllers only.
+    fn act(
+        &mut self,
+        obs: &[f32],
+        state: Option<&StateView<'_>>,
+    ) -> Result<[f32; ACT_DIM], ControlError>;
+    /// Told, after `act`, that another driver's `action` was executed instead of this
+    /// controller's (a DAgger round, where the demonstrator only labels; `state` is the env
+    /// before that step). Controllers that integrate internal targets resynchronise them so
+    /// their next action is a label for the state actually reached. Default: nothing.
+    fn executed(&mut self, _action: &[f32], _state: &StateView<'_>) {}
+}
+
+impl From<ControlError> for fastgrasp_core::Error {
+    fn from(e: ControlError) -> Self {
+        fastgrasp_core::Error::Other(e.to_string())
+    }
+}
