@@ -31,7 +31,8 @@ pub const MAX_ENVS: usize = 4096;
 
 impl VecFastGrasp {
     /// `num_envs` envs over `bank` with `threads` rayon workers (0 = rayon's default).
-    /// Compiles every scene up front so a reset can never fail mid-run.
+    /// Compiles every scene and checks the demonstrator's name up front so a reset can never
+    /// fail mid-run.
     pub fn new(
         cfg: EnvConfig,
         bank: Arc<ModelBank>,
@@ -50,6 +51,11 @@ impl VecFastGrasp {
             ));
         }
         bank.compile_all()?;
+        // A demonstrator named by the config must be registered: refused here, with the
+        // registered names, rather than at the first reset inside a step.
+        if let Some(name) = &cfg.observation.demonstrator {
+            crate::prior::make(name)?;
+        }
         let cfg = Arc::new(cfg);
         let dt = cfg.control.policy_dt();
         let envs = (0..num_envs)

@@ -151,4 +151,20 @@ fn an_unregistered_demonstrator_is_a_config_error() {
     let err = e.reset(&mut obs).unwrap_err().to_string();
     assert!(err.contains("observation.demonstrator"), "{err}");
     assert!(err.contains("no-such-demonstrator"), "{err}");
+
+    // The vectorised env refuses it at construction, not at a reset inside a step.
+    let mut cfg = EnvConfig::default();
+    cfg.observation.demonstrator = Some("no-such-demonstrator".into());
+    let bank = Arc::new(
+        ModelBank::new(
+            fastgrasp_sim::primitives::default_primitives(),
+            Default::default(),
+        )
+        .unwrap(),
+    );
+    let err = VecFastGrasp::new(cfg, bank, Arc::new(HeuristicGuidance), 2, 1, 0)
+        .err()
+        .expect("an unregistered demonstrator is refused")
+        .to_string();
+    assert!(err.contains("no-such-demonstrator"), "{err}");
 }
