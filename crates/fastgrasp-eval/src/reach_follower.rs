@@ -44,8 +44,17 @@ pub struct ReachFollowerParams {
     /// Descend when the arm is within this (rad, largest joint error) of the pre-grasp
     /// configuration and the base within `slow_distance_m` of the grasp.
     pub pregrasp_joint_tol_rad: f64,
-    /// Close when the palm is within this distance of g's palm position (m) or a touch fires.
+    /// Close when the palm is within this distance of g's palm position (m) or (with
+    /// `close_on_touch`) a touch fires.
     pub close_distance_m: f64,
+    /// A touch bit firing while descending starts the closing. The touch sensors sum every
+    /// contact in their volume, the table's included, so a fingertip brushing the table
+    /// under a low grasp (`finger_table_allowed`) fires it too. Off (close by distance only)
+    /// it is worse: with the pipeline guidance of `configs/train/ours-follower.toml` on the 96
+    /// test objects × 5 (fingertips allowed on the table, `follower_pipeline_ends` example)
+    /// 184 → 159 successes, under 9 cm 77 → 69, descents ending in a collision 12 → 35: the
+    /// touch is what stops a descent into the table.
+    pub close_on_touch: bool,
     /// Keep tracking g while closing this long before lifting (s).
     pub close_s: f64,
     /// Lift height of the palm above g (m).
@@ -91,6 +100,7 @@ impl Default for ReachFollowerParams {
             slow_distance_m: 0.6,
             pregrasp_joint_tol_rad: 0.15,
             close_distance_m: 0.02,
+            close_on_touch: true,
             close_s: 0.6,
             lift_m: 0.15,
             lift_s: 1.0,
@@ -385,7 +395,9 @@ impl Controller for ReachFollower {
                         .q_arm;
                     hand = pre_hand;
                     v = v_slow;
-                    if (palm - pose.pos).norm() < self.p.close_distance_m || touched {
+                    if (palm - pose.pos).norm() < self.p.close_distance_m
+                        || (touched && self.p.close_on_touch)
+                    {
                         self.phase = Phase::Closing;
                         self.t_close = self.t;
                     }

@@ -1,9 +1,12 @@
 //! Why the reach follower's episodes end when it follows the grasp pipeline's guidance (the
 //! guidance a policy trained with that preset sees): runs it on the held-out test objects at
 //! the paper's setting and prints one line per trial — `T trial object height_m phase reason
-//! detail steps t_close_s t_lift_s` (phase = the follower's phase at the end, `unplanned` when
-//! g was not reachable; times −1 when the phase was never reached) — for a script to tally by
-//! height bin. The dataset-guided counterpart is `fastgrasp-eval`'s `follower_ends` example.
+//! detail steps t_close_s t_lift_s d_close_cm push_cm d_lift_cm touches_lift rise_cm` (phase =
+//! the follower's phase at the end, `unplanned` when g was not reachable; times and distances
+//! −1 when the phase was never reached; d_* the object COM – palm-centre distance when closing
+//! and lifting began, push the object's travel in the table plane from reset to the closing,
+//! touches the touch bits set (of 9) when the lift began, rise the object's highest rise above
+//! its reset height during the lift) — for a script to tally by height bin. The dataset-guided counterpart is `fastgrasp-eval`'s `follower_ends` example.
 //!
 //! `cargo run --release -p fastgrasp-train --example follower_pipeline_ends -- PRESET.toml TRIALS_PER_OBJECT ENV.toml [FOLLOWER.toml|-]`
 
@@ -17,14 +20,54 @@ use fastgrasp_eval::trial::TrialRunner;
 use fastgrasp_eval::{CloudKind, Controller, ControllerFactory, EpisodeContext, StateView};
 use rayon::prelude::*;
 
-/// Per trial: the phase after the last action, when closing and lifting began (s).
-type Phases = Arc<Mutex<BTreeMap<u64, (&'static str, f64, f64)>>>;
+/// What the probe saw in one trial.
+#[derive(Clone, Copy)]
+struct Seen {
+    /// The follower's phase after its last action.
+    phase: &'static str,
+    /// When closing and lifting began (s; −1: never).
+    t_close: f64,
+    t_lift: f64,
+    /// Object centre of mass at reset, world (m).
+    obj0: [f64; 3],
+    /// At the start of closing: object COM – palm-centre distance (m) and how far the object
+    /// had been pushed in the table plane since reset (m).
+    d_close: f64,
+    push_close: f64,
+    /// At the start of the lift: object – palm distance (m) and touch bits set (of 9).
+    d_lift: f64,
+    touch_lift: usize,
+    /// The object's highest rise above its reset height during the lift (m).
+    rise: f64,
+}
+
+impl Seen {
+    fn new(phase: &'static str, obj0: [f64; 3]) -> Self {
+        Seen {
+            phase,
+            t_close: -1.0,
+            t_lift: -1.0,
+            obj0,
+            d_close: -1.0,
+            push_close: -1.0,
+            d_lift: -1.0,
+            touch_lift: 0,
+            rise: 0.0,
+        }
+    }
+}
+
+type Phases = Arc<Mutex<BTreeMap<u64, Seen>>>;
 
 struct Probe {
     inner: ReachFollower,
     trial: u64,
     t: f64,
     phases: Phases,
+}
+
+fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
 impl Controller for Probe {
@@ -34,7 +77,8 @@ impl Controller for Probe {
     fn reset(&mut self, ctx: &EpisodeContext<'_>) -> Result<(), fastgrasp_eval::ControlError> {
         (self.trial, self.t) = (ctx.trial, 0.0);
         self.inner.reset(ctx)?;
-        let first = (self.inner.phase_name(), -1.0, -1.0);
+        let s = fastgrasp_eval::require_state("probe", ctx.state.as_ref())?;
+        let first = Seen::new(self.inner.phase_name(), s.object_point());
         self.phases.lock().unwrap().insert(self.trial, first);
         Ok(())
     }
@@ -44,20 +88,26 @@ impl Controller for Probe {
         state: Option<&StateView<'_>>,
     ) -> Result<[f32; fastgrasp_env::ACT_DIM], fastgrasp_eval::ControlError> {
         let a = self.inner.act(obs, state)?;
-        self.t += fastgrasp_eval::require_state("probe", state)?
-            .config()
-            .control
-            .policy_dt();
+        let s = fastgrasp_eval::require_state("probe", state)?;
+        self.t += s.config().control.policy_dt();
         let ph = self.inner.phase_name();
+        let (obj, palm) = (s.object_point(), s.palm_center());
         let mut m = self.phases.lock().unwrap();
-        let e = m.entry(self.trial).or_insert((ph, -1.0, -1.0));
-        if ph == "closing" && e.1 < 0.0 {
-            e.1 = self.t;
+        let e = m.entry(self.trial).or_insert(Seen::new(ph, obj));
+        if ph == "closing" && e.t_close < 0.0 {
+            e.t_close = self.t;
+            e.d_close = dist(obj, palm);
+            e.push_close = ((obj[0] - e.obj0[0]).powi(2) + (obj[1] - e.obj0[1]).powi(2)).sqrt();
         }
-        if ph == "lift" && e.2 < 0.0 {
-            e.2 = self.t;
+        if ph == "lift" {
+            if e.t_lift < 0.0 {
+                e.t_lift = self.t;
+                e.d_lift = dist(obj, palm);
+                e.touch_lift = s.touch().iter().filter(|&&b| b).count();
+            }
+            e.rise = e.rise.max(obj[2] - e.obj0[2]);
         }
-        e.0 = ph;
+        e.phase = ph;
         Ok(a)
     }
 }
@@ -127,16 +177,32 @@ fn main() -> anyhow::Result<()> {
         .collect::<fastgrasp_core::Result<Vec<_>>>()?;
     let ph = phases.lock().unwrap().clone();
     for r in &recs {
-        let (p, tc, tl) = ph.get(&r.trial).copied().unwrap_or(("?", -1.0, -1.0));
+        let e = ph
+            .get(&r.trial)
+            .copied()
+            .unwrap_or(Seen::new("?", [0.0; 3]));
         let o = &objects[r.object];
         let detail = if r.detail.is_empty() {
             "-".to_string()
         } else {
             r.detail.replace(' ', "_")
         };
+        let cm = |x: f64| if x < 0.0 { -1.0 } else { 100.0 * x };
         println!(
-            "T {} {} {:.3} {p} {} {detail} {} {tc:.2} {tl:.2}",
-            r.trial, o.id, o.dims_m[2], r.reason, r.length
+            "T {} {} {:.3} {} {} {detail} {} {:.2} {:.2} {:.1} {:.1} {:.1} {} {:.1}",
+            r.trial,
+            o.id,
+            o.dims_m[2],
+            e.phase,
+            r.reason,
+            r.length,
+            e.t_close,
+            e.t_lift,
+            cm(e.d_close),
+            cm(e.push_close),
+            cm(e.d_lift),
+            e.touch_lift,
+            100.0 * e.rise
         );
     }
     Ok(())
