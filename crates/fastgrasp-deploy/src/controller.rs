@@ -39,9 +39,6 @@ where
     fn name(&self) -> &str {
         &self.name
     }
-    fn reset(&mut self, _ctx: &EpisodeContext<'_>) -> Result<(), ControlError> {
-        Ok(())
-    }
     fn act(
         &mut self,
         obs: &[f32],

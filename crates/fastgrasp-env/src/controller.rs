@@ -149,8 +149,10 @@ pub fn require_state<'s, 'a>(
 pub trait Controller: Send {
     /// Short name for reports and errors (`"burgess"`, `"reach-follower"`, `"policy"`).
     fn name(&self) -> &str;
-    /// Start an episode.
-    fn reset(&mut self, ctx: &EpisodeContext<'_>) -> Result<(), ControlError>;
+    /// Start an episode. Default: nothing to reset (a stateless controller).
+    fn reset(&mut self, _ctx: &EpisodeContext<'_>) -> Result<(), ControlError> {
+        Ok(())
+    }
     /// The action for observation `obs` (length [`crate::OBS_DIM`] or the policy's own
     /// observation length); entries in [-1, 1] (the env clips). `state` is the simulator's
     /// (`None` on a real robot) and is for scripted controllers only.

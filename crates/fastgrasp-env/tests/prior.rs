@@ -50,9 +50,6 @@ impl Controller for Failing {
     fn name(&self) -> &str {
         "failing-test"
     }
-    fn reset(&mut self, _ctx: &EpisodeContext<'_>) -> Result<(), ControlError> {
-        Ok(())
-    }
     fn act(
         &mut self,
         _obs: &[f32],

@@ -17,9 +17,6 @@ impl Controller for ZeroController {
     fn name(&self) -> &str {
         "zero"
     }
-    fn reset(&mut self, _ctx: &EpisodeContext<'_>) -> Result<(), ControlError> {
-        Ok(())
-    }
     fn act(
         &mut self,
         _obs: &[f32],

@@ -12,7 +12,7 @@ use fastgrasp_eval::CloudKind;
 use fastgrasp_eval::controller::{Controller, ControllerFactory};
 use fastgrasp_eval::dataset_guidance::ReachableDatasetGuidance;
 use fastgrasp_eval::trial::TrialRunner;
-use fastgrasp_eval::{ControlError, EpisodeContext, StateView};
+use fastgrasp_eval::{ControlError, StateView};
 
 /// Executes the demonstrator's block of the observation.
 struct PassThrough(usize);
@@ -20,9 +20,6 @@ struct PassThrough(usize);
 impl Controller for PassThrough {
     fn name(&self) -> &str {
         "demonstrator-block"
-    }
-    fn reset(&mut self, _ctx: &EpisodeContext<'_>) -> Result<(), ControlError> {
-        Ok(())
     }
     fn act(
         &mut self,

@@ -6,7 +6,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use fastgrasp_env::actions::ACT_DIM;
-use fastgrasp_eval::{ControlError, Controller, ControllerFactory, EpisodeContext, StateView};
+use fastgrasp_eval::{ControlError, Controller, ControllerFactory, StateView};
 use fastgrasp_rl::Policy;
 
 use crate::error::{Result, TrainError};
@@ -72,9 +72,6 @@ struct PolicyController {
 impl Controller for PolicyController {
     fn name(&self) -> &str {
         "policy"
-    }
-    fn reset(&mut self, _ctx: &EpisodeContext<'_>) -> std::result::Result<(), ControlError> {
-        Ok(())
     }
     fn act(
         &mut self,
