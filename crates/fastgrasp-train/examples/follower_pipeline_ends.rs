@@ -1,12 +1,13 @@
 //! Why the reach follower's episodes end when it follows the grasp pipeline's guidance (the
 //! guidance a policy trained with that preset sees): runs it on the held-out test objects at
 //! the paper's setting and prints one line per trial — `T trial object height_m phase reason
-//! detail steps t_close_s t_lift_s d_close_cm push_cm d_lift_cm touches_lift rise_cm` (phase =
+//! detail steps t_close_s t_lift_s d_close_cm push_cm d_lift_cm touches_lift rise_cm dg_close_cm ho_close ht_close touches_close` (phase =
 //! the follower's phase at the end, `unplanned` when g was not reachable; times and distances
 //! −1 when the phase was never reached; d_* the object COM – palm-centre distance when closing
 //! and lifting began, push the object's travel in the table plane from reset to the closing,
 //! touches the touch bits set (of 9) when the lift began, rise the object's highest rise above
-//! its reset height during the lift) — for a script to tally by height bin. The dataset-guided counterpart is `fastgrasp-eval`'s `follower_ends` example.
+//! its reset height during the lift; at the closing, the palm body's distance to g's palm
+//! position and the hand–object / hand–table contact counts and touch bits) — for a script to tally by height bin. The dataset-guided counterpart is `fastgrasp-eval`'s `follower_ends` example.
 //!
 //! `cargo run --release -p fastgrasp-train --example follower_pipeline_ends -- PRESET.toml TRIALS_PER_OBJECT ENV.toml [FOLLOWER.toml|-]`
 
@@ -37,6 +38,12 @@ struct Seen {
     /// At the start of the lift: object – palm distance (m) and touch bits set (of 9).
     d_lift: f64,
     touch_lift: usize,
+    /// At the start of closing: palm-body – g distance (m), hand–object and hand–table
+    /// contacts, touch bits set.
+    dg_close: f64,
+    ho_close: usize,
+    ht_close: usize,
+    touch_close: usize,
     /// The object's highest rise above its reset height during the lift (m).
     rise: f64,
 }
@@ -52,6 +59,10 @@ impl Seen {
             push_close: -1.0,
             d_lift: -1.0,
             touch_lift: 0,
+            dg_close: -1.0,
+            ho_close: 0,
+            ht_close: 0,
+            touch_close: 0,
             rise: 0.0,
         }
     }
@@ -63,6 +74,7 @@ struct Probe {
     inner: ReachFollower,
     trial: u64,
     t: f64,
+    g: [f64; 3],
     phases: Phases,
 }
 
@@ -75,7 +87,7 @@ impl Controller for Probe {
         "probe"
     }
     fn reset(&mut self, ctx: &EpisodeContext<'_>) -> Result<(), fastgrasp_eval::ControlError> {
-        (self.trial, self.t) = (ctx.trial, 0.0);
+        (self.trial, self.t, self.g) = (ctx.trial, 0.0, ctx.guidance.pos);
         self.inner.reset(ctx)?;
         let s = fastgrasp_eval::require_state("probe", ctx.state.as_ref())?;
         let first = Seen::new(self.inner.phase_name(), s.object_point());
@@ -98,6 +110,11 @@ impl Controller for Probe {
             e.t_close = self.t;
             e.d_close = dist(obj, palm);
             e.push_close = ((obj[0] - e.obj0[0]).powi(2) + (obj[1] - e.obj0[1]).powi(2)).sqrt();
+            let pb = s.data().xpos()[s.layout().body_palm];
+            e.dg_close = dist(pb, self.g);
+            let h = s.hand_contacts();
+            (e.ho_close, e.ht_close) = (h.object as usize, h.table as usize);
+            e.touch_close = s.touch().iter().filter(|&&b| b).count();
         }
         if ph == "lift" {
             if e.t_lift < 0.0 {
@@ -129,6 +146,7 @@ impl ControllerFactory for ProbeFactory {
             inner: ReachFollower::new(self.params.clone()),
             trial: 0,
             t: 0.0,
+            g: [0.0; 3],
             phases: self.phases.clone(),
         })
     }
@@ -189,7 +207,7 @@ fn main() -> anyhow::Result<()> {
         };
         let cm = |x: f64| if x < 0.0 { -1.0 } else { 100.0 * x };
         println!(
-            "T {} {} {:.3} {} {} {detail} {} {:.2} {:.2} {:.1} {:.1} {:.1} {} {:.1}",
+            "T {} {} {:.3} {} {} {detail} {} {:.2} {:.2} {:.1} {:.1} {:.1} {} {:.1} {:.1} {} {} {}",
             r.trial,
             o.id,
             o.dims_m[2],
@@ -202,7 +220,11 @@ fn main() -> anyhow::Result<()> {
             cm(e.push_close),
             cm(e.d_lift),
             e.touch_lift,
-            100.0 * e.rise
+            100.0 * e.rise,
+            cm(e.dg_close),
+            e.ho_close,
+            e.ht_close,
+            e.touch_close
         );
     }
     Ok(())
