@@ -53,7 +53,10 @@
                 <inertial pos="-0.0008794 -0.027019 0.014594" quat="0.702905 0.710643 -0.0212937 -0.0214203" mass="0.016" diaginertia="3.71863e-06 3.02396e-06 1.6518e-06"/>
                 <joint name="if_dip" range="-0.366 2.042"/>
                 <geom name="if_ds_col" size="0.01 0.012 0.011" pos="0 -0.012 0.0145"/>
-                <geom name="if_tip_col" class="leap" size="0.01 0.016 0.012" pos="-0.0013 -0.0336 0.0145"/>
+                <!-- fingertip pads: torsional 0.05 m and rolling 0.0002 m as MuJoCo Playground's
+                     LEAP tips (robot/FACTS.md 2.10); sliding 1.0 as every hand geom
+                     (docs/decisions.md "object contacts") -->
+                <geom name="if_tip_col" class="leap" friction="1.0 0.05 0.0002" size="0.01 0.016 0.012" pos="-0.0013 -0.0336 0.0145"/>
                 <site name="touch_if_ds" class="leap_touch" pos="-0.0007 -0.026 0.0145" size="0.0115 0.025 0.0135"/>
                 <site name="if_tip" pos="0 -0.05 0.015" size="0.004"/>
               </body>
@@ -78,7 +81,7 @@
                 <inertial pos="-0.0008794 -0.027019 0.014594" quat="0.702905 0.710643 -0.0212937 -0.0214203" mass="0.016" diaginertia="3.71863e-06 3.02396e-06 1.6518e-06"/>
                 <joint name="mf_dip" range="-0.366 2.042"/>
                 <geom name="mf_ds_col" size="0.01 0.012 0.011" pos="0 -0.012 0.0145"/>
-                <geom name="mf_tip_col" size="0.01 0.016 0.012" pos="-0.0013 -0.0336 0.0145"/>
+                <geom name="mf_tip_col" friction="1.0 0.05 0.0002" size="0.01 0.016 0.012" pos="-0.0013 -0.0336 0.0145"/>
                 <site name="touch_mf_ds" class="leap_touch" pos="-0.0007 -0.026 0.0145" size="0.0115 0.025 0.0135"/>
                 <site name="mf_tip" pos="0 -0.05 0.015" size="0.004"/>
               </body>
@@ -103,7 +106,7 @@
                 <inertial pos="-0.0008794 -0.027019 0.014594" quat="0.702905 0.710643 -0.0212937 -0.0214203" mass="0.016" diaginertia="3.71863e-06 3.02396e-06 1.6518e-06"/>
                 <joint name="rf_dip" range="-0.366 2.042"/>
                 <geom name="rf_ds_col" size="0.01 0.012 0.011" pos="0 -0.012 0.0145"/>
-                <geom name="rf_tip_col" size="0.01 0.016 0.012" pos="-0.0013 -0.0336 0.0145"/>
+                <geom name="rf_tip_col" friction="1.0 0.05 0.0002" size="0.01 0.016 0.012" pos="-0.0013 -0.0336 0.0145"/>
                 <site name="touch_rf_ds" class="leap_touch" pos="-0.0007 -0.026 0.0145" size="0.0115 0.025 0.0135"/>
                 <site name="rf_tip" pos="0 -0.05 0.015" size="0.004"/>
               </body>
@@ -127,7 +130,7 @@
                 <inertial pos="0.00096191 -0.024203 -0.014419" quat="0.35287 0.311272 -0.632839 0.614904" mass="0.049" diaginertia="2.08591e-05 2.0402e-05 4.71335e-06"/>
                 <joint name="th_ipl" range="-1.34 1.88"/>
                 <geom name="th_ds_col" size="0.01 0.015 0.011" pos="0 -0.015 -0.0145"/>
-                <geom name="th_tip_col" size="0.01 0.016 0.012" pos="-0.0013 -0.0456 -0.0145"/>
+                <geom name="th_tip_col" friction="1.0 0.05 0.0002" size="0.01 0.016 0.012" pos="-0.0013 -0.0456 -0.0145"/>
                 <site name="touch_th_ds" class="leap_touch" pos="-0.0007 -0.035 -0.0145" size="0.0115 0.032 0.0135"/>
                 <site name="th_tip" pos="0 -0.06 -0.015" size="0.004"/>
               </body>

@@ -7,10 +7,13 @@
 use serde::{Deserialize, Serialize};
 
 /// Contact attributes of every object geom, in one place: collision bits (docs/decisions.md:
-/// object = contype 2, collides with everything), condim 3 and sliding friction 0.8 (the 2 s
-/// hold tests pass with these; with condim 4 a 6 cm cylinder slipped 30 mm), soft contacts
-/// matching the LEAP geoms.
-pub const OBJECT_GEOM_ATTRS: &str = r#"contype="2" conaffinity="31" condim="3" friction="0.8 0.01 0.0002" solref="0.008 1" solimp="0.95 0.99 0.001""#;
+/// object = contype 2, collides with everything), condim 6 (sliding, torsional and rolling
+/// friction: a contact's condim is the larger of its two geoms', so every object contact —
+/// fingers, palm, table — resists spinning and rolling; docs/decisions.md "object contacts"),
+/// sliding friction 0.8, torsional 0.01 m, rolling 0.0002 m (MuJoCo takes each coefficient's
+/// larger value of the pair, so the fingertips' 0.05 m applies against them), and soft
+/// contacts matching the LEAP geoms.
+pub const OBJECT_GEOM_ATTRS: &str = r#"contype="2" conaffinity="31" condim="6" friction="0.8 0.01 0.0002" solref="0.008 1" solimp="0.95 0.99 0.001""#;
 
 /// Grasp difficulty label (paper §V-A: easy / hard test cases by geometric complexity).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]

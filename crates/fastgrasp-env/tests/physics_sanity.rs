@@ -130,10 +130,14 @@ fn hold_is_robust_to_the_closing_time() {
 
 /// MuJoCo's soft contacts let a held object creep out of a closed hand; the noslip solver
 /// (`control.noslip_iterations`, default 10) stops most of it. Measured in the palm frame over
-/// the 1.75 s after a 0.25 s settling (base still, support removed): without it the 6 cm
-/// cylinder creeps 16–17 mm and the 5 cm cube 6–9 mm, with 10 iterations 2–3 mm and 1–2 mm.
+/// the 1.75 s after a 0.25 s settling (base still, support removed), with the object contacts'
+/// condim 6 and the fingertips' torsional friction (docs/decisions.md "object contacts"): the
+/// 6 cm cylinder creeps 16.5–16.6 mm without noslip and 3.4–3.7 mm with 10 iterations; the 5 cm
+/// cube 2.0–2.1 mm without and 2.5–2.9 mm with (at condim 3, 6–9 mm without: the torsional
+/// friction now holds the cube on its own, so only the cylinder shows the solver's effect).
 #[test]
 fn noslip_stops_held_objects_creeping_out_of_the_hand() {
+    let mut seen = Vec::new();
     for obj in [
         box_object("cube5", [0.05; 3], 0.10),
         cylinder_object("cyl6", 0.06, 0.12, 0.20),
@@ -151,17 +155,28 @@ fn noslip_stops_held_objects_creeping_out_of_the_hand() {
             off = off.max(a);
             on = on.max(b);
         }
+        seen.push((id, off, on));
+    }
+    for (id, off, on) in seen {
         assert!(
             on < 0.005,
             "{id}: crept {:.1} mm with noslip (limit 5 mm)",
             on * 1e3
         );
-        assert!(
-            off > 2.0 * on,
-            "{id}: {:.1} mm without noslip against {:.1} mm with: the solver no longer matters?",
-            off * 1e3,
-            on * 1e3
-        );
+        if id == "cube5" {
+            assert!(
+                off < 0.005,
+                "{id}: crept {:.1} mm without noslip: the contacts' torsional friction no longer holds it?",
+                off * 1e3
+            );
+        } else {
+            assert!(
+                off > 2.0 * on,
+                "{id}: {:.1} mm without noslip against {:.1} mm with: the solver no longer matters?",
+                off * 1e3,
+                on * 1e3
+            );
+        }
     }
 }
 

@@ -5,10 +5,10 @@ use crate::mesh::Mesh;
 
 /// Attributes every object geom carries (docs/decisions.md "Collision bits" and
 /// "Objects and perception", "object contacts"): collision bits of the object class,
-/// `condim="3"` (sliding friction only: with condim 4 a held 6 cm cylinder crept ≈ 30 mm in
-/// 2 s against 24 mm, so the torsional and rolling coefficients written beside it are
-/// inactive), sliding friction 0.8 (moderate: cardboard/plastic on rubber fingertips), and the
-/// soft contact parameters of the built-in primitive objects in `fastgrasp-sim`.
+/// `condim="6"` (sliding, torsional and rolling friction, so an object held in a few
+/// fingertip contacts does not pivot or roll out of them), sliding friction 0.8 (moderate:
+/// cardboard/plastic on rubber fingertips), and the soft contact parameters of the built-in
+/// primitive objects in `fastgrasp-sim`.
 pub use fastgrasp_core::OBJECT_GEOM_ATTRS;
 
 /// Display colours cycled over an object's pieces (`rgba`); alpha must stay 1: MuJoCo's ray
