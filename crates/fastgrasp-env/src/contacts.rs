@@ -11,6 +11,8 @@ pub struct ContactSummary {
     pub unintended: Option<(Part, Part)>,
     /// Number of hand geoms touching the object.
     pub hand_object: u32,
+    /// Number of hand–table contacts (whether or not the rule lets them through).
+    pub hand_table: u32,
     /// The object touches the table or the floor.
     pub object_support: bool,
     /// The object touches the floor.
@@ -85,6 +87,7 @@ pub fn summarize(
         }
         match (a, b) {
             (Part::Object, Part::Hand) | (Part::Hand, Part::Object) => s.hand_object += 1,
+            (Part::Table, Part::Hand) | (Part::Hand, Part::Table) => s.hand_table += 1,
             (Part::Object, Part::Table) | (Part::Table, Part::Object) => s.object_support = true,
             (Part::Object, Part::Floor) | (Part::Floor, Part::Object) => {
                 s.object_support = true;

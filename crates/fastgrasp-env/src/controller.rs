@@ -16,6 +16,7 @@ use fastgrasp_sim::mujoco_rs::prelude::*;
 
 use crate::actions::{ACT_DIM, Commands};
 use crate::config::EnvConfig;
+use crate::contacts::{ContactSummary, HandTableRule, summarize};
 use crate::env::FastGraspEnv;
 use crate::guidance::Guidance;
 
@@ -88,25 +89,19 @@ impl<'a> StateView<'a> {
     pub fn touch(&self) -> [bool; 9] {
         self.env.touch()
     }
-    /// Active hand contacts of the current state: (hand geoms touching the object, hand
-    /// geoms touching the table), counted over MuJoCo's contact list. The touch bits cannot
-    /// tell these apart: a sensor sums every contact in its volume, the table's included.
-    pub fn hand_contacts(&self) -> HandContacts {
-        use fastgrasp_sim::Part;
-        let lay = self.layout();
-        let mut h = HandContacts::default();
-        for c in self.data().contact() {
-            let (a, b) = (
-                lay.geom_part[c.geom1 as usize],
-                lay.geom_part[c.geom2 as usize],
-            );
-            match (a, b) {
-                (Part::Hand, Part::Object) | (Part::Object, Part::Hand) => h.object += 1,
-                (Part::Hand, Part::Table) | (Part::Table, Part::Hand) => h.table += 1,
-                _ => {}
-            }
-        }
-        h
+    /// The current state's contacts classified as the env classifies them at every step
+    /// ([`crate::contacts::summarize`] under the episode's hand–table rule): hand–object and
+    /// hand–table counts among them. The touch bits cannot tell these apart: a sensor sums
+    /// every contact in its volume, the table's included. Allocates; for diagnostics.
+    pub fn contacts(&self) -> ContactSummary {
+        let mut pairs = Vec::new();
+        FastGraspEnv::collect_contacts(self.data(), &mut pairs);
+        let ep = &self.config().episode;
+        summarize(
+            &pairs,
+            self.layout(),
+            HandTableRule::of(ep.hand_table_terminates, ep.finger_table_allowed),
+        )
     }
     /// The arm joint targets and base commands currently sent (after rate limiting).
     pub fn sent(&self) -> &'a Commands {
@@ -116,15 +111,6 @@ impl<'a> StateView<'a> {
     pub fn config(&self) -> &'a EnvConfig {
         self.env.config()
     }
-}
-
-/// Hand contact counts of one state ([`StateView::hand_contacts`]).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct HandContacts {
-    /// Hand–object contacts.
-    pub object: u32,
-    /// Hand–table contacts.
-    pub table: u32,
 }
 
 /// Why a controller could not start an episode or act: it names the controller and the

@@ -450,7 +450,8 @@ impl FastGraspEnv {
         r.transpose() * (o - p)
     }
 
-    fn collect_contacts(data: &MjData<Box<MjModel>>, buf: &mut Vec<(usize, usize)>) {
+    /// The geom pairs of `data`'s active (not excluded) contacts, into `buf`.
+    pub(crate) fn collect_contacts(data: &MjData<Box<MjModel>>, buf: &mut Vec<(usize, usize)>) {
         buf.clear();
         for c in data.contact() {
             if c.exclude == 0 {

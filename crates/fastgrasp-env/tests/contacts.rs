@@ -1,6 +1,7 @@
 //! The hand–table rule on the real scene's geoms: a fingertip touching the table ends the
 //! episode by default and is allowed with `finger_table_allowed`; the palm touching it always
-//! ends the episode (unless every hand–table contact is allowed).
+//! ends the episode (unless every hand–table contact is allowed); hand–table contacts are
+//! counted apart from hand–object ones.
 
 use fastgrasp_env::contacts::{HandTableRule, summarize};
 use fastgrasp_sim::mujoco_rs::prelude::*;
@@ -25,4 +26,10 @@ fn fingertip_table_contact_is_allowed_only_by_its_rule() {
     assert!(!ends((table, tip), HandTableRule::FingersAllowed));
     assert!(ends((palm, table), HandTableRule::FingersAllowed));
     assert!(!ends((palm, table), HandTableRule::Allowed));
+    // Hand–table contacts are counted under every rule, apart from hand–object ones.
+    let obj = g("obj_0");
+    for rule in [HandTableRule::Terminates, HandTableRule::Allowed] {
+        let s = summarize(&[(tip, table), (table, palm), (tip, obj)], &l, rule);
+        assert_eq!((s.hand_table, s.hand_object), (2, 1), "{rule:?}");
+    }
 }

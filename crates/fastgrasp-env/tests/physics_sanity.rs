@@ -137,10 +137,12 @@ fn hold_is_robust_to_the_closing_time() {
 /// friction now holds the cube on its own, so only the cylinder shows the solver's effect).
 #[test]
 fn noslip_stops_held_objects_creeping_out_of_the_hand() {
+    // (object, whether the contacts alone hold it: then only its creep with noslip is bounded
+    // against the solver's absence).
     let mut seen = Vec::new();
-    for obj in [
-        box_object("cube5", [0.05; 3], 0.10),
-        cylinder_object("cyl6", 0.06, 0.12, 0.20),
+    for (obj, held_without_noslip) in [
+        (box_object("cube5", [0.05; 3], 0.10), true),
+        (cylinder_object("cyl6", 0.06, 0.12, 0.20), false),
     ] {
         let id = obj.id.clone();
         let (mut off, mut on) = (0.0f64, 0.0f64);
@@ -155,15 +157,15 @@ fn noslip_stops_held_objects_creeping_out_of_the_hand() {
             off = off.max(a);
             on = on.max(b);
         }
-        seen.push((id, off, on));
+        seen.push((id, held_without_noslip, off, on));
     }
-    for (id, off, on) in seen {
+    for (id, held_without_noslip, off, on) in seen {
         assert!(
             on < 0.005,
             "{id}: crept {:.1} mm with noslip (limit 5 mm)",
             on * 1e3
         );
-        if id == "cube5" {
+        if held_without_noslip {
             assert!(
                 off < 0.005,
                 "{id}: crept {:.1} mm without noslip: the contacts' torsional friction no longer holds it?",

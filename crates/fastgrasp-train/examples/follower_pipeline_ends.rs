@@ -1,13 +1,15 @@
 //! Why the reach follower's episodes end when it follows the grasp pipeline's guidance (the
 //! guidance a policy trained with that preset sees): runs it on the held-out test objects at
 //! the paper's setting and prints one line per trial — `T trial object height_m phase reason
-//! detail steps t_close_s t_lift_s d_close_cm push_cm d_lift_cm touches_lift rise_cm dg_close_cm ho_close ht_close touches_close` (phase =
-//! the follower's phase at the end, `unplanned` when g was not reachable; times and distances
-//! −1 when the phase was never reached; d_* the object COM – palm-centre distance when closing
-//! and lifting began, push the object's travel in the table plane from reset to the closing,
-//! touches the touch bits set (of 9) when the lift began, rise the object's highest rise above
-//! its reset height during the lift; at the closing, the palm body's distance to g's palm
-//! position and the hand–object / hand–table contact counts and touch bits) — for a script to tally by height bin. The dataset-guided counterpart is `fastgrasp-eval`'s `follower_ends` example.
+//! detail steps t_close_s t_lift_s d_close_cm push_cm d_lift_cm touches_lift rise_cm
+//! dg_close_cm ho_close ht_close touches_close` (phase = the follower's phase at the end,
+//! `unplanned` when g was not reachable; times and distances −1 when the phase was never
+//! reached; d_* the object COM – palm-centre distance when closing and lifting began, push the
+//! object's travel in the table plane from reset to the closing, touches the touch bits set
+//! (of 9) when the lift began, rise the object's highest rise above its reset height during the
+//! lift; at the closing, the palm body's distance to g's palm position, the hand–object and
+//! hand–table contact counts and the touch bits set) — for a script to tally by height bin.
+//! The dataset-guided counterpart is `fastgrasp-eval`'s `follower_ends` example.
 //!
 //! `cargo run --release -p fastgrasp-train --example follower_pipeline_ends -- PRESET.toml TRIALS_PER_OBJECT ENV.toml [FOLLOWER.toml|-]`
 
@@ -112,8 +114,8 @@ impl Controller for Probe {
             e.push_close = ((obj[0] - e.obj0[0]).powi(2) + (obj[1] - e.obj0[1]).powi(2)).sqrt();
             let pb = s.data().xpos()[s.layout().body_palm];
             e.dg_close = dist(pb, self.g);
-            let h = s.hand_contacts();
-            (e.ho_close, e.ht_close) = (h.object as usize, h.table as usize);
+            let c = s.contacts();
+            (e.ho_close, e.ht_close) = (c.hand_object as usize, c.hand_table as usize);
             e.touch_close = s.touch().iter().filter(|&&b| b).count();
         }
         if ph == "lift" {
