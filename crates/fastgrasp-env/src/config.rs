@@ -273,6 +273,8 @@ pub struct EnvConfig {
     pub scene: SceneConfig,
     pub episode: EpisodeConfig,
     pub observation: ObservationConfig,
+    /// What the action means (the paper's joint targets by default).
+    pub actions: crate::modifiers::ActionConfig,
     pub rewards: RewardConfig,
     pub randomization: RandomizationConfig,
     /// Training curriculum (off by default; evaluation always runs the paper's settings).
@@ -340,6 +342,16 @@ impl EnvConfig {
             return Err(Error::config(
                 "control.noslip_iterations",
                 format!("must be in [0, {MAX_NOSLIP_ITERATIONS}] (default 10, 0 = off), got {ns}"),
+            ));
+        }
+        self.actions.validate()?;
+        if self.actions.mode == crate::modifiers::ActionMode::DemonstratorModifiers
+            && self.observation.demonstrator.is_none()
+        {
+            return Err(Error::config(
+                "actions.mode",
+                "\"demonstrator_modifiers\" modifies the demonstrator's action: set \
+                 observation.demonstrator (e.g. \"reach-follower\")",
             ));
         }
         pos("robot.max_forward_speed", self.robot.max_forward_speed)?;

@@ -181,6 +181,11 @@ pub trait Controller: Send {
     /// before that step). Controllers that integrate internal targets resynchronise them so
     /// their next action is a label for the state actually reached. Default: nothing.
     fn executed(&mut self, _action: &[f32], _state: &StateView<'_>) {}
+    /// Corrections for the next [`Controller::act`] (`[env.actions] mode =
+    /// "demonstrator_modifiers"`: the policy's action, decoded by
+    /// [`crate::ActionConfig::modifiers`]). Default: ignored (a controller without named
+    /// targets to correct).
+    fn set_modifiers(&mut self, _m: &crate::Modifiers) {}
 }
 
 impl From<ControlError> for fastgrasp_core::Error {

@@ -20,6 +20,7 @@ use crate::config::{EnvConfig, RobotConfig};
 use crate::contacts::{ContactSummary, summarize};
 use crate::guidance::{Guidance, GuidanceProvider, GuidanceRequest};
 use crate::model_bank::{CompiledScene, ModelBank};
+use crate::modifiers::MOD_DIM;
 use crate::observation::{
     OBS_DIM, ObsNoise, PLAN_DIM, ReachPlan, assemble_observation, assemble_plan, measure,
     observation_parts,
@@ -145,6 +146,9 @@ pub struct FastGraspEnv {
     /// An action error of the demonstrator in `step` (its block was zeroed); the next reset
     /// reports it.
     prior_error: Option<crate::controller::ControlError>,
+    /// The demonstrator's action executed in the last step under `[env.actions] mode =
+    /// "demonstrator_modifiers"` (its observation block; zeros after a reset).
+    last_prior_action: [f32; ACT_DIM],
 }
 
 fn mat_from_mj(x: &[f64; 9]) -> Matrix3<f64> {
@@ -202,6 +206,7 @@ impl FastGraspEnv {
             prior: None,
             prior_episodes: 0,
             prior_error: None,
+            last_prior_action: [0.0; ACT_DIM],
             cfg,
         }
     }
@@ -393,6 +398,7 @@ impl FastGraspEnv {
         self.last_touch = [false; 9];
         self.last_detail.clear();
         self.last_palm_pos = Vector3::from(data.xpos()[layout.body_palm]);
+        self.last_prior_action = [0.0; ACT_DIM];
         self.observe(obs);
         if let Some(name) = &cfg.observation.demonstrator {
             let mut prior = match self.prior.take() {
@@ -427,10 +433,18 @@ impl FastGraspEnv {
     /// Write the demonstrator's action for the current state into its observation block
     /// (`observation.demonstrator`; a no-op without one).
     fn observe_prior(&mut self, obs: &mut [f32]) {
+        let off = self.cfg.observation.demonstrator_offset();
+        if self.cfg.actions.mode == crate::modifiers::ActionMode::DemonstratorModifiers {
+            // The demonstrator acts in `step`, with the policy's modifiers; the block shows
+            // what it executed last.
+            if self.prior.is_some() {
+                obs[off..off + ACT_DIM].copy_from_slice(&self.last_prior_action);
+            }
+            return;
+        }
         let Some(mut prior) = self.prior.take() else {
             return;
         };
-        let off = self.cfg.observation.demonstrator_offset();
         let state = crate::controller::StateView::new(self);
         match prior.act(&obs[..off], Some(&state)) {
             Ok(a) => obs[off..off + ACT_DIM].copy_from_slice(&a),
@@ -440,6 +454,27 @@ impl FastGraspEnv {
             }
         }
         self.prior = Some(prior);
+    }
+
+    /// The demonstrator's action for the current state with the policy's modifiers
+    /// (`action[..MOD_DIM]`); zeros (base stops, arm home, hand open) if it fails, which the
+    /// next reset reports.
+    fn modified_prior_action(&mut self, action: &[f32]) -> [f32; ACT_DIM] {
+        let m = self.cfg.actions.modifiers(action);
+        let Some(mut prior) = self.prior.take() else {
+            return [0.0; ACT_DIM];
+        };
+        prior.set_modifiers(&m);
+        let state = crate::controller::StateView::new(self);
+        let a = match prior.act(&[], Some(&state)) {
+            Ok(a) => a,
+            Err(e) => {
+                self.prior_error = Some(e);
+                [0.0; ACT_DIM]
+            }
+        };
+        self.prior = Some(prior);
+        a
     }
 
     /// Palm-frame position of the object centre.
@@ -476,8 +511,25 @@ impl FastGraspEnv {
     /// Apply one policy action (length [`ACT_DIM`], in [-1, 1]); writes the next observation.
     /// When the episode ends, `obs` holds its last observation and the caller resets.
     pub fn step(&mut self, action: &[f32], obs: &mut [f32]) -> StepResult {
-        debug_assert_eq!(action.len(), ACT_DIM);
+        debug_assert!(action.len() >= self.cfg.actions.act_dim());
         let cfg = self.cfg.clone();
+        // Under `[env.actions] mode = "demonstrator_modifiers"` the policy's action corrects
+        // the demonstrator, whose action is executed; R_action penalises the corrections.
+        let executed;
+        let (action, policy_sq): (&[f32], Option<f64>) =
+            if cfg.actions.mode == crate::modifiers::ActionMode::DemonstratorModifiers {
+                let m = &action[..MOD_DIM];
+                let sq = m
+                    .iter()
+                    .filter(|v| v.is_finite())
+                    .map(|&v| f64::from(v.clamp(-1.0, 1.0)).powi(2))
+                    .sum();
+                executed = self.modified_prior_action(action);
+                self.last_prior_action = executed;
+                (&executed[..], Some(sq))
+            } else {
+                (action, None)
+            };
         let scene = self.scene.clone().expect("reset first");
         let layout = &scene.layout;
         // Action noise (domain randomization) and non-finite rejection.
@@ -501,6 +553,9 @@ impl FastGraspEnv {
                 }
             }
             a[i] = v;
+        }
+        if let Some(sq) = policy_sq {
+            action_sq = sq;
         }
         self.desired = decode_action(&a, &self.robot, layout);
         if arm_rad && cfg.randomization.arm_action_noise_rad > 0.0 {

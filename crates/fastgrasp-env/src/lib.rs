@@ -12,6 +12,7 @@ pub mod env;
 pub mod guidance;
 pub mod hand_posture;
 pub mod model_bank;
+pub mod modifiers;
 pub mod observation;
 pub mod prior;
 pub mod randomization;
@@ -34,6 +35,7 @@ pub use guidance::{
     CloudGuidance, Guidance, GuidanceProvider, GuidanceRequest, HeuristicGuidance, check_cloud,
 };
 pub use model_bank::ModelBank;
+pub use modifiers::{ActionConfig, ActionMode, MOD_DIM, Modifiers};
 pub use observation::OBS_DIM;
 pub use reach::{GraspPose, ReachFilter, ReachParams, ReachResult, ReachVerdict, Reacher};
 pub use vec_env::{MAX_ENVS, VecFastGrasp};

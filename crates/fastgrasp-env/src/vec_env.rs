@@ -135,7 +135,9 @@ impl VecEnv for VecFastGrasp {
         self.envs.first().map_or(OBS_DIM, |e| e.obs_len())
     }
     fn act_dim(&self) -> usize {
-        ACT_DIM
+        self.envs
+            .first()
+            .map_or(ACT_DIM, |e| e.config().actions.act_dim())
     }
     fn dt(&self) -> f64 {
         self.dt
@@ -175,11 +177,8 @@ impl VecEnv for VecFastGrasp {
 
     fn step(&mut self, actions: &[f32], out: &mut StepOut) {
         let n = self.envs.len();
-        assert_eq!(
-            actions.len(),
-            n * ACT_DIM,
-            "actions must be num_envs × {ACT_DIM}"
-        );
+        let ad = self.act_dim();
+        assert_eq!(actions.len(), n * ad, "actions must be num_envs × {ad}");
         let d = self.obs_dim();
         if out.obs.len() != n * d {
             *out = StepOut::new(n, d, 0);
@@ -196,7 +195,7 @@ impl VecEnv for VecFastGrasp {
         } = out;
         self.pool.install(|| {
             envs.par_iter_mut()
-                .zip(actions.par_chunks(ACT_DIM))
+                .zip(actions.par_chunks(ad))
                 .zip(obs.par_chunks_mut(d))
                 .zip(terminal_obs.par_chunks_mut(d))
                 .zip(reward.par_iter_mut())

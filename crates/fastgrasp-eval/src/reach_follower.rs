@@ -203,6 +203,10 @@ pub struct ReachFollower {
     t_lift: f64,
     /// Episodes since creation whose g was reachable.
     pub planned: u64,
+    /// The policy's corrections (`[env.actions] mode = "demonstrator_modifiers"`; zero
+    /// otherwise): an offset of every palm target, a squeeze of the closing
+    /// posture's flexions.
+    modifiers: fastgrasp_env::Modifiers,
 }
 
 impl ReachFollower {
@@ -234,6 +238,7 @@ impl ReachFollower {
             x_lift: 0.0,
             t_lift: 0.0,
             planned: 0,
+            modifiers: Default::default(),
         }
     }
 }
@@ -300,6 +305,7 @@ impl Controller for ReachFollower {
         self.x_lift = 0.0;
         self.pre = None;
         self.grasp = None;
+        self.modifiers = Default::default();
         let scene = CompiledScene {
             model: s.data().model().clone(),
             layout: s.layout().clone(),
@@ -332,6 +338,10 @@ impl Controller for ReachFollower {
         Ok(())
     }
 
+    fn set_modifiers(&mut self, m: &fastgrasp_env::Modifiers) {
+        self.modifiers = *m;
+    }
+
     fn act(
         &mut self,
         _obs: &[f32],
@@ -346,9 +356,20 @@ impl Controller for ReachFollower {
         let mut arm = cfg.robot.arm_home;
         let mut hand = [0.0; HAND_DOF];
         let mut v = self.p.approach_fraction * v_max;
-        if let (Some((pose, close)), Some(plan), Some(reacher)) =
+        if let (Some((mut pose, mut close)), Some(mut plan), Some(reacher)) =
             (self.grasp, self.pre, self.reacher.as_mut())
         {
+            // The policy's corrections (zero unless the env's actions are modifiers): the
+            // palm targets move by the offset, the closing posture's
+            // flexions by the squeeze (within the joint limits the env clamps to).
+            let m = self.modifiers;
+            pose.pos += m.palm_offset_m;
+            plan.pre_pos += m.palm_offset_m;
+            for (i, q) in close.iter_mut().enumerate() {
+                if flexion(i) {
+                    *q += m.flex_rad;
+                }
+            }
             let Plan {
                 q_pre,
                 x_pre,

@@ -86,3 +86,116 @@ fn the_follower_prior_holds_what_the_follower_holds() {
     let held = recs.iter().filter(|r| r.success).count();
     assert!(held >= 5, "{held} of 6 trials held the object 2 s");
 }
+
+/// Sends constant modifiers (`[env.actions] mode = "demonstrator_modifiers"`) and records
+/// the palm's lowest height (m) over the episode.
+struct ConstModifiers {
+    m: [f32; fastgrasp_env::MOD_DIM],
+    min_palm_z: Arc<std::sync::Mutex<f64>>,
+}
+
+impl Controller for ConstModifiers {
+    fn name(&self) -> &str {
+        "const-modifiers"
+    }
+    fn act(
+        &mut self,
+        _obs: &[f32],
+        state: Option<&StateView<'_>>,
+    ) -> Result<[f32; ACT_DIM], ControlError> {
+        if let Some(s) = state {
+            let z = s.data().xpos()[s.layout().body_palm][2];
+            let mut m = self.min_palm_z.lock().unwrap();
+            *m = m.min(z);
+        }
+        Ok(std::array::from_fn(|i| {
+            self.m.get(i).copied().unwrap_or(0.0)
+        }))
+    }
+}
+
+struct ConstModifiersFactory {
+    m: [f32; fastgrasp_env::MOD_DIM],
+    min_palm_z: Arc<std::sync::Mutex<f64>>,
+}
+
+impl ControllerFactory for ConstModifiersFactory {
+    fn name(&self) -> String {
+        "const-modifiers".into()
+    }
+    fn params(&self) -> serde_json::Value {
+        serde_json::Value::Null
+    }
+    fn make(&self) -> Box<dyn Controller> {
+        Box::new(ConstModifiers {
+            m: self.m,
+            min_palm_z: self.min_palm_z.clone(),
+        })
+    }
+}
+
+/// Under `[env.actions] mode = "demonstrator_modifiers"` zero modifiers are the follower
+/// (it holds the trials the pass-through above holds), and a full-scale +z palm offset
+/// (3 cm) keeps the palm's lowest point 1.5–4 cm higher over the episode.
+#[test]
+fn zero_modifiers_are_the_follower_and_a_palm_offset_raises_the_palm() {
+    fastgrasp_eval::priors::register();
+    let objects = fastgrasp_eval::objects::load_objects("test", 0).unwrap();
+    let mut cfg = EnvConfig::default();
+    cfg.episode.finger_table_allowed = true;
+    cfg.observation.demonstrator = Some("reach-follower".into());
+    cfg.actions.mode = fastgrasp_env::ActionMode::DemonstratorModifiers;
+    cfg.validate().unwrap();
+    let bank =
+        Arc::new(ModelBank::for_robot(objects.clone(), Default::default(), &cfg.robot).unwrap());
+    let dataset = Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/grasps/test-table"
+    ));
+    let grasps = fastgrasp_eval::dataset_guidance::load_dataset(dataset, &objects, 0).unwrap();
+    let guidance = Arc::new(
+        ReachableDatasetGuidance::new(bank.clone(), grasps, cfg.clone(), ReachParams::default())
+            .unwrap(),
+    );
+    let env_config = Arc::new(cfg);
+    let run = |m: [f32; fastgrasp_env::MOD_DIM], trials: &[u64]| {
+        let min_palm_z = Arc::new(std::sync::Mutex::new(f64::INFINITY));
+        let factory = ConstModifiersFactory {
+            m,
+            min_palm_z: min_palm_z.clone(),
+        };
+        let runner = TrialRunner {
+            env_config: env_config.clone(),
+            bank: bank.clone(),
+            guidance: guidance.clone(),
+            factory: &factory as &dyn ControllerFactory,
+            point_cloud: CloudKind::Full,
+            seed: 0,
+            trials_per_object: 5,
+        };
+        let recs: Vec<_> = trials.iter().map(|&t| runner.run(t).unwrap()).collect();
+        let z = *min_palm_z.lock().unwrap();
+        (recs, z)
+    };
+    let trials = [15u64, 28, 115, 126, 226, 447];
+    let (recs, _) = run([0.0; fastgrasp_env::MOD_DIM], &trials);
+    for r in &recs {
+        eprintln!(
+            "zero modifiers: trial {} {} {} {}",
+            r.trial, objects[r.object].id, r.reason, r.detail
+        );
+    }
+    let held = recs.iter().filter(|r| r.success).count();
+    assert!(held >= 5, "{held} of 6 trials held the object 2 s");
+    // box_026: the lowest palm height with and without a +3 cm offset of every palm target.
+    let (_, z0) = run([0.0; fastgrasp_env::MOD_DIM], &[15]);
+    let (_, z1) = run([0.0, 0.0, 1.0, 0.0], &[15]);
+    eprintln!("lowest palm z: {z0:.4} m without, {z1:.4} m with the +3 cm offset");
+    // 3 cm, less what the unmodified descent stops short of its target when a touch
+    // starts the closing (measured: 2.2 cm).
+    let dz = z1 - z0;
+    assert!(
+        (0.015..0.04).contains(&dz),
+        "the palm's lowest point rose {dz:.4} m (want ≈ 0.03 m)"
+    );
+}

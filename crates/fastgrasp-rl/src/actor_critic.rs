@@ -157,7 +157,9 @@ impl ActorCritic {
             rng,
             device,
         );
-        if !cfg.residual.is_empty() {
+        if cfg.zero_init_actions {
+            actor.zero_outputs(&(0..act_dim).collect::<Vec<_>>());
+        } else if !cfg.residual.is_empty() {
             let cols: Vec<usize> = cfg.residual.iter().map(|t| t.action).collect();
             actor.zero_outputs(&cols);
         }
@@ -300,5 +302,39 @@ mod tests {
             let ls = model.into_data().try_to_vec::<f32>().unwrap();
             assert!((ls[0] - 0.5f32.ln()).abs() < 1e-6, "{ls:?}");
         }
+    }
+
+    #[test]
+    fn zero_init_actions_start_every_output_at_zero_and_keep_the_gradient_path() {
+        let dev = Device::flex();
+        let cfg = PolicyConfig {
+            actor_hidden_dims: vec![8],
+            critic_hidden_dims: vec![8],
+            zero_init_actions: true,
+            ..Default::default()
+        };
+        let m = ActorCritic::new(
+            3,
+            3,
+            4,
+            &cfg,
+            &mut seeded_rng(2, SeedStream::Policy, 0),
+            &dev,
+        );
+        let obs = Tensor::<2>::from_data(
+            TensorData::new(vec![0.5f32, -1.0, 2.0, 3.0, 0.1, -0.7], [2, 3]),
+            &dev,
+        );
+        let mean = m.action_mean(obs).into_data().try_to_vec::<f32>().unwrap();
+        assert_eq!(mean, vec![0.0; 8], "the untrained policy corrects nothing");
+        // Only the last layer is zeroed: the hidden layer keeps its random weights, so the
+        // output layer's gradient (∝ the hidden activations) is not zero.
+        let w0 = m.actor.layers[0]
+            .weight
+            .val()
+            .into_data()
+            .try_to_vec::<f32>()
+            .unwrap();
+        assert!(w0.iter().any(|&w| w != 0.0));
     }
 }

@@ -183,6 +183,12 @@ pub struct PolicyConfig {
     /// their action decoding (the pipeline's `pipeline.residual_actions`).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub residual: Vec<crate::residual::ResidualTerm>,
+    /// Start every actor output at 0 whatever the input (the last layer's weights and biases
+    /// zeroed), as the residual heads' outputs do: for actions that are corrections of
+    /// something else (the FastGrasp env's demonstrator modifiers), so that the untrained
+    /// policy corrects nothing. Default false (rsl_rl's initialisation).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub zero_init_actions: bool,
 }
 
 impl Default for PolicyConfig {
@@ -194,6 +200,7 @@ impl Default for PolicyConfig {
             init_noise_std: 1.0,
             log_std_scale: 1.0,
             residual: Vec::new(),
+            zero_init_actions: false,
         }
     }
 }

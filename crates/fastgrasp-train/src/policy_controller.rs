@@ -32,18 +32,19 @@ impl PolicyFactory {
         if !sizes
             .iter()
             .any(|&n| [n, n + ACT_DIM].contains(&policy.obs_dim()))
-            || policy.act_dim() != ACT_DIM
+            || ![ACT_DIM, fastgrasp_env::MOD_DIM].contains(&policy.act_dim())
         {
             return Err(TrainError::Checkpoint {
                 path: path.to_path_buf(),
                 msg: format!(
-                    "policy sizes obs {} / act {} do not match the FastGrasp env ({} or, with observation.reach_plan, {}; + {} with observation.demonstrator / {})",
+                    "policy sizes obs {} / act {} do not match the FastGrasp env (obs {} or, with observation.reach_plan, {}; + {} with observation.demonstrator / act {}, or {} with actions.mode = \"demonstrator_modifiers\")",
                     policy.obs_dim(),
                     policy.act_dim(),
                     fastgrasp_env::OBS_DIM,
                     plan,
                     ACT_DIM,
-                    ACT_DIM
+                    ACT_DIM,
+                    fastgrasp_env::MOD_DIM
                 ),
             });
         }
@@ -79,7 +80,10 @@ impl Controller for PolicyController {
         _state: Option<&StateView<'_>>,
     ) -> std::result::Result<[f32; ACT_DIM], ControlError> {
         Ok(match self.policy.act(obs) {
-            Ok(a) if a.len() == ACT_DIM => std::array::from_fn(|i| a[i]),
+            // A modifier policy's MOD_DIM entries lead; the env reads only those.
+            Ok(a) if a.len() <= ACT_DIM => {
+                std::array::from_fn(|i| a.get(i).copied().unwrap_or(0.0))
+            }
             // Sizes were checked at load; a failure here means a non-finite observation:
             // the zero action (base stops, arm/hand hold) is the safe answer.
             _ => [0.0; ACT_DIM],

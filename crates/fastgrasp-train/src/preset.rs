@@ -310,6 +310,22 @@ impl TrainPreset {
                 "passes the demonstrator's action through: needs env.observation.demonstrator = \"reach-follower\"",
             ));
         }
+        if self.env.actions.mode == fastgrasp_env::ActionMode::DemonstratorModifiers {
+            if self.pipeline.residual_actions != fastgrasp_env::ResidualActions::None {
+                return Err(TrainError::value(
+                    "pipeline.residual_actions",
+                    "a pass-through",
+                    "adds joint-space actions, but env.actions.mode = \"demonstrator_modifiers\" makes the action the demonstrator's corrections: set residual_actions = \"none\"",
+                ));
+            }
+            if self.warm_start.enabled {
+                return Err(TrainError::value(
+                    "warm_start.enabled",
+                    "true",
+                    "clones joint-space actions, but env.actions.mode = \"demonstrator_modifiers\" makes the action the demonstrator's corrections: set warm_start.enabled = false",
+                ));
+            }
+        }
         Ok(())
     }
 }
@@ -378,6 +394,41 @@ mod tests {
         std::fs::write(&f, "[pipeline]\nresidual_actions = \"demonstrator\"\n").unwrap();
         let e = TrainPreset::load(&f).unwrap_err().to_string();
         assert!(e.contains("env.observation.demonstrator"), "{e}");
+    }
+
+    /// `ours-follower-modifiers`: the action is the follower's 4 corrections, outputs start
+    /// at 0; a pass-through or a warm start with it, or the mode without a demonstrator, is
+    /// refused with the key to change.
+    #[test]
+    fn the_follower_modifiers_preset_acts_through_the_follower() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../configs/train/ours-follower-modifiers.toml");
+        let p = TrainPreset::load(&path).unwrap();
+        assert_eq!(
+            p.env.actions.mode,
+            fastgrasp_env::ActionMode::DemonstratorModifiers
+        );
+        assert_eq!(p.env.actions.act_dim(), fastgrasp_env::MOD_DIM);
+        assert!(p.ppo.policy.zero_init_actions && !p.warm_start.enabled);
+        assert_eq!(
+            p.pipeline.residual_actions,
+            fastgrasp_env::ResidualActions::None
+        );
+        let dir = tempfile::tempdir().unwrap();
+        let base = path.display().to_string().replace('\\', "/");
+        for (body, key) in [
+            ("[pipeline]\nresidual_actions = \"demonstrator\"\n", "pipeline.residual_actions"),
+            ("[warm_start]\nenabled = true\n", "warm_start.enabled"),
+        ] {
+            let f = dir.path().join("bad.toml");
+            std::fs::write(&f, format!("extends = \"{base}\"\n{body}")).unwrap();
+            let e = TrainPreset::load(&f).unwrap_err().to_string();
+            assert!(e.contains(key), "{e}");
+        }
+        let f = dir.path().join("no-demonstrator.toml");
+        std::fs::write(&f, "[env.actions]\nmode = \"demonstrator_modifiers\"\n").unwrap();
+        let e = TrainPreset::load(&f).unwrap_err().to_string();
+        assert!(e.contains("observation.demonstrator"), "{e}");
     }
 
     #[test]
