@@ -508,7 +508,9 @@ impl FastGraspEnv {
         !(data.qpos().iter().all(|v| v.is_finite()) && data.qvel().iter().all(|v| v.is_finite()))
     }
 
-    /// Apply one policy action (length [`ACT_DIM`], in [-1, 1]); writes the next observation.
+    /// Apply one policy action (length [`ACT_DIM`], in [-1, 1]; under `[env.actions] mode =
+    /// "demonstrator_modifiers"` its first [`MOD_DIM`] entries are the demonstrator's
+    /// corrections and the rest is ignored); writes the next observation.
     /// When the episode ends, `obs` holds its last observation and the caller resets.
     pub fn step(&mut self, action: &[f32], obs: &mut [f32]) -> StepResult {
         debug_assert!(action.len() >= self.cfg.actions.act_dim());
@@ -518,7 +520,7 @@ impl FastGraspEnv {
         let executed;
         let (action, policy_sq): (&[f32], Option<f64>) =
             if cfg.actions.mode == crate::modifiers::ActionMode::DemonstratorModifiers {
-                let m = &action[..MOD_DIM];
+                let m = action.get(..MOD_DIM).unwrap_or(action);
                 let sq = m
                     .iter()
                     .filter(|v| v.is_finite())

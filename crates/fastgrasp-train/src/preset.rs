@@ -417,7 +417,10 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let base = path.display().to_string().replace('\\', "/");
         for (body, key) in [
-            ("[pipeline]\nresidual_actions = \"demonstrator\"\n", "pipeline.residual_actions"),
+            (
+                "[pipeline]\nresidual_actions = \"demonstrator\"\n",
+                "pipeline.residual_actions",
+            ),
             ("[warm_start]\nenabled = true\n", "warm_start.enabled"),
         ] {
             let f = dir.path().join("bad.toml");
