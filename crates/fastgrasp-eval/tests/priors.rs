@@ -2,7 +2,9 @@
 //! a controller that executes the observation's demonstrator block unchanged — what a
 //! `residual_actions = "demonstrator"` policy does before training — grasps and holds (2 s,
 //! the evaluation's success criterion) where the follower itself does, at the paper's
-//! setting (1.3 m/s) from reachable dataset guidance, fingertips allowed on the table.
+//! setting (1.3 m/s) from reachable dataset guidance, fingertips allowed on the table; and
+//! under `[env.actions] mode = "demonstrator_modifiers"` zero corrections do the same while a
+//! palm offset moves the palm.
 
 use std::path::Path;
 use std::sync::Arc;
@@ -44,46 +46,84 @@ impl ControllerFactory for PassThroughFactory {
     }
 }
 
+/// The test objects, the env (fingertips allowed on the table, the follower as the
+/// demonstrator; its actions as modifiers when `modifiers`) and reachable dataset guidance.
+struct Setup {
+    objects: Vec<fastgrasp_core::ObjectModel>,
+    cfg: Arc<EnvConfig>,
+    bank: Arc<ModelBank>,
+    guidance: Arc<ReachableDatasetGuidance>,
+}
+
+impl Setup {
+    fn new(modifiers: bool) -> Self {
+        fastgrasp_eval::priors::register();
+        let objects = fastgrasp_eval::objects::load_objects("test", 0).unwrap();
+        let mut cfg = EnvConfig::default();
+        cfg.episode.finger_table_allowed = true;
+        cfg.observation.demonstrator = Some("reach-follower".into());
+        if modifiers {
+            cfg.actions.mode = fastgrasp_env::ActionMode::DemonstratorModifiers;
+        }
+        cfg.validate().unwrap();
+        assert_eq!(cfg.robot.max_forward_speed, 1.3, "the paper's speed (m/s)");
+        let bank = Arc::new(
+            ModelBank::for_robot(objects.clone(), Default::default(), &cfg.robot).unwrap(),
+        );
+        let dataset = Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../data/grasps/test-table"
+        ));
+        let grasps = fastgrasp_eval::dataset_guidance::load_dataset(dataset, &objects, 0).unwrap();
+        let guidance = Arc::new(
+            ReachableDatasetGuidance::new(
+                bank.clone(),
+                grasps,
+                cfg.clone(),
+                ReachParams::default(),
+            )
+            .unwrap(),
+        );
+        Setup {
+            objects,
+            cfg: Arc::new(cfg),
+            bank,
+            guidance,
+        }
+    }
+
+    /// Run `trials` (seed 0, 5 per object) with `factory`'s controllers; prints each end and
+    /// returns how many held the object 2 s.
+    fn held(&self, factory: &dyn ControllerFactory, label: &str, trials: &[u64]) -> usize {
+        let runner = TrialRunner {
+            env_config: self.cfg.clone(),
+            bank: self.bank.clone(),
+            guidance: self.guidance.clone(),
+            factory,
+            point_cloud: CloudKind::Full,
+            seed: 0,
+            trials_per_object: 5,
+        };
+        let recs: Vec<_> = trials.iter().map(|&t| runner.run(t).unwrap()).collect();
+        for r in &recs {
+            eprintln!(
+                "{label}: trial {} {} {} {}",
+                r.trial, self.objects[r.object].id, r.reason, r.detail
+            );
+        }
+        recs.iter().filter(|r| r.success).count()
+    }
+}
+
+/// box_026, box_029, sphere_012, sphere_023, can_008, mug_007: held by the follower
+/// (tests/reach_coverage.rs, 5 or more of 6).
+const HELD_TRIALS: [u64; 6] = [15, 28, 115, 126, 226, 447];
+
 #[test]
 fn the_follower_prior_holds_what_the_follower_holds() {
-    fastgrasp_eval::priors::register();
-    let objects = fastgrasp_eval::objects::load_objects("test", 0).unwrap();
-    let mut cfg = EnvConfig::default();
-    cfg.episode.finger_table_allowed = true;
-    cfg.observation.demonstrator = Some("reach-follower".into());
-    assert_eq!(cfg.robot.max_forward_speed, 1.3, "the paper's speed (m/s)");
-    let bank =
-        Arc::new(ModelBank::for_robot(objects.clone(), Default::default(), &cfg.robot).unwrap());
-    let dataset = Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../data/grasps/test-table"
-    ));
-    let grasps = fastgrasp_eval::dataset_guidance::load_dataset(dataset, &objects, 0).unwrap();
-    let guidance = Arc::new(
-        ReachableDatasetGuidance::new(bank.clone(), grasps, cfg.clone(), ReachParams::default())
-            .unwrap(),
-    );
-    let factory = PassThroughFactory(cfg.observation.demonstrator_offset());
-    let runner = TrialRunner {
-        env_config: Arc::new(cfg),
-        bank,
-        guidance,
-        factory: &factory as &dyn ControllerFactory,
-        point_cloud: CloudKind::Full,
-        seed: 0,
-        trials_per_object: 5,
-    };
-    // box_026, box_029, sphere_012, sphere_023, can_008, mug_007: held by the follower
-    // (tests/reach_coverage.rs, 5 or more of 6).
-    let trials = [15u64, 28, 115, 126, 226, 447];
-    let recs: Vec<_> = trials.iter().map(|&t| runner.run(t).unwrap()).collect();
-    for r in &recs {
-        eprintln!(
-            "trial {} {} {} {}",
-            r.trial, objects[r.object].id, r.reason, r.detail
-        );
-    }
-    let held = recs.iter().filter(|r| r.success).count();
+    let s = Setup::new(false);
+    let factory = PassThroughFactory(s.cfg.observation.demonstrator_offset());
+    let held = s.held(&factory, "pass-through", &HELD_TRIALS);
     assert!(held >= 5, "{held} of 6 trials held the object 2 s");
 }
 
@@ -139,53 +179,19 @@ impl ControllerFactory for ConstModifiersFactory {
 /// (3 cm) keeps the palm's lowest point 1.5–4 cm higher over the episode.
 #[test]
 fn zero_modifiers_are_the_follower_and_a_palm_offset_raises_the_palm() {
-    fastgrasp_eval::priors::register();
-    let objects = fastgrasp_eval::objects::load_objects("test", 0).unwrap();
-    let mut cfg = EnvConfig::default();
-    cfg.episode.finger_table_allowed = true;
-    cfg.observation.demonstrator = Some("reach-follower".into());
-    cfg.actions.mode = fastgrasp_env::ActionMode::DemonstratorModifiers;
-    cfg.validate().unwrap();
-    let bank =
-        Arc::new(ModelBank::for_robot(objects.clone(), Default::default(), &cfg.robot).unwrap());
-    let dataset = Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../data/grasps/test-table"
-    ));
-    let grasps = fastgrasp_eval::dataset_guidance::load_dataset(dataset, &objects, 0).unwrap();
-    let guidance = Arc::new(
-        ReachableDatasetGuidance::new(bank.clone(), grasps, cfg.clone(), ReachParams::default())
-            .unwrap(),
-    );
-    let env_config = Arc::new(cfg);
+    let s = Setup::new(true);
+    // The lowest palm height (m) of `trials` with constant modifiers `m`, and how many held.
     let run = |m: [f32; fastgrasp_env::MOD_DIM], trials: &[u64]| {
         let min_palm_z = Arc::new(std::sync::Mutex::new(f64::INFINITY));
         let factory = ConstModifiersFactory {
             m,
             min_palm_z: min_palm_z.clone(),
         };
-        let runner = TrialRunner {
-            env_config: env_config.clone(),
-            bank: bank.clone(),
-            guidance: guidance.clone(),
-            factory: &factory as &dyn ControllerFactory,
-            point_cloud: CloudKind::Full,
-            seed: 0,
-            trials_per_object: 5,
-        };
-        let recs: Vec<_> = trials.iter().map(|&t| runner.run(t).unwrap()).collect();
+        let held = s.held(&factory, &format!("modifiers {m:?}"), trials);
         let z = *min_palm_z.lock().unwrap();
-        (recs, z)
+        (held, z)
     };
-    let trials = [15u64, 28, 115, 126, 226, 447];
-    let (recs, _) = run([0.0; fastgrasp_env::MOD_DIM], &trials);
-    for r in &recs {
-        eprintln!(
-            "zero modifiers: trial {} {} {} {}",
-            r.trial, objects[r.object].id, r.reason, r.detail
-        );
-    }
-    let held = recs.iter().filter(|r| r.success).count();
+    let (held, _) = run([0.0; fastgrasp_env::MOD_DIM], &HELD_TRIALS);
     assert!(held >= 5, "{held} of 6 trials held the object 2 s");
     // box_026: the lowest palm height with and without a +3 cm offset of every palm target.
     let (_, z0) = run([0.0; fastgrasp_env::MOD_DIM], &[15]);
