@@ -9,8 +9,9 @@
 //! `arm_home ± arm_action_half_range` intersected with the joint ranges (what the policy and the
 //! demonstrators can command). Six unknowns (base x + 5 joints) meet the six-dimensional palm
 //! pose: damped least-squares IK over MuJoCo's palm Jacobian from several starts, first at the
-//! pre-grasp (palm `pregrasp_standoff_m` back along the palm normal, hand open), then at the
-//! grasp from that solution (hand at the grasp's joints). At each pose the contacts of the
+//! pre-grasp (palm `pregrasp_standoff_m` back along the palm normal, hand open or pre-shaped,
+//! `pregrasp_hand_fraction`), then at the grasp from that solution (hand at the grasp's
+//! joints), then optionally along the descent between them (`descent_checks`). At each pose the contacts of the
 //! robot are checked with MuJoCo's collision detection: arm, base and palm must not touch the
 //! table, the floor or themselves; a finger may touch the table by at most
 //! `finger_table_depth_m` at the grasp (docs/decisions.md "reach"). The object is moved out of
@@ -52,6 +53,16 @@ pub struct ReachParams {
     /// Deepest finger–table penetration accepted at the grasp (m): fingertips brushing the
     /// table under a top-down grasp of a thin object (decisions.md "reach").
     pub finger_table_depth_m: f64,
+    /// Hand posture at the pre-grasp and along the descent, as a fraction of the grasp's
+    /// joints (0 = open). The reach follower comes in pre-shaped (its `preshape_fraction`), so
+    /// its check uses the same posture: an open hand clears the table where a half-closed
+    /// thumb does not (docs/decisions.md "reach").
+    pub pregrasp_hand_fraction: f64,
+    /// Intermediate poses checked on the straight descent from the pre-grasp to the grasp
+    /// (hand pre-shaped, no finger–table contact; the last one is the grasp pose itself with
+    /// the pre-shaped hand, fingers at most `finger_table_depth_m` into the table); 0 = the
+    /// pre-grasp and the grasp only.
+    pub descent_checks: u32,
 }
 
 impl Default for ReachParams {
@@ -66,6 +77,8 @@ impl Default for ReachParams {
             rot_weight_m: 0.1,
             max_step: 0.25,
             finger_table_depth_m: 0.002,
+            pregrasp_hand_fraction: 0.0,
+            descent_checks: 0,
         }
     }
 }
@@ -77,6 +90,7 @@ impl ReachParams {
         for (k, v) in [
             ("reach.pregrasp_standoff_m", self.pregrasp_standoff_m),
             ("reach.finger_table_depth_m", self.finger_table_depth_m),
+            ("reach.pregrasp_hand_fraction", self.pregrasp_hand_fraction),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(Error::config(
@@ -98,6 +112,15 @@ impl ReachParams {
         }
         if self.max_iters == 0 || self.max_iters > 10_000 {
             return Err(Error::config("reach.max_iters", "must be in 1..=10000"));
+        }
+        if self.pregrasp_hand_fraction > 1.0 {
+            return Err(Error::config(
+                "reach.pregrasp_hand_fraction",
+                format!("must be in [0, 1], got {}", self.pregrasp_hand_fraction),
+            ));
+        }
+        if self.descent_checks > 64 {
+            return Err(Error::config("reach.descent_checks", "must be in 0..=64"));
         }
         if self.starts == 0 || self.starts > 64 {
             return Err(Error::config("reach.starts", "must be in 1..=64"));
@@ -325,7 +348,7 @@ impl Reacher {
         let p = self.params.clone();
         // Pre-grasp: back along the palm normal (the grasp normal is −z of the palm frame).
         let pre_pos = g.pos + g.rot.column(2) * p.pregrasp_standoff_m;
-        let open = [0.0; HAND_DOF];
+        let open: [f64; HAND_DOF] = std::array::from_fn(|i| p.pregrasp_hand_fraction * g.qpos[i]);
         let mut best_pre: Option<ArmSolution> = None;
         let mut first_contact: Option<(ReachVerdict, ArmSolution, Option<ArmSolution>, String)> =
             None;
@@ -355,7 +378,10 @@ impl Reacher {
                     continue;
                 }
                 self.set_config(&grasp, &g.qpos);
-                match self.unintended_contact(true) {
+                let contact = self
+                    .unintended_contact(true)
+                    .or_else(|| self.descent_contact(&pre, &pre_pos, g, &open));
+                match contact {
                     None => {
                         return ReachResult {
                             verdict: ReachVerdict::Reachable,
@@ -402,6 +428,34 @@ impl Reacher {
                 contact: None,
             },
         }
+    }
+
+    /// The first unintended contact (or a pose out of reach) on the descent from the pre-grasp
+    /// solution `pre` to `g` with the hand at `hand`: `descent_checks` poses evenly spaced
+    /// along the straight line, the last at `g` itself; each solved from the previous one.
+    fn descent_contact(
+        &mut self,
+        pre: &ArmSolution,
+        pre_pos: &Vector3<f64>,
+        g: &GraspPose,
+        hand: &[f64; HAND_DOF],
+    ) -> Option<String> {
+        let n = self.params.descent_checks;
+        let mut s = *pre;
+        for k in 1..=n {
+            let w = k as f64 / n as f64;
+            let pos = pre_pos + (g.pos - pre_pos) * w;
+            s = self.iterate(s, &pos, &g.rot, hand);
+            if !self.accepts(&s) {
+                return Some(format!("descent {k}/{n} out of reach"));
+            }
+            self.set_config(&s, hand);
+            // Fingers may rest on the table only where the grasp itself puts them.
+            if let Some(c) = self.unintended_contact(k == n) {
+                return Some(format!("descent {k}/{n}: {c}"));
+            }
+        }
+        None
     }
 
     /// Weighted residual of a solution (m).

@@ -1,6 +1,7 @@
 //! Whole-body reachability (`fastgrasp_env::reach`): with joint 4 locked link-4-horizontal a
 //! top-down grasp over a low object is reachable and the legacy lock cannot reach it; grasps
-//! under the table top or far beyond the arm are refused; the answer is deterministic.
+//! under the table top or far beyond the arm are refused; the answer is deterministic; the
+//! pre-shaped descent check refuses what only an open hand clears.
 
 use std::sync::Arc;
 
@@ -172,4 +173,43 @@ fn the_reach_plan_observation_carries_gs_reach_solution() {
         "the pre-grasp comes closer"
     );
     assert_eq!(obs[fastgrasp_env::OBS_DIM + 12], 1.0);
+}
+
+/// A top-down power grasp 8 cm above the table: the curled fingers clear the table at the
+/// grasp, so the open-hand check accepts it, but the hand the reach follower comes in with
+/// (half of g's joints) points its fingertips down, 13 mm into the table at the grasp pose.
+/// The check with that pre-shape and the descent poses refuses it, naming the descent.
+#[test]
+fn the_pre_shaped_descent_of_a_top_down_power_grasp_touches_the_table() {
+    let mut cfg = EnvConfig::default();
+    cfg.robot.joint4_lock = Joint4Lock::Link4Horizontal;
+    let obj = fastgrasp_sim::primitives::box_object("reach_cube", [0.05; 3], 0.1);
+    let bank = Arc::new(ModelBank::for_robot(vec![obj], Default::default(), &cfg.robot).unwrap());
+    let scene = bank.scene(0).unwrap();
+    let mut g = pose(90.0, 0.08);
+    g.qpos = fastgrasp_env::hand_posture::POWER_GRASP;
+    let open = Reacher::new(&scene, &cfg, TABLE_TOP, ReachParams::default())
+        .unwrap()
+        .check(&g);
+    assert!(open.reachable, "{open:?}");
+    let pre_shaped = ReachParams {
+        pregrasp_hand_fraction: 0.5,
+        descent_checks: 4,
+        ..Default::default()
+    };
+    let r = Reacher::new(&scene, &cfg, TABLE_TOP, pre_shaped)
+        .unwrap()
+        .check(&g);
+    assert!(!r.reachable, "{r:?}");
+    let c = r.contact.unwrap_or_default();
+    assert!(c.starts_with("descent 4/4: finger-table"), "{c}");
+    let depth_mm: f64 = c
+        .trim_start_matches("descent 4/4: finger-table ")
+        .trim_end_matches(" mm")
+        .parse()
+        .unwrap();
+    assert!(
+        (5.0..25.0).contains(&depth_mm),
+        "{depth_mm} mm into the table"
+    );
 }

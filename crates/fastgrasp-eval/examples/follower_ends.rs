@@ -8,7 +8,7 @@
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};
 
-use fastgrasp_env::{EnvConfig, ModelBank, ReachParams};
+use fastgrasp_env::{EnvConfig, ModelBank};
 use fastgrasp_eval::dataset_guidance::{ReachableDatasetGuidance, load_dataset};
 use fastgrasp_eval::reach_follower::{ReachFollower, ReachFollowerParams};
 use fastgrasp_eval::trial::TrialEvent;
@@ -132,7 +132,7 @@ fn main() -> Result<(), String> {
             .map_err(|e| e.to_string())?,
     );
     let guidance = Arc::new(
-        ReachableDatasetGuidance::new(bank.clone(), grasps, cfg.clone(), ReachParams::default())
+        ReachableDatasetGuidance::new(bank.clone(), grasps, cfg.clone(), params.reach_params())
             .map_err(|e| e.to_string())?,
     );
     let phases: Phases = Arc::default();

@@ -88,7 +88,14 @@ pub struct ReachFollowerParams {
     pub preshape_fraction: f64,
     /// Time to move the fingers from the pre-shape to g's joints before squeezing (s).
     pub wrap_s: f64,
-    /// The reach check and the tracking IK.
+    /// Poses of the descent the reach check tests with the pre-shaped hand (its
+    /// `descent_checks`; the check also poses the pre-grasp with the pre-shape,
+    /// [`ReachFollowerParams::reach_params`]). Of the follower's 142 collisions on the 96
+    /// test objects × 5 (pipeline guidance) without them, 16 came at the pre-grasp and 53 on
+    /// the descent (docs/decisions.md "follower reach check").
+    pub descent_checks: u32,
+    /// The reach check and the tracking IK (its `pregrasp_hand_fraction` and
+    /// `descent_checks` come from `preshape_fraction` and `descent_checks` above).
     pub reach: ReachParams,
 }
 
@@ -110,12 +117,23 @@ impl Default for ReachFollowerParams {
             squeeze_rad: 0.35,
             preshape_fraction: 0.5,
             wrap_s: 0.3,
+            descent_checks: 4,
             reach: ReachParams::default(),
         }
     }
 }
 
 impl ReachFollowerParams {
+    /// The reach check of this follower: `reach` with the pre-grasp and the descent posed with
+    /// the hand it comes in with (`preshape_fraction`), at `descent_checks` poses.
+    pub fn reach_params(&self) -> ReachParams {
+        ReachParams {
+            pregrasp_hand_fraction: self.preshape_fraction,
+            descent_checks: self.descent_checks,
+            ..self.reach.clone()
+        }
+    }
+
     /// Parse a TOML table of parameters (every key optional; unknown keys are errors).
     pub fn from_toml_str(s: &str) -> Result<Self, String> {
         toml::from_str(s).map_err(|e| e.to_string())
@@ -155,7 +173,15 @@ impl ReachFollowerParams {
                 ));
             }
         }
-        self.reach.validate().map_err(|e| match e {
+        if self.reach.pregrasp_hand_fraction != 0.0 || self.reach.descent_checks != 0 {
+            return Err(
+                "reach_follower.reach.pregrasp_hand_fraction / reach.descent_checks: the \
+                 follower derives them from its own preshape_fraction and descent_checks (the \
+                 check poses the hand the follower comes in with); set those instead"
+                    .into(),
+            );
+        }
+        self.reach_params().validate().map_err(|e| match e {
             fastgrasp_core::Error::Config { key, msg } => format!("reach_follower.{key}: {msg}"),
             other => format!("reach_follower.reach: {other}"),
         })
@@ -310,7 +336,7 @@ impl Controller for ReachFollower {
             model: s.data().model().clone(),
             layout: s.layout().clone(),
         };
-        self.reacher = Reacher::new(&scene, s.config(), s.table_top(), self.p.reach.clone()).ok();
+        self.reacher = Reacher::new(&scene, s.config(), s.table_top(), self.p.reach_params()).ok();
         let Some(reacher) = self.reacher.as_mut() else {
             return Ok(());
         };

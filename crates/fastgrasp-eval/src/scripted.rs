@@ -104,6 +104,17 @@ mod tests {
         std::fs::write(&bad, "slow_fraction = 2.0\n").unwrap();
         let e = follower_params(Some(&bad)).unwrap_err().to_string();
         assert!(e.contains("bad.toml") && e.contains("slow_fraction"), "{e}");
+        // The reach check poses the hand the follower comes in with: derived, not set.
+        let pre = d.join("preshape.toml");
+        std::fs::write(&pre, "[reach]\npregrasp_hand_fraction = 0.8\n").unwrap();
+        let e = follower_params(Some(&pre)).unwrap_err().to_string();
+        assert!(e.contains("preshape_fraction"), "{e}");
+        std::fs::write(&pre, "preshape_fraction = 0.8\n[reach]\nstarts = 4\n").unwrap();
+        let r = follower_params(Some(&pre)).unwrap().reach_params();
+        assert_eq!(
+            (r.pregrasp_hand_fraction, r.descent_checks, r.starts),
+            (0.8, 4, 4)
+        );
         let e = burgess_params(Some(&d.join("missing.toml")))
             .unwrap_err()
             .to_string();

@@ -9,10 +9,11 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use fastgrasp_env::{ACT_DIM, EnvConfig, ModelBank, ReachParams};
+use fastgrasp_env::{ACT_DIM, EnvConfig, ModelBank};
 use fastgrasp_eval::CloudKind;
 use fastgrasp_eval::controller::{Controller, ControllerFactory};
 use fastgrasp_eval::dataset_guidance::ReachableDatasetGuidance;
+use fastgrasp_eval::reach_follower::ReachFollowerParams;
 use fastgrasp_eval::trial::TrialRunner;
 use fastgrasp_eval::{ControlError, StateView};
 
@@ -80,7 +81,8 @@ impl Setup {
                 bank.clone(),
                 grasps,
                 cfg.clone(),
-                ReachParams::default(),
+                // The follower's own check (pre-shaped pre-grasp and descent).
+                ReachFollowerParams::default().reach_params(),
             )
             .unwrap(),
         );
@@ -115,9 +117,9 @@ impl Setup {
     }
 }
 
-/// box_026, box_029, sphere_012, sphere_023, can_008, mug_007: held by the follower
+/// box_026, cylinder_032, sphere_012, sphere_023, can_018, l_shape_013: held by the follower
 /// (tests/reach_coverage.rs, 5 or more of 6).
-const HELD_TRIALS: [u64; 6] = [15, 28, 115, 126, 226, 447];
+const HELD_TRIALS: [u64; 6] = [18, 86, 115, 126, 246, 407];
 
 #[test]
 fn the_follower_prior_holds_what_the_follower_holds() {
@@ -194,11 +196,11 @@ fn zero_modifiers_are_the_follower_and_a_palm_offset_raises_the_palm() {
     let (held, _) = run([0.0; fastgrasp_env::MOD_DIM], &HELD_TRIALS);
     assert!(held >= 5, "{held} of 6 trials held the object 2 s");
     // box_026: the lowest palm height with and without a +3 cm offset of every palm target.
-    let (_, z0) = run([0.0; fastgrasp_env::MOD_DIM], &[15]);
-    let (_, z1) = run([0.0, 0.0, 1.0, 0.0], &[15]);
+    let (_, z0) = run([0.0; fastgrasp_env::MOD_DIM], &[18]);
+    let (_, z1) = run([0.0, 0.0, 1.0, 0.0], &[18]);
     eprintln!("lowest palm z: {z0:.4} m without, {z1:.4} m with the +3 cm offset");
     // 3 cm, less what the unmodified descent stops short of its target when a touch
-    // starts the closing (measured: 2.2 cm).
+    // starts the closing (measured: 2.1 cm).
     let dz = z1 - z0;
     assert!(
         (0.015..0.04).contains(&dz),

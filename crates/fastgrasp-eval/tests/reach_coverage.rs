@@ -183,11 +183,16 @@ fn reach_follower_holds_where_a_faster_base_put_the_arm_on_the_table() {
         Arc::new(ModelBank::for_robot(objects.clone(), Default::default(), &cfg.robot).unwrap());
     let grasps = fastgrasp_eval::dataset_guidance::load_dataset(dataset(), &objects, 0).unwrap();
     let guidance = Arc::new(
-        ReachableDatasetGuidance::new(bank.clone(), grasps, cfg.clone(), ReachParams::default())
-            .unwrap(),
+        ReachableDatasetGuidance::new(
+            bank.clone(),
+            grasps,
+            cfg.clone(),
+            ReachFollowerParams::default().reach_params(),
+        )
+        .unwrap(),
     );
-    // box_026, box_029, sphere_012, sphere_023, can_008, mug_007.
-    let trials = [15u64, 28, 115, 126, 226, 447];
+    // box_026, cylinder_032, sphere_012, sphere_023, can_018, l_shape_013 (3.2 cm).
+    let trials = [18u64, 86, 115, 126, 246, 407];
     let run = |slow_fraction: f64| {
         let factory = ReachFollowerFactory {
             params: ReachFollowerParams {

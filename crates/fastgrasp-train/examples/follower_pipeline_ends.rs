@@ -2,13 +2,16 @@
 //! guidance a policy trained with that preset sees): runs it on the held-out test objects at
 //! the paper's setting and prints one line per trial — `T trial object height_m phase reason
 //! detail steps t_close_s t_lift_s d_close_cm push_cm d_lift_cm touches_lift rise_cm
-//! dg_close_cm ho_close ht_close touches_close` (phase = the follower's phase at the end,
+//! dg_close_cm ho_close ht_close touches_close low_geom low_mm low_geom_close low_close_mm`
+//! (phase = the follower's phase at the end,
 //! `unplanned` when g was not reachable; times and distances −1 when the phase was never
 //! reached; d_* the object COM – palm-centre distance when closing and lifting began, push the
 //! object's travel in the table plane from reset to the closing, touches the touch bits set
 //! (of 9) when the lift began, rise the object's highest rise above its reset height during the
 //! lift; at the closing, the palm body's distance to g's palm position, the hand–object and
-//! hand–table contact counts and the touch bits set) — for a script to tally by height bin.
+//! hand–table contact counts and the touch bits set; low_* the hand geom lowest over the table
+//! and its lowest point's height above the table top (mm) at the last step and when closing
+//! began) — for a script to tally by height bin.
 //! The dataset-guided counterpart is `fastgrasp-eval`'s `follower_ends` example.
 //!
 //! `cargo run --release -p fastgrasp-train --example follower_pipeline_ends -- PRESET.toml TRIALS_PER_OBJECT ENV.toml [FOLLOWER.toml|-]`
@@ -48,6 +51,12 @@ struct Seen {
     touch_close: usize,
     /// The object's highest rise above its reset height during the lift (m).
     rise: f64,
+    /// At the last step seen: the hand geom lowest over the table and its clearance (m).
+    low_geom: usize,
+    low_clear: f64,
+    /// The same when the closing began.
+    low_geom_close: usize,
+    low_clear_close: f64,
 }
 
 impl Seen {
@@ -66,6 +75,10 @@ impl Seen {
             ht_close: 0,
             touch_close: 0,
             rise: 0.0,
+            low_geom: 0,
+            low_clear: 0.0,
+            low_geom_close: 0,
+            low_clear_close: -1.0,
         }
     }
 }
@@ -117,6 +130,7 @@ impl Controller for Probe {
             let c = s.contacts();
             (e.ho_close, e.ht_close) = (c.hand_object as usize, c.hand_table as usize);
             e.touch_close = s.touch().iter().filter(|&&b| b).count();
+            (e.low_geom_close, e.low_clear_close) = lowest_hand_geom(s);
         }
         if ph == "lift" {
             if e.t_lift < 0.0 {
@@ -127,8 +141,34 @@ impl Controller for Probe {
             e.rise = e.rise.max(obj[2] - e.obj0[2]);
         }
         e.phase = ph;
+        (e.low_geom, e.low_clear) = lowest_hand_geom(s);
         Ok(a)
     }
+}
+
+/// The hand geom whose lowest point (box corners; other shapes: bounding radius) is lowest,
+/// and that point's height over the table top (m).
+fn lowest_hand_geom(s: &StateView<'_>) -> (usize, f64) {
+    let d = s.data();
+    let m = d.model();
+    let (xpos, xmat, size, rbound) = (d.geom_xpos(), d.geom_xmat(), m.geom_size(), m.geom_rbound());
+    let mut best = (0, f64::INFINITY);
+    for (g, p) in s.layout().geom_part.iter().enumerate() {
+        if *p != fastgrasp_sim::Part::Hand {
+            continue;
+        }
+        let low = if m.geom_type()[g] == fastgrasp_sim::mujoco_rs::prelude::MjtGeomBase::mjGEOM_BOX
+        {
+            let r = xmat[g];
+            xpos[g][2] - (0..3).map(|k| r[6 + k].abs() * size[g][k]).sum::<f64>()
+        } else {
+            xpos[g][2] - rbound[g]
+        };
+        if low < best.1 {
+            best = (g, low);
+        }
+    }
+    (best.0, best.1 - s.table_top())
 }
 
 struct ProbeFactory {
@@ -183,7 +223,7 @@ fn main() -> anyhow::Result<()> {
     };
     let runner = TrialRunner {
         env_config: Arc::new(cfg),
-        bank,
+        bank: bank.clone(),
         guidance,
         factory: &factory,
         point_cloud: CloudKind::Full,
@@ -196,6 +236,17 @@ fn main() -> anyhow::Result<()> {
         .map(|t| runner.run(t))
         .collect::<fastgrasp_core::Result<Vec<_>>>()?;
     let ph = phases.lock().unwrap().clone();
+    let scene = bank.scene(0)?;
+    let gname = |g: usize| {
+        scene
+            .model
+            .id_to_name(
+                fastgrasp_sim::mujoco_rs::wrappers::mj_model::MjtObjBase::mjOBJ_GEOM,
+                g,
+            )
+            .unwrap_or("?")
+            .to_string()
+    };
     for r in &recs {
         let e = ph
             .get(&r.trial)
@@ -209,7 +260,7 @@ fn main() -> anyhow::Result<()> {
         };
         let cm = |x: f64| if x < 0.0 { -1.0 } else { 100.0 * x };
         println!(
-            "T {} {} {:.3} {} {} {detail} {} {:.2} {:.2} {:.1} {:.1} {:.1} {} {:.1} {:.1} {} {} {}",
+            "T {} {} {:.3} {} {} {detail} {} {:.2} {:.2} {:.1} {:.1} {:.1} {} {:.1} {:.1} {} {} {} {} {:.1} {} {:.1}",
             r.trial,
             o.id,
             o.dims_m[2],
@@ -226,7 +277,11 @@ fn main() -> anyhow::Result<()> {
             cm(e.dg_close),
             e.ho_close,
             e.ht_close,
-            e.touch_close
+            e.touch_close,
+            gname(e.low_geom),
+            1000.0 * e.low_clear,
+            gname(e.low_geom_close),
+            1000.0 * e.low_clear_close
         );
     }
     Ok(())

@@ -255,12 +255,20 @@ pub(super) fn guidance_of(
         Default::default(),
         &env_config.robot,
     )?);
+    // The reach follower is given the grasps its own check (pre-shaped hand) accepts.
+    let reach = if a.controller == "reach-follower" {
+        fastgrasp_eval::scripted::follower_params(a.follower_config.as_deref())
+            .map_err(|e| anyhow::anyhow!("--follower-config {e}"))?
+            .reach_params()
+    } else {
+        fastgrasp_env::ReachParams::default()
+    };
     Ok(Arc::new(
         fastgrasp_eval::dataset_guidance::ReachableDatasetGuidance::new(
             bank,
             grasps,
             env_config.clone(),
-            fastgrasp_env::ReachParams::default(),
+            reach,
         )?,
     ))
 }
