@@ -122,9 +122,15 @@ fn reach_follower_plans_on_reachable_guidance() {
     let bank =
         Arc::new(ModelBank::for_robot(objects.clone(), Default::default(), &cfg.robot).unwrap());
     let grasps = fastgrasp_eval::dataset_guidance::load_dataset(dataset(), &objects, 0).unwrap();
+    // The follower's own check (pre-shaped pre-grasp and descent).
     let provider = Arc::new(
-        ReachableDatasetGuidance::new(bank.clone(), grasps, cfg.clone(), ReachParams::default())
-            .unwrap(),
+        ReachableDatasetGuidance::new(
+            bank.clone(),
+            grasps,
+            cfg.clone(),
+            ReachFollowerParams::default().reach_params(),
+        )
+        .unwrap(),
     );
     let mut env = fastgrasp_env::FastGraspEnv::new(
         Arc::new(cfg.clone()),
