@@ -2,11 +2,13 @@
 //! a convexity test, parry3d-f64's VHACD for non-convex meshes and, for thin-walled shells
 //! far from convex, a surface-patch decomposition ([`shell`]) kept when it measures better.
 
+pub mod merge;
 pub mod shell;
 
 use parry3d_f64::math::Vector;
 use parry3d_f64::transformation::vhacd::{VHACD, VHACDParameters};
 
+pub use merge::merge_parts;
 pub use shell::{ShellConfig, VolumeFit, shell_parts, uncovered_distance, volume_fit};
 
 use crate::hull::convex_hull;
@@ -81,6 +83,18 @@ pub struct Decomposition {
     pub shell_uncovered: Option<f64>,
     /// Collision volume / mesh volume of VHACD's parts.
     pub vhacd_ratio: Option<f64>,
+}
+
+impl Decomposition {
+    /// Collision volume / mesh volume of the chosen parts where the choice measured it (the
+    /// patches' or VHACD's figure); `None` for a convex mesh's hull.
+    pub fn collision_ratio(&self) -> Option<f64> {
+        match self.method {
+            Method::Hull => None,
+            Method::Shell => self.shell_ratio,
+            Method::Vhacd => self.vhacd_ratio,
+        }
+    }
 }
 
 /// Convex parts of `mesh` (each a validated hull, m): the hull itself for a convex mesh, else
@@ -225,52 +239,6 @@ pub fn vhacd_parts(mesh: &Mesh, cfg: &DecompositionConfig) -> Result<Vec<Mesh>, 
         return Err("VHACD produced no part above 0.1 % of the volume; try a higher decomposition resolution".into());
     }
     Ok(merge_parts(parts, cfg.max_hulls.max(1) as usize))
-}
-
-/// Merge convex parts until at most `max_parts` remain, each time the pair whose joint hull
-/// adds the least volume (`vol(hull(A ∪ B)) − vol(A) − vol(B)`, m³): parts on either side of a
-/// cavity are merged last, so a cup keeps its inside as long as the budget allows.
-pub fn merge_parts(mut parts: Vec<Mesh>, max_parts: usize) -> Vec<Mesh> {
-    let max_parts = max_parts.max(1);
-    if parts.len() <= max_parts {
-        return parts;
-    }
-    let merged = |a: &Mesh, b: &Mesh| -> Option<(Mesh, f64)> {
-        let mut pts = a.vertices.clone();
-        pts.extend_from_slice(&b.vertices);
-        let h = convex_hull(&pts).ok()?;
-        let cost = h.signed_volume() - a.signed_volume() - b.signed_volume();
-        Some((h, cost))
-    };
-    // Pair cache: (i, j) -> (hull, added volume).
-    let mut cache: std::collections::HashMap<(usize, usize), Option<(Mesh, f64)>> =
-        std::collections::HashMap::new();
-    let mut alive: Vec<Option<Mesh>> = parts.drain(..).map(Some).collect();
-    let mut count = alive.len();
-    while count > max_parts {
-        let ids: Vec<usize> = (0..alive.len()).filter(|&i| alive[i].is_some()).collect();
-        let mut best: Option<(usize, usize, f64)> = None;
-        for (x, &i) in ids.iter().enumerate() {
-            for &j in &ids[x + 1..] {
-                let entry = cache.entry((i, j)).or_insert_with(|| {
-                    merged(alive[i].as_ref().unwrap(), alive[j].as_ref().unwrap())
-                });
-                if let Some((_, cost)) = entry
-                    && best.is_none_or(|(_, _, c)| *cost < c)
-                {
-                    best = Some((i, j, *cost));
-                }
-            }
-        }
-        let Some((i, j, _)) = best else { break };
-        let (hull, _) = cache.remove(&(i, j)).flatten().expect("cached pair");
-        alive[i] = None;
-        alive[j] = None;
-        cache.retain(|&(a, b), _| a != i && a != j && b != i && b != j);
-        alive.push(Some(hull));
-        count -= 1;
-    }
-    alive.into_iter().flatten().collect()
 }
 
 /// Volume of the union of convex `parts` (m³), what MuJoCo collides with: on a grid of

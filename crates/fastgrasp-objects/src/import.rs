@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use fastgrasp_core::{Difficulty, ObjectModel, Split};
 
-use crate::decompose::{DecompositionConfig, convex_parts_with_hull, convex_within, union_volume};
+use crate::decompose::{DecompositionConfig, convex_within, decompose, union_volume};
 use crate::error::ObjectError;
 use crate::geometry::scale;
 use crate::hull::convex_hull;
@@ -251,7 +251,8 @@ pub fn import_mesh_data(
         .map_err(|issue| fail(format!("{issue}; the mesh is flat or degenerate")))?;
     let hull_volume = hull.signed_volume();
     let mut from_cache = false;
-    let (volume, convex, parts) = if water.is_watertight() {
+    // `measured`: the decomposition's own collision / mesh volume, so it is not measured twice.
+    let (volume, convex, parts, measured) = if water.is_watertight() {
         mesh.validate()
             .map_err(|issue| fail(format!("{issue}; repair the mesh")))?;
         let volume = mesh.signed_volume();
@@ -265,11 +266,13 @@ pub fn import_mesh_data(
             _ => None,
         };
         from_cache = cached.is_some();
-        let parts = match cached {
-            Some(p) => p,
+        let (parts, measured) = match cached {
+            Some(p) => (p, None),
             None => {
-                let p = convex_parts_with_hull(&mesh, hull.clone(), &cfg.decomposition)
+                let d = decompose(&mesh, hull.clone(), &cfg.decomposition)
                     .map_err(|e| fail(format!("convex decomposition: {e}")))?;
+                let measured = d.collision_ratio();
+                let p = d.parts;
                 if let (Some(dir), Some(k)) = (&cfg.cache_dir, &key)
                     && let Err(e) = part_cache::store(dir, k, &p)
                 {
@@ -278,12 +281,12 @@ pub fn import_mesh_data(
                         dir.display()
                     );
                 }
-                p
+                (p, measured)
             }
         };
-        (volume, convex, parts)
+        (volume, convex, parts, measured)
     } else {
-        (hull_volume, true, vec![hull.clone()])
+        (hull_volume, true, vec![hull.clone()], None)
     };
     let solidity = (volume / hull_volume).clamp(0.0, 1.0);
     if parts.is_empty() {
@@ -320,7 +323,7 @@ pub fn import_mesh_data(
     let difficulty = cfg
         .difficulty
         .unwrap_or_else(|| difficulty_by_complexity(solidity, dims));
-    let collision_volume = union_volume(&parts, 128);
+    let collision_volume = measured.map_or_else(|| union_volume(&parts, 128), |r| r * volume);
     let object = ObjectModel {
         id: id.into(),
         category: "imported".into(),
