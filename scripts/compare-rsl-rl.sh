@@ -64,7 +64,10 @@ if [ -z "${FASTGRASP_BIN:-}" ]; then
   "$root/scripts/setup-mujoco.sh"
   echo "compare-rsl-rl: cargo build --release --locked -p fastgrasp" >&2
   cargo build --release --locked -p fastgrasp
-  FASTGRASP_BIN="$root/target/release/fastgrasp"
+  # cargo puts it under CARGO_TARGET_DIR when that is set (CI keeps a persistent one).
+  target_dir="${CARGO_TARGET_DIR:-$root/target}"
+  case "$target_dir" in /*) ;; *) target_dir="$root/$target_dir" ;; esac
+  FASTGRASP_BIN="$target_dir/release/fastgrasp"
 fi
 export FASTGRASP_BIN
 

@@ -132,7 +132,7 @@ fn main() -> Result<(), String> {
             .map_err(|e| e.to_string())?,
     );
     let guidance = Arc::new(
-        ReachableDatasetGuidance::new(bank.clone(), grasps, cfg.clone(), params.reach_params())
+        ReachableDatasetGuidance::for_follower(bank.clone(), grasps, cfg.clone(), &params)
             .map_err(|e| e.to_string())?,
     );
     let phases: Phases = Arc::default();

@@ -98,6 +98,17 @@ pub struct ReachableDatasetGuidance {
 }
 
 impl ReachableDatasetGuidance {
+    /// A provider whose check is the reach follower's own (`follower.reach_params()`: the
+    /// pre-grasp and the descent posed with its pre-shaped hand), for guidance it executes.
+    pub fn for_follower(
+        bank: Arc<ModelBank>,
+        grasps: HashMap<String, Vec<ObjectGrasp>>,
+        cfg: EnvConfig,
+        follower: &crate::reach_follower::ReachFollowerParams,
+    ) -> fastgrasp_core::Result<Self> {
+        Self::new(bank, grasps, cfg, follower.reach_params())
+    }
+
     /// A provider for the objects of `bank` (compiled with `cfg.robot`'s joint-4 lock).
     pub fn new(
         bank: Arc<ModelBank>,

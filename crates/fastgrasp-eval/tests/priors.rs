@@ -77,12 +77,11 @@ impl Setup {
         ));
         let grasps = fastgrasp_eval::dataset_guidance::load_dataset(dataset, &objects, 0).unwrap();
         let guidance = Arc::new(
-            ReachableDatasetGuidance::new(
+            ReachableDatasetGuidance::for_follower(
                 bank.clone(),
                 grasps,
                 cfg.clone(),
-                // The follower's own check (pre-shaped pre-grasp and descent).
-                ReachFollowerParams::default().reach_params(),
+                &ReachFollowerParams::default(),
             )
             .unwrap(),
         );

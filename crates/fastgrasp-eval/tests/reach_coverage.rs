@@ -124,11 +124,11 @@ fn reach_follower_plans_on_reachable_guidance() {
     let grasps = fastgrasp_eval::dataset_guidance::load_dataset(dataset(), &objects, 0).unwrap();
     // The follower's own check (pre-shaped pre-grasp and descent).
     let provider = Arc::new(
-        ReachableDatasetGuidance::new(
+        ReachableDatasetGuidance::for_follower(
             bank.clone(),
             grasps,
             cfg.clone(),
-            ReachFollowerParams::default().reach_params(),
+            &ReachFollowerParams::default(),
         )
         .unwrap(),
     );
@@ -189,11 +189,11 @@ fn reach_follower_holds_where_a_faster_base_put_the_arm_on_the_table() {
         Arc::new(ModelBank::for_robot(objects.clone(), Default::default(), &cfg.robot).unwrap());
     let grasps = fastgrasp_eval::dataset_guidance::load_dataset(dataset(), &objects, 0).unwrap();
     let guidance = Arc::new(
-        ReachableDatasetGuidance::new(
+        ReachableDatasetGuidance::for_follower(
             bank.clone(),
             grasps,
             cfg.clone(),
-            ReachFollowerParams::default().reach_params(),
+            &ReachFollowerParams::default(),
         )
         .unwrap(),
     );
