@@ -255,22 +255,16 @@ pub(super) fn guidance_of(
         Default::default(),
         &env_config.robot,
     )?);
+    use fastgrasp_eval::dataset_guidance::ReachableDatasetGuidance;
     // The reach follower is given the grasps its own check (pre-shaped hand) accepts.
-    let reach = if a.controller == "reach-follower" {
-        fastgrasp_eval::scripted::follower_params(a.follower_config.as_deref())
-            .map_err(|e| anyhow::anyhow!("--follower-config {e}"))?
-            .reach_params()
+    let provider = if a.controller == "reach-follower" {
+        let follower = fastgrasp_eval::scripted::follower_params(a.follower_config.as_deref())
+            .map_err(|e| anyhow::anyhow!("--follower-config {e}"))?;
+        ReachableDatasetGuidance::for_follower(bank, grasps, env_config.clone(), &follower)?
     } else {
-        fastgrasp_env::ReachParams::default()
+        ReachableDatasetGuidance::new(bank, grasps, env_config.clone(), Default::default())?
     };
-    Ok(Arc::new(
-        fastgrasp_eval::dataset_guidance::ReachableDatasetGuidance::new(
-            bank,
-            grasps,
-            env_config.clone(),
-            reach,
-        )?,
-    ))
+    Ok(Arc::new(provider))
 }
 
 /// `--guidance pipeline:FILE`: the grasp pipeline of the training preset `file`, whose robot
