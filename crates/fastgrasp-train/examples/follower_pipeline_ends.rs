@@ -12,7 +12,9 @@
 //! hand–table contact counts and the touch bits set; low_* the hand geom lowest over the table
 //! and its lowest point's height above the table top (mm) at the last step and when closing
 //! began) — for a script to tally by height bin.
-//! The dataset-guided counterpart is `fastgrasp-eval`'s `follower_ends` example.
+//! The dataset-guided counterpart is `fastgrasp-eval`'s `follower_ends` example. `TRACE=N`
+//! runs trial N alone and prints every step of it to stderr (phase, palm–g height, lowest
+//! hand geom and its clearance, touch bits, hand–object / hand–table contacts, object rise).
 //!
 //! `cargo run --release -p fastgrasp-train --example follower_pipeline_ends -- PRESET.toml TRIALS_PER_OBJECT ENV.toml [FOLLOWER.toml|-]`
 
@@ -91,6 +93,8 @@ struct Probe {
     t: f64,
     g: [f64; 3],
     phases: Phases,
+    /// Print every step of the episode (`TRACE=TRIAL`).
+    trace: bool,
 }
 
 fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
@@ -107,6 +111,31 @@ impl Controller for Probe {
         let s = fastgrasp_eval::require_state("probe", ctx.state.as_ref())?;
         let first = Seen::new(self.inner.phase_name(), s.object_point());
         self.phases.lock().unwrap().insert(self.trial, first);
+        if self.trace
+            && let Some(o) = ctx.object
+        {
+            // Where g is against the object as simulated: its body pose and mesh.
+            let d = s.data();
+            let b = s.layout().body_object;
+            let (p, r) = (d.xpos()[b], d.xmat()[b]);
+            let world = |v: &[f64; 3]| -> [f64; 3] {
+                std::array::from_fn(|i| p[i] + (0..3).map(|k| r[3 * i + k] * v[k]).sum::<f64>())
+            };
+            let near = o
+                .vertices
+                .iter()
+                .map(|v| dist(world(v), self.g))
+                .fold(f64::INFINITY, f64::min);
+            eprintln!(
+                "reset: object {} dims {:?} body {:?} com {:?}; g {:?}: nearest mesh vertex {:.1} cm",
+                o.id,
+                o.dims_m,
+                p,
+                s.object_point(),
+                self.g,
+                100.0 * near
+            );
+        }
         Ok(())
     }
     fn act(
@@ -142,6 +171,23 @@ impl Controller for Probe {
         }
         e.phase = ph;
         (e.low_geom, e.low_clear) = lowest_hand_geom(s);
+        if self.trace {
+            let pb = s.data().xpos()[s.layout().body_palm];
+            let c = s.contacts();
+            eprintln!(
+                "t {:.2} {ph:8} palm-g dz {:+.1} cm |d| {:.1} cm  low geom {} {:+.1} mm  touch {} ho {} ht {}  obj dz {:+.1} cm  base x {:.3}",
+                self.t,
+                100.0 * (pb[2] - self.g[2]),
+                100.0 * dist(pb, self.g),
+                e.low_geom,
+                1000.0 * e.low_clear,
+                s.touch().iter().filter(|&&b| b).count(),
+                c.hand_object,
+                c.hand_table,
+                100.0 * (obj[2] - e.obj0[2]),
+                s.base_pose()[0],
+            );
+        }
         Ok(a)
     }
 }
@@ -174,6 +220,7 @@ fn lowest_hand_geom(s: &StateView<'_>) -> (usize, f64) {
 struct ProbeFactory {
     params: ReachFollowerParams,
     phases: Phases,
+    trace: Option<u64>,
 }
 
 impl ControllerFactory for ProbeFactory {
@@ -190,6 +237,7 @@ impl ControllerFactory for ProbeFactory {
             t: 0.0,
             g: [0.0; 3],
             phases: self.phases.clone(),
+            trace: self.trace.is_some(),
         })
     }
 }
@@ -217,9 +265,11 @@ fn main() -> anyhow::Result<()> {
     )?);
     let (guidance, _) = fastgrasp_train::train::guidance_provider(&preset, 2)?;
     let phases: Phases = Arc::default();
+    let trace: Option<u64> = std::env::var("TRACE").ok().and_then(|t| t.parse().ok());
     let factory = ProbeFactory {
         params,
         phases: phases.clone(),
+        trace,
     };
     let runner = TrialRunner {
         env_config: Arc::new(cfg),
@@ -231,7 +281,11 @@ fn main() -> anyhow::Result<()> {
         trials_per_object: per,
     };
     let n = objects.len() as u64 * per as u64;
-    let recs = (0..n)
+    let trials: Vec<u64> = match trace {
+        Some(t) => vec![t],
+        None => (0..n).collect(),
+    };
+    let recs = trials
         .into_par_iter()
         .map(|t| runner.run(t))
         .collect::<fastgrasp_core::Result<Vec<_>>>()?;
