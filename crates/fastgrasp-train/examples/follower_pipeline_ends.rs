@@ -135,6 +135,25 @@ impl Controller for Probe {
                 self.g,
                 100.0 * near
             );
+            // g in the object frame, validated as the synthesis validates its grasps.
+            let rm = nalgebra::Matrix3::from_row_slice(&r);
+            let gp = ctx.guidance;
+            let go = fastgrasp_grasp::Grasp::<fastgrasp_grasp::ObjectFrame>::from_matrix(
+                rm.transpose() * (nalgebra::Vector3::from(gp.pos) - nalgebra::Vector3::from(p)),
+                &(rm.transpose() * fastgrasp_core::matrix_from_euler(gp.rot)),
+                gp.qpos,
+            );
+            match fastgrasp_synth::Validator::new(o, &Default::default()) {
+                Ok(mut v) => {
+                    let res = v.validate(&go);
+                    let dg = v.diagnose(&go);
+                    eprintln!(
+                        "g validated: valid {} ({:?}), penetration {:.1} mm, contacts at the grasp (if, mf, rf, th, palm) {:?}",
+                        res.valid, res.fail_reason, res.penetration_mm, dg.contacts_start
+                    );
+                }
+                Err(e) => eprintln!("g not validated: {e}"),
+            }
         }
         Ok(())
     }
