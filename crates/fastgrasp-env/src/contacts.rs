@@ -9,6 +9,8 @@ pub struct ContactSummary {
     /// A contact that ends the episode: robot–table, robot–floor (except the base),
     /// robot–self (base–arm/hand, arm–arm, arm–hand), base–anything but the floor.
     pub unintended: Option<(Part, Part)>,
+    /// The geoms (MuJoCo ids) of that contact, in the same order.
+    pub unintended_geoms: Option<(usize, usize)>,
     /// Number of hand geoms touching the object.
     pub hand_object: u32,
     /// Number of hand–table contacts (whether or not the rule lets them through).
@@ -84,6 +86,7 @@ pub fn summarize(
             && is_unintended(a, b, rule != HandTableRule::Allowed)
         {
             s.unintended = Some((a, b));
+            s.unintended_geoms = Some((g1, g2));
         }
         match (a, b) {
             (Part::Object, Part::Hand) | (Part::Hand, Part::Object) => s.hand_object += 1,

@@ -611,7 +611,22 @@ impl FastGraspEnv {
                 .find(|t| t.phase == Phase::BeforeHold && (t.check)(&before, ep))
             {
                 if let Some((p1, p2)) = cs.unintended {
-                    self.last_detail = format!("{}-{}", part_name(p1), part_name(p2));
+                    // "hand-table (th_tip_col, table)": the parts, then the geoms that touched.
+                    let m = data.model();
+                    let name = |g: usize| {
+                        m.id_to_name(MjtObjBase::mjOBJ_GEOM, g)
+                            .map_or_else(|| format!("geom {g}"), str::to_string)
+                    };
+                    self.last_detail = match cs.unintended_geoms {
+                        Some((g1, g2)) => format!(
+                            "{}-{} ({}, {})",
+                            part_name(p1),
+                            part_name(p2),
+                            name(g1),
+                            name(g2)
+                        ),
+                        None => format!("{}-{}", part_name(p1), part_name(p2)),
+                    };
                 }
                 end = Some(t.reason);
                 break 'outer;

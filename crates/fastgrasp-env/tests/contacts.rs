@@ -1,7 +1,7 @@
 //! The hand–table rule on the real scene's geoms: a fingertip touching the table ends the
 //! episode by default and is allowed with `finger_table_allowed`; the palm touching it always
 //! ends the episode (unless every hand–table contact is allowed); hand–table contacts are
-//! counted apart from hand–object ones.
+//! counted apart from hand–object ones, and the geoms of the contact that ends it are named.
 
 use fastgrasp_env::contacts::{HandTableRule, summarize};
 use fastgrasp_sim::mujoco_rs::prelude::*;
@@ -26,6 +26,15 @@ fn fingertip_table_contact_is_allowed_only_by_its_rule() {
     assert!(!ends((table, tip), HandTableRule::FingersAllowed));
     assert!(ends((palm, table), HandTableRule::FingersAllowed));
     assert!(!ends((palm, table), HandTableRule::Allowed));
+    // The summary names the geoms of the contact that ends the episode: under the fingers'
+    // rule a fingertip on the table passes and the palm after it is the one.
+    let s = summarize(
+        &[(tip, table), (table, palm)],
+        &l,
+        HandTableRule::FingersAllowed,
+    );
+    assert_eq!(s.unintended, Some((Part::Table, Part::Hand)));
+    assert_eq!(s.unintended_geoms, Some((table, palm)));
     // Hand–table contacts are counted under every rule, apart from hand–object ones.
     let obj = g("obj_0");
     for rule in [HandTableRule::Terminates, HandTableRule::Allowed] {
