@@ -81,7 +81,7 @@ pub struct EpisodeSummary {
     pub hod_cm: Option<f64>,
     pub ret: f64,
     pub term_sums: [f64; 10],
-    /// Detail of a collision (`"hand-table"`, ...).
+    /// Detail of a collision (`"hand-table (th_tip_col, table_top)"`: the parts, then the geoms).
     pub detail: String,
 }
 

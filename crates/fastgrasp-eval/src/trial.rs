@@ -26,7 +26,8 @@ pub struct TrialRecord {
     pub success: bool,
     /// Why the episode ended (`success`, `collision`, `drop`, `diverged`, `time_limit`).
     pub reason: String,
-    /// Collision detail (`"hand-table"`, ...), empty otherwise.
+    /// Collision detail (`"hand-table (th_tip_col, table_top)"`: the parts, then the geoms), empty
+    /// otherwise.
     pub detail: String,
     /// Policy steps.
     pub length: u32,
