@@ -6,14 +6,14 @@
 //! under `[env.actions] mode = "demonstrator_modifiers"` zero corrections do the same while a
 //! palm offset moves the palm.
 
-use std::path::Path;
+mod common;
+
 use std::sync::Arc;
 
 use fastgrasp_env::{ACT_DIM, EnvConfig, ModelBank};
 use fastgrasp_eval::CloudKind;
 use fastgrasp_eval::controller::{Controller, ControllerFactory};
 use fastgrasp_eval::dataset_guidance::ReachableDatasetGuidance;
-use fastgrasp_eval::reach_follower::ReachFollowerParams;
 use fastgrasp_eval::trial::TrialRunner;
 use fastgrasp_eval::{ControlError, StateView};
 
@@ -68,23 +68,7 @@ impl Setup {
         }
         cfg.validate().unwrap();
         assert_eq!(cfg.robot.max_forward_speed, 1.3, "the paper's speed (m/s)");
-        let bank = Arc::new(
-            ModelBank::for_robot(objects.clone(), Default::default(), &cfg.robot).unwrap(),
-        );
-        let dataset = Path::new(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../data/grasps/test-table"
-        ));
-        let grasps = fastgrasp_eval::dataset_guidance::load_dataset(dataset, &objects, 0).unwrap();
-        let guidance = Arc::new(
-            ReachableDatasetGuidance::for_follower(
-                bank.clone(),
-                grasps,
-                cfg.clone(),
-                &ReachFollowerParams::default(),
-            )
-            .unwrap(),
-        );
+        let (bank, guidance) = common::follower_guidance(&objects, &cfg);
         Setup {
             objects,
             cfg: Arc::new(cfg),

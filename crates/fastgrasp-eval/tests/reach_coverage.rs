@@ -3,7 +3,8 @@
 //! bottle's grasps are reachable with joint 4 locked link-4-horizontal and not with the
 //! legacy lock; the dataset guidance picks a reachable grasp and counts it.
 
-use std::path::Path;
+mod common;
+
 use std::sync::Arc;
 
 use fastgrasp_env::{EnvConfig, GuidanceProvider, GuidanceRequest, ModelBank, ReachParams};
@@ -11,12 +12,7 @@ use fastgrasp_eval::dataset_guidance::{ReachableDatasetGuidance, dataset_grasps}
 use fastgrasp_eval::reach_coverage::{object_coverage, yaw_grid};
 use fastgrasp_sim::Joint4Lock;
 
-fn dataset() -> &'static Path {
-    Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../data/grasps/test-table"
-    ))
-}
+use common::{dataset, follower_guidance};
 
 fn legacy() -> EnvConfig {
     let mut cfg = EnvConfig::default();
@@ -119,19 +115,8 @@ fn reach_follower_plans_on_reachable_guidance() {
         randomization: fastgrasp_env::randomization::RandomizationConfig::none(),
         ..Default::default()
     };
-    let bank =
-        Arc::new(ModelBank::for_robot(objects.clone(), Default::default(), &cfg.robot).unwrap());
-    let grasps = fastgrasp_eval::dataset_guidance::load_dataset(dataset(), &objects, 0).unwrap();
     // The follower's own check (pre-shaped pre-grasp and descent).
-    let provider = Arc::new(
-        ReachableDatasetGuidance::for_follower(
-            bank.clone(),
-            grasps,
-            cfg.clone(),
-            &ReachFollowerParams::default(),
-        )
-        .unwrap(),
-    );
+    let (bank, provider) = follower_guidance(&objects, &cfg);
     let mut env = fastgrasp_env::FastGraspEnv::new(
         Arc::new(cfg.clone()),
         bank,
@@ -185,18 +170,7 @@ fn reach_follower_holds_where_a_faster_base_put_the_arm_on_the_table() {
         cfg.robot.max_forward_speed, 1.3,
         "the paper's speed limit (m/s)"
     );
-    let bank =
-        Arc::new(ModelBank::for_robot(objects.clone(), Default::default(), &cfg.robot).unwrap());
-    let grasps = fastgrasp_eval::dataset_guidance::load_dataset(dataset(), &objects, 0).unwrap();
-    let guidance = Arc::new(
-        ReachableDatasetGuidance::for_follower(
-            bank.clone(),
-            grasps,
-            cfg.clone(),
-            &ReachFollowerParams::default(),
-        )
-        .unwrap(),
-    );
+    let (bank, guidance) = follower_guidance(&objects, &cfg);
     // box_026, cylinder_032, sphere_012, sphere_023, can_018, l_shape_013 (3.2 cm).
     let trials = [18u64, 86, 115, 126, 246, 407];
     let run = |slow_fraction: f64| {
