@@ -224,6 +224,49 @@ pub fn coverage_markdown(c: &Coverage, title: &str) -> String {
         c.grasps,
         c.reachable_pairs
     );
+    s += &uncovered_markdown(c);
+    s
+}
+
+/// The objects with no grasp reachable at any yaw, and why: no validated grasp in the dataset,
+/// or the refusal verdicts over their (grasp, yaw) pairs and the first unintended contacts.
+fn uncovered_markdown(c: &Coverage) -> String {
+    let missed: Vec<&ObjectCoverage> = c.objects.iter().filter(|o| !o.covered()).collect();
+    if missed.is_empty() {
+        return String::new();
+    }
+    let counts = |m: &BTreeMap<String, usize>| {
+        let mut v: Vec<(&String, &usize)> = m.iter().filter(|(k, _)| *k != "reachable").collect();
+        v.sort_by(|a, b| b.1.cmp(a.1).then(a.0.cmp(b.0)));
+        if v.is_empty() {
+            "–".to_string()
+        } else {
+            v.iter()
+                .map(|(k, n)| format!("{k} {n}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        }
+    };
+    let mut s = format!(
+        "\n## Not covered ({} objects)\n\n| object | height | grasps | refusals over (grasp, yaw) pairs | first unintended contacts |\n|---|---|---|---|---|\n",
+        missed.len()
+    );
+    for o in missed {
+        let (why, contacts) = if o.grasps == 0 {
+            (
+                "no validated grasp in the dataset".to_string(),
+                "–".to_string(),
+            )
+        } else {
+            (counts(&o.verdicts), counts(&o.contacts))
+        };
+        s += &format!(
+            "| {} | {:.1} cm | {} | {why} | {contacts} |\n",
+            o.id,
+            100.0 * o.height_m,
+            o.grasps
+        );
+    }
     s
 }
 
@@ -247,4 +290,76 @@ pub fn coverage_csv(c: &Coverage) -> String {
         );
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn object(
+        id: &str,
+        grasps: usize,
+        yaws_covered: usize,
+        verdicts: &[(&str, usize)],
+    ) -> ObjectCoverage {
+        ObjectCoverage {
+            id: id.into(),
+            difficulty: Difficulty::Hard,
+            height_m: 0.016,
+            grasps,
+            yaws: 8,
+            reachable_at_yaw0: 0,
+            reachable_pairs: yaws_covered,
+            yaws_covered,
+            verdicts: verdicts.iter().map(|(k, n)| (k.to_string(), *n)).collect(),
+            contacts: [("finger-table".to_string(), 3)].into_iter().collect(),
+        }
+    }
+
+    /// The report names each uncovered object with what refused it (most frequent first) and
+    /// lists no covered object there.
+    #[test]
+    fn the_report_says_why_each_uncovered_object_is_not_covered() {
+        let objects = vec![
+            object(
+                "rod_008",
+                6,
+                0,
+                &[
+                    ("pregrasp_collision", 8),
+                    ("pregrasp_out_of_reach", 37),
+                    ("grasp_collision", 3),
+                ],
+            ),
+            object(
+                "box_033",
+                9,
+                5,
+                &[("reachable", 5), ("pregrasp_out_of_reach", 66)],
+            ),
+            object("plate_002", 0, 0, &[]),
+        ];
+        let md = coverage_markdown(&summarize(objects, &EnvConfig::default()), "t");
+        let section = md
+            .split("## Not covered (2 objects)")
+            .nth(1)
+            .expect("section");
+        assert!(
+            section.contains("| rod_008 | 1.6 cm | 6 | pregrasp_out_of_reach 37, pregrasp_collision 8, grasp_collision 3 | finger-table 3 |"),
+            "{section}"
+        );
+        assert!(
+            section.contains("| plate_002 | 1.6 cm | 0 | no validated grasp in the dataset | – |"),
+            "{section}"
+        );
+        assert!(!section.contains("box_033"), "{section}");
+        let all_covered = coverage_markdown(
+            &summarize(
+                vec![object("box_033", 9, 5, &[("reachable", 5)])],
+                &EnvConfig::default(),
+            ),
+            "t",
+        );
+        assert!(!all_covered.contains("Not covered"), "{all_covered}");
+    }
 }

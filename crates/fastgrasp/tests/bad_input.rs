@@ -983,6 +983,37 @@ fn training_presets_with_bad_values_are_refused() {
 // output folder is not created.
 
 #[test]
+fn synth_ids_the_source_does_not_hold_are_refused() {
+    let d = tmp();
+    let out = d.path().join("out");
+    refused(
+        &[
+            "synth",
+            "--objects",
+            "primitives",
+            "--ids",
+            "no_such_object",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &["no_such_object", "primitives", "prim_cube5"],
+    );
+    refused(
+        &[
+            "synth",
+            "--objects",
+            "primitives",
+            "--ids",
+            "prim_cube5,,prim_can7",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &["--ids", "empty id"],
+    );
+    assert!(!out.exists(), "refused synth created {}", out.display());
+}
+
+#[test]
 fn synth_config_values_out_of_range_are_refused() {
     let d = tmp();
     let cases: &[(&str, &str)] = &[

@@ -144,6 +144,30 @@ fn synth_killed_mid_run_resumes_to_the_same_shards() {
     for (a, b) in resumed.iter().zip(&reference) {
         assert!(a.1 == b.1, "{} differs from the uninterrupted run's", a.0);
     }
+
+    // `--ids` runs only the named object, and its shard is the whole run's shard of it (same
+    // name, same bytes), so a run over a few objects can fill in a run over all of them.
+    let (name, bytes) = &reference[2];
+    let id = name
+        .trim_end_matches(".npz")
+        .split_once('_')
+        .map(|(_, id)| id.to_string())
+        .unwrap_or_default();
+    let some = d.path().join("some");
+    let mut cmd = synth(&cfg, &some);
+    cmd.args(["--ids", &id]);
+    let v = resumed_json(cmd);
+    assert_eq!(v["objects_computed"].as_u64(), Some(1), "{v}");
+    let only = shards(&some);
+    assert_eq!(only.len(), 1, "one shard for --ids {id}");
+    assert_eq!(
+        &only[0].0, name,
+        "--ids {id} names its shard as the whole run does"
+    );
+    assert!(
+        &only[0].1 == bytes,
+        "--ids {id}: {name} differs from the whole run's"
+    );
 }
 
 fn eval(out: &Path) -> Command {

@@ -21,8 +21,12 @@ pub struct Args {
     #[arg(long, default_value = "train")]
     pub objects: String,
     /// Use N objects spread evenly over the source list (all when omitted).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "ids")]
     pub limit: Option<usize>,
+    /// Only these objects of the source, by id (comma-separated, e.g. `rod_008,small_000`);
+    /// their shards keep the names they have in a run over the whole source.
+    #[arg(long, value_delimiter = ',')]
+    pub ids: Vec<String>,
     /// Kept (valid, diverse) grasps wanted per object; also the proposals per round.
     #[arg(long)]
     pub grasps_per_object: Option<usize>,
@@ -70,7 +74,34 @@ pub fn run_synth(a: Args) -> anyhow::Result<Output> {
             a.objects
         );
     }
+    if a.ids.iter().any(|id| id.trim().is_empty()) {
+        anyhow::bail!(
+            "--ids holds an empty id (two commas in a row or one at an end): give ids separated by single commas"
+        );
+    }
+    let unknown: Vec<&str> = a
+        .ids
+        .iter()
+        .filter(|id| !all.iter().any(|o| &o.id == *id))
+        .map(String::as_str)
+        .collect();
+    if !unknown.is_empty() {
+        let some: Vec<&str> = all.iter().take(6).map(|o| o.id.as_str()).collect();
+        let known = if all.len() > some.len() {
+            format!("its {} ids are like {}, …", all.len(), some.join(", "))
+        } else {
+            format!("its ids are {}", some.join(", "))
+        };
+        anyhow::bail!(
+            "--ids names objects that `{}` does not hold: {}; {known}",
+            a.objects,
+            unknown.join(", ")
+        );
+    }
     let picks: Vec<usize> = match a.limit {
+        _ if !a.ids.is_empty() => (0..all.len())
+            .filter(|&i| a.ids.contains(&all[i].id))
+            .collect(),
         Some(0) => anyhow::bail!("--limit must be at least 1"),
         Some(n) if n < all.len() => (0..n).map(|i| i * all.len() / n).collect(),
         _ => (0..all.len()).collect(),
