@@ -97,26 +97,6 @@ impl Decomposition {
     }
 }
 
-/// Convex parts of `mesh` (each a validated hull, m): the hull itself for a convex mesh, else
-/// VHACD's exact hulls, parts below 0.1 % of the mesh volume dropped, then merged down to at
-/// most `max_hulls` by [`merge_parts`] (parry's VHACD may return more than it was asked for),
-/// or the surface patches of a thin shell when they measure better ([`decompose`]).
-/// `Err` says why no decomposition came out (no hull, VHACD failure or no usable part).
-pub fn convex_parts(mesh: &Mesh, cfg: &DecompositionConfig) -> Result<Vec<Mesh>, String> {
-    let hull = convex_hull(&mesh.vertices).map_err(|e| format!("no convex hull ({e})"))?;
-    convex_parts_with_hull(mesh, hull, cfg)
-}
-
-/// [`convex_parts`] for a caller that already holds `hull`, the convex hull of `mesh`'s
-/// vertices (the importer computes it first), so it is not built twice.
-pub fn convex_parts_with_hull(
-    mesh: &Mesh,
-    hull: Mesh,
-    cfg: &DecompositionConfig,
-) -> Result<Vec<Mesh>, String> {
-    decompose(mesh, hull, cfg).map(|d| d.parts)
-}
-
 /// The decomposition and how it was chosen. A convex mesh is its hull. Otherwise, when the
 /// solidity (mesh / hull volume) is below `cfg.shell.max_solidity`, the surface patches are
 /// built first; they are a candidate when they leave at most `max_uncovered_fraction` of the
