@@ -113,6 +113,28 @@ pub struct SurfaceParams {
     /// `penetration` (default false: the hand-only grasps of DexGraspNet/BODex; docs/synth.md
     /// "support plane").
     pub support_plane: bool,
+    /// With `support_plane`: hand postures of the closing path also checked against the table
+    /// (count; 0 = off, the default). The palm stays at g and the joints take
+    /// `closing_path_checks` fractions evenly spaced from `closing_path_start` × g's joints up
+    /// to g's (g itself is checked anyway); a hand box point deeper below the plane than
+    /// `validation.max_penetration_m` at any of them fails the grasp as `penetration`
+    /// ([`crate::energy::closing_path_depth`]). A grasp that clears the table at g can reach it
+    /// while the fingers curl in (docs/decisions.md "follower closing collisions"). Left out of
+    /// the run's recorded config when at its default, so runs started before it existed resume.
+    #[serde(skip_serializing_if = "is_zero_u32")]
+    pub closing_path_checks: u32,
+    /// Where the checked closing path starts, as a fraction of g's joints (0 = the open hand;
+    /// default 0.5, the reach follower's `preshape_fraction`).
+    #[serde(skip_serializing_if = "is_default_path_start")]
+    pub closing_path_start: f64,
+}
+
+fn is_zero_u32(v: &u32) -> bool {
+    *v == 0
+}
+
+fn is_default_path_start(v: &f64) -> bool {
+    *v == 0.5
 }
 
 impl Default for SurfaceParams {
@@ -122,6 +144,8 @@ impl Default for SurfaceParams {
             cell_m: 0.01,
             clearance_m: 0.001,
             support_plane: false,
+            closing_path_checks: 0,
+            closing_path_start: 0.5,
         }
     }
 }
@@ -344,6 +368,16 @@ impl SynthConfig {
             s.clearance_m.is_finite() && (0.0..=0.01).contains(&s.clearance_m),
             "surface.clearance_m",
             "must be in [0, 0.01] m",
+        )?;
+        check(
+            s.closing_path_checks <= 64,
+            "surface.closing_path_checks",
+            "must be in 0..=64",
+        )?;
+        check(
+            s.closing_path_start.is_finite() && (0.0..=1.0).contains(&s.closing_path_start),
+            "surface.closing_path_start",
+            "must be in [0, 1]",
         )?;
         let o = &self.optimizer;
         check(

@@ -91,6 +91,30 @@ pub fn support_depth(
     pts.iter().map(|h| z0 - (r * h + t).z).fold(0.0, f64::max)
 }
 
+/// Deepest hand box point below the support plane `z0` (m, ≥ 0) over the closing path of a
+/// grasp: the palm at (`r`, `t`) and the joints at `checks` fractions `start + (1 − start)·k /
+/// checks` (k = 0 … checks − 1) of `q` (rad; LEAP order), i.e. from `start` × `q` up to but not
+/// including `q` itself. 0 when `checks` is 0. The fingers sweep lower half-curled than curled:
+/// a power grasp whose hand clears the table at g can put the fingertips into it on the way.
+pub fn closing_path_depth(
+    hand: &mut HandModel,
+    q: &[f64; fastgrasp_grasp::HAND_DOF],
+    r: &Matrix3<f64>,
+    t: &Vector3<f64>,
+    z0: f64,
+    start: f64,
+    checks: u32,
+) -> f64 {
+    (0..checks)
+        .map(|k| {
+            let f = start + (1.0 - start) * k as f64 / checks as f64;
+            let qf: [f64; fastgrasp_grasp::HAND_DOF] = std::array::from_fn(|i| f * q[i]);
+            let shape = hand.shape(&qf);
+            support_depth(hand, &shape, r, t, z0)
+        })
+        .fold(0.0, f64::max)
+}
+
 /// Scratch buffers reused between evaluations.
 #[derive(Default)]
 pub struct Scratch {

@@ -9,7 +9,7 @@ use fastgrasp_objects::{FullCloudConfig, full_cloud};
 use crate::close::close_fingers;
 use crate::config::SynthConfig;
 use crate::diversity::select_diverse;
-use crate::energy::{EnergyObject, support_depth};
+use crate::energy::{EnergyObject, closing_path_depth, support_depth};
 use crate::error::SynthError;
 use crate::hand::HandModel;
 use crate::optimize::{grasp_terms, optimize};
@@ -159,8 +159,17 @@ pub fn synth_object_timed(
             if let Some(z0) = eobj.support_z {
                 // The table: a hand point deeper below it than the penetration bound fails.
                 let shape = hand.shape(&p.grasp.qpos);
+                let rot = p.grasp.rotation_matrix();
                 let depth =
-                    support_depth(&hand, &shape, &p.grasp.rotation_matrix(), &p.grasp.pos, z0);
+                    support_depth(&hand, &shape, &rot, &p.grasp.pos, z0).max(closing_path_depth(
+                        &mut hand,
+                        &p.grasp.qpos,
+                        &rot,
+                        &p.grasp.pos,
+                        z0,
+                        cfg.surface.closing_path_start,
+                        cfg.surface.closing_path_checks,
+                    ));
                 if depth > cfg.validation.max_penetration_m {
                     v.valid = false;
                     v.fail_reason = crate::FailReason::Penetration;
