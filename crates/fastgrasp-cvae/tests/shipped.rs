@@ -1,4 +1,5 @@
-//! The shipped checkpoints `models/cvae-default` and `models/cvae-table` load, expect
+//! The shipped checkpoints `models/cvae-default`, `models/cvae-table` and
+//! `models/cvae-table-path` load, expect
 //! 1024-point clouds and sample 150 finite candidates deterministically (skipped with a note
 //! when a folder is absent).
 
@@ -14,6 +15,11 @@ fn shipped_checkpoint_samples() {
 #[test]
 fn shipped_table_checkpoint_samples() {
     shipped_samples("cvae-table");
+}
+
+#[test]
+fn shipped_table_path_checkpoint_samples() {
+    shipped_samples("cvae-table-path");
 }
 
 fn shipped_samples(name: &str) {
