@@ -103,6 +103,34 @@ impl<'a> StateView<'a> {
             HandTableRule::of(ep.hand_table_terminates, ep.finger_table_allowed),
         )
     }
+    /// The colliding hand geom whose lowest point is lowest, and that point's height over the
+    /// table top (m; negative = below it). Boxes by their corners, other shapes by their
+    /// bounding radius (an upper bound on how low they reach).
+    pub fn lowest_hand_point(&self) -> (usize, f64) {
+        let d = self.data();
+        let m = d.model();
+        let (xpos, xmat, size, rbound) =
+            (d.geom_xpos(), d.geom_xmat(), m.geom_size(), m.geom_rbound());
+        let mut best = (0, f64::INFINITY);
+        for (g, p) in self.layout().geom_part.iter().enumerate() {
+            // Visual geoms (the wrist camera's box) collide with nothing.
+            if *p != fastgrasp_sim::Part::Hand
+                || (m.geom_contype()[g] | m.geom_conaffinity()[g]) == 0
+            {
+                continue;
+            }
+            let low = if m.geom_type()[g] == MjtGeomBase::mjGEOM_BOX {
+                let r = xmat[g];
+                xpos[g][2] - (0..3).map(|k| r[6 + k].abs() * size[g][k]).sum::<f64>()
+            } else {
+                xpos[g][2] - rbound[g]
+            };
+            if low < best.1 {
+                best = (g, low);
+            }
+        }
+        (best.0, best.1 - self.table_top())
+    }
     /// The arm joint targets and base commands currently sent (after rate limiting).
     pub fn sent(&self) -> &'a Commands {
         self.env.sent_commands()

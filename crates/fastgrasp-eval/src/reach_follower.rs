@@ -94,6 +94,19 @@ pub struct ReachFollowerParams {
     /// test objects × 5 (pipeline guidance) without them, 16 came at the pre-grasp and 53 on
     /// the descent (docs/decisions.md "follower reach check").
     pub descent_checks: u32,
+    /// Table reflex (m; 0 = off): while descending, closing and lifting, whenever the hand's
+    /// lowest colliding point comes closer than this to the table top, every palm target
+    /// from then on is raised by the shortfall (accumulated over the episode, at most
+    /// `table_reflex_max_m`). The point is the hand's forward kinematics against the table
+    /// height (`StateView::lowest_hand_point`), which a real robot has from its encoders and
+    /// its table estimate. With the pipeline guidance of `configs/train/ours-follower.toml`
+    /// on the 96 test objects × 5 (default env: any hand–table contact ends the episode,
+    /// `follower_pipeline_ends` example) 0 / 3 / 5 / 7 / 10 mm gave 220 / 221 / 233 / 229 /
+    /// 222 successes; 5 mm against off +13 / −0, hand–table and other collisions 140 → 100,
+    /// under 6 cm 19 → 28 of 205 (docs/decisions.md "follower table reflex").
+    pub table_reflex_m: f64,
+    /// Most the table reflex raises the palm targets by (m).
+    pub table_reflex_max_m: f64,
     /// The reach check and the tracking IK (its `pregrasp_hand_fraction` and
     /// `descent_checks` come from `preshape_fraction` and `descent_checks` above).
     pub reach: ReachParams,
@@ -118,6 +131,8 @@ impl Default for ReachFollowerParams {
             preshape_fraction: 0.5,
             wrap_s: 0.3,
             descent_checks: 4,
+            table_reflex_m: 0.005,
+            table_reflex_max_m: 0.03,
             reach: ReachParams::default(),
         }
     }
@@ -165,6 +180,8 @@ impl ReachFollowerParams {
             ("squeeze_depth_m", self.squeeze_depth_m),
             ("squeeze_rad", self.squeeze_rad),
             ("wrap_s", self.wrap_s),
+            ("table_reflex_m", self.table_reflex_m),
+            ("table_reflex_max_m", self.table_reflex_max_m),
         ];
         for (k, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {
@@ -227,6 +244,8 @@ pub struct ReachFollower {
     x_lift: f64,
     /// Episode time when the lift began (s).
     t_lift: f64,
+    /// The table reflex's raise of the palm targets so far (m).
+    reflex_dz: f64,
     /// Episodes since creation whose g was reachable.
     pub planned: u64,
     /// The policy's corrections (`[env.actions] mode = "demonstrator_modifiers"`; zero
@@ -263,6 +282,7 @@ impl ReachFollower {
             t_close: 0.0,
             x_lift: 0.0,
             t_lift: 0.0,
+            reflex_dz: 0.0,
             planned: 0,
             modifiers: Default::default(),
         }
@@ -329,6 +349,7 @@ impl Controller for ReachFollower {
         self.phase = Phase::Approach;
         self.t = 0.0;
         self.x_lift = 0.0;
+        self.reflex_dz = 0.0;
         self.pre = None;
         self.grasp = None;
         self.modifiers = Default::default();
@@ -389,6 +410,16 @@ impl Controller for ReachFollower {
             // palm targets move by the offset, the closing posture's
             // flexions by the squeeze (within the joint limits the env clamps to).
             let m = self.modifiers;
+            if self.p.table_reflex_m > 0.0
+                && matches!(self.phase, Phase::Descend | Phase::Closing | Phase::Lift)
+            {
+                let (_, clear) = s.lowest_hand_point();
+                if clear < self.p.table_reflex_m {
+                    self.reflex_dz = (self.reflex_dz + self.p.table_reflex_m - clear)
+                        .min(self.p.table_reflex_max_m);
+                }
+            }
+            pose.pos.z += self.reflex_dz;
             pose.pos += m.palm_offset_m;
             plan.pre_pos += m.palm_offset_m;
             for (i, q) in close.iter_mut().enumerate() {

@@ -9,9 +9,10 @@
 //! object's travel in the table plane from reset to the closing, touches the touch bits set
 //! (of 9) when the lift began, rise the object's highest rise above its reset height during the
 //! lift; at the closing, the palm body's distance to g's palm position, the hand–object and
-//! hand–table contact counts and the touch bits set; low_* the hand geom lowest over the table
-//! and its lowest point's height above the table top (mm) at the last step and when closing
-//! began) — for a script to tally by height bin.
+//! hand–table contact counts and the touch bits set; low_* the colliding hand geom lowest over
+//! the table and its lowest point's height above the table top (mm) at the last step and when
+//! closing began; before 2026-12-25 the wrist camera's visual box was counted too) — for a
+//! script to tally by height bin.
 //! The dataset-guided counterpart is `fastgrasp-eval`'s `follower_ends` example. `TRACE=N`
 //! runs trial N alone and prints every step of it to stderr (phase, palm–g height, lowest
 //! hand geom and its clearance, touch bits, hand–object / hand–table contacts, object rise).
@@ -211,29 +212,9 @@ impl Controller for Probe {
     }
 }
 
-/// The hand geom whose lowest point (box corners; other shapes: bounding radius) is lowest,
-/// and that point's height over the table top (m).
+/// The hand geom whose lowest point is lowest, and that point's height over the table top (m).
 fn lowest_hand_geom(s: &StateView<'_>) -> (usize, f64) {
-    let d = s.data();
-    let m = d.model();
-    let (xpos, xmat, size, rbound) = (d.geom_xpos(), d.geom_xmat(), m.geom_size(), m.geom_rbound());
-    let mut best = (0, f64::INFINITY);
-    for (g, p) in s.layout().geom_part.iter().enumerate() {
-        if *p != fastgrasp_sim::Part::Hand {
-            continue;
-        }
-        let low = if m.geom_type()[g] == fastgrasp_sim::mujoco_rs::prelude::MjtGeomBase::mjGEOM_BOX
-        {
-            let r = xmat[g];
-            xpos[g][2] - (0..3).map(|k| r[6 + k].abs() * size[g][k]).sum::<f64>()
-        } else {
-            xpos[g][2] - rbound[g]
-        };
-        if low < best.1 {
-            best = (g, low);
-        }
-    }
-    (best.0, best.1 - s.table_top())
+    s.lowest_hand_point()
 }
 
 struct ProbeFactory {
