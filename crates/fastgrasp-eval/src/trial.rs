@@ -68,6 +68,28 @@ impl TrialRunner<'_> {
         self.run_observed(trial, &mut |_, _| {})
     }
 
+    /// Run the listed global trials one after another, printing each end to stderr as
+    /// `LABEL: trial N OBJECT REASON DETAIL` (regression tests and probes of chosen trials).
+    pub fn run_listed(
+        &self,
+        trials: &[u64],
+        label: &str,
+    ) -> fastgrasp_core::Result<Vec<TrialRecord>> {
+        let mut recs = Vec::with_capacity(trials.len());
+        for &t in trials {
+            let r = self.run(t)?;
+            eprintln!(
+                "{label}: trial {} {} {} {}",
+                r.trial,
+                self.bank.object(r.object).id,
+                r.reason,
+                r.detail
+            );
+            recs.push(r);
+        }
+        Ok(recs)
+    }
+
     /// [`TrialRunner::run`], calling `observe(event, env)` after the reset and after every env
     /// step (keyframes and recordings; the episode is the same as without an observer).
     pub fn run_observed(

@@ -47,10 +47,9 @@ impl ControllerFactory for PassThroughFactory {
     }
 }
 
-/// The test objects, the env (fingertips allowed on the table, the follower as the
-/// demonstrator; its actions as modifiers when `modifiers`) and reachable dataset guidance.
+/// The env (fingertips allowed on the table, the follower as the demonstrator; its actions
+/// as modifiers when `modifiers`) and reachable dataset guidance on the test objects.
 struct Setup {
-    objects: Vec<fastgrasp_core::ObjectModel>,
     cfg: Arc<EnvConfig>,
     bank: Arc<ModelBank>,
     guidance: Arc<ReachableDatasetGuidance>,
@@ -70,7 +69,6 @@ impl Setup {
         assert_eq!(cfg.robot.max_forward_speed, 1.3, "the paper's speed (m/s)");
         let (bank, guidance) = common::follower_guidance(&objects, &cfg);
         Setup {
-            objects,
             cfg: Arc::new(cfg),
             bank,
             guidance,
@@ -89,13 +87,7 @@ impl Setup {
             seed: 0,
             trials_per_object: 5,
         };
-        let recs: Vec<_> = trials.iter().map(|&t| runner.run(t).unwrap()).collect();
-        for r in &recs {
-            eprintln!(
-                "{label}: trial {} {} {} {}",
-                r.trial, self.objects[r.object].id, r.reason, r.detail
-            );
-        }
+        let recs = runner.run_listed(trials, label).unwrap();
         recs.iter().filter(|r| r.success).count()
     }
 }

@@ -189,13 +189,9 @@ fn reach_follower_holds_where_a_faster_base_put_the_arm_on_the_table() {
             seed: 0,
             trials_per_object: 5,
         };
-        let recs: Vec<_> = trials.iter().map(|&t| runner.run(t).unwrap()).collect();
-        for r in &recs {
-            eprintln!(
-                "slow {slow_fraction}: trial {} {} {} {}",
-                r.trial, objects[r.object].id, r.reason, r.detail
-            );
-        }
+        let recs = runner
+            .run_listed(&trials, &format!("slow {slow_fraction}"))
+            .unwrap();
         let held = recs.iter().filter(|r| r.success).count();
         let arm_table = recs
             .iter()

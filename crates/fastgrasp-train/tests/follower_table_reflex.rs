@@ -51,17 +51,8 @@ fn the_table_reflex_turns_closing_collisions_into_holds() {
             seed: 0,
             trials_per_object: 5,
         };
-        let recs: Vec<_> = trials.iter().map(|&t| runner.run(t).unwrap()).collect();
-        for r in &recs {
-            eprintln!(
-                "reflex {:.0} mm: trial {} {} {} {}",
-                1000.0 * table_reflex_m,
-                r.trial,
-                objects[r.object].id,
-                r.reason,
-                r.detail
-            );
-        }
+        let label = format!("reflex {:.0} mm", 1000.0 * table_reflex_m);
+        let recs = runner.run_listed(&trials, &label).unwrap();
         let held = recs.iter().filter(|r| r.success).count();
         let hand_table = recs
             .iter()
