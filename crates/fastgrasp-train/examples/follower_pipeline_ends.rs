@@ -179,7 +179,7 @@ impl Controller for Probe {
             let c = s.contacts();
             (e.ho_close, e.ht_close) = (c.hand_object as usize, c.hand_table as usize);
             e.touch_close = s.touch().iter().filter(|&&b| b).count();
-            (e.low_geom_close, e.low_clear_close) = lowest_hand_geom(s);
+            (e.low_geom_close, e.low_clear_close) = s.lowest_hand_point();
         }
         if ph == "lift" {
             if e.t_lift < 0.0 {
@@ -190,7 +190,7 @@ impl Controller for Probe {
             e.rise = e.rise.max(obj[2] - e.obj0[2]);
         }
         e.phase = ph;
-        (e.low_geom, e.low_clear) = lowest_hand_geom(s);
+        (e.low_geom, e.low_clear) = s.lowest_hand_point();
         if self.trace {
             let pb = s.data().xpos()[s.layout().body_palm];
             let c = s.contacts();
@@ -210,11 +210,6 @@ impl Controller for Probe {
         }
         Ok(a)
     }
-}
-
-/// The hand geom whose lowest point is lowest, and that point's height over the table top (m).
-fn lowest_hand_geom(s: &StateView<'_>) -> (usize, f64) {
-    s.lowest_hand_point()
 }
 
 struct ProbeFactory {
