@@ -4,7 +4,7 @@
 //! training return at the last iteration ≥ 350 and the mean-action evaluation ≥ 350. This
 //! guards the late collapse (docs/ppo.md, "Late collapse": the previous preset ended seed 1 at
 //! 46.5 after a peak of 423.5). It prints the lowest return of the last 50 iterations, which
-//! docs/ppo.md quotes. About 4–5 min per seed on one core:
+//! docs/ppo.md quotes. About 20–30 s per seed on one core (AVX-512 kernels; 35 s on AVX2):
 //! `cargo test --release -p fastgrasp-rl --test cartpole -- --ignored --nocapture`.
 
 use fastgrasp_rl::{Runner, TrainConfig, evaluate};
@@ -23,7 +23,7 @@ fn returns_per_iteration(run: &std::path::Path) -> Vec<f64> {
 }
 
 #[test]
-#[ignore = "long: 3 × 400 PPO iterations (≈ 15 min on one core)"]
+#[ignore = "long: 3 × 400 PPO iterations (≈ 1–2 min on one core)"]
 fn cartpole_swingup_is_solved_and_stays_solved_on_three_seeds() {
     let info = fastgrasp_tasks::task_info("cartpole-swingup").unwrap();
     for seed in [1u64, 2, 3] {
