@@ -313,7 +313,19 @@ impl Runner {
         {
             return Err(Error::Input {
                 path: dir.clone(),
-                msg: "checkpoint was trained on an env of another shape".into(),
+                msg: format!(
+                    "checkpoint was trained on an env of another shape (observation / critic \
+                     observation / action sizes and stored observations {} / {} / {} / {}, the \
+                     env's {} / {} / {} / {}); resume with the preset and env it was trained with",
+                    st.obs_dim,
+                    st.critic_obs_dim,
+                    st.act_dim,
+                    st.obs.len(),
+                    env.obs_dim(),
+                    env.critic_obs_dim(),
+                    env.act_dim(),
+                    env.num_envs() * env.obs_dim()
+                ),
             });
         }
         if st.config.policy != self.cfg.policy {

@@ -382,12 +382,15 @@ fn ppo_train_killed_after_a_checkpoint_resumes_to_the_same_weights() {
     );
 }
 
-fn fastgrasp_train(preset: &Path, out: &Path, resume: bool) -> Command {
+/// `fastgrasp train` into `out`; without a preset (`None`) the command chooses (with
+/// `--resume`: the run folder's own `preset.toml`).
+fn fastgrasp_train(preset: Option<&Path>, out: &Path, resume: bool) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_fastgrasp"));
-    c.arg("train")
-        .arg("--config")
-        .arg(preset)
-        .arg("--out")
+    c.arg("train");
+    if let Some(p) = preset {
+        c.arg("--config").arg(p);
+    }
+    c.arg("--out")
         .arg(out)
         .args(["--threads", "1", "--no-progress", "--json"]);
     if resume {
@@ -412,10 +415,10 @@ fn fastgrasp_train_killed_after_a_checkpoint_resumes_and_says_it_resumed_inexact
     )
     .unwrap();
     let whole = d.path().join("whole");
-    run_uninterrupted(fastgrasp_train(&preset, &whole, false));
+    run_uninterrupted(fastgrasp_train(Some(&preset), &whole, false));
 
     let cut = d.path().join("cut");
-    let mut child = spawn_quiet(fastgrasp_train(&preset, &cut, false));
+    let mut child = spawn_quiet(fastgrasp_train(Some(&preset), &cut, false));
     // Iteration 0 is the warm start's checkpoint; wait for a PPO one after it.
     kill_when(&mut child, Duration::from_secs(300), || {
         checkpoint_iterations(&cut).iter().any(|&i| i >= 2)
@@ -424,7 +427,14 @@ fn fastgrasp_train_killed_after_a_checkpoint_resumes_and_says_it_resumed_inexact
     println!("killed after checkpoint {last} of 8");
     assert!(last < 8, "the kill came too late to test a resume");
 
-    let v = resumed_json(fastgrasp_train(&preset, &cut, true));
+    // Resumed without --config: the run's own preset.toml (8 iterations, not the main
+    // preset's) is the one that continues it.
+    std::fs::remove_file(&preset).unwrap();
+    let v = resumed_json(fastgrasp_train(None, &cut, true));
+    assert_eq!(
+        v["preset"], "smoke8",
+        "resumed with the run's own preset: {v}"
+    );
     assert_eq!(
         v["resumed_inexactly"], true,
         "the env's episodes are not in the checkpoint, and the JSON must say so: {v}"

@@ -3,7 +3,8 @@
 //! `--config` names a preset (default `configs/fastgrasp.toml`; ablations in `configs/train/`);
 //! the run folder gets `preset.toml`, `metrics.csv` (per-term rewards, success rate, SPS),
 //! `reward_curve.png`, `checkpoints/` and `summary.json`. `--resume` continues the run in
-//! `--out` from its latest checkpoint (across sessions). The JSON last line carries `preset`,
+//! `--out` from its latest checkpoint (across sessions), with the run's own `preset.toml`
+//! unless `--config` names another. The JSON last line carries `preset`,
 //! `out`, `iterations`, `env_steps`, `steps_per_s`, `wall_s`, `final_mean_return`,
 //! `final_success_rate`, `episodes`, `diverged_episodes`, `resumed_inexactly`, `guidance`,
 //! `pipeline_errors`,
@@ -17,9 +18,10 @@ use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Training preset (TOML; `extends` chains allowed).
-    #[arg(long, default_value = "configs/fastgrasp.toml")]
-    pub config: PathBuf,
+    /// Training preset (TOML; `extends` chains allowed) [default: configs/fastgrasp.toml; with
+    /// --resume, the run folder's preset.toml].
+    #[arg(long)]
+    pub config: Option<PathBuf>,
     /// Run folder (default: runs/<preset name>).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -45,8 +47,37 @@ pub struct Args {
     pub json: bool,
 }
 
+/// The main preset, used when `--config` is not given (and, with `--resume`, the run folder
+/// has no `preset.toml`).
+const MAIN_PRESET: &str = "configs/fastgrasp.toml";
+
+/// The preset file to load: `--config` if given; with `--resume`, else the run folder's own
+/// `preset.toml` (the folder is `--out`, or the main preset's default `runs/<name>`), so a
+/// resumed run keeps the env and pipeline it was trained with; else the main preset.
+fn preset_path(a: &Args) -> anyhow::Result<PathBuf> {
+    if let Some(c) = &a.config {
+        return Ok(c.clone());
+    }
+    let main = PathBuf::from(MAIN_PRESET);
+    if a.resume {
+        let out = match &a.out {
+            Some(o) => o.clone(),
+            None => {
+                let name = TrainPreset::load(&main).map_err(anyhow::Error::msg)?.name;
+                PathBuf::from("runs").join(name)
+            }
+        };
+        let own = out.join("preset.toml");
+        if own.is_file() {
+            return Ok(own);
+        }
+    }
+    Ok(main)
+}
+
 pub fn run(a: Args) -> anyhow::Result<Output> {
-    let mut preset = TrainPreset::load(&a.config).map_err(anyhow::Error::msg)?;
+    let config = preset_path(&a)?;
+    let mut preset = TrainPreset::load(&config).map_err(anyhow::Error::msg)?;
     if let Some(s) = a.seed {
         if a.resume {
             anyhow::bail!("--seed with --resume: a resumed run keeps its seed; drop --seed");
