@@ -17,12 +17,13 @@ pub enum CloudKind {
 
 impl CloudKind {
     /// Parse `"full"` / `"partial"` (the CLI's `--pc`); the error names both.
-    pub fn parse(s: &str) -> Result<Self, String> {
+    pub fn parse(s: &str) -> crate::Result<Self> {
         match s {
             "full" => Ok(CloudKind::Full),
             "partial" => Ok(CloudKind::Partial),
-            other => Err(format!(
-                "unknown point cloud `{other}`: use full or partial"
+            other => Err(crate::Error::config(
+                "point cloud",
+                format!("unknown `{other}`: use full or partial"),
             )),
         }
     }
@@ -49,12 +50,12 @@ mod tests {
     #[test]
     fn names_round_trip_through_parse_and_serde() {
         for k in [CloudKind::Full, CloudKind::Partial] {
-            assert_eq!(CloudKind::parse(k.as_str()), Ok(k));
+            assert_eq!(CloudKind::parse(k.as_str()).unwrap(), k);
             let json = serde_json::to_string(&k).unwrap();
             assert_eq!(json, format!("\"{k}\""));
             assert_eq!(serde_json::from_str::<CloudKind>(&json).unwrap(), k);
         }
-        let e = CloudKind::parse("depth").unwrap_err();
+        let e = CloudKind::parse("depth").unwrap_err().to_string();
         assert!(e.contains("full") && e.contains("partial"), "{e}");
         assert_eq!(CloudKind::default(), CloudKind::Full);
     }

@@ -12,6 +12,12 @@ pub enum Error {
     /// which and how to fix it; a failed read is [`Error::Io`]).
     #[error("{path}: {msg}")]
     Input { path: PathBuf, msg: String },
+    /// An output file could not be written (`msg` says why).
+    #[error("could not write {path}: {msg}")]
+    Output { path: PathBuf, msg: String },
+    /// A point cloud is unusable (empty, a non-finite point); `0` says which and where to look.
+    #[error("{0}")]
+    Cloud(String),
     /// A MuJoCo model failed to compile.
     #[error("MuJoCo model `{name}` failed to compile: {msg}")]
     Model { name: String, msg: String },
@@ -36,6 +42,21 @@ impl Error {
         Error::Config {
             key: key.into(),
             msg: msg.into(),
+        }
+    }
+    /// Shorthand for [`Error::Input`].
+    pub fn input(path: impl Into<PathBuf>, msg: impl Into<String>) -> Self {
+        Error::Input {
+            path: path.into(),
+            msg: msg.into(),
+        }
+    }
+    /// The message without the path for [`Error::Input`] and [`Error::Output`] (for a caller
+    /// that names the file itself), else the whole message.
+    pub fn detail(&self) -> String {
+        match self {
+            Error::Input { msg, .. } | Error::Output { msg, .. } => msg.clone(),
+            other => other.to_string(),
         }
     }
     /// Shorthand for [`Error::Io`].

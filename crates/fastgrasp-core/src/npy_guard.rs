@@ -9,6 +9,8 @@
 use std::io::{Read, Seek, SeekFrom};
 use std::path::Path;
 
+use crate::Error;
+
 /// What an `.npy` header says.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct NpyHeader {
@@ -29,8 +31,9 @@ impl NpyHeader {
     }
 }
 
-/// Parse the header at the start of `buf` (at least the whole header must be there).
-pub fn parse_header(buf: &[u8]) -> Result<NpyHeader, String> {
+/// Parse the header at the start of `buf` (at least the whole header must be there); the
+/// error says what is wrong with it.
+fn parse_header(buf: &[u8]) -> Result<NpyHeader, String> {
     if buf.len() < 10 || &buf[..6] != b"\x93NUMPY" {
         return Err("not an .npy array (no \\x93NUMPY magic)".into());
     }
@@ -107,8 +110,13 @@ fn size_error(what: &str, h: &NpyHeader, have: u64) -> String {
 }
 
 /// Check the `.npy` file at `path`: its header parses and the file holds at least the bytes
-/// the shape claims. Errors name the problem (the caller adds the path).
-pub fn check_npy(path: &Path) -> Result<(), String> {
+/// the shape claims. The error is [`Error::Input`] naming the file and the problem
+/// ([`Error::detail`] gives the problem alone).
+pub fn check_npy(path: &Path) -> crate::Result<()> {
+    npy_problem(path).map_err(|msg| Error::input(path, msg))
+}
+
+fn npy_problem(path: &Path) -> Result<(), String> {
     let mut f = std::fs::File::open(path).map_err(|e| e.to_string())?;
     let len = f.metadata().map_err(|e| e.to_string())?.len();
     let mut buf = vec![0u8; len.min(65_536) as usize];
@@ -131,9 +139,13 @@ fn u32_at(b: &[u8], i: usize) -> Option<u64> {
 
 /// Check every stored (uncompressed, as `np.savez` writes) `.npy` entry of the `.npz` at
 /// `path` the same way: each header's claimed size fits in the entry's bytes. Entries of
-/// other compression methods are left to the reader (which refuses them). Errors name the
-/// entry.
-pub fn check_npz(path: &Path) -> Result<(), String> {
+/// other compression methods are left to the reader (which refuses them). The error is
+/// [`Error::Input`] naming the file, the entry and the problem.
+pub fn check_npz(path: &Path) -> crate::Result<()> {
+    npz_problem(path).map_err(|msg| Error::input(path, msg))
+}
+
+fn npz_problem(path: &Path) -> Result<(), String> {
     let mut f = std::fs::File::open(path).map_err(|e| e.to_string())?;
     let len = f.metadata().map_err(|e| e.to_string())?.len();
     // End of central directory: 22 bytes + a comment of up to 65535 bytes.
@@ -224,12 +236,15 @@ mod tests {
         std::fs::write(&p, npy("(2, 3)", 24)).unwrap();
         check_npy(&p).unwrap();
         std::fs::write(&p, npy("(100000000000, 3)", 24)).unwrap();
-        let e = check_npy(&p).unwrap_err();
-        assert!(e.contains("100000000000") && e.contains("24 bytes"), "{e}");
+        let e = check_npy(&p).unwrap_err().to_string();
+        assert!(
+            e.contains("ok.npy") && e.contains("100000000000") && e.contains("24 bytes"),
+            "{e}"
+        );
         std::fs::write(&p, npy("(18446744073709551615, 3)", 24)).unwrap();
-        assert!(check_npy(&p).unwrap_err().contains("64 bits"));
+        assert!(check_npy(&p).unwrap_err().detail().contains("64 bits"));
         std::fs::write(&p, b"not numpy").unwrap();
-        assert!(check_npy(&p).unwrap_err().contains("magic"));
+        assert!(check_npy(&p).unwrap_err().detail().contains("magic"));
         std::fs::remove_dir_all(&dir).ok();
     }
 

@@ -10,6 +10,8 @@ use plotters::prelude::*;
 use std::ops::Range;
 use std::path::Path;
 
+use crate::Error;
+
 /// A drawing error of plotters (any backend or chart error converts with `?`).
 pub type DrawError = Box<dyn std::error::Error>;
 
@@ -50,13 +52,13 @@ impl Font {
 }
 
 /// Draw a `size` (px) PNG into `path`: registers `font`, fills the canvas white, runs `draw`
-/// on it and writes the file; a plotting error comes back as its message.
+/// on it and writes the file; a plotting error comes back as [`Error::Output`] naming `path`.
 pub fn png(
     path: &Path,
     size: (u32, u32),
     font: Font,
     draw: impl FnOnce(&Canvas<'_>) -> Result<(), DrawError>,
-) -> Result<(), String> {
+) -> crate::Result<()> {
     font.register();
     let root = BitMapBackend::new(path, size).into_drawing_area();
     let run = || -> Result<(), DrawError> {
@@ -65,7 +67,10 @@ pub fn png(
         root.present()?;
         Ok(())
     };
-    run().map_err(|e| e.to_string())
+    run().map_err(|e| Error::Output {
+        path: path.to_path_buf(),
+        msg: e.to_string(),
+    })
 }
 
 /// One line of a [`line_chart`]: legend name, colour, stroke width (px) and points.
@@ -92,7 +97,7 @@ pub struct LineChart<'a> {
 
 /// Draw `series` (in order, each with a legend entry) into `path`: a 1200 × 700 PNG in Ubuntu
 /// Light, caption 28 px, labels 16 px, the legend on a translucent white box.
-pub fn line_chart(path: &Path, chart: &LineChart<'_>, series: &[Series]) -> Result<(), String> {
+pub fn line_chart(path: &Path, chart: &LineChart<'_>, series: &[Series]) -> crate::Result<()> {
     png(path, (1200, 700), Font::UbuntuLight, |root| {
         if chart.log_y {
             draw_lines(root, chart, chart.y_range.clone().log_scale(), series)
@@ -165,7 +170,7 @@ pub fn three_views<'p>(
     style: &ViewStyle,
     bounds: impl IntoIterator<Item = &'p [f64; 3]>,
     mut draw: impl FnMut(&mut ViewChart<'_, '_>, usize, usize) -> Result<(), DrawError>,
-) -> Result<(), String> {
+) -> crate::Result<()> {
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
     let mut empty = true;

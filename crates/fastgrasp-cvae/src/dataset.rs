@@ -107,7 +107,7 @@ fn read2(npz: &mut NpzReader<File>, path: &Path, name: &str, cols: usize) -> Res
 /// Read one shard: the cloud and the grasps with `kept == 1`.
 pub fn read_shard(path: &Path, m: &ManifestObject) -> Result<ObjectGrasps> {
     let file = File::open(path).map_err(|e| CvaeError::io(path, e))?;
-    fastgrasp_core::npy_guard::check_npz(path).map_err(|e| CvaeError::dataset(path, e))?;
+    fastgrasp_core::npy_guard::check_npz(path).map_err(|e| CvaeError::dataset(path, e.detail()))?;
     let mut npz = NpzReader::new(file)
         .map_err(|e| CvaeError::dataset(path, format!("not a readable .npz ({e})")))?;
     let cloud = read2(&mut npz, path, "cloud", 3)?;

@@ -67,6 +67,5 @@ pub fn loss_curve(path: &Path, history: &[EpochLog]) -> Result<()> {
         y_label_area: 80,
         legend: SeriesLabelPosition::UpperRight,
     };
-    line_chart(path, &chart, &lines)
-        .map_err(|e| CvaeError::Other(format!("plotting {}: {e}", path.display())))
+    line_chart(path, &chart, &lines).map_err(|e| CvaeError::Other(e.to_string()))
 }

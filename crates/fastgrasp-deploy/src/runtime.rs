@@ -231,10 +231,10 @@ impl DeployLoop<'_> {
                         Ok(cloud) => {
                             let g = match self.guidance.guidance_from_cloud(&cloud, toward) {
                                 Ok(g) => g,
-                                Err(msg) => {
+                                Err(e) => {
                                     break Err(DeployError::Guidance {
                                         name: report.guidance.clone(),
-                                        msg,
+                                        msg: e.to_string(),
                                     });
                                 }
                             };

@@ -81,7 +81,7 @@ impl fastgrasp_env::CloudGuidance for SlowGuidance {
         &mut self,
         cloud: &[[f64; 3]],
         toward: [f64; 3],
-    ) -> std::result::Result<fastgrasp_env::Guidance, String> {
+    ) -> fastgrasp_core::Result<fastgrasp_env::Guidance> {
         std::thread::sleep(std::time::Duration::from_millis(40));
         HeuristicGuidance.guidance_from_cloud(cloud, toward)
     }

@@ -20,7 +20,7 @@ impl CloudGuidance for Fixed {
         &mut self,
         c: &[[f64; 3]],
         _: [f64; 3],
-    ) -> std::result::Result<Guidance, String> {
+    ) -> fastgrasp_core::Result<Guidance> {
         assert!(!c.is_empty());
         Ok(self.0)
     }

@@ -98,21 +98,28 @@ pub trait CloudGuidance: Send {
     fn name(&self) -> &str;
     /// The guidance for an object seen as `cloud_world` (N×3, world frame, m, z up), with
     /// `toward_robot` the unit vector (world) from the object towards the robot's driving line.
-    /// Errors (empty cloud, non-finite points) are messages naming the input.
+    /// Errors name the input: [`fastgrasp_core::Error::Cloud`] for an empty cloud or a
+    /// non-finite point, else the implementation's own failure.
     fn guidance_from_cloud(
         &mut self,
         cloud_world: &[[f64; 3]],
         toward_robot: [f64; 3],
-    ) -> Result<Guidance, String>;
+    ) -> fastgrasp_core::Result<Guidance>;
 }
 
-/// Check a cloud before any pipeline uses it: non-empty and finite.
-pub fn check_cloud(cloud: &[[f64; 3]]) -> Result<(), String> {
+/// Check a cloud before any pipeline uses it: non-empty and finite
+/// ([`fastgrasp_core::Error::Cloud`] saying which and where to look).
+pub fn check_cloud(cloud: &[[f64; 3]]) -> fastgrasp_core::Result<()> {
+    use fastgrasp_core::Error;
     if cloud.is_empty() {
-        return Err("the object point cloud is empty; check the camera/cropping".into());
+        return Err(Error::Cloud(
+            "the object point cloud is empty; check the camera/cropping".into(),
+        ));
     }
     if let Some(i) = cloud.iter().position(|p| p.iter().any(|v| !v.is_finite())) {
-        return Err(format!("point {i} of the object point cloud is not finite"));
+        return Err(Error::Cloud(format!(
+            "point {i} of the object point cloud is not finite"
+        )));
     }
     Ok(())
 }
@@ -127,7 +134,7 @@ impl CloudGuidance for HeuristicGuidance {
         &mut self,
         cloud_world: &[[f64; 3]],
         toward_robot: [f64; 3],
-    ) -> Result<Guidance, String> {
+    ) -> fastgrasp_core::Result<Guidance> {
         check_cloud(cloud_world)?;
         let mut lo = [f64::INFINITY; 3];
         let mut hi = [f64::NEG_INFINITY; 3];

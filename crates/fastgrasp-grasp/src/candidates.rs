@@ -97,7 +97,7 @@ pub fn read_candidates<F: Frame>(path: &Path) -> Result<Vec<Grasp<F>>, Candidate
         path: path.display().to_string(),
         source,
     })?;
-    fastgrasp_core::npy_guard::check_npz(path).map_err(|e| fmt_err(path, e))?;
+    fastgrasp_core::npy_guard::check_npz(path).map_err(|e| fmt_err(path, e.detail()))?;
     let mut npz =
         NpzReader::new(file).map_err(|e| fmt_err(path, format!("not a readable .npz ({e})")))?;
     let need = |a: Option<Array2<f64>>, name: &str| {
@@ -205,7 +205,7 @@ pub fn read_points(path: &Path) -> Result<Vec<[f64; 3]>, CandidateIoError> {
         path: path.display().to_string(),
         source,
     })?;
-    fastgrasp_core::npy_guard::check_npy(path).map_err(|e| fmt_err(path, e))?;
+    fastgrasp_core::npy_guard::check_npy(path).map_err(|e| fmt_err(path, e.detail()))?;
     let a: Array2<f64> = match ndarray_npy::ReadNpyExt::read_npy(&file) {
         Ok(a) => a,
         Err(_) => {

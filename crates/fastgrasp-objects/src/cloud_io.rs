@@ -23,7 +23,8 @@ pub fn write_npy(path: &Path, points: &[V3]) -> Result<(), ObjectError> {
 
 /// Read an (N, 3) float32 `.npy` back (m).
 pub fn read_npy(path: &Path) -> Result<Vec<V3>, ObjectError> {
-    fastgrasp_core::npy_guard::check_npy(path).map_err(|e| ObjectError::import(path, e))?;
+    fastgrasp_core::npy_guard::check_npy(path)
+        .map_err(|e| ObjectError::import(path, e.detail()))?;
     let a: Array2<f32> = ndarray_npy::read_npy(path)
         .map_err(|e| ObjectError::import(path, format!("{e}; expected an (N, 3) float32 .npy")))?;
     if a.ncols() != 3 {
@@ -55,7 +56,7 @@ pub fn write_png(path: &Path, points: &[V3], title: &str) -> Result<(), ObjectEr
         )?;
         Ok(())
     })
-    .map_err(|e| ObjectError::Other(format!("cannot draw {}: {e}", path.display())))
+    .map_err(|e| ObjectError::Other(e.to_string()))
 }
 
 #[cfg(test)]

@@ -144,3 +144,16 @@ impl PipelineError {
 
 /// The crate's result type.
 pub type Result<T> = std::result::Result<T, PipelineError>;
+
+/// The pipeline behind [`fastgrasp_env::CloudGuidance`] (whose errors are
+/// [`fastgrasp_core::Error`]s): an unusable cloud stays [`fastgrasp_core::Error::Cloud`], a
+/// preset value [`fastgrasp_core::Error::Config`], anything else keeps its message.
+impl From<PipelineError> for fastgrasp_core::Error {
+    fn from(e: PipelineError) -> Self {
+        match e {
+            PipelineError::Cloud(msg) => fastgrasp_core::Error::Cloud(msg),
+            PipelineError::Config { key, msg } => fastgrasp_core::Error::Config { key, msg },
+            other => fastgrasp_core::Error::Other(other.to_string()),
+        }
+    }
+}

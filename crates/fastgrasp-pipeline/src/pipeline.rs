@@ -422,7 +422,7 @@ impl GraspPipeline {
         seed: u64,
         object: Option<ObjectPose<'_>>,
     ) -> Result<(Guidance, Vec<Grasp<WorldFrame>>, usize)> {
-        check_cloud(cloud_world).map_err(PipelineError::Cloud)?;
+        check_cloud(cloud_world).map_err(|e| PipelineError::Cloud(e.to_string()))?;
         let cands = self.sampler.sample(&SampleRequest {
             cloud_world,
             n: self.cfg.candidates,
@@ -656,13 +656,12 @@ impl CloudGuidance for GraspPipeline {
         &mut self,
         cloud_world: &[[f64; 3]],
         toward_robot: [f64; 3],
-    ) -> std::result::Result<Guidance, String> {
-        // The signature is `fastgrasp_env::CloudGuidance`'s: its errors are messages.
+    ) -> fastgrasp_core::Result<Guidance> {
         self.episodes.fetch_add(1, Ordering::Relaxed);
         let ep = self.deploy_episode.fetch_add(1, Ordering::Relaxed) + 1;
         let seed = episode_seed(self.cfg.seed, 0, ep);
         self.select_for_cloud(0, cloud_world, toward_robot, seed, None)
             .map(|r| r.0)
-            .map_err(|e| e.to_string())
+            .map_err(fastgrasp_core::Error::from)
     }
 }

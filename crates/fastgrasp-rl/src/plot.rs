@@ -3,8 +3,8 @@
 //! (`fastgrasp_core::plot::line_chart`).
 
 use crate::checkpoint::HistoryPoint;
+use fastgrasp_core::Result;
 use fastgrasp_core::plot::{LineChart, Series, line_chart};
-use fastgrasp_core::{Error, Result};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -78,5 +78,4 @@ pub fn reward_curve(
         legend: SeriesLabelPosition::LowerRight,
     };
     line_chart(path, &chart, &series)
-        .map_err(|e| Error::Other(format!("plotting {}: {e}", path.display())))
 }

@@ -69,5 +69,5 @@ pub fn render_grasp(
         )?;
         Ok(())
     })
-    .map_err(|e| SynthError::io(path, format!("cannot draw: {e}")))
+    .map_err(|e| SynthError::io(path, format!("cannot draw: {}", e.detail())))
 }

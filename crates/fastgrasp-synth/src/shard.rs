@@ -157,7 +157,7 @@ fn get2<const C: usize>(
 pub fn read_shard(path: &Path) -> Result<ShardData, SynthError> {
     let bad = |msg: String| SynthError::io(path, format!("not a complete grasp shard: {msg}"));
     let file = File::open(path).map_err(|e| bad(e.to_string()))?;
-    fastgrasp_core::npy_guard::check_npz(path).map_err(bad)?;
+    fastgrasp_core::npy_guard::check_npz(path).map_err(|e| bad(e.detail()))?;
     let mut npz = NpzReader::new(file).map_err(|e| bad(e.to_string()))?;
     let names = npz.names().map_err(|e| bad(e.to_string()))?;
     let d = (|| -> Result<ShardData, String> {

@@ -408,7 +408,7 @@ fn human(r: &Report) -> String {
 
 fn run_eval(a: RunArgs) -> anyhow::Result<Output> {
     let t0 = Instant::now();
-    let point_cloud = CloudKind::parse(&a.pc).map_err(anyhow::Error::msg)?;
+    let point_cloud = CloudKind::parse(&a.pc)?;
     let shard = match &a.shard {
         Some(s) => ShardSpec::parse(s).map_err(anyhow::Error::msg)?,
         None => ShardSpec::default(),
@@ -512,7 +512,7 @@ fn merge(dirs: &[PathBuf], out: Option<PathBuf>, json: bool) -> anyhow::Result<O
 }
 
 fn keyframes(trial: u64, size: u32, a: RunArgs) -> anyhow::Result<Output> {
-    let point_cloud = CloudKind::parse(&a.pc).map_err(anyhow::Error::msg)?;
+    let point_cloud = CloudKind::parse(&a.pc)?;
     let (factory, guidance, trained_env) = factory(&a, point_cloud)?;
     let env_config = env_config_of(&a, trained_env)?;
     check_obs_dim(factory.as_ref(), &env_config)?;

@@ -60,7 +60,7 @@ pub fn record(trial: u64, cvae: &Path, force: bool, a: RunArgs) -> anyhow::Resul
     if !cfg!(feature = "rerun") {
         anyhow::bail!(NO_RERUN);
     }
-    let point_cloud = CloudKind::parse(&a.pc).map_err(anyhow::Error::msg)?;
+    let point_cloud = CloudKind::parse(&a.pc)?;
     let out = a
         .out
         .clone()
