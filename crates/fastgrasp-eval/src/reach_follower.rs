@@ -150,14 +150,16 @@ impl ReachFollowerParams {
     }
 
     /// Parse a TOML table of parameters (every key optional; unknown keys are errors).
-    pub fn from_toml_str(s: &str) -> Result<Self, String> {
-        toml::from_str(s).map_err(|e| e.to_string())
+    pub fn from_toml_str(s: &str) -> fastgrasp_core::Result<Self> {
+        toml::from_str(s)
+            .map_err(|e| fastgrasp_core::Error::Other(format!("invalid follower parameters: {e}")))
     }
 
     /// Every gain and distance finite and ≥ 0, the fractions in [0, 1], the reach check's
     /// own ranges; the error names the key. (A NaN here would make every reach check fail
     /// and the follower silently drive past.)
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> fastgrasp_core::Result<()> {
+        use fastgrasp_core::Error;
         let fraction = [
             ("approach_fraction", self.approach_fraction),
             ("slow_fraction", self.slow_fraction),
@@ -165,7 +167,10 @@ impl ReachFollowerParams {
         ];
         for (k, v) in fraction {
             if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
-                return Err(format!("reach_follower.{k}: must be in [0, 1], got {v}"));
+                return Err(Error::config(
+                    format!("reach_follower.{k}"),
+                    format!("must be in [0, 1], got {v}"),
+                ));
             }
         }
         let non_negative = [
@@ -185,22 +190,22 @@ impl ReachFollowerParams {
         ];
         for (k, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(format!(
-                    "reach_follower.{k}: must be a finite number ≥ 0, got {v}"
+                return Err(Error::config(
+                    format!("reach_follower.{k}"),
+                    format!("must be a finite number ≥ 0, got {v}"),
                 ));
             }
         }
         if self.reach.pregrasp_hand_fraction != 0.0 || self.reach.descent_checks != 0 {
-            return Err(
-                "reach_follower.reach.pregrasp_hand_fraction / reach.descent_checks: the \
-                 follower derives them from its own preshape_fraction and descent_checks (the \
-                 check poses the hand the follower comes in with); set those instead"
-                    .into(),
-            );
+            return Err(Error::config(
+                "reach_follower.reach.pregrasp_hand_fraction / reach.descent_checks",
+                "the follower derives them from its own preshape_fraction and descent_checks \
+                 (the check poses the hand the follower comes in with); set those instead",
+            ));
         }
         self.reach_params().validate().map_err(|e| match e {
-            fastgrasp_core::Error::Config { key, msg } => format!("reach_follower.{key}: {msg}"),
-            other => format!("reach_follower.reach: {other}"),
+            Error::Config { key, msg } => Error::config(format!("reach_follower.{key}"), msg),
+            other => Error::config("reach_follower.reach", other.to_string()),
         })
     }
 }

@@ -17,16 +17,16 @@ pub const SCRIPTED_CONTROLLERS: [&str; 4] = ["burgess", "reach-follower", "zero"
 /// names the file and the key.
 fn read_params<T>(
     path: &Path,
-    parse: impl Fn(&str) -> Result<T, String>,
-    validate: impl Fn(&T) -> Result<(), String>,
+    parse: impl Fn(&str) -> fastgrasp_core::Result<T>,
+    validate: impl Fn(&T) -> fastgrasp_core::Result<()>,
 ) -> fastgrasp_core::Result<T> {
     let s = std::fs::read_to_string(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })?;
-    let input = |msg: String| Error::Input {
+    let input = |e: Error| Error::Input {
         path: path.to_path_buf(),
-        msg,
+        msg: e.to_string(),
     };
     let p = parse(&s).map_err(input)?;
     validate(&p).map_err(input)?;

@@ -19,23 +19,24 @@ impl Default for ShardSpec {
 
 impl ShardSpec {
     /// Parse `"i/N"` with 0 ≤ i < N.
-    pub fn parse(s: &str) -> Result<Self, String> {
+    pub fn parse(s: &str) -> fastgrasp_core::Result<Self> {
+        let bad = |msg: String| fastgrasp_core::Error::config("--shard", format!("`{s}`: {msg}"));
         let (a, b) = s
             .split_once('/')
-            .ok_or_else(|| format!("--shard `{s}`: expected i/N, e.g. 0/8"))?;
+            .ok_or_else(|| bad("expected i/N, e.g. 0/8".into()))?;
         let index: u32 = a
             .trim()
             .parse()
-            .map_err(|_| format!("--shard `{s}`: i is not a number"))?;
+            .map_err(|_| bad("i is not a number".into()))?;
         let count: u32 = b
             .trim()
             .parse()
-            .map_err(|_| format!("--shard `{s}`: N is not a number"))?;
+            .map_err(|_| bad("N is not a number".into()))?;
         if count == 0 || index >= count {
-            return Err(format!(
-                "--shard `{s}`: need 0 <= i < N (shards are 0-based: 0/{count} .. {}/{count})",
+            return Err(bad(format!(
+                "need 0 <= i < N (shards are 0-based: 0/{count} .. {}/{count})",
                 count.max(1) - 1
-            ));
+            )));
         }
         Ok(ShardSpec { index, count })
     }
@@ -76,9 +77,11 @@ mod tests {
             "5 shards cover trials 0..103 exactly once"
         );
         assert_eq!(
-            ShardSpec::parse("2/8"),
-            Ok(ShardSpec { index: 2, count: 8 })
+            ShardSpec::parse("2/8").unwrap(),
+            ShardSpec { index: 2, count: 8 }
         );
+        let e = ShardSpec::parse("8/8").unwrap_err().to_string();
+        assert!(e.contains("--shard") && e.contains("0-based"), "{e}");
         assert!(ShardSpec::parse("8/8").is_err());
         assert!(ShardSpec::parse("1").is_err());
     }

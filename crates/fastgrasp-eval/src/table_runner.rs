@@ -16,8 +16,9 @@ pub struct TablesConfig {
 
 impl TablesConfig {
     /// Parse TOML (every key optional).
-    pub fn from_toml_str(s: &str) -> Result<Self, String> {
-        toml::from_str(s).map_err(|e| e.to_string())
+    pub fn from_toml_str(s: &str) -> fastgrasp_core::Result<Self> {
+        toml::from_str(s)
+            .map_err(|e| fastgrasp_core::Error::Other(format!("invalid tables config: {e}")))
     }
 }
 

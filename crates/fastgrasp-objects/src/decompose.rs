@@ -11,6 +11,7 @@ use parry3d_f64::transformation::vhacd::{VHACD, VHACDParameters};
 pub use merge::merge_parts;
 pub use shell::{ShellConfig, VolumeFit, shell_parts, uncovered_distance, volume_fit};
 
+use crate::error::ObjectError;
 use crate::hull::convex_hull;
 use crate::mesh::Mesh;
 
@@ -108,7 +109,7 @@ pub fn decompose(
     mesh: &Mesh,
     hull: Mesh,
     cfg: &DecompositionConfig,
-) -> Result<Decomposition, String> {
+) -> Result<Decomposition, ObjectError> {
     let volume = mesh.signed_volume();
     let hull_volume = hull.signed_volume();
     if convex_within(volume, hull_volume, cfg.convex_tolerance) {
@@ -178,7 +179,7 @@ pub fn decompose(
 
 /// VHACD's exact hulls, parts below 0.1 % of the mesh volume dropped, merged down to
 /// `max_hulls` by [`merge_parts`].
-pub fn vhacd_parts(mesh: &Mesh, cfg: &DecompositionConfig) -> Result<Vec<Mesh>, String> {
+pub fn vhacd_parts(mesh: &Mesh, cfg: &DecompositionConfig) -> Result<Vec<Mesh>, ObjectError> {
     let pts: Vec<Vector> = mesh
         .vertices
         .iter()
@@ -200,10 +201,10 @@ pub fn vhacd_parts(mesh: &Mesh, cfg: &DecompositionConfig) -> Result<Vec<Mesh>, 
             .downcast_ref::<String>()
             .cloned()
             .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()));
-        format!(
+        ObjectError::Decomposition(format!(
             "VHACD failed ({}); try another decomposition resolution",
             msg.unwrap_or_default()
-        )
+        ))
     })?;
     let min_volume = 1e-3 * mesh.signed_volume().abs();
     let parts: Vec<Mesh> = raw
@@ -216,7 +217,11 @@ pub fn vhacd_parts(mesh: &Mesh, cfg: &DecompositionConfig) -> Result<Vec<Mesh>, 
         })
         .collect();
     if parts.is_empty() {
-        return Err("VHACD produced no part above 0.1 % of the volume; try a higher decomposition resolution".into());
+        return Err(ObjectError::Decomposition(
+            "VHACD produced no part above 0.1 % of the volume; try a higher decomposition \
+             resolution"
+                .into(),
+        ));
     }
     Ok(merge_parts(parts, cfg.max_hulls.max(1) as usize))
 }

@@ -17,6 +17,13 @@ pub enum ObjectError {
     /// A mesh file is broken, truncated, empty or unsupported; `msg` says how to fix it.
     #[error("cannot import {path}: {msg}")]
     Import { path: PathBuf, msg: String },
+    /// Mesh bytes that do not parse; the message says what is wrong and how to fix it (the
+    /// file reader turns it into [`ObjectError::Import`] naming the file).
+    #[error("{0}")]
+    Parse(String),
+    /// The convex decomposition failed; the message says how to get one.
+    #[error("convex decomposition: {0}")]
+    Decomposition(String),
     /// A file could not be read or written.
     #[error("I/O error on {path}: {source}")]
     Io {

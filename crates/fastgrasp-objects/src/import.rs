@@ -136,11 +136,18 @@ pub fn read_mesh_file(path: &Path) -> Result<Mesh, ObjectError> {
         Some("stl") => parse_stl(&bytes),
         Some("obj") => match std::str::from_utf8(&bytes) {
             Ok(t) => parse_obj(t),
-            Err(_) => Err("not a text file; OBJ is text: export the mesh again as OBJ".into()),
+            Err(_) => Err(ObjectError::Parse(
+                "not a text file; OBJ is text: export the mesh again as OBJ".into(),
+            )),
         },
-        _ => Err("unsupported file type; use .obj or .stl (ASCII or binary)".into()),
+        _ => Err(ObjectError::Parse(
+            "unsupported file type; use .obj or .stl (ASCII or binary)".into(),
+        )),
     };
-    parsed.map_err(|msg| ObjectError::import(path, msg))
+    parsed.map_err(|e| match e {
+        ObjectError::Parse(msg) => ObjectError::import(path, msg),
+        other => other,
+    })
 }
 
 /// An object id from a file stem: ASCII letters, digits, `_` and `-` kept, others become `_`.
@@ -270,7 +277,7 @@ pub fn import_mesh_data(
             Some(p) => (p, None),
             None => {
                 let d = decompose(&mesh, hull.clone(), &cfg.decomposition)
-                    .map_err(|e| fail(format!("convex decomposition: {e}")))?;
+                    .map_err(|e| fail(e.to_string()))?;
                 let measured = d.collision_ratio();
                 let p = d.parts;
                 if let (Some(dir), Some(k)) = (&cfg.cache_dir, &key)

@@ -55,12 +55,14 @@ impl ImportManifest {
                 format!("not a valid import manifest ({e}); see docs/objects.md § Manifest"),
             )
         })?;
-        m.check().map_err(|msg| ObjectError::import(path, msg))?;
+        m.check()
+            .map_err(|e| ObjectError::import(path, e.to_string()))?;
         Ok(m)
     }
 
-    /// Range checks of every entry.
-    pub fn check(&self) -> Result<(), String> {
+    /// Range checks of every entry; the error ([`ObjectError::Config`]) names the key.
+    pub fn check(&self) -> Result<(), ObjectError> {
+        let bad = |key: String, msg: String| ObjectError::Config { key, msg };
         for (id, e) in &self.objects {
             for (key, v) in [
                 ("mass_kg", e.mass_kg),
@@ -70,21 +72,26 @@ impl ImportManifest {
                 if let Some(v) = v
                     && !(v.is_finite() && v > 0.0)
                 {
-                    return Err(format!(
-                        "objects.{id}.{key} = {v}: must be a finite number > 0"
+                    return Err(bad(
+                        format!("objects.{id}.{key}"),
+                        format!("{v}: must be a finite number > 0"),
                     ));
                 }
             }
             if let Some(h) = e.max_hulls
                 && !(1..=256).contains(&h)
             {
-                return Err(format!("objects.{id}.max_hulls = {h}: must lie in 1..=256"));
+                return Err(bad(
+                    format!("objects.{id}.max_hulls"),
+                    format!("{h}: must lie in 1..=256"),
+                ));
             }
             if let Some(r) = e.resolution
                 && !(16..=512).contains(&r)
             {
-                return Err(format!(
-                    "objects.{id}.resolution = {r}: must lie in 16..=512"
+                return Err(bad(
+                    format!("objects.{id}.resolution"),
+                    format!("{r}: must lie in 16..=512"),
                 ));
             }
         }
@@ -151,9 +158,19 @@ mod tests {
         assert_eq!(m.config_for("other", &base), base);
         assert_eq!(m.unknown_ids(&["bowl".into()]), vec!["cup"]);
         let bad: ImportManifest = toml::from_str("[objects.x]\nmass_kg = -1.0\n").unwrap();
-        assert!(bad.check().unwrap_err().contains("objects.x.mass_kg"));
+        assert!(
+            bad.check()
+                .unwrap_err()
+                .to_string()
+                .contains("objects.x.mass_kg")
+        );
         let bad: ImportManifest = toml::from_str("[objects.x]\nmax_hulls = 0\n").unwrap();
-        assert!(bad.check().unwrap_err().contains("objects.x.max_hulls"));
+        assert!(
+            bad.check()
+                .unwrap_err()
+                .to_string()
+                .contains("objects.x.max_hulls")
+        );
         let hulls: ImportManifest =
             toml::from_str("[objects.x]\nmax_hulls = 32\nresolution = 128\n").unwrap();
         let c = hulls.config_for("x", &base);

@@ -1,10 +1,16 @@
 //! Wavefront OBJ reader (`v` and `f` records; polygons fanned into triangles, negative and
 //! `v/vt/vn` indices accepted); errors give the line number.
 
+use crate::error::ObjectError;
 use crate::mesh::Mesh;
 
-/// Parse OBJ `text`; `Err` holds a message saying what is wrong and how to fix it.
-pub fn parse_obj(text: &str) -> Result<Mesh, String> {
+/// Parse OBJ `text`; the error ([`ObjectError::Parse`]) says what is wrong, on which line,
+/// and how to fix it.
+pub fn parse_obj(text: &str) -> Result<Mesh, ObjectError> {
+    obj_mesh(text).map_err(ObjectError::Parse)
+}
+
+fn obj_mesh(text: &str) -> Result<Mesh, String> {
     // A UTF-8 byte-order mark (some Windows exporters write one) is not part of the first record.
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut m = Mesh::default();
@@ -103,10 +109,12 @@ mod tests {
 
     #[test]
     fn out_of_range_index_and_bad_vertex_are_errors_with_line_numbers() {
-        let e = parse_obj("v 0 0 0\nv 1 0 0\nf 1 2 3\n").unwrap_err();
+        let e = parse_obj("v 0 0 0\nv 1 0 0\nf 1 2 3\n")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("line 3"), "{e}");
-        let e = parse_obj("v 0 0\n").unwrap_err();
+        let e = parse_obj("v 0 0\n").unwrap_err().to_string();
         assert!(e.contains("line 1"), "{e}");
-        assert!(parse_obj("").unwrap_err().contains("empty"));
+        assert!(parse_obj("").unwrap_err().to_string().contains("empty"));
     }
 }

@@ -1,12 +1,17 @@
 //! STL reader (binary and ASCII) into a triangle soup (file units); errors name the problem.
 
+use crate::error::ObjectError;
 use crate::mesh::Mesh;
 
-/// Parse STL `bytes`; `Err` holds a message saying what is wrong and how to fix it.
+/// Parse STL `bytes`; the error ([`ObjectError::Parse`]) says what is wrong and how to fix it.
 ///
 /// Binary is recognised by its size (84 + 50·n bytes for the n triangles its header declares),
 /// so a binary file whose header starts with `solid` still reads as binary.
-pub fn parse_stl(bytes: &[u8]) -> Result<Mesh, String> {
+pub fn parse_stl(bytes: &[u8]) -> Result<Mesh, ObjectError> {
+    stl_mesh(bytes).map_err(ObjectError::Parse)
+}
+
+fn stl_mesh(bytes: &[u8]) -> Result<Mesh, String> {
     if bytes.is_empty() {
         return Err("the file is empty (0 bytes); export the mesh again as STL".into());
     }
@@ -176,11 +181,13 @@ mod tests {
     fn truncated_files_say_so() {
         let b = box_mesh([0.5, 0.5, 0.5]);
         let bin = write_binary_stl(&b);
-        let e = parse_stl(&bin[..bin.len() - 7]).unwrap_err();
+        let e = parse_stl(&bin[..bin.len() - 7]).unwrap_err().to_string();
         assert!(e.contains("truncated"), "{e}");
         let ascii = write_ascii_stl(&b, "cube");
-        let e = parse_stl(&ascii.as_bytes()[..ascii.len() / 2]).unwrap_err();
+        let e = parse_stl(&ascii.as_bytes()[..ascii.len() / 2])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("truncated"), "{e}");
-        assert!(parse_stl(b"").unwrap_err().contains("empty"));
+        assert!(parse_stl(b"").unwrap_err().to_string().contains("empty"));
     }
 }

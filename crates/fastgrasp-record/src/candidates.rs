@@ -87,19 +87,22 @@ pub struct EpisodeCandidates {
 
 /// Rebuild the pipeline's cloud, candidates and choice for the episode `req`.
 ///
-/// Errors (cloud or sampler failures) are messages naming the object; the episode itself does
+/// Errors (cloud or sampler failures) name the object; the episode itself does
 /// not depend on this call.
 pub fn episode_candidates(
     pipeline: &GraspPipeline,
     req: &GuidanceRequest<'_>,
-) -> Result<EpisodeCandidates, String> {
+) -> fastgrasp_core::Result<EpisodeCandidates> {
+    let bad = |what: &str, e: fastgrasp_pipeline::PipelineError| {
+        fastgrasp_core::Error::Other(format!("object `{}`: {what}: {e}", req.object.id))
+    };
     let seed = episode_seed(pipeline.config().seed, req.env_index, req.episode);
     let cloud = pipeline
         .cloud_for(req, seed)
-        .map_err(|e| format!("object `{}`: episode cloud: {e}", req.object.id))?;
+        .map_err(|e| bad("episode cloud", e))?;
     let (chosen_guidance, cands, chosen) = pipeline
         .select_for_episode(req, &cloud, seed)
-        .map_err(|e| format!("object `{}`: candidates: {e}", req.object.id))?;
+        .map_err(|e| bad("candidates", e))?;
     Ok(EpisodeCandidates {
         source: GuidanceProvider::name(pipeline).to_string(),
         cloud,

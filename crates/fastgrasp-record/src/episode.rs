@@ -79,7 +79,13 @@ pub struct Episode {
 impl Episode {
     /// Check the gathered data: every number finite, one body pose per drawn body, frames
     /// one policy period apart. Returns the first problem.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> fastgrasp_core::Result<()> {
+        self.first_problem()
+            .map_err(|msg| fastgrasp_core::Error::Other(format!("episode record: {msg}")))
+    }
+
+    /// [`Episode::validate`]'s checks; the message says which frame or field.
+    fn first_problem(&self) -> Result<(), String> {
         let nb = self.bodies.bodies.len();
         for (i, f) in self.frames.iter().enumerate() {
             if f.step as usize != i {

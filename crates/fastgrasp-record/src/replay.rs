@@ -74,7 +74,7 @@ pub fn record_trial(
         (Some(_), None) => (None, Some("the env asked for no guidance".to_string())),
         (Some(p), Some(req)) => match episode_candidates(p, &req.request(model)) {
             Ok(c) => (Some(c), None),
-            Err(e) => (None, Some(e)),
+            Err(e) => (None, Some(e.to_string())),
         },
     };
     let guidance_is_chosen = candidates

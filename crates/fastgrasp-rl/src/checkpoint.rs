@@ -142,9 +142,9 @@ pub fn load_state(dir: &Path) -> Result<RunnerState> {
             ),
         });
     }
-    st.validate().map_err(|msg| Error::Input {
+    st.validate().map_err(|e| Error::Input {
         path: p,
-        msg: format!("{msg}; the checkpoint is damaged: use another checkpoint or retrain"),
+        msg: format!("{e}; the checkpoint is damaged: use another checkpoint or retrain"),
     })?;
     Ok(st)
 }
@@ -153,38 +153,45 @@ impl RunnerState {
     /// Check what a file may have broken before anything indexes or allocates by it: the
     /// config's ranges, the normalisers against the observation sizes, finite learning rate
     /// and observations of a whole number of envs. The message names the field.
-    pub fn validate(&self) -> std::result::Result<(), String> {
-        self.config.validate().map_err(|e| format!("config: {e}"))?;
+    pub fn validate(&self) -> Result<()> {
+        // A part's own error, its key put under the part's name.
+        let under = |part: &str, e: Error| match e {
+            Error::Config { key, msg } => Error::config(format!("{part}.{key}"), msg),
+            other => Error::config(part, other.to_string()),
+        };
+        self.config.validate().map_err(|e| under("config", e))?;
         if self.obs_dim == 0 || self.act_dim == 0 {
-            return Err(format!(
-                "obs_dim = {}, act_dim = {}: both must be >= 1",
-                self.obs_dim, self.act_dim
+            return Err(Error::config(
+                "obs_dim / act_dim",
+                format!("{} / {}: both must be >= 1", self.obs_dim, self.act_dim),
             ));
         }
         if let Some(n) = &self.obs_norm {
-            n.validate(self.obs_dim)
-                .map_err(|e| format!("obs_norm: {e}"))?;
+            n.validate(self.obs_dim).map_err(|e| under("obs_norm", e))?;
         }
         if let Some(n) = &self.critic_norm {
             n.validate(self.critic_obs_dim)
-                .map_err(|e| format!("critic_norm: {e}"))?;
+                .map_err(|e| under("critic_norm", e))?;
         }
         if !(self.learning_rate.is_finite() && self.learning_rate > 0.0) {
-            return Err(format!(
-                "learning_rate = {}: must be a finite number > 0",
-                self.learning_rate
+            return Err(Error::config(
+                "learning_rate",
+                format!("{}: must be a finite number > 0", self.learning_rate),
             ));
         }
         if !self.obs.len().is_multiple_of(self.obs_dim)
             || (self.critic_obs_dim > 0
                 && !self.critic_obs.len().is_multiple_of(self.critic_obs_dim))
         {
-            return Err(format!(
-                "obs ({} values) / critic_obs ({} values) are not whole rows of {} / {}",
-                self.obs.len(),
-                self.critic_obs.len(),
-                self.obs_dim,
-                self.critic_obs_dim
+            return Err(Error::config(
+                "obs / critic_obs",
+                format!(
+                    "{} / {} values are not whole rows of {} / {}",
+                    self.obs.len(),
+                    self.critic_obs.len(),
+                    self.obs_dim,
+                    self.critic_obs_dim
+                ),
             ));
         }
         Ok(())

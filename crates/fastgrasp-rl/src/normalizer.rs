@@ -74,31 +74,38 @@ impl RunningNormalizer {
     /// Check statistics read from a file against the `dim` features they normalise: mean and
     /// var of length `dim`, finite, var ≥ 0, eps finite > 0, clip > 0 (or none). The message
     /// names the field, the allowed range and what was found.
-    pub fn validate(&self, dim: usize) -> Result<(), String> {
+    pub fn validate(&self, dim: usize) -> fastgrasp_core::Result<()> {
+        use fastgrasp_core::Error;
         for (k, v) in [("mean", &self.mean), ("var", &self.var)] {
             if v.len() != dim {
-                return Err(format!(
-                    "`{k}` has {} entries, the observation has {dim}",
-                    v.len()
+                return Err(Error::config(
+                    k,
+                    format!("has {} entries, the observation has {dim}", v.len()),
                 ));
             }
             if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-                return Err(format!("`{k}[{i}]` = {x}: must be finite"));
+                return Err(Error::config(
+                    format!("{k}[{i}]"),
+                    format!("{x}: must be finite"),
+                ));
             }
         }
         if let Some((i, x)) = self.var.iter().enumerate().find(|(_, x)| **x < 0.0) {
-            return Err(format!("`var[{i}]` = {x}: a variance must be >= 0"));
+            return Err(Error::config(
+                format!("var[{i}]"),
+                format!("{x}: a variance must be >= 0"),
+            ));
         }
         if !(self.eps.is_finite() && self.eps > 0.0) {
-            return Err(format!(
-                "`eps` = {}: must be a finite number > 0 (rsl_rl: 0.01)",
-                self.eps
+            return Err(Error::config(
+                "eps",
+                format!("{}: must be a finite number > 0 (rsl_rl: 0.01)", self.eps),
             ));
         }
         if self.clip.is_nan() || self.clip <= 0.0 {
-            return Err(format!(
-                "`clip` = {}: must be > 0 (or null: no clip)",
-                self.clip
+            return Err(Error::config(
+                "clip",
+                format!("{}: must be > 0 (or null: no clip)", self.clip),
             ));
         }
         Ok(())
@@ -234,25 +241,25 @@ mod tests {
     fn bad_statistics_are_refused_and_never_panic() {
         let good = RunningNormalizer::new(3).with_clip(5.0);
         good.validate(3).unwrap();
-        let e = good.validate(4).unwrap_err();
+        let e = good.validate(4).unwrap_err().to_string();
         assert!(e.contains("mean") && e.contains('4'), "{e}");
         let mut n = good.clone();
         n.clip = -1.0;
-        assert!(n.validate(3).unwrap_err().contains("clip"));
+        assert!(n.validate(3).unwrap_err().to_string().contains("clip"));
         // normalize does not panic on it (clamp with min > max would).
         assert_eq!(n.normalize(&[0.0, 0.0, 0.0]).len(), 3);
         n.clip = f64::NAN;
-        assert!(n.validate(3).unwrap_err().contains("clip"));
+        assert!(n.validate(3).unwrap_err().to_string().contains("clip"));
         let mut n = good.clone();
         n.var.pop();
-        assert!(n.validate(3).unwrap_err().contains("var"));
+        assert!(n.validate(3).unwrap_err().to_string().contains("var"));
         assert_eq!(n.normalize(&[1.0, 2.0]).len(), 2, "no index out of bounds");
         let mut n = good.clone();
         n.var[1] = -2.0;
-        assert!(n.validate(3).unwrap_err().contains("var[1]"));
+        assert!(n.validate(3).unwrap_err().to_string().contains("var[1]"));
         let mut n = good;
         n.eps = 0.0;
-        assert!(n.validate(3).unwrap_err().contains("eps"));
+        assert!(n.validate(3).unwrap_err().to_string().contains("eps"));
     }
 
     #[test]

@@ -163,13 +163,15 @@ impl WarmStartConfig {
     /// Errors name the key.
     pub fn validate(&self) -> Result<()> {
         self.factory()?;
-        self.burgess
-            .validate()
-            .map_err(|e| TrainError::Demonstrator(format!("burgess: {e}")))?;
-        // The follower's messages name their key from `reach_follower.` on.
-        self.reach_follower
-            .validate()
-            .map_err(TrainError::Demonstrator)?;
+        // The demonstrators' errors name their key from `burgess.` / `reach_follower.` on.
+        let demonstrator = |e: fastgrasp_core::Error| match e {
+            fastgrasp_core::Error::Config { key, msg } => {
+                TrainError::Demonstrator(format!("{key}: {msg}"))
+            }
+            other => TrainError::Demonstrator(other.to_string()),
+        };
+        self.burgess.validate().map_err(demonstrator)?;
+        self.reach_follower.validate().map_err(demonstrator)?;
         if self.enabled && self.episodes == 0 {
             return Err(TrainError::config(
                 "warm_start.episodes",

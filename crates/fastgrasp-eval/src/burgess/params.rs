@@ -1,6 +1,6 @@
 //! Parameters of the Burgess et al. baseline (documented units, TOML-loadable, `Default`).
 
-use fastgrasp_core::HAND_DOF;
+use fastgrasp_core::{Error, HAND_DOF};
 use serde::{Deserialize, Serialize};
 
 /// The reactive whole-body controller's gains, weights, limits and grasp trigger.
@@ -126,16 +126,16 @@ impl Default for BurgessParams {
 }
 
 impl BurgessParams {
-    /// Parse TOML (every key optional).
-    pub fn from_toml_str(s: &str) -> Result<Self, String> {
-        toml::from_str(s).map_err(|e| e.to_string())
+    /// Parse TOML (every key optional; unknown keys are errors).
+    pub fn from_toml_str(s: &str) -> fastgrasp_core::Result<Self> {
+        toml::from_str(s).map_err(|e| Error::Other(format!("invalid Burgess parameters: {e}")))
     }
 }
 
 impl BurgessParams {
     /// Check every value before a controller is built: all finite; gains, speeds and weights
     /// in their ranges. The error names the key, the allowed range and the value.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> fastgrasp_core::Result<()> {
         let positive = [
             ("k_pos", self.k_pos),
             ("k_rot", self.k_rot),
@@ -146,7 +146,10 @@ impl BurgessParams {
         ];
         for (k, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("burgess `{k}` = {v}: must be a finite number > 0"));
+                return Err(Error::config(
+                    format!("burgess.{k}"),
+                    format!("must be a finite number > 0, got {v}"),
+                ));
             }
         }
         let non_negative = [
@@ -168,7 +171,10 @@ impl BurgessParams {
         ];
         for (k, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("burgess `{k}` = {v}: must be a finite number >= 0"));
+                return Err(Error::config(
+                    format!("burgess.{k}"),
+                    format!("must be a finite number >= 0, got {v}"),
+                ));
             }
         }
         let finite = [
@@ -193,7 +199,10 @@ impl BurgessParams {
         ];
         for (k, v) in finite {
             if !v.is_finite() {
-                return Err(format!("burgess `{k}` = {v}: must be a finite number"));
+                return Err(Error::config(
+                    format!("burgess.{k}"),
+                    format!("must be a finite number, got {v}"),
+                ));
             }
         }
         for (k, a) in [
@@ -201,15 +210,19 @@ impl BurgessParams {
             ("preshape", &self.preshape),
         ] {
             if let Some((i, v)) = a.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-                return Err(format!(
-                    "burgess `{k}` entry {i} = {v}: every joint angle must be finite (rad)"
+                return Err(Error::config(
+                    format!("burgess.{k}"),
+                    format!("entry {i} = {v}: every joint angle must be finite (rad)"),
                 ));
             }
         }
         if self.damper_stop >= self.damper_influence && self.damper_gain > 0.0 {
-            return Err(format!(
-                "burgess `damper_stop` = {} must be below `damper_influence` = {}",
-                self.damper_stop, self.damper_influence
+            return Err(Error::config(
+                "burgess.damper_stop",
+                format!(
+                    "{} must be below `damper_influence` = {}",
+                    self.damper_stop, self.damper_influence
+                ),
             ));
         }
         Ok(())
@@ -224,11 +237,11 @@ mod validate_tests {
     fn defaults_pass_and_nan_or_negative_gains_are_named() {
         BurgessParams::default().validate().unwrap();
         let bad = BurgessParams::from_toml_str("k_pos = nan").unwrap();
-        assert!(bad.validate().unwrap_err().contains("k_pos"));
+        assert!(bad.validate().unwrap_err().to_string().contains("k_pos"));
         let bad = BurgessParams::from_toml_str("w_yaw = -1.0").unwrap();
-        assert!(bad.validate().unwrap_err().contains("w_yaw"));
+        assert!(bad.validate().unwrap_err().to_string().contains("w_yaw"));
         let mut p = BurgessParams::default();
         p.preshape[3] = f64::INFINITY;
-        assert!(p.validate().unwrap_err().contains("preshape"));
+        assert!(p.validate().unwrap_err().to_string().contains("preshape"));
     }
 }

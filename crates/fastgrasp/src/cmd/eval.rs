@@ -410,7 +410,7 @@ fn run_eval(a: RunArgs) -> anyhow::Result<Output> {
     let t0 = Instant::now();
     let point_cloud = CloudKind::parse(&a.pc)?;
     let shard = match &a.shard {
-        Some(s) => ShardSpec::parse(s).map_err(anyhow::Error::msg)?,
+        Some(s) => ShardSpec::parse(s)?,
         None => ShardSpec::default(),
     };
     let (factory, guidance, trained_env) = factory(&a, point_cloud)?;
