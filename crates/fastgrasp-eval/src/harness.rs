@@ -201,12 +201,18 @@ pub fn report_of(header: &RunHeader, trials: &[TrialRecord]) -> Report {
 /// Merge every `shard-*.json` in `dirs` into the report of the whole run; errors on missing,
 /// unfinished, duplicated or foreign shards.
 pub fn merge_dirs(dirs: &[PathBuf]) -> fastgrasp_core::Result<(RunHeader, Report)> {
+    let (header, trials) = load_run(dirs)?;
+    let report = report_of(&header, &trials);
+    Ok((header, report))
+}
+
+/// The header and every trial record (ascending by id) of the complete run whose shard files
+/// are in `dirs` (folders or files); errors name a missing, unfinished or foreign shard.
+pub fn load_run(dirs: &[PathBuf]) -> fastgrasp_core::Result<(RunHeader, Vec<TrialRecord>)> {
     let names = shard_files(dirs)?;
     let files: Vec<ShardFile> = names
         .iter()
         .map(|p| ShardFile::load(p))
         .collect::<fastgrasp_core::Result<_>>()?;
-    let (header, trials) = union_of_shards(&files, &names)?;
-    let report = report_of(&header, &trials);
-    Ok((header, report))
+    union_of_shards(&files, &names)
 }

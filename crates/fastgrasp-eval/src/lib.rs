@@ -8,6 +8,7 @@ pub mod dataset_guidance;
 pub mod harness;
 pub mod keyframes;
 pub mod objects;
+pub mod paired;
 pub mod priors;
 pub mod reach_coverage;
 pub mod reach_follower;
@@ -25,7 +26,8 @@ pub use controller::{
     ControlError, Controller, ControllerFactory, EpisodeContext, StateView, require_state,
 };
 pub use fastgrasp_core::CloudKind;
-pub use harness::{EvalSpec, ShardRun, merge_dirs, report_of, run_header, run_shard};
+pub use harness::{EvalSpec, ShardRun, load_run, merge_dirs, report_of, run_header, run_shard};
+pub use paired::{PairedComparison, PairedCounts, compare_dirs, sign_test};
 pub use report::{GroupResult, ObjectInfo, ObjectResult, Report};
 pub use shard::ShardSpec;
 pub use shard_file::{RunHeader, ShardFile};

@@ -2,8 +2,9 @@
 //! easy / hard / average S.R. and HO.D. with 95 % intervals (paper §V-A, Table I), as JSON,
 //! Markdown and CSV. `--shard i/N` runs a deterministic slice (resumable from its file in
 //! `--out`); `fastgrasp eval merge DIR...` combines the shards bit-identically to an
-//! unsharded run; `eval keyframes` and `eval record` replay one trial as pictures or as a
-//! rerun recording (docs/eval.md).
+//! unsharded run; `eval compare A B` pairs two runs of the same trials (discordant trials,
+//! McNemar's exact test); `eval keyframes` and `eval record` replay one trial as pictures or as
+//! a rerun recording (docs/eval.md).
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -61,6 +62,16 @@ pub enum EvalCommand {
         force: bool,
         #[command(flatten)]
         run: RunArgs,
+    },
+    /// Pair two runs of the same objects, trials and seed: trials only one succeeds on and
+    /// McNemar's exact test, overall and per difficulty.
+    Compare {
+        /// Run A: its --out folder (or shard files).
+        a: PathBuf,
+        /// Run B, compared against A.
+        b: PathBuf,
+        #[arg(long)]
+        json: bool,
     },
     /// Merge the shard files of one run (every shard-*.json in the folders) into its report.
     Merge {
@@ -145,6 +156,7 @@ pub struct RunArgs {
 pub fn run(a: Args) -> anyhow::Result<Output> {
     match a.command {
         Some(EvalCommand::Merge { dirs, out, json }) => merge(&dirs, out, json),
+        Some(EvalCommand::Compare { a, b, json }) => compare(&a, &b, json),
         Some(EvalCommand::Keyframes { trial, size, run }) => keyframes(trial, size, run),
         Some(EvalCommand::Record {
             trial,
@@ -484,6 +496,52 @@ fn run_eval(a: RunArgs) -> anyhow::Result<Output> {
         json: a.json,
         human: h,
         value: v,
+    })
+}
+
+fn compare(a: &Path, b: &Path, json: bool) -> anyhow::Result<Output> {
+    let c = fastgrasp_eval::compare_dirs(&[a.to_path_buf()], &[b.to_path_buf()])?;
+    let row = |name: &str, g: &fastgrasp_eval::PairedCounts| {
+        format!(
+            "{name:>4}: {} trials, A {} / B {} successes ({:+.2} points), only A {} / only B {}, \
+             exact sign test p = {:.3}",
+            g.trials,
+            g.a_successes,
+            g.b_successes,
+            100.0 * g.delta(),
+            g.a_only,
+            g.b_only,
+            g.p_value
+        )
+    };
+    let human = format!(
+        "A = {} ({}), B = {} ({}){}\n{}\n{}\n{}",
+        a.display(),
+        c.a_controller,
+        b.display(),
+        c.b_controller,
+        if c.same_env {
+            ""
+        } else {
+            "; the env configurations differ"
+        },
+        row("all", &c.all),
+        row("easy", &c.easy),
+        row("hard", &c.hard)
+    );
+    Ok(Output {
+        json,
+        human,
+        value: json!({
+            "a": a, "b": b,
+            "a_controller": c.a_controller, "b_controller": c.b_controller,
+            "same_env": c.same_env,
+            "trials": c.all.trials,
+            "a_successes": c.all.a_successes, "b_successes": c.all.b_successes,
+            "a_only": c.all.a_only, "b_only": c.all.b_only,
+            "p_value": c.all.p_value,
+            "easy": c.easy, "hard": c.hard,
+        }),
     })
 }
 
