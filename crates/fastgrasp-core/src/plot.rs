@@ -95,8 +95,23 @@ pub struct LineChart<'a> {
     pub legend: SeriesLabelPosition,
 }
 
+/// The largest font size (px) of at most `max` and at least 10 at which `caption` fits the
+/// canvas's width with a 15 px margin on each side (a long run title is shrunk, not cut off).
+fn caption_size(root: &Canvas<'_>, caption: &str, max: f64) -> f64 {
+    let width = root.dim_in_pixel().0;
+    let mut size = max;
+    while size > 10.0 {
+        match root.estimate_text_size(caption, &(FAMILY, size).into_text_style(root)) {
+            Ok((w, _)) if w + 30 > width => size -= 1.0,
+            _ => break,
+        }
+    }
+    size
+}
+
 /// Draw `series` (in order, each with a legend entry) into `path`: a 1200 × 700 PNG in Ubuntu
-/// Light, caption 28 px, labels 16 px, the legend on a translucent white box.
+/// Light, caption 28 px (smaller when a long one would not fit), labels 16 px, the legend on a
+/// translucent white box.
 pub fn line_chart(path: &Path, chart: &LineChart<'_>, series: &[Series]) -> crate::Result<()> {
     png(path, (1200, 700), Font::UbuntuLight, |root| {
         if chart.log_y {
@@ -119,7 +134,7 @@ where
 {
     let font = FAMILY;
     let mut chart = ChartBuilder::on(root)
-        .caption(c.caption, (font, 28))
+        .caption(c.caption, (font, caption_size(root, c.caption, 28.0)))
         .margin(15)
         .x_label_area_size(45)
         .y_label_area_size(c.y_label_area)
@@ -207,4 +222,25 @@ pub fn three_views<'p>(
         }
         Ok(())
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_long_caption_is_shrunk_to_the_canvas_width_and_a_short_one_kept() {
+        Font::UbuntuLight.register();
+        let mut buf = vec![0u8; 1200 * 700 * 3];
+        let root = BitMapBackend::with_buffer(&mut buf, (1200, 700)).into_drawing_area();
+        assert_eq!(caption_size(&root, "ours-full", 28.0), 28.0);
+        let long = "ours-follower-modifiers — Ours (TS+ES), full point cloud, new robot, PPO on \
+                    four corrections (palm offset, squeeze) of the reach follower";
+        let size = caption_size(&root, long, 28.0);
+        assert!(size < 28.0 && size >= 10.0, "{size}");
+        let (w, _) = root
+            .estimate_text_size(long, &(FAMILY, size).into_text_style(&root))
+            .unwrap();
+        assert!(w + 30 <= 1200, "{w} px at {size} px does not fit 1200 px");
+    }
 }
