@@ -237,7 +237,7 @@ mod tests {
         let long = "ours-follower-modifiers — Ours (TS+ES), full point cloud, new robot, PPO on \
                     four corrections (palm offset, squeeze) of the reach follower";
         let size = caption_size(&root, long, 28.0);
-        assert!(size < 28.0 && size >= 10.0, "{size}");
+        assert!((10.0..28.0).contains(&size), "{size}");
         let (w, _) = root
             .estimate_text_size(long, &(FAMILY, size).into_text_style(&root))
             .unwrap();
