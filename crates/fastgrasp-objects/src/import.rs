@@ -88,6 +88,11 @@ pub struct ImportReport {
     /// `collision_volume_m3 / volume_m3`: how much the physics fills in (a hollow cup whose
     /// parts close its cavity shows well above 1).
     pub collision_ratio: f64,
+    /// Fraction of the space between the mesh and its convex hull (a cup's cavity, the gap
+    /// inside a handle) that the collision parts leave open, from [`cavity_open_fraction`]:
+    /// 1 when nothing of it collides, 0 when the object collides as its hull; `None` for a
+    /// convex or nearly convex mesh (solidity above 0.91, too little space to measure).
+    pub cavity_open_fraction: Option<f64>,
     pub difficulty: Difficulty,
     pub mass_kg: f64,
     /// Whether the convex parts came from the decomposition cache.
@@ -111,6 +116,25 @@ pub const HARD_MIN_EXTENT_M: f64 = 0.03;
 /// Solidity (mesh volume / hull volume) below which an object counts as hard: cavities,
 /// handles, arms and arcs (the library's `mug`, `l_shape`, `t_shape`, `banana`).
 pub const HARD_SOLIDITY: f64 = 0.87;
+
+/// Smallest space between a mesh and its hull, as a fraction of the mesh volume, for which
+/// [`cavity_open_fraction`] gives a figure (dimensionless).
+pub const MIN_CAVITY_FRACTION: f64 = 0.1;
+
+/// Fraction of the space between a mesh and its convex hull that collision parts leave open
+/// (dimensionless, clamped to 0..=1): `(hull − collision) / (hull − mesh)` from the mesh's,
+/// its hull's and the parts' union volume (m³). `None` when that space is under
+/// [`MIN_CAVITY_FRACTION`] of the mesh volume (solidity above 0.91: the union volume's grid
+/// error, about 1 % of the mesh volume, would be over a tenth of the figure) or a volume is
+/// not finite; the importer also gives `None` for a mesh it treats as convex.
+pub fn cavity_open_fraction(mesh_m3: f64, hull_m3: f64, collision_m3: f64) -> Option<f64> {
+    let cavity = hull_m3 - mesh_m3;
+    (cavity.is_finite()
+        && collision_m3.is_finite()
+        && cavity >= MIN_CAVITY_FRACTION * mesh_m3.abs()
+        && cavity > 0.0)
+        .then(|| ((hull_m3 - collision_m3) / cavity).clamp(0.0, 1.0))
+}
 
 /// Difficulty by geometric complexity (paper §V-A splits the test objects into easy and hard
 /// "based on geometric complexity" without a rule; ours, in docs/decisions.md): hard when the
@@ -355,6 +379,9 @@ pub fn import_mesh_data(
         volume_m3: volume,
         collision_volume_m3: collision_volume,
         collision_ratio: collision_volume / volume,
+        cavity_open_fraction: (!convex)
+            .then(|| cavity_open_fraction(volume, hull_volume, collision_volume))
+            .flatten(),
         difficulty,
         mass_kg,
         cached: from_cache,

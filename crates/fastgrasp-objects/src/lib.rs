@@ -37,8 +37,8 @@ pub use full_cloud::{
     FullCloudConfig, MAX_CLOUD_POINTS, full_cloud, sample_surface, to_object, to_world,
 };
 pub use import::{
-    FolderImport, ImportConfig, ImportFailure, ImportReport, ScaleMode, difficulty_by_complexity,
-    import_mesh, import_mesh_folder, load_mesh_folder,
+    FolderImport, ImportConfig, ImportFailure, ImportReport, ScaleMode, cavity_open_fraction,
+    difficulty_by_complexity, import_mesh, import_mesh_folder, load_mesh_folder,
 };
 pub use import_manifest::{ImportManifest, ObjectEntry};
 pub use library::{LibraryConfig, default_set, generate};

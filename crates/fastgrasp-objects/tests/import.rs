@@ -80,6 +80,14 @@ fn non_convex_l_prism_is_decomposed_and_compiles_in_mujoco() {
     assert_eq!(o.difficulty, Difficulty::Hard);
     // L area 0.1^2 - 0.05^2 = 0.0075 m^2, x 0.03 m = 225 cm^3, x 500 kg/m^3 = 112.5 g.
     assert!((o.mass_kg - 0.1125).abs() < 1e-9, "mass {} kg", o.mass_kg);
+    // Its hull adds the 37.5 cm^3 triangle across the notch; parts that follow the L leave
+    // nearly all of it open.
+    let open = r.cavity_open_fraction.expect("an L has a notch");
+    eprintln!(
+        "L prism: cavity open {open:.3}, collision / mesh {:.3}",
+        r.collision_ratio
+    );
+    assert!(open > 0.8, "cavity open {open:.3}");
     let scene = table_scene(&[&o], &TableSceneConfig::default()).unwrap();
     let m = compile(&scene.xml, "ell").unwrap();
     assert_eq!(m.ffi().ngeom as usize, 2 + r.parts, "floor + table + parts");
@@ -161,4 +169,33 @@ fn a_folder_of_meshes_loads_as_a_set_and_an_empty_folder_is_an_error() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("no .obj or .stl files"), "{e}");
+}
+
+#[test]
+fn the_cavity_open_fraction_is_the_free_share_of_the_space_inside_the_hull() {
+    use fastgrasp_objects::cavity_open_fraction;
+    // A 20 cm^3 shell in a 100 cm^3 hull colliding as 40 cm^3: 60 of the 80 cm^3 stay free.
+    let f = cavity_open_fraction(20e-6, 100e-6, 40e-6).unwrap();
+    assert!((f - 0.75).abs() < 1e-12, "{f}");
+    // Parts as large as the hull close it; parts larger (grid error) still give 0, not < 0.
+    assert_eq!(cavity_open_fraction(20e-6, 100e-6, 100e-6), Some(0.0));
+    assert_eq!(cavity_open_fraction(20e-6, 100e-6, 101e-6), Some(0.0));
+    // Parts no larger than the mesh leave it all open.
+    assert_eq!(cavity_open_fraction(20e-6, 100e-6, 20e-6), Some(1.0));
+    // No cavity, one under a tenth of the mesh volume (the grid's error would dominate), or a
+    // volume that is not a number: no figure.
+    assert_eq!(cavity_open_fraction(100e-6, 100e-6, 100e-6), None);
+    assert_eq!(cavity_open_fraction(100e-6, 105e-6, 101e-6), None);
+    assert!(cavity_open_fraction(100e-6, 120e-6, 101e-6).is_some());
+    assert_eq!(cavity_open_fraction(f64::NAN, 100e-6, 40e-6), None);
+    // The importer gives none for a convex cube (the L prism's is in its own test).
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("cube.stl");
+    std::fs::write(&p, write_binary_stl(&cube_mm())).unwrap();
+    let cfg = ImportConfig {
+        scale: ScaleMode::Factor(1e-3),
+        ..Default::default()
+    };
+    let (_, r) = import_mesh(&p, "cube", &cfg).unwrap();
+    assert_eq!(r.cavity_open_fraction, None);
 }

@@ -1,7 +1,8 @@
 //! Real scans as users download them (data/objects/ycb-dev: YCB `google_16k`, CC BY 4.0): the
 //! tuna can's coincident back-to-back triangles are repaired and reported, not rejected; a
-//! clean convex lemon is one easy part; thin-walled cups stay within the part budget and their
-//! collision fill is measured; a folder with a broken file imports the rest and names the
+//! clean convex lemon is one easy part; thin-walled cups stay within the part budget, their
+//! collision fill is measured and most of their inside stays open; a mug with a handle and a
+//! mug-sized cup collide within 1.5x their volume; a folder with a broken file imports the rest and names the
 //! broken one; a manifest sets difficulty and mass per object.
 
 mod common;
@@ -60,6 +61,7 @@ fn a_clean_convex_scan_is_one_easy_part() {
     assert!(!r.repairs.changed_shape_data(), "{:?}", r.repairs);
     assert_eq!(r.parts, 1);
     assert_eq!(o.difficulty, Difficulty::Easy);
+    assert_eq!(r.cavity_open_fraction, None, "a convex scan has no cavity");
     // One hull around a convex scan: collision volume within 3 % of the mesh volume.
     assert!(
         (r.collision_ratio - 1.0).abs() < 0.03,
@@ -113,7 +115,12 @@ fn thin_walled_cups_respect_the_part_budget_and_their_fill_is_measured() {
             "{} vs hull",
             r.collision_ratio
         );
+        let open = r.cavity_open_fraction.expect("a cup has a cavity");
+        eprintln!("065-a cups, {max_hulls} parts: cavity open {open:.3}");
         if max_hulls == 16 {
+            // Measured 0.77: three quarters of the space inside the hull stays free to reach
+            // into (a solid-filled cup gives 0).
+            assert!(open > 0.7, "cavity open {open:.3}");
             // Measured 2.02x the 1-2 mm wall's volume at 16 parts: VHACD's parts, which beat
             // the surface patches' 2.32x on this cup; the goal of 1.5x is not met
             // (docs/objects.md, Real scans).
@@ -266,6 +273,57 @@ fn a_folder_goes_on_past_a_broken_file_and_a_manifest_sets_difficulty_and_mass()
         .unwrap_err()
         .to_string();
     assert!(e.contains("lemno"), "{e}");
+}
+
+#[test]
+fn a_hollow_mug_with_a_handle_keeps_its_cavity_within_one_and_a_half_times_its_volume() {
+    // A mug the size of YCB's 025 mug (the example: 137 cm^3 of plastic): 8 cm
+    // across, 8.1 cm tall, 4.5 mm walls, a 6 mm base, 48 segments, and a C-shaped handle
+    // (a 12 x 8 mm tube on a 2.8 cm arc) whose ends touch the outer wall.
+    let (ro, ri, h, b) = (0.04, 0.0355, 0.081, 0.006);
+    let mut mug = common::lathe(
+        &[(0.0, 0.0), (ro, 0.0), (ro, h), (ri, h), (ri, b), (0.0, b)],
+        48,
+    );
+    let (r, hw, ht) = (0.028, 0.006, 0.004);
+    let handle = common::arc_tube(
+        [ro, 0.0, 0.5 * h],
+        r,
+        (-0.5 * std::f64::consts::PI, 0.5 * std::f64::consts::PI),
+        hw,
+        ht,
+        24,
+    );
+    mug.append(&handle);
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("mug.stl");
+    std::fs::write(&p, write_binary_stl(&mug)).unwrap();
+    let (o, rep) = import_mesh(&p, "mug", &metres()).unwrap();
+    // Wall + base pi (ro^2 - ri^2)(h - b) + pi ro^2 b = 110 cm^3, handle pi r (2 hw)(2 ht)
+    // = 8.4 cm^3 (48- and 24-gons: under 0.5 % less).
+    let exact =
+        std::f64::consts::PI * ((ro * ro - ri * ri) * (h - b) + ro * ro * b + r * 4.0 * hw * ht);
+    assert!(
+        (rep.volume_m3 - exact).abs() < 0.01 * exact,
+        "{} m^3 against {exact} m^3",
+        rep.volume_m3
+    );
+    assert_eq!(o.difficulty, Difficulty::Hard, "solidity {}", rep.solidity);
+    assert!(rep.parts <= 16, "{} parts", rep.parts);
+    eprintln!(
+        "mug with handle: {} parts, collision / mesh volume {:.3}, solidity {:.3}, cavity open {:?}, {:.2} s",
+        rep.parts, rep.collision_ratio, rep.solidity, rep.cavity_open_fraction, rep.seconds
+    );
+    assert!(
+        rep.collision_ratio < 1.5,
+        "collision parts fill the cavity: {:.2}x the mug's volume ({} parts)",
+        rep.collision_ratio,
+        rep.parts
+    );
+    // Measured 0.88 of the space between the mug and its hull (the cavity and the handle's
+    // gap) stays free.
+    let open = rep.cavity_open_fraction.expect("a mug has a cavity");
+    assert!(open > 0.85, "cavity open {open:.3}");
 }
 
 #[test]

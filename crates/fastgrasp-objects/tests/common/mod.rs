@@ -130,3 +130,45 @@ pub fn lathe(profile: &[(f64, f64)], segments: usize) -> Mesh {
     }
     m
 }
+
+/// A closed tube of rectangular section (`half_w` across the path's plane, `half_t` in it, m)
+/// swept along the arc of radius `r` (m) about `centre` in the x–z plane from angle `a0` to
+/// `a1` (rad, measured from +x toward +z) in `segments` steps, capped at both ends: a mug's
+/// handle. Outward.
+pub fn arc_tube(
+    centre: V3,
+    r: f64,
+    (a0, a1): (f64, f64),
+    half_w: f64,
+    half_t: f64,
+    segments: usize,
+) -> Mesh {
+    let mut vertices: Vec<V3> = Vec::new();
+    for k in 0..=segments {
+        let a = a0 + (a1 - a0) * k as f64 / segments as f64;
+        let n = [a.cos(), 0.0, a.sin()];
+        let c = add(centre, scale(n, r));
+        for (s, w) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+            vertices.push(add(add(c, scale(n, s * half_t)), [0.0, w * half_w, 0.0]));
+        }
+    }
+    let mut faces = Vec::new();
+    for k in 0..segments as u32 {
+        let (p, q) = (4 * k, 4 * (k + 1));
+        for i in 0..4 {
+            let j = (i + 1) % 4;
+            faces.push([p + i, p + j, q + j]);
+            faces.push([p + i, q + j, q + i]);
+        }
+    }
+    let last = 4 * segments as u32;
+    faces.push([0, 2, 1]);
+    faces.push([0, 3, 2]);
+    faces.push([last, last + 1, last + 2]);
+    faces.push([last, last + 2, last + 3]);
+    let mut m = Mesh::new(vertices, faces);
+    if m.signed_volume() < 0.0 {
+        m.flip();
+    }
+    m
+}

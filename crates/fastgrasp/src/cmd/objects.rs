@@ -457,12 +457,12 @@ fn default_part_cache() -> Option<PathBuf> {
 /// `import.md`: one row per file (imported or not) with what import found and changed.
 fn import_table(r: &FolderImport) -> String {
     let mut t = String::from(
-        "# Import report\n\n| file | id | outcome | difficulty | mass (g) | parts | solidity | collision / mesh volume | repairs | s |\n|---|---|---|---|---|---|---|---|---|---|\n",
+        "# Import report\n\n| file | id | outcome | difficulty | mass (g) | parts | solidity | collision / mesh volume | cavity open | repairs | s |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for (o, rep) in &r.imported {
         let fixes = rep.repairs.describe();
         t.push_str(&format!(
-            "| {} | {} | imported | {:?} | {:.1} | {} | {:.3} | {:.2} | {} | {:.2} |\n",
+            "| {} | {} | imported | {:?} | {:.1} | {} | {:.3} | {:.2} | {} | {} | {:.2} |\n",
             rep.path
                 .file_name()
                 .map(|n| n.to_string_lossy())
@@ -473,6 +473,8 @@ fn import_table(r: &FolderImport) -> String {
             rep.parts,
             rep.solidity,
             rep.collision_ratio,
+            rep.cavity_open_fraction
+                .map_or_else(|| "-".to_string(), |f| format!("{:.0} %", 100.0 * f)),
             if fixes.is_empty() {
                 "none".into()
             } else {
@@ -483,7 +485,7 @@ fn import_table(r: &FolderImport) -> String {
     }
     for f in &r.failed {
         t.push_str(&format!(
-            "| {} | {} | failed: {} | | | | | | | |\n",
+            "| {} | {} | failed: {} | | | | | | | | |\n",
             f.path
                 .file_name()
                 .map(|n| n.to_string_lossy())
