@@ -228,6 +228,11 @@ pub struct ObservationConfig {
     /// "residual on the demonstrator"). A deviation from the paper's O_t; None by default.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub demonstrator: Option<String>,
+    /// The demonstrator's parameters (a TOML table its registered factory parses; for
+    /// `"reach-follower"` the keys of `fastgrasp_eval::reach_follower::ReachFollowerParams`,
+    /// every one optional, defaults where absent). Empty by default.
+    #[serde(skip_serializing_if = "toml::Table::is_empty")]
+    pub demonstrator_params: toml::Table,
 }
 
 impl Default for ObservationConfig {
@@ -237,6 +242,7 @@ impl Default for ObservationConfig {
             guidance: true,
             reach_plan: false,
             demonstrator: None,
+            demonstrator_params: toml::Table::new(),
         }
     }
 }

@@ -403,7 +403,7 @@ impl FastGraspEnv {
         if let Some(name) = &cfg.observation.demonstrator {
             let mut prior = match self.prior.take() {
                 Some(p) => p,
-                None => crate::prior::make(name)?,
+                None => crate::prior::make(name, &cfg.observation.demonstrator_params)?,
             };
             if let Some(e) = self.prior_error.take() {
                 return Err(prior_error(name, &e));

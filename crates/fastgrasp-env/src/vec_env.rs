@@ -52,9 +52,10 @@ impl VecFastGrasp {
         }
         bank.compile_all()?;
         // A demonstrator named by the config must be registered: refused here, with the
-        // registered names, rather than at the first reset inside a step.
+        // registered names, or its parameters refused, here rather than at the first reset
+        // inside a step.
         if let Some(name) = &cfg.observation.demonstrator {
-            crate::prior::make(name)?;
+            crate::prior::make(name, &cfg.observation.demonstrator_params)?;
         }
         let cfg = Arc::new(cfg);
         let dt = cfg.control.policy_dt();

@@ -81,9 +81,15 @@ pub struct ReachFollowerParams {
     /// table, `follower_ends` example) 0.02 / 0.025 / 0.03 / 0.04 m held 132 / 138 / 142 / 137
     /// of 480, and with the pipeline guidance 0.02 / 0.03 m 176 / 184 (under 9 cm 78 / 77).
     pub squeeze_depth_m: f64,
-    /// Fallback when the object's surface cannot be built: added to g's flexion joints (all but
-    /// the abductions) when closing (rad), as the guided Burgess demonstrator does.
+    /// Fallback when the object's surface cannot be built, and the squeeze of
+    /// `squeeze_source = "joints"`: added to g's flexion joints (all but the abductions) when
+    /// closing (rad), as the guided Burgess demonstrator does.
     pub squeeze_rad: f64,
+    /// What the closing posture is computed from: `"mesh"`, the pads `squeeze_depth_m` into
+    /// the object's surface (the simulator's mesh and pose: simulation only), `"cloud"`, the
+    /// same against the object's full point cloud with estimated normals, or `"joints"`, g's
+    /// joints plus `squeeze_rad` on the flexions (reads nothing of the object).
+    pub squeeze_source: SqueezeSource,
     /// Hand posture while sweeping in and descending: this fraction of g's joints (0 = open).
     pub preshape_fraction: f64,
     /// Time to move the fingers from the pre-shape to g's joints before squeezing (s).
@@ -128,6 +134,7 @@ impl Default for ReachFollowerParams {
             approach_clearance_m: 0.03,
             squeeze_depth_m: 0.03,
             squeeze_rad: 0.35,
+            squeeze_source: SqueezeSource::Mesh,
             preshape_fraction: 0.5,
             wrap_s: 0.3,
             descent_checks: 4,
@@ -136,6 +143,51 @@ impl Default for ReachFollowerParams {
             reach: ReachParams::default(),
         }
     }
+}
+
+/// Where the reach follower's closing posture comes from ([`ReachFollowerParams::squeeze_source`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum SqueezeSource {
+    /// Each fingertip pad `squeeze_depth_m` inside the object's mesh (`fastgrasp_synth::squeeze`).
+    #[default]
+    Mesh,
+    /// g's joints plus `squeeze_rad` on the flexions.
+    Joints,
+    /// As `Mesh`, against the object's full point cloud as the guidance's perception gets it
+    /// (1024 points, [`fastgrasp_objects::full_cloud`]) with each point's normal from the PCA
+    /// of its 16 nearest neighbours, oriented away from the cloud's centroid (the FS
+    /// baseline's estimate, `fastgrasp_grasp::force_closure::estimate_normal`): the surface a
+    /// robot that sees the whole object would have, without its mesh.
+    Cloud,
+}
+
+/// The squeeze surface of [`SqueezeSource::Cloud`] (object frame): the full cloud with
+/// estimated outward normals; `None` when the cloud cannot be sampled.
+fn cloud_surface<R: rand::Rng>(
+    object: &fastgrasp_core::ObjectModel,
+    rng: &mut R,
+) -> Option<fastgrasp_synth::surface::ObjectSurface> {
+    use fastgrasp_grasp::force_closure::estimate_normal;
+    let rows =
+        fastgrasp_objects::full_cloud(object, &fastgrasp_objects::FullCloudConfig::default(), rng)
+            .ok()?;
+    let cloud = fastgrasp_grasp::PointCloud::from_rows(&rows);
+    let centroid = cloud.centroid();
+    let mut scratch = Vec::with_capacity(rows.len());
+    let points: Vec<Vector3<f64>> = (0..cloud.len()).map(|i| cloud.point(i)).collect();
+    let normals = points
+        .iter()
+        .enumerate()
+        .map(|(i, p)| estimate_normal(&cloud, i, 16, &centroid, p, &mut scratch))
+        .collect();
+    let radius = points
+        .iter()
+        .map(|p| (p - centroid).norm())
+        .fold(0.0, f64::max);
+    Some(fastgrasp_synth::surface::ObjectSurface::from_samples(
+        points, normals, radius, 0.01,
+    ))
 }
 
 impl ReachFollowerParams {
@@ -314,9 +366,15 @@ impl ReachFollower {
         let c = Vector3::from(d.xpos()[b]);
         let r = Matrix3::from_row_slice(&d.xmat()[b]);
         let mut rng = fastgrasp_core::seeded_rng(seed, fastgrasp_core::SeedStream::Misc, 0);
-        let surf = fastgrasp_synth::surface::ObjectSurface::new(object, 2048, 0.01, &mut rng);
+        let surf = match self.p.squeeze_source {
+            SqueezeSource::Mesh => {
+                fastgrasp_synth::surface::ObjectSurface::new(object, 2048, 0.01, &mut rng).ok()
+            }
+            SqueezeSource::Cloud => cloud_surface(object, &mut rng),
+            SqueezeSource::Joints => None,
+        };
         match (self.hand.as_mut(), surf) {
-            (Some(hand), Ok(surf)) => {
+            (Some(hand), Some(surf)) => {
                 let g = fastgrasp_grasp::Grasp::<fastgrasp_grasp::ObjectFrame>::from_matrix(
                     r.transpose() * (pose.pos - c),
                     &(r.transpose() * pose.rot),
@@ -554,5 +612,65 @@ impl ControllerFactory for ReachFollowerFactory {
     }
     fn make(&self) -> Box<dyn Controller> {
         Box::new(ReachFollower::new(self.params.clone()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// What the squeeze reads of its surface is the nearest sample's normal: the cloud's
+    /// estimated normals agree with the mesh's own on a box, a bottle and a sphere of the test
+    /// set, and on a mug's outside; inside its cavity they point the wrong way (oriented away
+    /// from the centroid), which the test states rather than hides.
+    #[test]
+    fn the_cloud_surface_gives_the_squeeze_the_mesh_surfaces_normals() {
+        let objects = crate::objects::load_objects("test", 0).unwrap();
+        for prefix in ["box_", "bottle_", "sphere_", "mug_"] {
+            let o = objects
+                .iter()
+                .find(|o| o.id.starts_with(prefix))
+                .expect("a test object of the category");
+            let mut rng = fastgrasp_core::seeded_rng(0, fastgrasp_core::SeedStream::Misc, 0);
+            let mesh =
+                fastgrasp_synth::surface::ObjectSurface::new(o, 2048, 0.01, &mut rng).unwrap();
+            let cloud = cloud_surface(o, &mut rng).expect("a cloud surface");
+            assert_eq!(cloud.points.len(), 1024);
+            // Probe 5 mm outside the mesh surface, as an approaching pad is; on the mug, only
+            // where the surface faces away from its axis (the outside of its wall).
+            let c = cloud.points.iter().sum::<Vector3<f64>>() / cloud.points.len() as f64;
+            let outside =
+                |p: &Vector3<f64>, nm: &Vector3<f64>| (p - c).x * nm.x + (p - c).y * nm.y > 0.0;
+            let (mut agree, mut n, mut inside_wrong, mut inside) = (0, 0, 0, 0);
+            for (p, nm) in mesh.points.iter().zip(&mesh.normals).step_by(8) {
+                let q = p + nm * 0.005;
+                if prefix == "mug_" && !outside(p, nm) {
+                    inside += 1;
+                    if cloud.normals[cloud.nearest(&q).index].dot(nm) < 0.0 {
+                        inside_wrong += 1;
+                    }
+                    continue;
+                }
+                let hit = cloud.nearest(&q);
+                n += 1;
+                if cloud.normals[hit.index].dot(nm) > 0.8 {
+                    agree += 1;
+                }
+            }
+            let share = agree as f64 / n as f64;
+            eprintln!(
+                "{}: {:.1} % of {n} probes agree within 37°; inside, {inside_wrong} of {inside} \
+                 point the wrong way",
+                o.id,
+                100.0 * share
+            );
+            assert!(share > 0.8, "{}: {:.2}", o.id, share);
+            if prefix == "mug_" {
+                assert!(
+                    inside_wrong * 2 > inside,
+                    "the known limit: inside normals point outward"
+                );
+            }
+        }
     }
 }

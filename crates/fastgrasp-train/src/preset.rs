@@ -310,6 +310,11 @@ impl TrainPreset {
                 "passes the demonstrator's action through: needs env.observation.demonstrator = \"reach-follower\"",
             ));
         }
+        // The in-env demonstrator's parameters, checked now rather than at the first reset.
+        if self.env.observation.demonstrator.as_deref() == Some("reach-follower") {
+            fastgrasp_eval::priors::follower_params(&self.env.observation.demonstrator_params)
+                .map_err(TrainError::EnvConfig)?;
+        }
         if self.env.actions.mode == fastgrasp_env::ActionMode::DemonstratorModifiers {
             if self.pipeline.residual_actions != fastgrasp_env::ResidualActions::None {
                 return Err(TrainError::value(
@@ -422,6 +427,19 @@ mod tests {
                 "pipeline.residual_actions",
             ),
             ("[warm_start]\nenabled = true\n", "warm_start.enabled"),
+            // The in-env follower's parameters: a bad value and an unknown key, at load time.
+            (
+                "[env.observation.demonstrator_params]\nslow_fraction = 2.0\n",
+                "observation.demonstrator_params.slow_fraction",
+            ),
+            (
+                "[env.observation.demonstrator_params]\nslow_fractoin = 0.1\n",
+                "slow_fractoin",
+            ),
+            (
+                "[env.observation.demonstrator_params]\nsqueeze_source = \"cloud\"\n",
+                "squeeze_source",
+            ),
         ] {
             let f = dir.path().join("bad.toml");
             std::fs::write(&f, format!("extends = \"{base}\"\n{body}")).unwrap();
