@@ -437,7 +437,7 @@ mod tests {
                 "slow_fractoin",
             ),
             (
-                "[env.observation.demonstrator_params]\nsqueeze_source = \"cloud\"\n",
+                "[env.observation.demonstrator_params]\nsqueeze_source = \"voxels\"\n",
                 "squeeze_source",
             ),
         ] {
