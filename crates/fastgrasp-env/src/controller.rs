@@ -65,6 +65,12 @@ impl<'a> StateView<'a> {
     pub fn table_top(&self) -> f64 {
         self.env.table_top()
     }
+    /// The point cloud the episode's guidance g was computed from (world, m: what the
+    /// perception saw, full or partial) and the wrist camera position at reset (world, m);
+    /// `None` when the guidance provider perceives none (heuristic, dataset grasps).
+    pub fn guidance_cloud(&self) -> Option<(&'a crate::guidance::PerceivedCloud, [f64; 3])> {
+        self.env.guidance_cloud()
+    }
     /// Object centre of mass, world (m): "the object as a single point".
     pub fn object_point(&self) -> [f64; 3] {
         self.data().xipos()[self.layout().body_object]

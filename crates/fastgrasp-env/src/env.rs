@@ -119,6 +119,9 @@ pub struct FastGraspEnv {
     hold_time: f64,
     ever_held: bool,
     contact_palm: Option<Vector3<f64>>,
+    /// The cloud g was computed from (world, m) and the wrist camera's position at reset
+    /// (world, m), where the guidance provider perceives one.
+    guidance_cloud: Option<(crate::guidance::PerceivedCloud, [f64; 3])>,
     last_palm_pos: Vector3<f64>,
     ret: f64,
     term_sums: [f64; 10],
@@ -190,6 +193,7 @@ impl FastGraspEnv {
             hold_time: 0.0,
             ever_held: false,
             contact_palm: None,
+            guidance_cloud: None,
             last_palm_pos: Vector3::zeros(),
             ret: 0.0,
             term_sums: [0.0; 10],
@@ -226,6 +230,11 @@ impl FastGraspEnv {
     }
     pub fn guidance(&self) -> &Guidance {
         &self.guidance
+    }
+    /// The point cloud this episode's g was computed from and the wrist camera position at
+    /// reset (world, m); `None` when the guidance provider perceives none.
+    pub fn guidance_cloud(&self) -> Option<(&crate::guidance::PerceivedCloud, [f64; 3])> {
+        self.guidance_cloud.as_ref().map(|(c, eye)| (c, *eye))
     }
     pub fn object_index(&self) -> usize {
         self.obj
@@ -382,7 +391,9 @@ impl FastGraspEnv {
             camera_xmat: data.cam_xmat()[layout.camera_wrist],
             episode: self.episode,
         };
-        self.guidance = self.provider.guidance(&req);
+        let (g, cloud) = self.provider.guidance_with_cloud(&req);
+        self.guidance = g;
+        self.guidance_cloud = cloud.map(|c| (c, req.camera_pos));
         self.plan = if cfg.observation.reach_plan {
             Self::reach_plan(&scene, &cfg, table_top, &self.guidance)?
         } else {
@@ -415,7 +426,10 @@ impl FastGraspEnv {
                 object: Some(bank.object(self.object_index())),
                 env_config: self.config(),
                 guidance: self.guidance(),
-                point_cloud: fastgrasp_core::CloudKind::Full,
+                point_cloud: self
+                    .guidance_cloud
+                    .as_ref()
+                    .map_or(fastgrasp_core::CloudKind::Full, |(c, _)| c.kind),
                 state: Some(crate::controller::StateView::new(self)),
             };
             let reset = prior.reset(&ctx);

@@ -46,6 +46,23 @@ pub trait GuidanceProvider: Send + Sync {
     fn name(&self) -> &str;
     /// The guidance for this episode, world frame.
     fn guidance(&self, req: &GuidanceRequest<'_>) -> Guidance;
+    /// The guidance and the point cloud it was computed from (world frame, m; the object as
+    /// the provider's perception saw it), where the provider perceives one; `None` for
+    /// providers that do not (the heuristic, the dataset's grasps). The env keeps the cloud
+    /// for its scripted controllers ([`crate::controller::StateView::guidance_cloud`]).
+    fn guidance_with_cloud(&self, req: &GuidanceRequest<'_>) -> (Guidance, Option<PerceivedCloud>) {
+        (self.guidance(req), None)
+    }
+}
+
+/// The point cloud a guidance provider computed g from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PerceivedCloud {
+    /// The points (world, m).
+    pub points: Vec<[f64; 3]>,
+    /// Full (the whole surface) or partial (the wrist camera's view from
+    /// [`GuidanceRequest::camera_pos`]).
+    pub kind: fastgrasp_core::CloudKind,
 }
 
 /// The documented stand-in: palm centred on the object, approaching from the robot side

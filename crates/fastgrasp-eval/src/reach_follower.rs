@@ -154,32 +154,48 @@ pub enum SqueezeSource {
     Mesh,
     /// g's joints plus `squeeze_rad` on the flexions.
     Joints,
-    /// As `Mesh`, against the object's full point cloud as the guidance's perception gets it
-    /// (1024 points, [`fastgrasp_objects::full_cloud`]) with each point's normal from the PCA
-    /// of its 16 nearest neighbours, oriented away from the cloud's centroid (the FS
-    /// baseline's estimate, `fastgrasp_grasp::force_closure::estimate_normal`): the surface a
-    /// robot that sees the whole object would have, without its mesh.
+    /// As `Mesh`, against the point cloud the episode's guidance was computed from (the
+    /// perception's view, full or partial: [`StateView::guidance_cloud`]; without one, the
+    /// object's 1024-point full cloud, [`fastgrasp_objects::full_cloud`]) with each point's
+    /// normal from the PCA of its 16 nearest neighbours (the FS baseline's estimate,
+    /// `fastgrasp_grasp::force_closure::estimate_normal`), oriented away from the cloud's
+    /// centroid for a full cloud and toward the camera for a partial one: the surface a robot
+    /// has from its camera, without the mesh.
     Cloud,
 }
 
-/// The squeeze surface of [`SqueezeSource::Cloud`] (object frame): the full cloud with
-/// estimated outward normals; `None` when the cloud cannot be sampled.
-fn cloud_surface<R: rand::Rng>(
-    object: &fastgrasp_core::ObjectModel,
-    rng: &mut R,
+/// Where [`cloud_surface`] orients its estimated normals.
+#[derive(Debug, Clone, Copy)]
+enum Orient {
+    /// Away from the cloud's centroid (a full cloud).
+    Centroid,
+    /// Toward this viewpoint (object frame, m: the camera of a partial cloud).
+    Toward(Vector3<f64>),
+}
+
+/// The squeeze surface of [`SqueezeSource::Cloud`] from `rows` (object frame, m): the points
+/// with estimated normals; `None` for fewer than 4 points.
+fn cloud_surface(
+    rows: &[[f64; 3]],
+    orient: Orient,
 ) -> Option<fastgrasp_synth::surface::ObjectSurface> {
     use fastgrasp_grasp::force_closure::estimate_normal;
-    let rows =
-        fastgrasp_objects::full_cloud(object, &fastgrasp_objects::FullCloudConfig::default(), rng)
-            .ok()?;
-    let cloud = fastgrasp_grasp::PointCloud::from_rows(&rows);
+    if rows.len() < 4 {
+        return None;
+    }
+    let cloud = fastgrasp_grasp::PointCloud::from_rows(rows);
     let centroid = cloud.centroid();
     let mut scratch = Vec::with_capacity(rows.len());
     let points: Vec<Vector3<f64>> = (0..cloud.len()).map(|i| cloud.point(i)).collect();
     let normals = points
         .iter()
         .enumerate()
-        .map(|(i, p)| estimate_normal(&cloud, i, 16, &centroid, p, &mut scratch))
+        .map(|(i, p)| match orient {
+            Orient::Centroid => estimate_normal(&cloud, i, 16, &centroid, p, &mut scratch),
+            // `estimate_normal` orients away from the point it is given: away from the eye,
+            // then flipped.
+            Orient::Toward(eye) => -estimate_normal(&cloud, i, 16, &eye, &eye, &mut scratch),
+        })
         .collect();
     let radius = points
         .iter()
@@ -370,7 +386,31 @@ impl ReachFollower {
             SqueezeSource::Mesh => {
                 fastgrasp_synth::surface::ObjectSurface::new(object, 2048, 0.01, &mut rng).ok()
             }
-            SqueezeSource::Cloud => cloud_surface(object, &mut rng),
+            SqueezeSource::Cloud => {
+                let to_object = |p: &[f64; 3]| {
+                    let q = r.transpose() * (Vector3::from(*p) - c);
+                    [q.x, q.y, q.z]
+                };
+                match s.guidance_cloud() {
+                    Some((seen, eye)) => {
+                        let rows: Vec<[f64; 3]> = seen.points.iter().map(to_object).collect();
+                        let orient = match seen.kind {
+                            fastgrasp_core::CloudKind::Full => Orient::Centroid,
+                            fastgrasp_core::CloudKind::Partial => {
+                                Orient::Toward(Vector3::from(to_object(&eye)))
+                            }
+                        };
+                        cloud_surface(&rows, orient)
+                    }
+                    None => fastgrasp_objects::full_cloud(
+                        object,
+                        &fastgrasp_objects::FullCloudConfig::default(),
+                        &mut rng,
+                    )
+                    .ok()
+                    .and_then(|rows| cloud_surface(&rows, Orient::Centroid)),
+                }
+            }
             SqueezeSource::Joints => None,
         };
         match (self.hand.as_mut(), surf) {
@@ -634,7 +674,13 @@ mod tests {
             let mut rng = fastgrasp_core::seeded_rng(0, fastgrasp_core::SeedStream::Misc, 0);
             let mesh =
                 fastgrasp_synth::surface::ObjectSurface::new(o, 2048, 0.01, &mut rng).unwrap();
-            let cloud = cloud_surface(o, &mut rng).expect("a cloud surface");
+            let rows = fastgrasp_objects::full_cloud(
+                o,
+                &fastgrasp_objects::FullCloudConfig::default(),
+                &mut rng,
+            )
+            .unwrap();
+            let cloud = cloud_surface(&rows, Orient::Centroid).expect("a cloud surface");
             assert_eq!(cloud.points.len(), 1024);
             // Probe 5 mm outside the mesh surface, as an approaching pad is; on the mug, only
             // where the surface faces away from its axis (the outside of its wall).
@@ -658,6 +704,37 @@ mod tests {
                 }
             }
             let share = agree as f64 / n as f64;
+            // A partial view: the points a camera 40 cm off sees (facing it), their normals
+            // oriented toward it, agree as well.
+            let eye = Vector3::new(0.0, -0.4, 0.2);
+            let seen: Vec<[f64; 3]> = mesh
+                .points
+                .iter()
+                .zip(&mesh.normals)
+                .filter(|(p, nm)| nm.dot(&(eye - *p)) > 0.0)
+                .map(|(p, _)| [p.x, p.y, p.z])
+                .collect();
+            let view = cloud_surface(&seen, Orient::Toward(eye)).expect("a partial surface");
+            let (mut agree_view, mut n_view) = (0, 0);
+            for (p, nm) in mesh.points.iter().zip(&mesh.normals) {
+                if nm.dot(&(eye - p)) <= 0.0 || (prefix == "mug_" && !outside(p, nm)) {
+                    continue;
+                }
+                n_view += 1;
+                if view.normals[view.nearest(&(p + nm * 0.005)).index].dot(nm) > 0.8 {
+                    agree_view += 1;
+                }
+            }
+            let share_view = agree_view as f64 / n_view.max(1) as f64;
+            eprintln!(
+                "{}: seen side, {:.1} % of {n_view} agree",
+                o.id,
+                100.0 * share_view
+            );
+            // Measured: box 98.5 %, bottle 98.9 %, sphere 99.9 %; the mug's outside 78.6 %
+            // (its 5 mm wall puts inner points among a point's 16 neighbours).
+            let floor = if prefix == "mug_" { 0.75 } else { 0.9 };
+            assert!(share_view > floor, "{} seen side: {:.2}", o.id, share_view);
             eprintln!(
                 "{}: {:.1} % of {n} probes agree within 37°; inside, {inside_wrong} of {inside} \
                  point the wrong way",

@@ -633,17 +633,33 @@ impl GuidanceProvider for GraspPipeline {
     /// is counted in [`PipelineStats::errors`] and the heuristic guidance stands in, so a long
     /// training run is never killed by one bad episode.
     fn guidance(&self, req: &GuidanceRequest<'_>) -> Guidance {
+        self.guidance_with_cloud(req).0
+    }
+
+    /// [`Self::guidance`] and the episode's cloud (world frame) it selected from.
+    fn guidance_with_cloud(
+        &self,
+        req: &GuidanceRequest<'_>,
+    ) -> (Guidance, Option<fastgrasp_env::guidance::PerceivedCloud>) {
         self.episodes.fetch_add(1, Ordering::Relaxed);
         let seed = episode_seed(self.cfg.seed, req.env_index, req.episode);
-        let r = self
-            .cloud_for(req, seed)
-            .and_then(|c| self.select_for_episode(req, &c, seed));
-        match r {
-            Ok((g, _, _)) => g,
-            Err(e) => {
-                self.record_error(format!("object `{}`: {e}", req.object.id));
-                heuristic_at(req.object_pos, req.object.dims_m, req.toward_robot)
+        let fallback = |e: &dyn std::fmt::Display| {
+            self.record_error(format!("object `{}`: {e}", req.object.id));
+            heuristic_at(req.object_pos, req.object.dims_m, req.toward_robot)
+        };
+        match self.cloud_for(req, seed) {
+            Ok(c) => {
+                let g = match self.select_for_episode(req, &c, seed) {
+                    Ok((g, _, _)) => g,
+                    Err(e) => fallback(&e),
+                };
+                let kind = self.cfg.cloud;
+                (
+                    g,
+                    Some(fastgrasp_env::guidance::PerceivedCloud { points: c, kind }),
+                )
             }
+            Err(e) => (fallback(&e), None),
         }
     }
 }

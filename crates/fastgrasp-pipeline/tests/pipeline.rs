@@ -522,3 +522,60 @@ fn reach_aware_refinement_refines_reachable_candidates_only() {
         reachable(&gp)
     );
 }
+
+/// `guidance_with_cloud` hands over the cloud g was selected from, as the env keeps it for the
+/// reach follower's squeeze: the same g as `guidance`, 1024 points on the cube (world frame,
+/// within its 5 cm box around the request's pose) for the full cloud, and for the partial
+/// cloud only the side the camera (in front, above) sees: no point on the far face.
+#[test]
+fn the_guidance_comes_with_the_cloud_it_was_selected_from() {
+    use fastgrasp_core::CloudKind;
+    let objects = fastgrasp_sim::primitives::default_primitives();
+    let cube = &objects[0];
+    for kind in [CloudKind::Full, CloudKind::Partial] {
+        let p = GraspPipeline::new(
+            SelectionConfig {
+                candidates: 6,
+                cloud: kind,
+                ..Default::default()
+            },
+            Arc::new(PenetratingSampler { depth: 0.0 }),
+            1,
+        )
+        .unwrap();
+        let req = request(cube);
+        let (g, cloud) = p.guidance_with_cloud(&req);
+        assert_eq!(
+            g,
+            p.guidance(&req),
+            "the same guidance as without the cloud"
+        );
+        let cloud = cloud.expect("the pipeline perceives a cloud");
+        assert_eq!(cloud.kind, kind);
+        // Within the cube's box (the partial cloud's 1 mm depth noise allowed for).
+        let h = 0.5 * cube.dims_m[0] + 5e-3;
+        for q in &cloud.points {
+            for k in 0..3 {
+                assert!((q[k] - req.object_pos[k]).abs() <= h, "{q:?} off the cube");
+            }
+        }
+        // The camera is at y = 0.2, the cube at y = 0.6: its far face (y = 0.625, below the
+        // top face's edge) is hidden.
+        let top = req.object_pos[2] + 0.5 * cube.dims_m[2];
+        let far = cloud
+            .points
+            .iter()
+            .filter(|q| q[1] > req.object_pos[1] + 0.5 * cube.dims_m[1] - 1e-3 && q[2] < top - 5e-3)
+            .count();
+        match kind {
+            CloudKind::Full => {
+                assert_eq!(cloud.points.len(), 1024);
+                assert!(far > 0, "the full cloud covers the far face");
+            }
+            CloudKind::Partial => {
+                assert!(!cloud.points.is_empty() && cloud.points.len() <= 1024);
+                assert_eq!(far, 0, "the camera cannot see the far face");
+            }
+        }
+    }
+}

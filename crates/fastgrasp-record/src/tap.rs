@@ -66,7 +66,16 @@ impl GuidanceProvider for RequestTap {
     }
 
     fn guidance(&self, req: &GuidanceRequest<'_>) -> Guidance {
-        let guidance = self.inner.guidance(req);
+        self.guidance_with_cloud(req).0
+    }
+
+    /// The inner provider's guidance and cloud (forwarded, so that a controller reading the
+    /// episode's cloud behaves as in an unrecorded run), the request captured.
+    fn guidance_with_cloud(
+        &self,
+        req: &GuidanceRequest<'_>,
+    ) -> (Guidance, Option<fastgrasp_env::guidance::PerceivedCloud>) {
+        let (guidance, cloud) = self.inner.guidance_with_cloud(req);
         if let Ok(mut l) = self.last.lock() {
             *l = Some(CapturedRequest {
                 env_index: req.env_index,
@@ -80,6 +89,6 @@ impl GuidanceProvider for RequestTap {
                 guidance,
             });
         }
-        guidance
+        (guidance, cloud)
     }
 }
