@@ -160,7 +160,10 @@ pub enum SqueezeSource {
     /// normal from the PCA of its 16 nearest neighbours (the FS baseline's estimate,
     /// `fastgrasp_grasp::force_closure::estimate_normal`), oriented away from the cloud's
     /// centroid for a full cloud and toward the camera for a partial one: the surface a robot
-    /// has from its camera, without the mesh.
+    /// has from its camera, without the mesh. With a perceived cloud the squeeze is computed
+    /// in the world frame (no object pose) and the approach clears the cloud's highest point
+    /// instead of the model's height: the follower then reads nothing of the object but the
+    /// cloud.
     Cloud,
 }
 
@@ -367,6 +370,19 @@ fn flexion(i: usize) -> bool {
 }
 
 impl ReachFollower {
+    /// The object's height above the table (m) that the approach clears: with `squeeze_source
+    /// = "cloud"` and a perceived cloud, its highest point above the table top (what the
+    /// camera saw), else the object's model height.
+    fn object_height(&self, s: &StateView<'_>, object: &fastgrasp_core::ObjectModel) -> f64 {
+        match (self.p.squeeze_source, s.guidance_cloud()) {
+            (SqueezeSource::Cloud, Some((seen, _))) if !seen.points.is_empty() => {
+                let top = seen.points.iter().map(|p| p[2]).fold(f64::MIN, f64::max);
+                (top - s.table_top()).max(0.0)
+            }
+            _ => object.dims_m[2],
+        }
+    }
+
     /// The squeeze posture of g (world frame) on the episode's object: the dataset
     /// validation's pad targets `squeeze_depth_m` inside the object; g's joints plus
     /// `squeeze_rad` on the flexions when the object's surface or the hand model is missing.
@@ -377,48 +393,50 @@ impl ReachFollower {
         seed: u64,
         pose: &GraspPose,
     ) -> [f64; HAND_DOF] {
-        let d = s.data();
-        let b = s.layout().body_object;
-        let c = Vector3::from(d.xpos()[b]);
-        let r = Matrix3::from_row_slice(&d.xmat()[b]);
         let mut rng = fastgrasp_core::seeded_rng(seed, fastgrasp_core::SeedStream::Misc, 0);
-        let surf = match self.p.squeeze_source {
-            SqueezeSource::Mesh => {
-                fastgrasp_synth::surface::ObjectSurface::new(object, 2048, 0.01, &mut rng).ok()
-            }
-            SqueezeSource::Cloud => {
-                let to_object = |p: &[f64; 3]| {
-                    let q = r.transpose() * (Vector3::from(*p) - c);
-                    [q.x, q.y, q.z]
-                };
-                match s.guidance_cloud() {
-                    Some((seen, eye)) => {
-                        let rows: Vec<[f64; 3]> = seen.points.iter().map(to_object).collect();
-                        let orient = match seen.kind {
-                            fastgrasp_core::CloudKind::Full => Orient::Centroid,
-                            fastgrasp_core::CloudKind::Partial => {
-                                Orient::Toward(Vector3::from(to_object(&eye)))
-                            }
-                        };
-                        cloud_surface(&rows, orient)
-                    }
-                    None => fastgrasp_objects::full_cloud(
+        // The surface, and whether it is in the world frame (the perceived cloud: no object
+        // pose needed) or the object's (its mesh, or a cloud sampled from it).
+        let (surf, in_world) = match self.p.squeeze_source {
+            SqueezeSource::Mesh => (
+                fastgrasp_synth::surface::ObjectSurface::new(object, 2048, 0.01, &mut rng).ok(),
+                false,
+            ),
+            SqueezeSource::Cloud => match s.guidance_cloud() {
+                Some((seen, eye)) => {
+                    let orient = match seen.kind {
+                        fastgrasp_core::CloudKind::Full => Orient::Centroid,
+                        fastgrasp_core::CloudKind::Partial => Orient::Toward(Vector3::from(eye)),
+                    };
+                    (cloud_surface(&seen.points, orient), true)
+                }
+                None => (
+                    fastgrasp_objects::full_cloud(
                         object,
                         &fastgrasp_objects::FullCloudConfig::default(),
                         &mut rng,
                     )
                     .ok()
                     .and_then(|rows| cloud_surface(&rows, Orient::Centroid)),
-                }
-            }
-            SqueezeSource::Joints => None,
+                    false,
+                ),
+            },
+            SqueezeSource::Joints => (None, false),
         };
         match (self.hand.as_mut(), surf) {
             (Some(hand), Some(surf)) => {
+                // g in the surface's frame (`ObjectFrame` names that frame here; the squeeze
+                // is the same in any frame both are in).
+                let (pos, rot) = if in_world {
+                    (pose.pos, pose.rot)
+                } else {
+                    let d = s.data();
+                    let b = s.layout().body_object;
+                    let c = Vector3::from(d.xpos()[b]);
+                    let r = Matrix3::from_row_slice(&d.xmat()[b]);
+                    (r.transpose() * (pose.pos - c), r.transpose() * pose.rot)
+                };
                 let g = fastgrasp_grasp::Grasp::<fastgrasp_grasp::ObjectFrame>::from_matrix(
-                    r.transpose() * (pose.pos - c),
-                    &(r.transpose() * pose.rot),
-                    pose.qpos,
+                    pos, &rot, pose.qpos,
                 );
                 fastgrasp_synth::squeeze::squeeze_targets(
                     hand,
@@ -475,7 +493,7 @@ impl Controller for ReachFollower {
             let close = self.squeeze_posture(s, object, ctx.seed, &pose);
             self.grasp = Some((pose, close));
             let pre_pos = pose.pos + pose.rot.column(2) * self.p.reach.pregrasp_standoff_m;
-            let raise = object.dims_m[2] + self.p.approach_clearance_m;
+            let raise = self.object_height(s, object) + self.p.approach_clearance_m;
             self.pre = Some(Plan {
                 q_pre: pre.q_arm,
                 x_pre: pre.base_x,
@@ -748,6 +766,51 @@ mod tests {
                     "the known limit: inside normals point outward"
                 );
             }
+        }
+    }
+
+    /// The squeeze is the same in any frame the grasp and the surface are both in, which the
+    /// perceived cloud's world-frame squeeze relies on: a bottle's surface and a side grasp
+    /// 2 cm off it, squeezed in the object frame and after a turn of 0.7 rad about z and a
+    /// shift of 2 m, give the same 16 joints (to 1e-6 rad).
+    #[test]
+    fn the_squeeze_does_not_depend_on_the_frame() {
+        use fastgrasp_synth::surface::ObjectSurface;
+        let objects = crate::objects::load_objects("test", 0).unwrap();
+        let o = objects
+            .iter()
+            .find(|o| o.id.starts_with("bottle_"))
+            .unwrap();
+        let mut rng = fastgrasp_core::seeded_rng(0, fastgrasp_core::SeedStream::Misc, 0);
+        let local = ObjectSurface::new(o, 2048, 0.01, &mut rng).unwrap();
+        let turn = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), 0.7).into_inner();
+        let shift = Vector3::new(2.0, 0.6, 0.75);
+        let world = ObjectSurface::from_samples(
+            local.points.iter().map(|p| turn * p + shift).collect(),
+            local.normals.iter().map(|n| turn * n).collect(),
+            local.radius,
+            0.01,
+        );
+        // Palm 2 cm beyond the bottle's side (+y), facing it, fingers half closed.
+        let pos = Vector3::new(0.0, 0.5 * o.dims_m[1] + 0.02, 0.0);
+        let rot = fastgrasp_core::matrix_from_euler([std::f64::consts::FRAC_PI_2, 0.0, 0.0]);
+        let qpos = [0.5; HAND_DOF];
+        let mut hand = fastgrasp_synth::hand::HandModel::new().unwrap();
+        let g_local =
+            fastgrasp_grasp::Grasp::<fastgrasp_grasp::ObjectFrame>::from_matrix(pos, &rot, qpos);
+        let g_world = fastgrasp_grasp::Grasp::<fastgrasp_grasp::ObjectFrame>::from_matrix(
+            turn * pos + shift,
+            &(turn * rot),
+            qpos,
+        );
+        let a = fastgrasp_synth::squeeze::squeeze_targets(&mut hand, &local, &g_local, 0.03, 0.01);
+        let b = fastgrasp_synth::squeeze::squeeze_targets(&mut hand, &world, &g_world, 0.03, 0.01);
+        assert!(
+            a.iter().zip(&qpos).any(|(x, q)| (x - q).abs() > 1e-3),
+            "it squeezes"
+        );
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x - y).abs() < 1e-6, "{a:?} against {b:?}");
         }
     }
 }
