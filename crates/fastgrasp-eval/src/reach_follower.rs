@@ -87,8 +87,9 @@ pub struct ReachFollowerParams {
     pub squeeze_rad: f64,
     /// What the closing posture is computed from: `"mesh"`, the pads `squeeze_depth_m` into
     /// the object's surface (the simulator's mesh and pose: simulation only), `"cloud"`, the
-    /// same against the object's full point cloud with estimated normals, or `"joints"`, g's
-    /// joints plus `squeeze_rad` on the flexions (reads nothing of the object).
+    /// same against the point cloud the guidance was selected from with estimated normals
+    /// ([`SqueezeSource::Cloud`]), or `"joints"`, g's joints plus `squeeze_rad` on the
+    /// flexions (reads nothing of the object).
     pub squeeze_source: SqueezeSource,
     /// Hand posture while sweeping in and descending: this fraction of g's joints (0 = open).
     pub preshape_fraction: f64,
@@ -172,12 +173,13 @@ pub enum SqueezeSource {
 enum Orient {
     /// Away from the cloud's centroid (a full cloud).
     Centroid,
-    /// Toward this viewpoint (object frame, m: the camera of a partial cloud).
+    /// Toward this viewpoint (m, in the cloud's frame: the camera of a partial cloud).
     Toward(Vector3<f64>),
 }
 
-/// The squeeze surface of [`SqueezeSource::Cloud`] from `rows` (object frame, m): the points
-/// with estimated normals; `None` for fewer than 4 points.
+/// The squeeze surface of [`SqueezeSource::Cloud`] from `rows` (m, in whatever frame the
+/// grasp is then given in: the world for a perceived cloud, the object's for a sampled one):
+/// the points with estimated normals; `None` for fewer than 4 points.
 fn cloud_surface(
     rows: &[[f64; 3]],
     orient: Orient,
