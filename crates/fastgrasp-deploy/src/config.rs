@@ -37,6 +37,11 @@ pub struct LoopConfig {
     pub start_timeout_s: f64,
     /// Give up on an episode that has not ended after this long (s, loop clock).
     pub episode_timeout_s: f64,
+    /// Table-top height in the odometry frame (m), for controllers that read the robot's
+    /// state (the reach follower's table checks). Absent: the lowest point of each episode's
+    /// object cloud (the object rests on the table; docs/deploy.md measures the error).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub table_top_m: Option<f64>,
 }
 
 impl Default for LoopConfig {
@@ -47,6 +52,7 @@ impl Default for LoopConfig {
             toward_robot: [0.0, -1.0, 0.0],
             start_timeout_s: 30.0,
             episode_timeout_s: 20.0,
+            table_top_m: None,
         }
     }
 }
@@ -204,11 +210,28 @@ pub struct SimConfig {
     pub seed: u64,
     /// The bridge keeps an ended episode's status up this long before the next reset (s).
     pub end_pause_s: f64,
-    /// Start-of-episode cloud when the wrist camera cannot see the object: the depth camera
-    /// this far from the object on the robot side (m) ...
+    /// Start-of-episode cloud when the wrist camera cannot see the object: where the
+    /// stand-in depth camera looks from (`"wrist_line"`: on the line from the object to the
+    /// wrist camera, the line of sight the env's perception uses; `"robot_side"`: the
+    /// robot side, `cloud_view_elevation_deg` up) ...
+    pub cloud_view: CloudView,
+    /// ... this far from the object (m) ...
     pub cloud_view_distance_m: f64,
-    /// ... and this far above the horizontal (deg), looking at it.
+    /// ... and, for `"robot_side"`, this far above the horizontal (deg), looking at it.
     pub cloud_view_elevation_deg: f64,
+}
+
+/// Where the simulator's stand-in depth camera looks from ([`SimConfig::cloud_view`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CloudView {
+    /// On the line from the object to the wrist camera at the episode's start: the side of
+    /// the object the env's perception (and so the policy's training) sees, close enough for
+    /// the ray model's resolution (docs/deploy.md measures both).
+    #[default]
+    WristLine,
+    /// The robot side (−y), `cloud_view_elevation_deg` above the horizontal.
+    RobotSide,
 }
 
 impl Default for SimConfig {
@@ -218,6 +241,7 @@ impl Default for SimConfig {
             object: 0,
             seed: 0,
             end_pause_s: 0.5,
+            cloud_view: CloudView::WristLine,
             cloud_view_distance_m: 0.6,
             cloud_view_elevation_deg: 40.0,
         }
@@ -265,6 +289,13 @@ impl DeployConfig {
         )?;
         pos("limits.arm_max_deg_s", self.limits.arm_max_deg_s)?;
         pos("limits.hand_max_deg_s", self.limits.hand_max_deg_s)?;
+        if let Some(z) = self.control.table_top_m.filter(|z| !z.is_finite()) {
+            return Err(DeployError::config(
+                "loop.table_top_m",
+                z,
+                "must be a finite height (m, odometry frame), or absent to take the lowest point of the object cloud",
+            ));
+        }
         if self.control.episodes == 0 {
             return Err(DeployError::config(
                 "loop.episodes",

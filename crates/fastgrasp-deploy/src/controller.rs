@@ -1,9 +1,11 @@
 //! What maps an observation to an action in the loop: the project's one controller trait
-//! (`fastgrasp_env::controller`, re-exported here), implemented by the scripted baseline and,
-//! through [`FnController`], by a trained policy the binary adapts (`fastgrasp_rl::Policy`; the
-//! deploy crate does not depend on the RL crate, ARCHITECTURE.md boundaries). The loop has no
-//! simulator: it passes no [`fastgrasp_env::StateView`], and a controller that needs one
-//! (`burgess`, `reach-follower`) refuses to act.
+//! (`fastgrasp_env::controller`, re-exported here), implemented by the scripted baseline, by
+//! [`FnController`] (a closure: a test's stand-in), and by a trained policy the binary loads
+//! with `fastgrasp_train::deployed_controller` (the deploy crate does not depend on the RL
+//! crate, ARCHITECTURE.md boundaries). The loop has no
+//! simulator: it passes a [`fastgrasp_env::StateView`] of the robot's measured state
+//! ([`fastgrasp_env::RobotState`]), and a controller that needs the simulator's own state (the
+//! object's pose or mesh) refuses to act.
 
 use fastgrasp_core::HAND_DOF;
 use fastgrasp_env::observation::idx;

@@ -7,9 +7,11 @@
 
 use std::time::Instant;
 
+use fastgrasp_env::actions::Commands;
 use fastgrasp_env::actions::decode_action;
+use fastgrasp_env::guidance::PerceivedCloud;
 use fastgrasp_env::observation::{Measurements, ObsNoise, assemble_observation, observation_parts};
-use fastgrasp_env::{CloudGuidance, Guidance, OBS_DIM};
+use fastgrasp_env::{CloudGuidance, Guidance, OBS_DIM, RobotState};
 use serde::Serialize;
 
 use crate::RobotIo;
@@ -38,6 +40,9 @@ pub struct EpisodeResult {
     pub guidance: Guidance,
     /// Cloud capture + guidance computation at the episode's start (ms, wall clock).
     pub guidance_ms: f64,
+    /// The table-top height the episode's robot state used (m, odometry frame):
+    /// `loop.table_top_m`, else the lowest point of the episode's cloud.
+    pub table_top_m: f64,
 }
 
 /// What a run reports (the `fastgrasp deploy --json` object).
@@ -105,6 +110,23 @@ struct Active {
     ticks: u64,
     cloud_points: usize,
     guidance_s: f64,
+    table_top: f64,
+}
+
+/// The commands a [`Sent`] carries, as the env names them (the robot state's `sent`).
+fn commands(s: &Sent) -> Commands {
+    Commands {
+        v_f: s.base[0],
+        v_y: s.base[1],
+        arm: s.arm,
+        hand: s.hand,
+    }
+}
+
+/// The table top of an episode (m): `configured`, else the lowest point of its cloud (the
+/// segmented object rests on the table).
+pub fn table_top_of(configured: Option<f64>, cloud: &[[f64; 3]]) -> f64 {
+    configured.unwrap_or_else(|| cloud.iter().map(|p| p[2]).fold(f64::INFINITY, f64::min))
 }
 
 /// The newest sample of every required stream, and the oldest arrival time among them.
@@ -175,9 +197,22 @@ impl DeployLoop<'_> {
         let mut env_cfg = cfg.env_config()?;
         env_cfg.robot = model.robot.clone();
         env_cfg.observation = model.observation.clone();
+        // The robot's state from its sensors, for controllers that read one (the reach
+        // follower under a modifiers policy): the kinematic model at the measured joints.
+        let mut robot = RobotState::new(&env_cfg).map_err(|source| DeployError::Model {
+            what: "robot model",
+            source,
+        })?;
         let mut timing = LoopTiming::default();
         let mut obs = [0f32; OBS_DIM];
         let mut last = ([0.0; 2], arm0, hand0);
+        let initial = Sent {
+            base: [0.0; 2],
+            arm: arm0,
+            hand: hand0,
+        };
+        // What reached the robot last (after the safety stacks).
+        let mut last_sent = initial;
         let mut active: Option<Active> = None;
         let mut last_finished: Option<u64> = None;
         let mut idle_since = sensors.now();
@@ -210,6 +245,7 @@ impl DeployLoop<'_> {
                         cloud_points: a.cloud_points,
                         guidance: a.guidance,
                         guidance_ms: a.guidance_s * 1e3,
+                        table_top_m: a.table_top,
                     });
                     last_finished = Some(a.id);
                     active = None;
@@ -225,11 +261,14 @@ impl DeployLoop<'_> {
                 let ready = status
                     .as_ref()
                     .filter(|s| !s.done && Some(s.id) != last_finished);
-                if let Some(s) = ready.filter(|_| read_measurements(sensors.as_mut()).is_some()) {
+                let measured = read_measurements(sensors.as_mut());
+                if let (Some(s), Some((m0, _))) = (ready, measured) {
                     let g0 = Instant::now();
                     match sensors.capture_cloud() {
                         Ok(cloud) => {
-                            let g = match self.guidance.guidance_from_cloud(&cloud, toward) {
+                            let table_top = table_top_of(cfg.control.table_top_m, &cloud);
+                            let g = match self.guidance.guidance_on_table(&cloud, toward, table_top)
+                            {
                                 Ok(g) => g,
                                 Err(e) => {
                                     break Err(DeployError::Guidance {
@@ -240,6 +279,17 @@ impl DeployLoop<'_> {
                             };
                             let guidance_s = g0.elapsed().as_secs_f64();
                             timing.guidance_s.push(guidance_s);
+                            robot.set_table_top(table_top);
+                            last_sent = initial;
+                            robot.update(&m0, &commands(&last_sent));
+                            let eye = robot.camera_pos();
+                            robot.set_cloud(Some((
+                                PerceivedCloud {
+                                    points: cloud.clone(),
+                                    kind: CloudKind::Partial,
+                                },
+                                eye,
+                            )));
                             let ctx = EpisodeContext {
                                 trial: s.id,
                                 seed: s.id,
@@ -247,7 +297,7 @@ impl DeployLoop<'_> {
                                 env_config: &env_cfg,
                                 guidance: &g,
                                 point_cloud: CloudKind::Partial,
-                                state: None,
+                                state: Some(robot.view()),
                             };
                             if let Err(e) = self.controller.reset(&ctx) {
                                 break Err(DeployError::Controller(e));
@@ -261,6 +311,7 @@ impl DeployLoop<'_> {
                                 ticks: 0,
                                 cloud_points: cloud.len(),
                                 guidance_s,
+                                table_top,
                             });
                         }
                         Err(e) => cloud_error = Some(e),
@@ -297,7 +348,8 @@ impl DeployLoop<'_> {
                                 model.observation.guidance,
                                 &mut obs,
                             );
-                            let action = match self.controller.act(&obs, None) {
+                            robot.update(&m, &commands(&last_sent));
+                            let action = match self.controller.act(&obs, Some(&robot.view())) {
                                 Ok(a) => a,
                                 Err(e) => break Err(DeployError::Controller(e)),
                             };
@@ -323,6 +375,7 @@ impl DeployLoop<'_> {
                     report.ticks += 1;
                     let sent = stacks.send(t, cmd.0, cmd.1, cmd.2);
                     last = cmd;
+                    last_sent = sent;
                     timing.control_s.push(c0.elapsed().as_secs_f64());
                     timing.record(w0.elapsed().as_secs_f64(), late, period);
                     sent

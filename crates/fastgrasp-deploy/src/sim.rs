@@ -19,7 +19,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::clock::Clock;
 use crate::command::CommandSink;
-use crate::config::DeployConfig;
+use crate::config::{CloudView, DeployConfig};
 use crate::error::{DeployError, Result};
 use crate::sensors::*;
 use crate::stack::RobotSinks;
@@ -71,6 +71,7 @@ pub struct SimCore {
     done_at: f64,
     end_pause_s: f64,
     camera: DepthCamera,
+    view: CloudView,
     view_distance_m: f64,
     view_elevation_deg: f64,
     cloud_rng: ChaCha8Rng,
@@ -188,9 +189,10 @@ impl SimCore {
     /// Capture the wrist camera's object cloud (world frame, m) in the current state. At the
     /// home posture the wrist camera does not see an object 2 m ahead (and re-aiming it from
     /// the wrist looks through the hand), so when the object is outside its field of view the
-    /// cloud is taken by the same depth-camera model placed `view_distance_m` from the object
-    /// on the robot side, `view_elevation_deg` up, looking at it: the stand-in for pointing the
-    /// camera at the table before the run (docs/decisions.md, Deployment).
+    /// cloud is taken by the same depth-camera model placed `view_distance_m` from the object,
+    /// looking at it from where `sim.cloud_view` says (by default on the line to the wrist
+    /// camera: the side the env's perception sees): the stand-in for pointing the camera at
+    /// the table before the run (docs/deploy.md).
     pub fn capture_cloud(&mut self) -> Result<Vec<[f64; 3]>> {
         let cam = self.layout.camera_wrist;
         let objects = self.layout.object_geoms.clone();
@@ -201,12 +203,20 @@ impl SimCore {
         pose.mount_body = Some(data.model().cam_bodyid()[cam] as usize);
         let target = data.xipos()[body_object];
         if !self.camera.in_fov(&pose, target) {
-            // Robot side of the object: −y (the table is on the robot's left).
-            let eye = [
-                target[0],
-                target[1] - dist * elev.cos(),
-                target[2] + dist * elev.sin(),
-            ];
+            let eye = match self.view {
+                CloudView::WristLine => {
+                    let w = data.cam_xpos()[cam];
+                    let d = [w[0] - target[0], w[1] - target[1], w[2] - target[2]];
+                    let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt().max(1e-9);
+                    std::array::from_fn(|k| target[k] + dist * d[k] / n)
+                }
+                // The robot side of the object: −y (the table is on the robot's left).
+                CloudView::RobotSide => [
+                    target[0],
+                    target[1] - dist * elev.cos(),
+                    target[2] + dist * elev.sin(),
+                ],
+            };
             if let Some(p) = CameraPose::look_at(eye, target, [0.0, 0.0, 1.0]) {
                 pose = p;
             }
@@ -282,6 +292,7 @@ impl SimRobot {
             done_at: 0.0,
             end_pause_s: cfg.sim.end_pause_s,
             camera,
+            view: cfg.sim.cloud_view,
             view_distance_m: cfg.sim.cloud_view_distance_m,
             view_elevation_deg: cfg.sim.cloud_view_elevation_deg,
             cloud_rng: ChaCha8Rng::seed_from_u64(cfg.sim.seed ^ 0xC10D),

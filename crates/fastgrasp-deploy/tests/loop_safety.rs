@@ -2,8 +2,9 @@
 //! reaches the robot (the NaN guard holds the last good command, counted), the loop ends an
 //! episode the robot never closes at `loop.episode_timeout_s`, and every base command respects
 //! the 1.3 m/s / 1.0 rad/s clamp; the control tick's time is reported apart from the
-//! once-per-episode guidance time; a controller that needs the simulator state stops the loop
-//! with an error naming it.
+//! once-per-episode guidance time; controllers read the robot's measured state (its joints,
+//! the episode's cloud, the table top under it), and one that needs what only the simulator
+//! has (the object's pose) stops the loop with an error naming it.
 
 use fastgrasp_deploy::dummy::DummySensors;
 use fastgrasp_deploy::sensors::EpisodeStatus;
@@ -121,8 +122,9 @@ fn control_tick_time_is_reported_apart_from_the_guidance_time() {
     assert!(r.p50_control_ms > 0.0 && r.p50_control_ms <= r.p99_control_ms);
 }
 
-/// A scripted controller that reads the simulator's state, as `burgess` and `reach-follower`
-/// do (the one `Controller` trait of the project).
+/// A scripted controller that reads the simulator's own state (the object's pose), as the
+/// reach follower does with `squeeze_source = "mesh"` (the one `Controller` trait of the
+/// project).
 struct NeedsSim;
 
 impl Controller for NeedsSim {
@@ -139,6 +141,12 @@ impl Controller for NeedsSim {
         state: Option<&fastgrasp_env::StateView<'_>>,
     ) -> std::result::Result<[f32; fastgrasp_env::ACT_DIM], ControlError> {
         let s = fastgrasp_env::require_state("sim-only", state)?;
+        if !s.is_simulated() {
+            return Err(ControlError::new(
+                "sim-only",
+                "reads the simulator state (the object's pose)",
+            ));
+        }
         Ok(std::array::from_fn(|i| {
             s.arm_q().get(i).copied().unwrap_or(0.0) as f32
         }))
@@ -165,4 +173,86 @@ fn a_controller_that_needs_the_simulator_stops_the_loop_with_its_name() {
         err.contains("sim-only") && err.contains("simulator state"),
         "{err}"
     );
+}
+
+/// Records what the loop's robot state says at every tick.
+#[derive(Default)]
+struct StateProbe {
+    ticks: usize,
+    /// Largest |arm joint in the state − arm joint in O_t| (rad).
+    arm_err: f64,
+    table_top: f64,
+    cloud: Option<(usize, fastgrasp_core::CloudKind)>,
+}
+
+impl Controller for StateProbe {
+    fn name(&self) -> &str {
+        "state-probe"
+    }
+    fn reset(&mut self, ctx: &EpisodeContext<'_>) -> std::result::Result<(), ControlError> {
+        let s = ctx
+            .state
+            .as_ref()
+            .expect("the loop passes the robot's state");
+        assert!(!s.is_simulated() && ctx.object.is_none());
+        self.table_top = s.table_top();
+        self.cloud = s.guidance_cloud().map(|(c, _)| (c.points.len(), c.kind));
+        Ok(())
+    }
+    fn act(
+        &mut self,
+        obs: &[f32],
+        state: Option<&fastgrasp_env::StateView<'_>>,
+    ) -> std::result::Result<[f32; fastgrasp_env::ACT_DIM], ControlError> {
+        let s = fastgrasp_env::require_state("state-probe", state)?;
+        for (q, o) in s.arm_q().iter().zip(&obs[..5]) {
+            self.arm_err = self.arm_err.max((q - f64::from(*o)).abs());
+        }
+        self.ticks += 1;
+        Ok([0.0; fastgrasp_env::ACT_DIM])
+    }
+}
+
+#[test]
+fn the_loop_gives_controllers_the_robots_measured_state() {
+    let mut cfg = DeployConfig::default();
+    cfg.control.episode_timeout_s = 0.5;
+    let model = RobotModel::from_env_config(&EnvConfig::default()).unwrap();
+    let mut probe = StateProbe::default();
+    DeployLoop {
+        cfg: &cfg,
+        model: &model,
+        controller: &mut probe,
+        guidance: &mut HeuristicGuidance,
+        record: false,
+    }
+    .run(dummy_robot())
+    .unwrap();
+    assert!(probe.ticks >= 5, "{} ticks", probe.ticks);
+    // O_t's arm joints are the measured ones (f32): the state's agree to f32 rounding.
+    assert!(
+        probe.arm_err < 1e-6,
+        "arm joints differ by {} rad",
+        probe.arm_err
+    );
+    // No `loop.table_top_m`: the table top is the cloud's lowest point (0.70 m).
+    assert!(
+        (probe.table_top - 0.70).abs() < 1e-12,
+        "{}",
+        probe.table_top
+    );
+    assert_eq!(probe.cloud, Some((2, fastgrasp_core::CloudKind::Partial)));
+    // A configured table top wins.
+    cfg.control.table_top_m = Some(0.65);
+    let mut probe = StateProbe::default();
+    DeployLoop {
+        cfg: &cfg,
+        model: &model,
+        controller: &mut probe,
+        guidance: &mut HeuristicGuidance,
+        record: false,
+    }
+    .run(dummy_robot())
+    .unwrap();
+    assert_eq!(probe.table_top, 0.65);
 }

@@ -7,8 +7,10 @@
 //! Burgess et al. baseline, the reach follower) may also read privileged simulator state
 //! through [`StateView`]: the object's position stands in for the perception the original
 //! system had, and the robot's own joint state and kinematics are what its controller reads
-//! on the real robot. A deployed loop has no simulator and passes `None`; a controller that
-//! needs the state then returns [`ControlError`] instead of acting.
+//! on the real robot. A deployed loop builds its view from the robot's sensors
+//! ([`crate::robot_state::RobotState`]: the kinematic model at the measured joints, the
+//! perceived cloud, the tracked object centre); a controller that needs what only the
+//! simulator has (the object's mesh pose) returns [`ControlError`] instead of acting.
 
 use fastgrasp_core::{CloudKind, ObjectModel};
 use fastgrasp_sim::RobotLayout;
@@ -19,6 +21,7 @@ use crate::config::EnvConfig;
 use crate::contacts::{ContactSummary, HandTableRule, summarize};
 use crate::env::FastGraspEnv;
 use crate::guidance::Guidance;
+use crate::robot_state::RobotState;
 
 /// What a controller learns at the start of an episode.
 pub struct EpisodeContext<'a> {
@@ -39,41 +42,85 @@ pub struct EpisodeContext<'a> {
     pub state: Option<StateView<'a>>,
 }
 
-/// Read-only view of the simulator state, for scripted controllers only.
+/// Read-only view of the simulator state or of a robot's measured state ([`RobotState`]), for
+/// scripted controllers only.
 ///
 /// Everything is in the world frame (m, rad). Learned policies must not read it: the harness
 /// passes it to every controller, and a learned policy's `act` uses its `obs` argument alone.
 #[derive(Clone, Copy)]
 pub struct StateView<'a> {
-    env: &'a FastGraspEnv,
+    src: Source<'a>,
+}
+
+/// Where a [`StateView`] reads from.
+#[derive(Clone, Copy)]
+enum Source<'a> {
+    /// The simulator: every body, the object's included.
+    Sim(&'a FastGraspEnv),
+    /// A robot's own sensors ([`RobotState`]): the kinematic model posed at the measured
+    /// joints, the object only as perceived.
+    Robot(&'a RobotState),
 }
 
 impl<'a> StateView<'a> {
     /// A view of `env` (after its reset).
     pub fn new(env: &'a FastGraspEnv) -> Self {
-        StateView { env }
+        StateView {
+            src: Source::Sim(env),
+        }
     }
-    /// The MuJoCo data (positions, velocities, kinematics after the last step).
+    /// A view of a robot's measured state (a deployed loop): [`Self::data`] is the robot's
+    /// kinematic model at the measured joints (its object body a placeholder parked out of
+    /// reach), [`Self::object_point`] the tracked object centre.
+    pub fn robot(state: &'a RobotState) -> Self {
+        StateView {
+            src: Source::Robot(state),
+        }
+    }
+    /// `true` for the simulator's state (the object's pose and mesh are real); `false` for a
+    /// robot's measured state, where only the perceived cloud and the tracked centre are.
+    pub fn is_simulated(&self) -> bool {
+        matches!(self.src, Source::Sim(_))
+    }
+    /// The MuJoCo data (positions, velocities, kinematics after the last step; on a robot the
+    /// kinematic model at the measured joints, velocities zero).
     pub fn data(&self) -> &'a MjData<Box<MjModel>> {
-        self.env.data()
+        match self.src {
+            Source::Sim(e) => e.data(),
+            Source::Robot(r) => r.data(),
+        }
     }
     /// Ids and addresses of the robot's joints, actuators, bodies and sites.
     pub fn layout(&self) -> &'a RobotLayout {
-        self.env.layout()
+        match self.src {
+            Source::Sim(e) => e.layout(),
+            Source::Robot(r) => r.layout(),
+        }
     }
     /// Table-top height of this episode (m).
     pub fn table_top(&self) -> f64 {
-        self.env.table_top()
+        match self.src {
+            Source::Sim(e) => e.table_top(),
+            Source::Robot(r) => r.table_top(),
+        }
     }
     /// The point cloud the episode's guidance g was computed from (world, m: what the
     /// perception saw, full or partial) and the wrist camera position at reset (world, m);
     /// `None` when the guidance provider perceives none (heuristic, dataset grasps).
     pub fn guidance_cloud(&self) -> Option<(&'a crate::guidance::PerceivedCloud, [f64; 3])> {
-        self.env.guidance_cloud()
+        match self.src {
+            Source::Sim(e) => e.guidance_cloud(),
+            Source::Robot(r) => r.cloud(),
+        }
     }
     /// Object centre of mass, world (m): "the object as a single point".
+    /// On a robot: the tracked object centre (the measurement's wrist-camera position,
+    /// in the world).
     pub fn object_point(&self) -> [f64; 3] {
-        self.data().xipos()[self.layout().body_object]
+        match self.src {
+            Source::Sim(_) => self.data().xipos()[self.layout().body_object],
+            Source::Robot(r) => r.object(),
+        }
     }
     /// Palm-centre site, world (m).
     pub fn palm_center(&self) -> [f64; 3] {
@@ -93,12 +140,17 @@ impl<'a> StateView<'a> {
     }
     /// The 9 binary touch bits (palm first) of the last observation.
     pub fn touch(&self) -> [bool; 9] {
-        self.env.touch()
+        match self.src {
+            Source::Sim(e) => e.touch(),
+            Source::Robot(r) => r.touch(),
+        }
     }
     /// The current state's contacts classified as the env classifies them at every step
     /// ([`crate::contacts::summarize`] under the episode's hand–table rule): hand–object and
     /// hand–table counts among them. The touch bits cannot tell these apart: a sensor sums
-    /// every contact in its volume, the table's included. Allocates; for diagnostics.
+    /// every contact in its volume, the table's included. On a robot: the contacts the
+    /// kinematic model predicts at the measured joints (robot and table; no object).
+    /// Allocates; for diagnostics.
     pub fn contacts(&self) -> ContactSummary {
         let mut pairs = Vec::new();
         FastGraspEnv::collect_contacts(self.data(), &mut pairs);
@@ -139,11 +191,17 @@ impl<'a> StateView<'a> {
     }
     /// The arm joint targets and base commands currently sent (after rate limiting).
     pub fn sent(&self) -> &'a Commands {
-        self.env.sent_commands()
+        match self.src {
+            Source::Sim(e) => e.sent_commands(),
+            Source::Robot(r) => r.sent(),
+        }
     }
     /// The env configuration.
     pub fn config(&self) -> &'a EnvConfig {
-        self.env.config()
+        match self.src {
+            Source::Sim(e) => e.config(),
+            Source::Robot(r) => r.config(),
+        }
     }
 }
 
@@ -171,8 +229,8 @@ impl ControlError {
     pub fn needs_state(controller: &str) -> Self {
         ControlError::new(
             controller,
-            "reads the simulator state (object position, joint state), which only the \
-             simulator provides; run it in `fastgrasp eval`, or deploy a learned policy",
+            "reads the robot's state (joint state, kinematics, the perceived object), which \
+             the simulator or a deployed loop's `RobotState` provides, and was given none",
         )
     }
 }

@@ -122,6 +122,18 @@ pub trait CloudGuidance: Send {
         cloud_world: &[[f64; 3]],
         toward_robot: [f64; 3],
     ) -> fastgrasp_core::Result<Guidance>;
+    /// [`Self::guidance_from_cloud`] for an object on a table whose top is at `table_top` (m,
+    /// world): what a provider with a reach filter needs to check the robot's reach on a robot
+    /// (no object pose there). Default: the table is not used.
+    fn guidance_on_table(
+        &mut self,
+        cloud_world: &[[f64; 3]],
+        toward_robot: [f64; 3],
+        table_top: f64,
+    ) -> fastgrasp_core::Result<Guidance> {
+        let _ = table_top;
+        self.guidance_from_cloud(cloud_world, toward_robot)
+    }
 }
 
 /// Check a cloud before any pipeline uses it: non-empty and finite

@@ -19,6 +19,7 @@ pub mod randomization;
 pub mod reach;
 pub mod registry;
 pub mod rewards;
+pub mod robot_state;
 #[cfg(feature = "render")]
 pub mod snapshot;
 pub mod terminations;
@@ -35,7 +36,8 @@ pub use guidance::{
     CloudGuidance, Guidance, GuidanceProvider, GuidanceRequest, HeuristicGuidance, check_cloud,
 };
 pub use model_bank::ModelBank;
-pub use modifiers::{ActionConfig, ActionMode, MOD_DIM, Modifiers};
+pub use modifiers::{ActionConfig, ActionMode, MOD_DIM, ModifiedDemonstrator, Modifiers};
 pub use observation::OBS_DIM;
 pub use reach::{GraspPose, ReachFilter, ReachParams, ReachResult, ReachVerdict, Reacher};
+pub use robot_state::RobotState;
 pub use vec_env::{MAX_ENVS, VecFastGrasp};

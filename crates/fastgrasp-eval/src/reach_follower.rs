@@ -22,8 +22,8 @@ use crate::controller::{
     ControlError, Controller, ControllerFactory, EpisodeContext, StateView, require_state,
 };
 
-/// The follower's name in reports and errors.
-const NAME: &str = "reach-follower";
+/// The follower's name in reports and errors, and its registered name (`observation.demonstrator = "reach-follower"`).
+pub const NAME: &str = "reach-follower";
 
 /// Gains, speeds and triggers of the reach follower (m, s, rad, fractions of the limits).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -373,15 +373,25 @@ fn flexion(i: usize) -> bool {
 
 impl ReachFollower {
     /// The object's height above the table (m) that the approach clears: with `squeeze_source
-    /// = "cloud"` and a perceived cloud, its highest point above the table top (what the
-    /// camera saw), else the object's model height.
-    fn object_height(&self, s: &StateView<'_>, object: &fastgrasp_core::ObjectModel) -> f64 {
-        match (self.p.squeeze_source, s.guidance_cloud()) {
-            (SqueezeSource::Cloud, Some((seen, _))) if !seen.points.is_empty() => {
-                let top = seen.points.iter().map(|p| p[2]).fold(f64::MIN, f64::max);
-                (top - s.table_top()).max(0.0)
-            }
-            _ => object.dims_m[2],
+    /// = "cloud"` and a perceived cloud, or without the object's model (a robot), its highest
+    /// point above the table top (what the camera saw), else the object's model height.
+    fn object_height(
+        &self,
+        s: &StateView<'_>,
+        object: Option<&fastgrasp_core::ObjectModel>,
+    ) -> Option<f64> {
+        let seen_top = || {
+            s.guidance_cloud()
+                .filter(|(seen, _)| !seen.points.is_empty())
+                .map(|(seen, _)| {
+                    let top = seen.points.iter().map(|p| p[2]).fold(f64::MIN, f64::max);
+                    (top - s.table_top()).max(0.0)
+                })
+        };
+        match (self.p.squeeze_source, object) {
+            (SqueezeSource::Cloud, Some(o)) => seen_top().or(Some(o.dims_m[2])),
+            (_, Some(o)) => Some(o.dims_m[2]),
+            (_, None) => seen_top(),
         }
     }
 
@@ -391,7 +401,7 @@ impl ReachFollower {
     fn squeeze_posture(
         &mut self,
         s: &StateView<'_>,
-        object: &fastgrasp_core::ObjectModel,
+        object: Option<&fastgrasp_core::ObjectModel>,
         seed: u64,
         pose: &GraspPose,
     ) -> [f64; HAND_DOF] {
@@ -400,7 +410,9 @@ impl ReachFollower {
         // pose needed) or the object's (its mesh, or a cloud sampled from it).
         let (surf, in_world) = match self.p.squeeze_source {
             SqueezeSource::Mesh => (
-                fastgrasp_synth::surface::ObjectSurface::new(object, 2048, 0.01, &mut rng).ok(),
+                object.and_then(|o| {
+                    fastgrasp_synth::surface::ObjectSurface::new(o, 2048, 0.01, &mut rng).ok()
+                }),
                 false,
             ),
             SqueezeSource::Cloud => match s.guidance_cloud() {
@@ -412,13 +424,16 @@ impl ReachFollower {
                     (cloud_surface(&seen.points, orient), true)
                 }
                 None => (
-                    fastgrasp_objects::full_cloud(
-                        object,
-                        &fastgrasp_objects::FullCloudConfig::default(),
-                        &mut rng,
-                    )
-                    .ok()
-                    .and_then(|rows| cloud_surface(&rows, Orient::Centroid)),
+                    object
+                        .and_then(|o| {
+                            fastgrasp_objects::full_cloud(
+                                o,
+                                &fastgrasp_objects::FullCloudConfig::default(),
+                                &mut rng,
+                            )
+                            .ok()
+                        })
+                        .and_then(|rows| cloud_surface(&rows, Orient::Centroid)),
                     false,
                 ),
             },
@@ -468,7 +483,26 @@ impl Controller for ReachFollower {
 
     fn reset(&mut self, ctx: &EpisodeContext<'_>) -> Result<(), ControlError> {
         let s = require_state(NAME, ctx.state.as_ref())?;
-        let object = ctx.object.ok_or_else(|| ControlError::needs_state(NAME))?;
+        // The object's model and pose are real in the simulator only; on a robot the
+        // follower reads the perceived cloud.
+        let object = ctx.object.filter(|_| s.is_simulated());
+        if object.is_none() {
+            let why = match (self.p.squeeze_source, s.guidance_cloud()) {
+                (SqueezeSource::Mesh, _) => Some(
+                    "squeeze_source = \"mesh\" reads the object's mesh and pose, which only the \
+                     simulator has; set observation.demonstrator_params.squeeze_source = \
+                     \"cloud\" to squeeze against the perceived cloud",
+                ),
+                (_, None) => Some(
+                    "without the object's model it needs the episode's perceived cloud (the \
+                     guidance's), and none was given",
+                ),
+                _ => None,
+            };
+            if let Some(why) = why {
+                return Err(ControlError::new(NAME, why));
+            }
+        }
         self.phase = Phase::Approach;
         self.t = 0.0;
         self.x_lift = 0.0;
@@ -495,7 +529,7 @@ impl Controller for ReachFollower {
             let close = self.squeeze_posture(s, object, ctx.seed, &pose);
             self.grasp = Some((pose, close));
             let pre_pos = pose.pos + pose.rot.column(2) * self.p.reach.pregrasp_standoff_m;
-            let raise = self.object_height(s, object) + self.p.approach_clearance_m;
+            let raise = self.object_height(s, object).unwrap_or(0.0) + self.p.approach_clearance_m;
             self.pre = Some(Plan {
                 q_pre: pre.q_arm,
                 x_pre: pre.base_x,

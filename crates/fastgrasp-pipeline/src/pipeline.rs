@@ -56,8 +56,9 @@ pub struct SelectionConfig {
 /// (the ES choice first, then the filter-passing ones by score, then the rest) and the first
 /// that `fastgrasp_env::reach` accepts at the episode's object pose becomes g; when none of the
 /// first `max_checks` is reachable the scored choice stays (counted in
-/// `PipelineStats::reach_fell_back`). Needs the object's pose (training and evaluation); the
-/// deployment path (a camera cloud) skips it.
+/// `PipelineStats::reach_fell_back`). Needs the table top: from the object's pose in training
+/// and evaluation, from the deployed loop on a robot (`CloudGuidance::guidance_on_table`);
+/// `guidance_from_cloud` alone skips it.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ReachSelectConfig {
@@ -241,6 +242,9 @@ pub struct GraspPipeline {
     name: String,
     /// The reach filter ([`Self::with_reach`]); `None` = no reach filtering.
     reach: Option<fastgrasp_env::ReachFilter>,
+    /// The object of the reach filter's scene when no object is given (a robot): the check
+    /// moves the object out of the way, so any object compiles the same robot and table.
+    reach_probe: ObjectModel,
     /// Reach-filtered episodes, fell back, Σ checked, Σ wall time (µs).
     reach_sums: [AtomicU64; 4],
 }
@@ -313,6 +317,11 @@ impl GraspPipeline {
             last_error: Mutex::new(None),
             name,
             reach: None,
+            reach_probe: fastgrasp_sim::primitives::box_object(
+                "reach_probe",
+                [0.05, 0.05, 0.05],
+                0.1,
+            ),
             reach_sums: Default::default(),
         })
     }
@@ -422,6 +431,37 @@ impl GraspPipeline {
         seed: u64,
         object: Option<ObjectPose<'_>>,
     ) -> Result<(Guidance, Vec<Grasp<WorldFrame>>, usize)> {
+        let table_top = object.as_ref().map(|p| p.pos[2] - p.object.rest_z);
+        self.select_inner(slot, cloud_world, toward_robot, seed, object, table_top)
+    }
+
+    /// [`Self::select_for_cloud`] on a robot: no object pose (no refinement), the reach filter
+    /// checks against a table whose top is at `table_top` (m, world).
+    pub fn select_on_table(
+        &self,
+        slot: usize,
+        cloud_world: &[[f64; 3]],
+        toward_robot: [f64; 3],
+        seed: u64,
+        table_top: f64,
+    ) -> Result<(Guidance, Vec<Grasp<WorldFrame>>, usize)> {
+        if !table_top.is_finite() {
+            return Err(PipelineError::Cloud(format!(
+                "the table top is {table_top}; set loop.table_top_m or give a finite cloud"
+            )));
+        }
+        self.select_inner(slot, cloud_world, toward_robot, seed, None, Some(table_top))
+    }
+
+    fn select_inner(
+        &self,
+        slot: usize,
+        cloud_world: &[[f64; 3]],
+        toward_robot: [f64; 3],
+        seed: u64,
+        object: Option<ObjectPose<'_>>,
+        table_top: Option<f64>,
+    ) -> Result<(Guidance, Vec<Grasp<WorldFrame>>, usize)> {
         check_cloud(cloud_world).map_err(|e| PipelineError::Cloud(e.to_string()))?;
         let cands = self.sampler.sample(&SampleRequest {
             cloud_world,
@@ -460,10 +500,12 @@ impl GraspPipeline {
                 _ => 1,
             };
             let mut reachable = Vec::new();
-            if let (Some(reach), Some(pose)) = (&self.reach, object.as_ref()) {
+            if let (Some(reach), Some(table_top)) = (&self.reach, table_top) {
+                let scene_object = object.as_ref().map_or(&self.reach_probe, |p| p.object);
                 let (found, r) = self.reachable_ranked(
                     reach,
-                    pose,
+                    scene_object,
+                    table_top,
                     &cands,
                     &s.top_k(self.cfg.reach.max_checks),
                     want,
@@ -544,16 +586,16 @@ impl GraspPipeline {
     fn reachable_ranked(
         &self,
         reach: &fastgrasp_env::ReachFilter,
-        pose: &ObjectPose<'_>,
+        scene_object: &ObjectModel,
+        table_top: f64,
         cands: &[Grasp<WorldFrame>],
         ranked: &[usize],
         want: usize,
     ) -> Result<(Vec<usize>, fastgrasp_env::Reacher)> {
         let t0 = std::time::Instant::now();
-        let table_top = pose.pos[2] - pose.object.rest_z;
         let mut reacher =
             reach
-                .reacher(pose.object, table_top)
+                .reacher(scene_object, table_top)
                 .map_err(|source| PipelineError::Reach {
                     what: "reach filter",
                     source,
@@ -677,6 +719,19 @@ impl CloudGuidance for GraspPipeline {
         let ep = self.deploy_episode.fetch_add(1, Ordering::Relaxed) + 1;
         let seed = episode_seed(self.cfg.seed, 0, ep);
         self.select_for_cloud(0, cloud_world, toward_robot, seed, None)
+            .map(|r| r.0)
+            .map_err(fastgrasp_core::Error::from)
+    }
+    fn guidance_on_table(
+        &mut self,
+        cloud_world: &[[f64; 3]],
+        toward_robot: [f64; 3],
+        table_top: f64,
+    ) -> fastgrasp_core::Result<Guidance> {
+        self.episodes.fetch_add(1, Ordering::Relaxed);
+        let ep = self.deploy_episode.fetch_add(1, Ordering::Relaxed) + 1;
+        let seed = episode_seed(self.cfg.seed, 0, ep);
+        self.select_on_table(0, cloud_world, toward_robot, seed, table_top)
             .map(|r| r.0)
             .map_err(fastgrasp_core::Error::from)
     }
