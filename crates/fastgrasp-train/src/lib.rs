@@ -13,5 +13,5 @@ pub mod warm_start;
 
 pub use error::{Result, TrainError};
 pub use learned::{LearnedSetup, learned_setup, preset_of};
-pub use policy_controller::PolicyFactory;
+pub use policy_controller::{DeployedPolicy, PolicyFactory, deployed_controller};
 pub use preset::{GuidanceSource, PipelineConfig, TrainPreset};

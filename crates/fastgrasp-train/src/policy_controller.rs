@@ -107,3 +107,139 @@ impl ControllerFactory for PolicyFactory {
         Some(self.policy.obs_dim())
     }
 }
+
+/// A policy checkpoint made ready for a loop without the simulator (`fastgrasp deploy`).
+pub struct DeployedPolicy {
+    /// What the loop runs: the policy, or the policy correcting its demonstrator.
+    pub controller: Box<dyn Controller>,
+    /// The demonstrator the policy corrects (`observation.demonstrator`), if any.
+    pub demonstrator: Option<String>,
+    /// Changes made for the robot, each with its reason (for the user's log).
+    pub notes: Vec<String>,
+}
+
+/// Load the policy at `dir` for deployment, against the env it was trained in (`trained`:
+/// its run preset's `[env]`; `None` when the run has no preset, then it must be the paper's
+/// O_t → A_t policy).
+///
+/// A modifiers policy (`actions.mode = "demonstrator_modifiers"`) is wrapped with its
+/// demonstrator ([`fastgrasp_env::ModifiedDemonstrator`]), built from the preset's
+/// `observation.demonstrator_params`; a robot has no object mesh, so a reach follower whose
+/// `squeeze_source` is `"mesh"` (the default) squeezes against the perceived cloud instead
+/// (`"cloud"`, docs/decisions.md "follower squeeze source"), and a note says so. With
+/// `demonstrator_only` the demonstrator runs with zero modifiers (its own figure on the same
+/// episodes; an error for a policy without one). Errors name the checkpoint and the fix.
+pub fn deployed_controller(
+    dir: &Path,
+    trained: Option<&fastgrasp_env::EnvConfig>,
+    demonstrator_only: bool,
+) -> Result<DeployedPolicy> {
+    use fastgrasp_env::{ActionMode, MOD_DIM, OBS_DIM};
+    let policy = Policy::load(dir).map_err(|source| TrainError::PolicyLoad {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let name = format!("policy:{}", dir.display());
+    let modifiers = trained.filter(|e| e.actions.mode == ActionMode::DemonstratorModifiers);
+    let (obs_dim, act_dim) = match modifiers {
+        Some(e) => (e.observation.demonstrator_offset() + ACT_DIM, MOD_DIM),
+        None => (OBS_DIM, ACT_DIM),
+    };
+    if policy.obs_dim() != obs_dim || policy.act_dim() != act_dim {
+        return Err(TrainError::Checkpoint {
+            path: dir.to_path_buf(),
+            msg: format!(
+                "the policy maps {} → {} values, the deployed loop gives {obs_dim} → {act_dim} \
+                 (the paper's O_t → A_t, or with its preset's actions.mode = \
+                 \"demonstrator_modifiers\" O_t + the demonstrator's action → {MOD_DIM} \
+                 modifiers); the reach plan and a joint-space residual on the demonstrator are \
+                 computed in simulation only: deploy a policy trained without them",
+                policy.obs_dim(),
+                policy.act_dim()
+            ),
+        });
+    }
+    let inner = Box::new(PolicyController {
+        policy: Arc::new(policy),
+    });
+    let Some(env) = modifiers else {
+        if demonstrator_only {
+            return Err(TrainError::Checkpoint {
+                path: dir.to_path_buf(),
+                msg: "the policy corrects no demonstrator (its preset's actions.mode is not \
+                      \"demonstrator_modifiers\"): there is no demonstrator to run alone"
+                    .into(),
+            });
+        }
+        return Ok(DeployedPolicy {
+            controller: Box::new(Named { name, inner }),
+            demonstrator: None,
+            notes: Vec::new(),
+        });
+    };
+    let demo = env.observation.demonstrator.clone().unwrap_or_default();
+    let mut params = env.observation.demonstrator_params.clone();
+    let mut notes = Vec::new();
+    if demo == fastgrasp_eval::reach_follower::NAME {
+        let source = params
+            .get("squeeze_source")
+            .and_then(|v| v.as_str())
+            .unwrap_or("mesh")
+            .to_string();
+        if source == "mesh" {
+            params.insert("squeeze_source".into(), toml::Value::String("cloud".into()));
+            notes.push(
+                "the reach follower squeezes against the perceived cloud (squeeze_source = \
+                 \"cloud\"): the robot has no object mesh (docs/decisions.md \"follower squeeze \
+                 source\")"
+                    .into(),
+            );
+        }
+    }
+    fastgrasp_eval::priors::register();
+    let demonstrator = fastgrasp_env::prior::make(&demo, &params).map_err(TrainError::EnvConfig)?;
+    let controller = fastgrasp_env::ModifiedDemonstrator::new(
+        Box::new(Named { name, inner }),
+        demonstrator,
+        env,
+    )
+    .map_err(|e| TrainError::Checkpoint {
+        path: dir.to_path_buf(),
+        msg: e.to_string(),
+    })?;
+    let controller = if demonstrator_only {
+        controller.demonstrator_only()
+    } else {
+        controller
+    };
+    Ok(DeployedPolicy {
+        controller: Box::new(controller),
+        demonstrator: Some(demo),
+        notes,
+    })
+}
+
+/// A controller under another name (reports name the checkpoint).
+struct Named {
+    name: String,
+    inner: Box<dyn Controller>,
+}
+
+impl Controller for Named {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn reset(
+        &mut self,
+        ctx: &fastgrasp_env::EpisodeContext<'_>,
+    ) -> std::result::Result<(), ControlError> {
+        self.inner.reset(ctx)
+    }
+    fn act(
+        &mut self,
+        obs: &[f32],
+        state: Option<&StateView<'_>>,
+    ) -> std::result::Result<[f32; ACT_DIM], ControlError> {
+        self.inner.act(obs, state)
+    }
+}

@@ -8,10 +8,9 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, anyhow, bail};
 use fastgrasp_deploy::{
-    ControlError, Controller, DeployConfig, DeployLoop, FnController, RobotModel, ScriptedBaseline,
-    SimRobot,
+    Controller, DeployConfig, DeployLoop, RobotModel, ScriptedBaseline, SimRobot,
 };
-use fastgrasp_env::{CloudGuidance, HeuristicGuidance, OBS_DIM};
+use fastgrasp_env::{CloudGuidance, HeuristicGuidance};
 use fastgrasp_pipeline::GraspPipeline;
 use fastgrasp_train::GuidanceSource;
 use serde_json::json;
@@ -46,37 +45,13 @@ pub struct Args {
     /// Use the scripted baseline even if a shipped policy exists.
     #[arg(long)]
     pub scripted: bool,
+    /// For a modifiers policy: run its demonstrator alone (modifiers zero), the paired
+    /// baseline of what the policy's corrections add.
+    #[arg(long)]
+    pub demonstrator_only: bool,
     /// Print one JSON object as the last stdout line.
     #[arg(long)]
     pub json: bool,
-}
-
-fn load_policy(dir: &Path) -> anyhow::Result<Box<dyn Controller>> {
-    let policy = fastgrasp_rl::Policy::load(dir)
-        .map_err(|e| anyhow!("{e}"))
-        .with_context(|| format!("--ckpt {}: cannot load the policy", dir.display()))?;
-    if policy.obs_dim() != OBS_DIM || policy.act_dim() != fastgrasp_env::ACT_DIM {
-        bail!(
-            "--ckpt {}: the policy maps {} → {} values, the deployed FastGrasp loop gives the paper's {} → {}; pass a FastGrasp policy checkpoint trained without `env.observation.reach_plan` or `env.observation.demonstrator` (their extra inputs are computed in simulation only)",
-            dir.display(),
-            policy.obs_dim(),
-            policy.act_dim(),
-            OBS_DIM,
-            fastgrasp_env::ACT_DIM
-        );
-    }
-    let name = format!("policy:{}", dir.display());
-    let who = name.clone();
-    Ok(Box::new(FnController::new(
-        name,
-        move |obs: &[f32], act: &mut [f32]| {
-            let a = policy
-                .act(obs)
-                .map_err(|e| ControlError::new(who.as_str(), e.to_string()))?;
-            act.copy_from_slice(&a);
-            Ok(())
-        },
-    )))
 }
 
 pub fn run(a: Args) -> anyhow::Result<Output> {
@@ -113,10 +88,30 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
     };
     cfg.check_rate(trained_env)
         .map_err(|e| anyhow!("--config: {e}"))?;
+    if a.demonstrator_only && policy_dir.is_none() {
+        bail!(
+            "--demonstrator-only runs a modifiers policy's demonstrator: pass --ckpt DIR (and not --scripted)"
+        );
+    }
+    let mut notes = Vec::new();
+    let mut demonstrator = None;
     let mut controller: Box<dyn Controller> = match &policy_dir {
-        Some(dir) => load_policy(dir)?,
+        Some(dir) => {
+            let trained = match &preset {
+                Some(Ok(p)) => Some(&p.env),
+                _ => None,
+            };
+            let d = fastgrasp_train::deployed_controller(dir, trained, a.demonstrator_only)
+                .with_context(|| format!("--ckpt {}", dir.display()))?;
+            notes = d.notes;
+            demonstrator = d.demonstrator;
+            d.controller
+        }
         None => Box::new(ScriptedBaseline::new(&model, Default::default())),
     };
+    for n in &notes {
+        eprintln!("note: {n}");
+    }
     // The guidance: a learned policy gets the grasp pipeline it was trained with (its run's
     // preset.toml: CVAE candidates → filters → selection), the same functions as training.
     let mut guidance: Box<dyn CloudGuidance> = match &preset {
@@ -125,6 +120,7 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
                 fastgrasp_train::train::candidate_sampler(preset).map_err(anyhow::Error::msg)?;
             Box::new(
                 GraspPipeline::new(preset.pipeline.select.clone(), sampler, 1)
+                    .and_then(|p| p.with_reach(&preset.env))
                     .map_err(anyhow::Error::msg)?,
             )
         }
@@ -157,6 +153,8 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
     let mut value = serde_json::to_value(&report)?;
     value["transport"] = json!(transport);
     value["guidance"] = json!(guidance_name);
+    value["demonstrator"] = json!(demonstrator);
+    value["notes"] = json!(notes);
     value["ok"] = json!(true);
     let human = format!(
         "deploy ({transport}, {}): {}/{} successes, {} deadline misses, {} watchdog trips, control tick p50 {:.3} ms p99 {:.3} ms, guidance {:.1} ms per episode (whole tick p99 {:.3} ms)",
