@@ -49,7 +49,7 @@ pub enum Joint4Lock {
     #[default]
     Link4Horizontal,
     /// q4 = −π/2 ([`Q4_LEGACY_TILTED`]): the lock of the policies trained before the reach
-    /// fix (models/policy-default, models/ablations); j5 is a tilted yaw at home.
+    /// fix (models/policy-legacy, models/ablations); j5 is a tilted yaw at home.
     LegacyTilted,
 }
 

@@ -101,7 +101,7 @@ fn the_follower_acts_the_same_on_the_robots_measured_state() {
 #[test]
 fn the_deployed_modifiers_policy_executes_what_the_env_executes() {
     use fastgrasp_env::observation::{ObsNoise, assemble_observation, observation_parts};
-    let ckpt = repo("models/policy-modifiers");
+    let ckpt = repo("models/policy-default");
     let mut preset = fastgrasp_train::TrainPreset::load(&ckpt.join("preset.toml")).unwrap();
     preset.pipeline.cvae = repo("").join(&preset.pipeline.cvae);
     preset.pipeline.select.cloud = fastgrasp_pipeline::cloud::CloudKind::Partial;

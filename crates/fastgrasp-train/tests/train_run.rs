@@ -264,7 +264,7 @@ fn every_shipped_preset_loads_and_ablations_change_only_what_they_say() {
     let bc = TrainPreset::load(&configs().join("train/ours-dagger-bc.toml")).unwrap();
     let mut shipped = TrainPreset::load(
         &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../models/policy-default/preset.toml"),
+            .join("../../models/policy-legacy/preset.toml"),
     )
     .unwrap();
     shipped.ppo.runner.progress = bc.ppo.runner.progress;
@@ -286,24 +286,24 @@ fn every_shipped_preset_loads_and_ablations_change_only_what_they_say() {
     shipped.pipeline.select.reach = bc.pipeline.select.reach.clone();
     assert_eq!(
         shipped, bc,
-        "models/policy-default is not configs/train/ours-dagger-bc.toml (up to its robot pins)"
+        "models/policy-legacy is not configs/train/ours-dagger-bc.toml (up to its robot pins)"
     );
 }
 
-/// `models/policy-modifiers` is `configs/train/ours-follower-modifiers.toml` resolved (up to
+/// `models/policy-default` is `configs/train/ours-follower-modifiers.toml` resolved (up to
 /// the progress-bar switch) and its policy outputs the follower's 4 corrections from the
 /// observation with the demonstrator's block (58 + 23 entries).
 #[test]
 fn the_shipped_modifiers_policy_is_its_preset_and_outputs_four_corrections() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let preset = TrainPreset::load(&configs().join("train/ours-follower-modifiers.toml")).unwrap();
-    let mut shipped = TrainPreset::load(&root.join("models/policy-modifiers/preset.toml")).unwrap();
+    let mut shipped = TrainPreset::load(&root.join("models/policy-default/preset.toml")).unwrap();
     shipped.ppo.runner.progress = preset.ppo.runner.progress;
     assert_eq!(
         shipped, preset,
-        "models/policy-modifiers is not configs/train/ours-follower-modifiers.toml"
+        "models/policy-default is not configs/train/ours-follower-modifiers.toml"
     );
-    let f = fastgrasp_train::PolicyFactory::load(&root.join("models/policy-modifiers")).unwrap();
+    let f = fastgrasp_train::PolicyFactory::load(&root.join("models/policy-default")).unwrap();
     assert_eq!(f.policy().act_dim(), fastgrasp_env::MOD_DIM);
     assert_eq!(
         f.policy().obs_dim(),

@@ -895,7 +895,7 @@ fn a_policy_under_an_env_config_of_another_observation_length_is_refused() {
         &[
             "eval",
             "--ckpt",
-            "models/policy-default",
+            "models/policy-legacy",
             "--config",
             &p,
             "--objects",

@@ -1,4 +1,4 @@
-//! `fastgrasp deploy` with the shipped modifiers policy (`models/policy-modifiers`): the loop
+//! `fastgrasp deploy` with the shipped modifiers policy (`models/policy-default`): the loop
 //! runs the policy correcting its reach follower on the robot's measured state (the JSON names
 //! the demonstrator and the note that it squeezes against the perceived cloud), and
 //! `--demonstrator-only` runs the follower alone on the same episodes.
@@ -25,7 +25,7 @@ fn the_modifiers_policy_deploys_with_its_follower_on_the_robot_state() {
     let args = [
         "deploy",
         "--ckpt",
-        "models/policy-modifiers",
+        "models/policy-default",
         "--episodes",
         "2",
         "--json",

@@ -58,7 +58,7 @@ fn successes(v: &serde_json::Value) -> u64 {
 fn two_runs_of_the_same_trials_pair_and_others_are_refused() {
     let d = tempfile::tempdir().unwrap();
     let (a, b, c) = (d.path().join("a"), d.path().join("b"), d.path().join("c"));
-    let va = eval(["--ckpt", "models/policy-modifiers"], 3, &a);
+    let va = eval(["--ckpt", "models/policy-default"], 3, &a);
     let vb = eval(["--controller", "zero"], 3, &b);
     let (sa, sb) = (successes(&va), successes(&vb));
     let n = va["ran_trials"].as_u64().unwrap();

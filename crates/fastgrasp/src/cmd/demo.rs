@@ -4,11 +4,11 @@
 //! short report: a Table I-shaped Markdown table, per-object CSV, and pictures of the scene and
 //! of the hand closed on an object.
 //!
-//! Controller: the best shipped policy (`models/policy-modifiers`, trained with `fastgrasp
-//! train`: PPO on four corrections of the in-env reach follower, simulation only) guided by its
-//! preset's CVAE through the grasp pipeline of its training preset; the report adds its reward
-//! curve and keyframes of one episode. `--policy models/policy-default` runs the deployable
-//! (legacy-robot) policy instead. Without a shipped policy (or with `--baseline`) the demo runs the Burgess et al.
+//! Controller: the best shipped policy (`models/policy-default`, trained with `fastgrasp
+//! train`: PPO on four corrections of the in-env reach follower; `fastgrasp deploy` runs the
+//! same folder) guided by its preset's CVAE through the grasp pipeline of its training preset;
+//! the report adds its reward curve and keyframes of one episode. `--policy
+//! models/policy-legacy` runs the earlier paper-recipe policy of the legacy robot instead. Without a shipped policy (or with `--baseline`) the demo runs the Burgess et al.
 //! reactive QP baseline (paper Table I row 1) with the heuristic guidance and says so; a
 //! `--policy` other than the shipped one that names no folder is an error, not a fallback.
 
@@ -59,7 +59,7 @@ pub struct Args {
 }
 
 /// The shipped policy `--policy` defaults to; only its absence falls back to the baseline.
-const SHIPPED_POLICY: &str = "models/policy-modifiers";
+const SHIPPED_POLICY: &str = "models/policy-default";
 
 pub fn run(a: Args) -> anyhow::Result<Output> {
     let t0 = Instant::now();

@@ -2,7 +2,7 @@
 //! in-process simulator (`--transport sim`, lock step) or over ROS 2 (`--transport ros2`, real
 //! time; needs the `ros2` cargo feature and a robot or `fastgrasp-bridge` on the topics of
 //! `configs/deploy.toml`). Controller: `--ckpt DIR`, else the shipped policy at
-//! `models/policy-default/` when present, else the scripted baseline (docs/deploy.md).
+//! `models/policy-default/` (the modifiers policy, run with its follower) when present, else the scripted baseline (docs/deploy.md).
 
 use std::path::{Path, PathBuf};
 
