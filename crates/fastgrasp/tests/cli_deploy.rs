@@ -41,8 +41,17 @@ fn the_modifiers_policy_deploys_with_its_follower_on_the_robot_state() {
         "{v}"
     );
     assert!(v["notes"][0].as_str().unwrap().contains("cloud"), "{v}");
-    // The guidance is reach-filtered on the robot (no object pose: the table top).
-    assert!(v["guidance"].as_str().unwrap().contains("+reach"), "{v}");
+    assert!(
+        v["notes"][1].as_str().unwrap().contains("not refined"),
+        "{v}"
+    );
+    // The guidance is reach-filtered on the robot (no object pose: the table top), from the
+    // camera's partial view, unrefined.
+    let g = v["guidance"].as_str().unwrap();
+    assert!(
+        g.contains("+reach") && g.contains("partial") && !g.contains("refine"),
+        "{v}"
+    );
     let results = v["results"].as_array().unwrap();
     assert_eq!(results.len(), 2);
     for r in results {

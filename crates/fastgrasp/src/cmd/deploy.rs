@@ -109,17 +109,26 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
         }
         None => Box::new(ScriptedBaseline::new(&model, Default::default())),
     };
-    for n in &notes {
-        eprintln!("note: {n}");
-    }
     // The guidance: a learned policy gets the grasp pipeline it was trained with (its run's
     // preset.toml: CVAE candidates → filters → selection), the same functions as training.
     let mut guidance: Box<dyn CloudGuidance> = match &preset {
         Some(Ok(preset)) if preset.pipeline.guidance == GuidanceSource::Cvae => {
             let sampler =
                 fastgrasp_train::train::candidate_sampler(preset).map_err(anyhow::Error::msg)?;
+            // What runs on the robot: the camera's cloud is a partial view, and the refinement
+            // (against the object's mesh) cannot run; the pipeline's name says so.
+            let mut select = preset.pipeline.select.clone();
+            select.cloud = fastgrasp_pipeline::CloudKind::Partial;
+            if select.refine.enabled {
+                select.refine.enabled = false;
+                notes.push(
+                    "the guidance is not refined on the robot: the refinement needs the \
+                     object's mesh (pipeline.select.refine)"
+                        .into(),
+                );
+            }
             Box::new(
-                GraspPipeline::new(preset.pipeline.select.clone(), sampler, 1)
+                GraspPipeline::new(select, sampler, 1)
                     .and_then(|p| p.with_reach(&preset.env))
                     .map_err(anyhow::Error::msg)?,
             )
@@ -132,6 +141,9 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
             Box::new(HeuristicGuidance)
         }
     };
+    for n in &notes {
+        eprintln!("note: {n}");
+    }
     let guidance_name = guidance.name().to_string();
     let io = match a.transport {
         Transport::Sim => SimRobot::new(&cfg).map_err(|e| anyhow!("{e}"))?.io(),
