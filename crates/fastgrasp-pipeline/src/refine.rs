@@ -13,7 +13,8 @@ use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
 use fastgrasp_core::ObjectModel;
-use fastgrasp_cvae::{RefineConfig, RefinedChoice, Refiner};
+pub use fastgrasp_cvae::RefinedChoice;
+use fastgrasp_cvae::{RefineConfig, Refiner};
 use fastgrasp_grasp::{FrameTransform, Grasp, ObjectFrame, WorldFrame};
 use fastgrasp_synth::ValidationParams;
 use nalgebra::{Matrix3, Vector3};

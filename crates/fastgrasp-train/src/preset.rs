@@ -107,11 +107,67 @@ pub struct TrainPreset {
     pub warm_start: crate::warm_start::WarmStartConfig,
 }
 
+/// The main preset (`configs/fastgrasp.toml`): the recipe of the shipped policy
+/// (`models/policy-default`, docs/decisions.md "modifiers of the demonstrator"). Ours (TS+ES)
+/// on the default robot: the table-aware generator `models/cvae-table-path`, its refined and
+/// reach-aware choice as g (the reach check posed as the follower executes it), and PPO on
+/// four corrections of the reach follower run in the env (192 envs, σ₀ = 0.2, the actor's
+/// outputs starting at 0, no warm start, no curriculum). Every Table I/II variant in
+/// `configs/train/` is one key away from it; [`TrainPreset::paper_recipe`] is the paper's
+/// joint-space recipe the legacy-robot policies were trained with.
 impl Default for TrainPreset {
     fn default() -> Self {
+        let mut p = TrainPreset::paper_recipe();
+        p.name = "ours-full".into();
+        p.description = "Ours (TS+ES), full point cloud: PPO on four corrections (palm offset, \
+                         squeeze) of the reach follower, the shipped recipe"
+            .into();
+        let pl = &mut p.pipeline;
+        pl.cvae = "models/cvae-table-path".into();
+        pl.select.refine.enabled = true;
+        pl.select.refine.top_k = 3;
+        pl.select.refine.choose = fastgrasp_pipeline::refine::RefinedChoice::Energy;
+        pl.select.refine.reach_aware = true;
+        pl.select.reach.max_checks = 64;
+        pl.select.reach.params.pregrasp_hand_fraction = 0.5;
+        pl.select.reach.params.descent_checks = 4;
+        let env = &mut p.env;
+        env.curriculum.enabled = false;
+        env.observation.demonstrator = Some(fastgrasp_eval::reach_follower::NAME.into());
+        env.actions.mode = fastgrasp_env::ActionMode::DemonstratorModifiers;
+        let ppo = &mut p.ppo;
+        ppo.runner.num_envs = 192;
+        ppo.policy.init_noise_std = 0.2;
+        ppo.policy.zero_init_actions = true;
+        ppo.algorithm.critic_warmup_iterations = 8;
+        ppo.algorithm.bc_coef_decay = 0.98;
+        // Off: the modifiers leave nothing to clone. Its other keys are those the shipped run
+        // recorded (a DAgger warm start from the reach follower, if switched on).
+        let ws = &mut p.warm_start;
+        ws.enabled = false;
+        ws.controller = fastgrasp_eval::reach_follower::NAME.into();
+        ws.episodes = 800;
+        ws.difficulties = vec![1.0];
+        ws.bc.init_noise_std = 0.03;
+        ws.dagger.rounds = 4;
+        ws.dagger.episodes = 400;
+        ws.dagger.beta = 0.5;
+        ws.dagger.epochs = 10;
+        p
+    }
+}
+
+impl TrainPreset {
+    /// The paper's recipe as this project first trained it (`configs/train/paper-recipe.toml`):
+    /// joint-space actions (the paper's A_t), the CVAE `models/cvae-default`, the training
+    /// curriculum, a Burgess warm start, 48 envs. The legacy-robot policies
+    /// (`models/policy-legacy`, `models/ablations`) extend it.
+    pub fn paper_recipe() -> Self {
         TrainPreset {
-            name: "ours-full".into(),
-            description: "Ours (TS+ES), full point cloud".into(),
+            name: "paper-recipe".into(),
+            description: "The paper's recipe: joint-space actions, Burgess warm start, \
+                          curriculum, models/cvae-default"
+                .into(),
             pipeline: PipelineConfig::default(),
             objects: ObjectsConfig::default(),
             env: fastgrasp_env_config(),
@@ -158,12 +214,27 @@ pub fn fastgrasp_warm_start() -> crate::warm_start::WarmStartConfig {
 /// The text of configs/fastgrasp.toml: a header, then the default preset with every key.
 pub fn default_preset_file() -> String {
     format!(
-        "# FastGrasp main training preset: Ours (TS+ES), full point cloud (paper §IV-D, §V-B).\n\
+        "# FastGrasp main training preset: Ours (TS+ES), full point cloud (paper §IV-D, §V-B), the\n\
+         # recipe of the shipped policy models/policy-default: PPO on four corrections of the reach\n\
+         # follower (docs/decisions.md \"modifiers of the demonstrator\").\n\
          # Every hyperparameter is written out; it equals TrainPreset::default() (a test checks).\n\
-         # Ablations in configs/train/ extend this file and state only what they change.\n\
+         # Table I/II variants in configs/train/ extend this file and change one key each.\n\
          # Units: crates/fastgrasp-env/src/config.rs, rewards.rs, randomization.rs;\n\
          # PPO keys: crates/fastgrasp-rl/src/config.rs; pipeline keys: crates/fastgrasp-pipeline.\n\n{}",
         TrainPreset::default().to_toml_string()
+    )
+}
+
+/// The text of configs/train/paper-recipe.toml: a header, then [`TrainPreset::paper_recipe`]
+/// with every key.
+pub fn paper_recipe_file() -> String {
+    format!(
+        "# The paper's recipe as this project first trained it: joint-space actions (the paper's\n\
+         # A_t), models/cvae-default, the curriculum, a Burgess warm start, 48 envs. The\n\
+         # legacy-robot policies (models/policy-legacy, models/ablations) and the experiments\n\
+         # before the modifiers recipe extend it. Every key is written out; it equals\n\
+         # TrainPreset::paper_recipe() (a test checks).\n\n{}",
+        TrainPreset::paper_recipe().to_toml_string()
     )
 }
 
@@ -339,19 +410,32 @@ impl TrainPreset {
 mod tests {
     use super::*;
 
-    /// configs/fastgrasp.toml is the default preset (every hyperparameter written out).
+    /// configs/fastgrasp.toml is the default preset and configs/train/paper-recipe.toml the
+    /// paper's recipe (every hyperparameter written out; `FASTGRASP_WRITE_PRESET=1`
+    /// regenerates both).
     #[test]
     fn the_shipped_main_preset_is_the_default() {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/fastgrasp.toml");
-        if std::env::var_os("FASTGRASP_WRITE_PRESET").is_some() {
-            std::fs::write(&path, default_preset_file()).unwrap();
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+        for (file, text, preset) in [
+            (
+                "fastgrasp.toml",
+                default_preset_file(),
+                TrainPreset::default(),
+            ),
+            (
+                "train/paper-recipe.toml",
+                paper_recipe_file(),
+                TrainPreset::paper_recipe(),
+            ),
+        ] {
+            let path = root.join(file);
+            if std::env::var_os("FASTGRASP_WRITE_PRESET").is_some() {
+                std::fs::write(&path, text).unwrap();
+            }
+            let p = TrainPreset::load(&path).unwrap();
+            assert_eq!(p, preset, "regenerate configs/{file}");
         }
-        let p = TrainPreset::load(&path).unwrap();
-        assert_eq!(
-            p,
-            TrainPreset::default(),
-            "regenerate configs/fastgrasp.toml"
-        );
+        assert_ne!(TrainPreset::default(), TrainPreset::paper_recipe());
     }
 
     #[test]
@@ -396,18 +480,28 @@ mod tests {
         );
         let dir = tempfile::tempdir().unwrap();
         let f = dir.path().join("no-block.toml");
-        std::fs::write(&f, "[pipeline]\nresidual_actions = \"demonstrator\"\n").unwrap();
+        // On the paper's recipe (joint-space actions; the main preset's modifiers refuse any
+        // pass-through).
+        let paper = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../configs/train/paper-recipe.toml")
+            .display()
+            .to_string()
+            .replace('\\', "/");
+        std::fs::write(
+            &f,
+            format!("extends = {paper:?}\n[pipeline]\nresidual_actions = \"demonstrator\"\n"),
+        )
+        .unwrap();
         let e = TrainPreset::load(&f).unwrap_err().to_string();
         assert!(e.contains("env.observation.demonstrator"), "{e}");
     }
 
-    /// `ours-follower-modifiers`: the action is the follower's 4 corrections, outputs start
-    /// at 0; a pass-through or a warm start with it, or the mode without a demonstrator, is
-    /// refused with the key to change.
+    /// The main preset (the modifiers recipe): the action is the follower's 4 corrections,
+    /// outputs start at 0; a pass-through or a warm start with it, or the mode without a
+    /// demonstrator, is refused with the key to change.
     #[test]
     fn the_follower_modifiers_preset_acts_through_the_follower() {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../configs/train/ours-follower-modifiers.toml");
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/fastgrasp.toml");
         let p = TrainPreset::load(&path).unwrap();
         assert_eq!(
             p.env.actions.mode,

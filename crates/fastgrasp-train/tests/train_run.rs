@@ -165,13 +165,54 @@ fn every_shipped_preset_loads_and_ablations_change_only_what_they_say() {
     assert!(!wo_obs.env.observation.tactile && main.env.observation.tactile);
     let partial = TrainPreset::load(&configs().join("train/ours-partial.toml")).unwrap();
     assert_ne!(partial.pipeline.select.cloud, main.pipeline.select.cloud);
-    // ours-refine differs from the main preset only by the guidance refinement.
+    // Every Table I/II variant is one key away from the main preset (One-Stage: two, the
+    // guidance gone from the pipeline and from the observation).
+    let one_key = |file: &str, undo: &dyn Fn(&mut TrainPreset)| {
+        let mut p = TrainPreset::load(&configs().join("train").join(file)).unwrap();
+        undo(&mut p);
+        (p.name, p.description) = (main.name.clone(), main.description.clone());
+        assert_eq!(p, main, "{file} changes more than its key");
+    };
+    for term in fastgrasp_env::FastGraspEnv::reward_term_names() {
+        let i = fastgrasp_env::FastGraspEnv::reward_term_names()
+            .iter()
+            .position(|n| n == &term)
+            .unwrap();
+        // (The other weights are the main preset's: checked above.)
+        one_key(&format!("wo-r-{term}.toml"), &|p| {
+            assert_eq!(p.env.rewards.weights.as_array()[i], 0.0);
+            p.env.rewards.weights = main.env.rewards.weights.clone();
+        });
+    }
+    one_key("wo-tactile-obs.toml", &|p| p.env.observation.tactile = true);
+    one_key("ours-partial.toml", &|p| {
+        p.pipeline.select.cloud = main.pipeline.select.cloud
+    });
+    for (file, mode) in [
+        ("ts-fs.toml", "fs"),
+        ("wo-gdc-gwc.toml", "random"),
+        ("wo-gdc.toml", "gwc"),
+        ("wo-gwc.toml", "gdc"),
+    ] {
+        one_key(file, &|p| {
+            assert_eq!(p.pipeline.select.selection, mode);
+            p.pipeline.select.selection = main.pipeline.select.selection.clone();
+        });
+    }
+    one_key("one-stage.toml", &|p| {
+        assert!(!p.env.observation.guidance);
+        p.env.observation.guidance = true;
+        p.pipeline.guidance = main.pipeline.guidance;
+    });
+    // ours-refine differs from the paper's recipe only by the guidance refinement.
+    let paper = TrainPreset::load(&configs().join("train/paper-recipe.toml")).unwrap();
+    assert_eq!(paper, TrainPreset::paper_recipe());
     let refine = TrainPreset::load(&configs().join("train/ours-refine.toml")).unwrap();
-    assert!(refine.pipeline.select.refine.enabled && !main.pipeline.select.refine.enabled);
+    assert!(refine.pipeline.select.refine.enabled && !paper.pipeline.select.refine.enabled);
     let mut back = refine.clone();
     back.pipeline.select.refine.enabled = false;
-    (back.name, back.description) = (main.name.clone(), main.description.clone());
-    assert_eq!(back, main, "ours-refine changes more than the refinement");
+    (back.name, back.description) = (paper.name.clone(), paper.description.clone());
+    assert_eq!(back, paper, "ours-refine changes more than the refinement");
     // ours-follower-residual differs from ours-follower only by the demonstrator's
     // pass-through (its block in the observation, every action entry a residual on it), no
     // warm start, a narrower start σ and no BC anchor.
@@ -290,18 +331,21 @@ fn every_shipped_preset_loads_and_ablations_change_only_what_they_say() {
     );
 }
 
-/// `models/policy-default` is `configs/train/ours-follower-modifiers.toml` resolved (up to
-/// the progress-bar switch) and its policy outputs the follower's 4 corrections from the
+/// `models/policy-default` is the main preset `configs/fastgrasp.toml` (up to its name, its
+/// description and the progress-bar switch: it was trained as `ours-follower-modifiers`,
+/// which became the main preset) and its policy outputs the follower's 4 corrections from the
 /// observation with the demonstrator's block (58 + 23 entries).
 #[test]
 fn the_shipped_modifiers_policy_is_its_preset_and_outputs_four_corrections() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let preset = TrainPreset::load(&configs().join("train/ours-follower-modifiers.toml")).unwrap();
+    let preset = TrainPreset::load(&configs().join("fastgrasp.toml")).unwrap();
     let mut shipped = TrainPreset::load(&root.join("models/policy-default/preset.toml")).unwrap();
+    assert_eq!(shipped.name, "ours-follower-modifiers");
     shipped.ppo.runner.progress = preset.ppo.runner.progress;
+    (shipped.name, shipped.description) = (preset.name.clone(), preset.description.clone());
     assert_eq!(
         shipped, preset,
-        "models/policy-default is not configs/train/ours-follower-modifiers.toml"
+        "models/policy-default is not the main preset configs/fastgrasp.toml"
     );
     let f = fastgrasp_train::PolicyFactory::load(&root.join("models/policy-default")).unwrap();
     assert_eq!(f.policy().act_dim(), fastgrasp_env::MOD_DIM);

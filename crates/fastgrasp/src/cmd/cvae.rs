@@ -124,8 +124,10 @@ pub enum CvaeCommand {
         #[arg(long, default_value = "val")]
         objects: String,
         /// Training preset whose `[pipeline.select]` (filters, forward cone, reach filter)
-        /// and `[env]` (robot, joint-4 lock, scene) the evaluation uses (default: the main
-        /// preset's defaults, configs/fastgrasp.toml).
+        /// and `[env]` (robot, joint-4 lock, scene) the evaluation uses (default: the paper's
+        /// recipe, configs/train/paper-recipe.toml, with the plain reach check every `cvae
+        /// eval` figure used; `--preset configs/fastgrasp.toml` checks reach as the main
+        /// preset's follower executes it).
         #[arg(long)]
         preset: Option<PathBuf>,
         /// Skip the whole-body reach check of the choices (the `*reachable*` figures are then
@@ -507,7 +509,7 @@ pub fn run(args: Args) -> anyhow::Result<Output> {
                 Some(path) => fastgrasp_train::TrainPreset::load(path)
                     .map_err(anyhow::Error::msg)
                     .with_context(|| format!("--preset {}", path.display()))?,
-                None => fastgrasp_train::TrainPreset::default(),
+                None => fastgrasp_train::TrainPreset::paper_recipe(),
             };
             let mut sampler = CvaeSampler::load_on(&ckpt, dev)?;
             if no_standoff_correction {
