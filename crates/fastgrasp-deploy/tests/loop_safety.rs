@@ -213,21 +213,27 @@ impl Controller for StateProbe {
     }
 }
 
-#[test]
-fn the_loop_gives_controllers_the_robots_measured_state() {
-    let mut cfg = DeployConfig::default();
-    cfg.control.episode_timeout_s = 0.5;
-    let model = RobotModel::from_env_config(&EnvConfig::default()).unwrap();
+/// One episode of the dummy robot under `cfg`, probed.
+fn probed(cfg: &DeployConfig, model: &RobotModel) -> StateProbe {
     let mut probe = StateProbe::default();
     DeployLoop {
-        cfg: &cfg,
-        model: &model,
+        cfg,
+        model,
         controller: &mut probe,
         guidance: &mut HeuristicGuidance,
         record: false,
     }
     .run(dummy_robot())
     .unwrap();
+    probe
+}
+
+#[test]
+fn the_loop_gives_controllers_the_robots_measured_state() {
+    let mut cfg = DeployConfig::default();
+    cfg.control.episode_timeout_s = 0.5;
+    let model = RobotModel::from_env_config(&EnvConfig::default()).unwrap();
+    let probe = probed(&cfg, &model);
     assert!(probe.ticks >= 5, "{} ticks", probe.ticks);
     // O_t's arm joints are the measured ones (f32): the state's agree to f32 rounding.
     assert!(
@@ -244,15 +250,5 @@ fn the_loop_gives_controllers_the_robots_measured_state() {
     assert_eq!(probe.cloud, Some((2, fastgrasp_core::CloudKind::Partial)));
     // A configured table top wins.
     cfg.control.table_top_m = Some(0.65);
-    let mut probe = StateProbe::default();
-    DeployLoop {
-        cfg: &cfg,
-        model: &model,
-        controller: &mut probe,
-        guidance: &mut HeuristicGuidance,
-        record: false,
-    }
-    .run(dummy_robot())
-    .unwrap();
-    assert_eq!(probe.table_top, 0.65);
+    assert_eq!(probed(&cfg, &model).table_top, 0.65);
 }

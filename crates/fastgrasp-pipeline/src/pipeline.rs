@@ -715,9 +715,7 @@ impl CloudGuidance for GraspPipeline {
         cloud_world: &[[f64; 3]],
         toward_robot: [f64; 3],
     ) -> fastgrasp_core::Result<Guidance> {
-        self.episodes.fetch_add(1, Ordering::Relaxed);
-        let ep = self.deploy_episode.fetch_add(1, Ordering::Relaxed) + 1;
-        let seed = episode_seed(self.cfg.seed, 0, ep);
+        let seed = self.next_deploy_seed();
         self.select_for_cloud(0, cloud_world, toward_robot, seed, None)
             .map(|r| r.0)
             .map_err(fastgrasp_core::Error::from)
@@ -728,11 +726,18 @@ impl CloudGuidance for GraspPipeline {
         toward_robot: [f64; 3],
         table_top: f64,
     ) -> fastgrasp_core::Result<Guidance> {
-        self.episodes.fetch_add(1, Ordering::Relaxed);
-        let ep = self.deploy_episode.fetch_add(1, Ordering::Relaxed) + 1;
-        let seed = episode_seed(self.cfg.seed, 0, ep);
+        let seed = self.next_deploy_seed();
         self.select_on_table(0, cloud_world, toward_robot, seed, table_top)
             .map(|r| r.0)
             .map_err(fastgrasp_core::Error::from)
+    }
+}
+
+impl GraspPipeline {
+    /// Count a deployed episode and return its seed (the run seed and the episode number).
+    fn next_deploy_seed(&self) -> u64 {
+        self.episodes.fetch_add(1, Ordering::Relaxed);
+        let ep = self.deploy_episode.fetch_add(1, Ordering::Relaxed) + 1;
+        episode_seed(self.cfg.seed, 0, ep)
     }
 }

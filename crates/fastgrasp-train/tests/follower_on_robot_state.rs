@@ -8,14 +8,44 @@ use std::sync::Arc;
 
 use fastgrasp_env::observation::measure;
 use fastgrasp_env::{
-    Controller, EpisodeContext, FastGraspEnv, ModelBank, OBS_DIM, ObjectSchedule, RobotState,
-    StateView,
+    Controller, EnvConfig, EpisodeContext, FastGraspEnv, GuidanceProvider, ModelBank, OBS_DIM,
+    ObjectSchedule, RobotState, StateView,
 };
 use fastgrasp_eval::CloudKind;
 use fastgrasp_eval::reach_follower::{ReachFollower, ReachFollowerParams, SqueezeSource};
 
 fn repo(p: &str) -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(p)
+}
+
+/// Episode `obj` of the four primitives reset, and the robot state a loop would measure from
+/// it: the table top, the joints and base pose, the guidance's perceived (partial) cloud.
+fn reset_with_robot_state(
+    cfg: &Arc<EnvConfig>,
+    guidance: &Arc<dyn GuidanceProvider>,
+    obj: usize,
+    obs_len: usize,
+) -> (FastGraspEnv, Vec<f32>, RobotState) {
+    let objects = fastgrasp_sim::primitives::default_primitives();
+    let bank = Arc::new(ModelBank::for_robot(objects, Default::default(), &cfg.robot).unwrap());
+    let mut env = FastGraspEnv::new(
+        cfg.clone(),
+        bank,
+        guidance.clone(),
+        0,
+        obj as u64,
+        ObjectSchedule::Fixed(obj),
+    );
+    let mut obs = vec![0f32; obs_len];
+    env.reset(&mut obs).unwrap();
+    let mut robot = RobotState::new(cfg).unwrap();
+    robot.set_table_top(env.table_top());
+    let thr = cfg.episode.touch_threshold_n;
+    robot.update(&measure(env.data(), env.layout(), thr), env.sent_commands());
+    let (seen, eye) = env.guidance_cloud().expect("the pipeline gives its cloud");
+    assert_eq!(seen.kind, fastgrasp_core::CloudKind::Partial);
+    robot.set_cloud(Some((seen.clone(), eye)));
+    (env, obs, robot)
 }
 
 #[test]
@@ -25,32 +55,15 @@ fn the_follower_acts_the_same_on_the_robots_measured_state() {
     preset.pipeline.cvae = repo("").join(&preset.pipeline.cvae);
     preset.pipeline.select.cloud = fastgrasp_pipeline::cloud::CloudKind::Partial;
     let cfg = Arc::new(preset.env.clone());
-    let objects = fastgrasp_sim::primitives::default_primitives();
-    let bank = Arc::new(ModelBank::for_robot(objects, Default::default(), &cfg.robot).unwrap());
     let (guidance, _) = fastgrasp_train::train::guidance_provider(&preset, 1).unwrap();
     let params = ReachFollowerParams {
         squeeze_source: SqueezeSource::Cloud,
         ..Default::default()
     };
+    let thr = cfg.episode.touch_threshold_n;
     let mut compared = 0;
     for obj in 0..4 {
-        let mut env = FastGraspEnv::new(
-            cfg.clone(),
-            bank.clone(),
-            guidance.clone(),
-            0,
-            obj as u64,
-            ObjectSchedule::Fixed(obj),
-        );
-        let mut obs = vec![0f32; OBS_DIM];
-        env.reset(&mut obs).unwrap();
-        let mut robot = RobotState::new(&cfg).unwrap();
-        robot.set_table_top(env.table_top());
-        let thr = cfg.episode.touch_threshold_n;
-        robot.update(&measure(env.data(), env.layout(), thr), env.sent_commands());
-        let (seen, eye) = env.guidance_cloud().expect("the pipeline gives its cloud");
-        assert_eq!(seen.kind, fastgrasp_core::CloudKind::Partial);
-        robot.set_cloud(Some((seen.clone(), eye)));
+        let (mut env, mut obs, mut robot) = reset_with_robot_state(&cfg, &guidance, obj, OBS_DIM);
         let (mut sim_f, mut robot_f) = (
             ReachFollower::new(params.clone()),
             ReachFollower::new(params.clone()),
@@ -117,29 +130,14 @@ fn the_deployed_modifiers_policy_executes_what_the_env_executes() {
     preset.env.randomization.arm_action_noise_rad = 0.0;
     let cfg = Arc::new(preset.env.clone());
     fastgrasp_eval::priors::register();
-    let objects = fastgrasp_sim::primitives::default_primitives();
-    let bank = Arc::new(ModelBank::for_robot(objects, Default::default(), &cfg.robot).unwrap());
     let (guidance, _) = fastgrasp_train::train::guidance_provider(&preset, 1).unwrap();
     let env_policy = fastgrasp_train::PolicyFactory::load(&ckpt).unwrap();
     let thr = cfg.episode.touch_threshold_n;
     let off = cfg.observation.demonstrator_offset();
     let mut steps = 0;
     for obj in 0..4 {
-        let mut env = FastGraspEnv::new(
-            cfg.clone(),
-            bank.clone(),
-            guidance.clone(),
-            0,
-            obj as u64,
-            ObjectSchedule::Fixed(obj),
-        );
-        let mut obs = vec![0f32; off + fastgrasp_env::ACT_DIM];
-        env.reset(&mut obs).unwrap();
-        let mut robot = RobotState::new(&cfg).unwrap();
-        robot.set_table_top(env.table_top());
-        robot.update(&measure(env.data(), env.layout(), thr), env.sent_commands());
-        let (seen, eye) = env.guidance_cloud().unwrap();
-        robot.set_cloud(Some((seen.clone(), eye)));
+        let (mut env, mut obs, mut robot) =
+            reset_with_robot_state(&cfg, &guidance, obj, off + fastgrasp_env::ACT_DIM);
         let deployed = fastgrasp_train::deployed_controller(&ckpt, Some(&cfg), false).unwrap();
         assert!(deployed.notes.is_empty(), "{:?}", deployed.notes);
         let mut deployed = deployed.controller;
