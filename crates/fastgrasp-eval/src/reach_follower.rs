@@ -114,11 +114,6 @@ pub struct ReachFollowerParams {
     pub table_reflex_m: f64,
     /// Most the table reflex raises the palm targets by (m).
     pub table_reflex_max_m: f64,
-    /// Squeeze floor (m above the table top; 0 = off): no fingertip pad of the closing
-    /// posture is aimed lower than this, so on a flat object the squeeze closes the pads level
-    /// instead of curling them down into the table (docs/train.md "Limits": 35 of 37
-    /// collisions on the 3–6 cm hard objects were hand–table while closing).
-    pub squeeze_floor_m: f64,
     /// The reach check and the tracking IK (its `pregrasp_hand_fraction` and
     /// `descent_checks` come from `preshape_fraction` and `descent_checks` above).
     pub reach: ReachParams,
@@ -146,7 +141,6 @@ impl Default for ReachFollowerParams {
             descent_checks: 4,
             table_reflex_m: 0.005,
             table_reflex_max_m: 0.03,
-            squeeze_floor_m: 0.0,
             reach: ReachParams::default(),
         }
     }
@@ -266,7 +260,6 @@ impl ReachFollowerParams {
             ("wrap_s", self.wrap_s),
             ("table_reflex_m", self.table_reflex_m),
             ("table_reflex_max_m", self.table_reflex_max_m),
-            ("squeeze_floor_m", self.squeeze_floor_m),
         ];
         for (k, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {
@@ -450,34 +443,24 @@ impl ReachFollower {
             (Some(hand), Some(surf)) => {
                 // g in the surface's frame (`ObjectFrame` names that frame here; the squeeze
                 // is the same in any frame both are in).
-                // The squeeze floor in the surface's frame: the table top plus the floor (the
-                // object frame's z is the world's when the object only turned about z).
-                let above = s.table_top() + self.p.squeeze_floor_m;
-                let (pos, rot, floor) = if in_world {
-                    (pose.pos, pose.rot, Some(above))
+                let (pos, rot) = if in_world {
+                    (pose.pos, pose.rot)
                 } else {
                     let d = s.data();
                     let b = s.layout().body_object;
                     let c = Vector3::from(d.xpos()[b]);
                     let r = Matrix3::from_row_slice(&d.xmat()[b]);
-                    let upright = r[(2, 2)] > 0.999;
-                    (
-                        r.transpose() * (pose.pos - c),
-                        r.transpose() * pose.rot,
-                        upright.then_some(above - c.z),
-                    )
+                    (r.transpose() * (pose.pos - c), r.transpose() * pose.rot)
                 };
-                let floor = floor.filter(|_| self.p.squeeze_floor_m > 0.0);
                 let g = fastgrasp_grasp::Grasp::<fastgrasp_grasp::ObjectFrame>::from_matrix(
                     pos, &rot, pose.qpos,
                 );
-                fastgrasp_synth::squeeze::squeeze_targets_above(
+                fastgrasp_synth::squeeze::squeeze_targets(
                     hand,
                     &surf,
                     &g,
                     self.p.squeeze_depth_m,
                     0.01,
-                    floor,
                 )
             }
             _ => {

@@ -21,20 +21,6 @@ pub fn squeeze_targets(
     depth: f64,
     lambda: f64,
 ) -> [f64; HAND_DOF] {
-    squeeze_targets_above(hand, surf, g, depth, lambda, None)
-}
-
-/// [`squeeze_targets`] with every pad target kept at or above `floor` (z in the surface's
-/// frame, m; `None` = no floor): a pad that the squeeze would drive below it (under a flat
-/// object, toward the table it rests on) is aimed level with the floor instead.
-pub fn squeeze_targets_above(
-    hand: &mut HandModel,
-    surf: &ObjectSurface,
-    g: &Grasp<ObjectFrame>,
-    depth: f64,
-    lambda: f64,
-    floor: Option<f64>,
-) -> [f64; HAND_DOF] {
     let r = g.rotation_matrix();
     let shape = hand.shape(&g.qpos);
     let pads = hand.pad_points(&shape);
@@ -44,12 +30,9 @@ pub fn squeeze_targets_above(
         let x = r * pads[f].0 + g.pos;
         let hit = surf.nearest(&x);
         let n_palm = r.transpose() * surf.normals[hit.index];
-        // Target: the surface point, then depth further inside (not below the floor).
-        let target = surf.points[hit.index] - surf.normals[hit.index] * depth.max(0.0);
-        let dx: Vector3<f64> = match floor {
-            Some(z) if target.z < z => r.transpose() * (Vector3::new(target.x, target.y, z) - x),
-            _ => r.transpose() * (surf.points[hit.index] - x) - n_palm * depth.max(0.0),
-        };
+        // Target: the surface point, then depth further inside.
+        let dx: Vector3<f64> =
+            r.transpose() * (surf.points[hit.index] - x) - n_palm * depth.max(0.0);
         let mut jjt = Matrix3::identity() * (lambda * lambda);
         for &j in chain {
             jjt += jac[f][j] * jac[f][j].transpose();
