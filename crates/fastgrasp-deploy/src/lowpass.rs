@@ -32,9 +32,14 @@ impl<S: CommandSink<N>, const N: usize> LowPass<S, N> {
     pub fn inner(&self) -> &S {
         &self.inner
     }
-    /// Forget the filter state: the next command passes unfiltered (episode start).
+    /// Forget the filter state: the next command passes unfiltered.
     pub fn reset(&mut self) {
         self.state = None;
+    }
+
+    /// Start the filter at `value` (episode start: the robot's measured state).
+    pub fn reset_to(&mut self, value: [f64; N]) {
+        self.state = Some(value);
     }
 }
 

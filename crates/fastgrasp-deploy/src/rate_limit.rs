@@ -20,9 +20,15 @@ impl<S: CommandSink<N>, const N: usize> RateLimit<S, N> {
         &self.inner
     }
 
-    /// Forget the last command: the next one passes unlimited (episode start).
+    /// Forget the last command: the next one passes unlimited.
     pub fn reset(&mut self) {
         self.last = None;
+    }
+
+    /// Start from `value` sent at `t` (s): the next command moves from it at most
+    /// `max_rate·Δt` (episode start: from the robot's measured state).
+    pub fn reset_to(&mut self, t: f64, value: [f64; N]) {
+        self.last = Some((t, value));
     }
 
     pub fn new(inner: S, max_rate: [f64; N]) -> Self {

@@ -302,7 +302,9 @@ impl DeployLoop<'_> {
                             if let Err(e) = self.controller.reset(&ctx) {
                                 break Err(DeployError::Controller(e));
                             }
-                            stacks.reset(model);
+                            // From where the robot is, one period ago (the first
+                            // command may move one period's worth).
+                            stacks.reset(model, t - period, m0.q_arm, m0.q_hand);
                             last = ([0.0; 2], arm0, hand0);
                             active = Some(Active {
                                 id: s.id,

@@ -139,15 +139,32 @@ impl SafetyStacks {
         }
     }
 
-    /// Episode start: the filters and rate limits forget the last episode (the first command
-    /// passes as is, as at start-up), NaN fallbacks and holds go back to the initial targets.
-    pub fn reset(&mut self, model: &RobotModel) {
+    /// Episode start at `t` (s), the robot's arm and hand measured at `arm`, `hand` and the
+    /// base still: the filters and rate limits start there, so the episode's first commands
+    /// move from where the robot is at the configured rates (before 2026-12-25 the first
+    /// command passed unlimited: a follower's first arm target is 1.1 rad from home); NaN
+    /// fallbacks and holds go back to the initial targets.
+    pub fn reset(
+        &mut self,
+        model: &RobotModel,
+        t: f64,
+        arm: [f64; ARM_DIM],
+        hand: [f64; HAND_DIM],
+    ) {
         let (arm0, hand0) = model.initial_targets();
-        self.base.inner_mut().reset();
-        self.base.inner_mut().inner_mut().inner_mut().reset();
+        self.base.inner_mut().reset_to([0.0; 2]);
+        self.base
+            .inner_mut()
+            .inner_mut()
+            .inner_mut()
+            .reset_to(t, [0.0; 2]);
         self.base.set_fallback([0.0; 2]);
-        self.arm.inner_mut().reset();
-        self.arm.inner_mut().inner_mut().inner_mut().reset();
+        self.arm.inner_mut().reset_to(arm);
+        self.arm
+            .inner_mut()
+            .inner_mut()
+            .inner_mut()
+            .reset_to(t, arm);
         self.arm.set_fallback(arm0);
         self.arm
             .inner_mut()
@@ -155,8 +172,12 @@ impl SafetyStacks {
             .inner_mut()
             .inner_mut()
             .set_hold(arm0);
-        self.hand.inner_mut().reset();
-        self.hand.inner_mut().inner_mut().inner_mut().reset();
+        self.hand.inner_mut().reset_to(hand);
+        self.hand
+            .inner_mut()
+            .inner_mut()
+            .inner_mut()
+            .reset_to(t, hand);
         self.hand.set_fallback(hand0);
         self.hand
             .inner_mut()

@@ -252,3 +252,48 @@ fn the_loop_gives_controllers_the_robots_measured_state() {
     cfg.control.table_top_m = Some(0.65);
     assert_eq!(probed(&cfg, &model).table_top, 0.65);
 }
+
+/// The robot's arm is measured at 0 rad while the controller asks for the arm's home (up to
+/// π away): the episode's first command moves from the measured joints by at most one
+/// period of the 100°/s limit, and the base from rest by one period of its acceleration
+/// limit (before, the first command of an episode passed unlimited).
+#[test]
+fn an_episode_starts_from_where_the_robot_is() {
+    let mut cfg = DeployConfig::default();
+    cfg.control.episode_timeout_s = 1.0;
+    cfg.low_pass.enabled = false;
+    let model = RobotModel::from_env_config(&EnvConfig::default()).unwrap();
+    let (home, _) = model.initial_targets();
+    let mut ctl = ScriptedBaseline::new(&model, Default::default());
+    let r = DeployLoop {
+        cfg: &cfg,
+        model: &model,
+        controller: &mut ctl,
+        guidance: &mut HeuristicGuidance,
+        record: true,
+    }
+    .run(dummy_robot())
+    .unwrap();
+    let (_, first) = r.sent_log[0];
+    let step = cfg.limits.arm_max_deg_s.to_radians() * cfg.control.period();
+    assert!(
+        home.iter().any(|h| h.abs() > 1.0),
+        "home {home:?} is far from 0"
+    );
+    for (i, a) in first.arm.iter().enumerate() {
+        assert!(
+            a.abs() <= step + 1e-9,
+            "joint {i}: {a} rad in the first tick (≤ {step})"
+        );
+    }
+    let dv = cfg.limits.v_f[1] / cfg.limits.time_to_max_speed_s * cfg.control.period();
+    assert!(
+        first.base[0].abs() <= dv + 1e-9,
+        "base {} m/s",
+        first.base[0]
+    );
+    // And it gets there at the limit's pace: after 10 ticks, 10 steps closer.
+    let (_, tenth) = r.sent_log[9];
+    let moved = (tenth.arm[0] - first.arm[0]).abs();
+    assert!(moved > 8.0 * step, "j1 moved {moved} rad in 9 ticks");
+}
