@@ -33,7 +33,7 @@ impl RobotModel {
     /// Compile the robot model (with a small box as the object; the robot's joints do not
     /// depend on it) and read its layout. Errors name the model.
     pub fn from_env_config(env: &EnvConfig) -> Result<Self> {
-        let obj = fastgrasp_sim::primitives::box_object("probe_box", [0.05, 0.05, 0.05], 0.1);
+        let obj = fastgrasp_sim::primitives::probe_object();
         let bank = Arc::new(
             ModelBank::for_robot(vec![obj], Default::default(), &env.robot).map_err(model_err)?,
         );

@@ -41,7 +41,7 @@ impl RobotState {
     /// a table whose top is at `cfg.scene`'s mean height until [`Self::set_table_top`]; the
     /// robot at home, base at the origin. Errors name the robot model.
     pub fn new(cfg: &EnvConfig) -> Result<Self> {
-        let probe = fastgrasp_sim::primitives::box_object("probe_box", [0.05, 0.05, 0.05], 0.1);
+        let probe = fastgrasp_sim::primitives::probe_object();
         let bank = ModelBank::for_robot(vec![probe], TableGeometry::default(), &cfg.robot)?;
         let scene = bank.scene(0)?;
         let data = MjData::new(Box::new(scene.model.clone()));

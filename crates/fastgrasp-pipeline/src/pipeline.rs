@@ -317,11 +317,7 @@ impl GraspPipeline {
             last_error: Mutex::new(None),
             name,
             reach: None,
-            reach_probe: fastgrasp_sim::primitives::box_object(
-                "reach_probe",
-                [0.05, 0.05, 0.05],
-                0.1,
-            ),
+            reach_probe: fastgrasp_sim::primitives::probe_object(),
             reach_sums: Default::default(),
         })
     }

@@ -50,6 +50,13 @@ pub fn cylinder_object(id: &str, d: f64, h: f64, mass_kg: f64) -> ObjectModel {
     }
 }
 
+/// A 5 cm, 100 g box for scenes whose object does not matter: the robot's kinematic model of
+/// a deployed loop, the reach check (which moves its object out of the way). One definition, so
+/// every such scene compiles the same robot and table.
+pub fn probe_object() -> ObjectModel {
+    box_object("probe_box", [0.05, 0.05, 0.05], 0.1)
+}
+
 /// The default primitive set used until (or instead of) the object library.
 pub fn default_primitives() -> Vec<ObjectModel> {
     vec![

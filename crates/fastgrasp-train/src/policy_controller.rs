@@ -68,11 +68,13 @@ impl PolicyFactory {
 /// One env's controller.
 struct PolicyController {
     policy: Arc<Policy>,
+    /// Its name in reports (`"policy"` in evaluation, `"policy:DIR"` deployed).
+    name: String,
 }
 
 impl Controller for PolicyController {
     fn name(&self) -> &str {
-        "policy"
+        &self.name
     }
     fn act(
         &mut self,
@@ -101,6 +103,7 @@ impl ControllerFactory for PolicyFactory {
     fn make(&self) -> Box<dyn Controller> {
         Box::new(PolicyController {
             policy: self.policy.clone(),
+            name: "policy".into(),
         })
     }
     fn obs_dim(&self) -> Option<usize> {
@@ -161,6 +164,7 @@ pub fn deployed_controller(
     }
     let inner = Box::new(PolicyController {
         policy: Arc::new(policy),
+        name,
     });
     let Some(env) = modifiers else {
         if demonstrator_only {
@@ -172,7 +176,7 @@ pub fn deployed_controller(
             });
         }
         return Ok(DeployedPolicy {
-            controller: Box::new(Named { name, inner }),
+            controller: inner,
             demonstrator: None,
             notes: Vec::new(),
         });
@@ -198,15 +202,13 @@ pub fn deployed_controller(
     }
     fastgrasp_eval::priors::register();
     let demonstrator = fastgrasp_env::prior::make(&demo, &params).map_err(TrainError::EnvConfig)?;
-    let controller = fastgrasp_env::ModifiedDemonstrator::new(
-        Box::new(Named { name, inner }),
-        demonstrator,
-        env,
-    )
-    .map_err(|e| TrainError::Checkpoint {
-        path: dir.to_path_buf(),
-        msg: e.to_string(),
-    })?;
+    let controller =
+        fastgrasp_env::ModifiedDemonstrator::new(inner, demonstrator, env).map_err(|e| {
+            TrainError::Checkpoint {
+                path: dir.to_path_buf(),
+                msg: e.to_string(),
+            }
+        })?;
     let controller = if demonstrator_only {
         controller.demonstrator_only()
     } else {
@@ -217,29 +219,4 @@ pub fn deployed_controller(
         demonstrator: Some(demo),
         notes,
     })
-}
-
-/// A controller under another name (reports name the checkpoint).
-struct Named {
-    name: String,
-    inner: Box<dyn Controller>,
-}
-
-impl Controller for Named {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn reset(
-        &mut self,
-        ctx: &fastgrasp_env::EpisodeContext<'_>,
-    ) -> std::result::Result<(), ControlError> {
-        self.inner.reset(ctx)
-    }
-    fn act(
-        &mut self,
-        obs: &[f32],
-        state: Option<&StateView<'_>>,
-    ) -> std::result::Result<[f32; ACT_DIM], ControlError> {
-        self.inner.act(obs, state)
-    }
 }

@@ -163,7 +163,7 @@ fn reach(a: ReachArgs) -> anyhow::Result<Output> {
     if !table_top.is_finite() {
         bail!("--table-top must be finite");
     }
-    let obj = fastgrasp_sim::primitives::box_object("reach_probe", [0.05; 3], 0.1);
+    let obj = fastgrasp_sim::primitives::probe_object();
     let bank = ModelBank::for_robot(vec![obj], Default::default(), &cfg.robot)?;
     let scene = bank.scene(0)?;
     let mut reacher = Reacher::new(&scene, &cfg, table_top, params)?;
