@@ -2,6 +2,8 @@
 //! settings), run through the harness and rendered beside the paper's figures — labelled as
 //! different simulators (paper: Isaac Sim; here: MuJoCo 3.17).
 
+use std::path::{Path, PathBuf};
+
 use serde::{Deserialize, Serialize};
 
 use crate::report::{GroupResult, Report};
@@ -12,13 +14,165 @@ use crate::report::{GroupResult, Report};
 pub struct TablesConfig {
     pub table1: Table1Config,
     pub table2: Table2Config,
+    /// The shared training budget of the rows that name a `preset` (`fastgrasp tables train`).
+    pub train: TablesTrainConfig,
+}
+
+/// `[train]`: every learned row that names a `preset` is trained with the same budget
+/// (issue 24 item 4: "each trained with the same recipe and budget") by `fastgrasp tables
+/// train`, into `<runs>/<preset stem>`, and its checkpoint at `iterations` is copied to
+/// `<shipped>/<preset stem>` (weights and normalisers, no optimiser state), which the table
+/// runners read.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TablesTrainConfig {
+    /// Run folders (resumable; not shipped).
+    pub runs: PathBuf,
+    /// Shipped folders, one per preset: `checkpoints/iter_<iterations>`, `preset.toml`,
+    /// `metrics.csv`, `reward_curve.png`, `summary.json`.
+    pub shipped: PathBuf,
+    /// PPO iterations of every row (each = the preset's `num_envs` × `num_steps` env steps).
+    pub iterations: usize,
+    /// Env worker threads of each run (results depend on the seed, not on this).
+    pub threads: usize,
+}
+
+impl Default for TablesTrainConfig {
+    fn default() -> Self {
+        TablesTrainConfig {
+            runs: "runs/tables".into(),
+            shipped: "models/tables".into(),
+            iterations: 50,
+            threads: 2,
+        }
+    }
+}
+
+impl TablesTrainConfig {
+    /// The folder name of a preset: its file stem (`configs/train/wo-gdc.toml` → `wo-gdc`).
+    pub fn stem(preset: &Path) -> fastgrasp_core::Result<String> {
+        preset
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .filter(|s| !s.is_empty())
+            .map(str::to_string)
+            .ok_or_else(|| {
+                fastgrasp_core::Error::Other(format!(
+                    "tables config: preset `{}` has no file name; name a TOML file such as \
+                     configs/train/wo-gdc.toml",
+                    preset.display()
+                ))
+            })
+    }
+
+    /// The shipped folder a preset's row reads.
+    pub fn shipped_dir(&self, preset: &Path) -> fastgrasp_core::Result<PathBuf> {
+        Ok(self.shipped.join(Self::stem(preset)?))
+    }
+
+    /// The run folder a preset trains in.
+    pub fn run_dir(&self, preset: &Path) -> fastgrasp_core::Result<PathBuf> {
+        Ok(self.runs.join(Self::stem(preset)?))
+    }
+
+    /// The checkpoint folder name at the budget (`iter_000050`).
+    pub fn checkpoint_name(&self) -> String {
+        format!("iter_{:06}", self.iterations)
+    }
 }
 
 impl TablesConfig {
-    /// Parse TOML (every key optional).
+    /// Parse TOML (every key optional) and check the rows.
     pub fn from_toml_str(s: &str) -> fastgrasp_core::Result<Self> {
-        toml::from_str(s)
-            .map_err(|e| fastgrasp_core::Error::Other(format!("invalid tables config: {e}")))
+        let c: TablesConfig = toml::from_str(s)
+            .map_err(|e| fastgrasp_core::Error::Other(format!("invalid tables config: {e}")))?;
+        c.validate()?;
+        Ok(c)
+    }
+
+    fn validate(&self) -> fastgrasp_core::Result<()> {
+        let bad = |m: String| Err(fastgrasp_core::Error::Other(format!("tables config: {m}")));
+        if self.train.iterations == 0 {
+            return bad(
+                "[train] iterations must be ≥ 1 (the shared PPO budget of every row)".into(),
+            );
+        }
+        for r in &self.table1.rows {
+            if r.ckpt.is_some() && r.preset.is_some() {
+                return bad(format!(
+                    "row `{}` names both `ckpt` and `preset`; keep one (`preset` = trained by \
+                     `fastgrasp tables train` with the shared budget)",
+                    r.method
+                ));
+            }
+        }
+        for r in &self.table2.rows {
+            match (&r.ckpt, &r.preset) {
+                (Some(_), Some(_)) => {
+                    return bad(format!(
+                        "row `{}` names both `ckpt` and `preset`; keep one",
+                        r.label
+                    ));
+                }
+                (None, None) => {
+                    return bad(format!(
+                        "row `{}` names neither `ckpt` nor `preset`; an ablation is a trained policy",
+                        r.label
+                    ));
+                }
+                _ => {}
+            }
+        }
+        // Two presets may not share a folder name.
+        let mut seen: std::collections::BTreeMap<String, &Path> = Default::default();
+        for p in self.presets() {
+            let stem = TablesTrainConfig::stem(p)?;
+            if let Some(q) = seen.insert(stem.clone(), p)
+                && q != p
+            {
+                return bad(format!(
+                    "presets `{}` and `{}` share the folder name `{stem}`; rename one",
+                    q.display(),
+                    p.display()
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The presets of the learned rows, in order (Table I's rows, then Table II's), each once.
+    pub fn presets(&self) -> Vec<&Path> {
+        let mut out: Vec<&Path> = Vec::new();
+        let all = self
+            .table1
+            .rows
+            .iter()
+            .filter_map(|r| r.preset.as_deref())
+            .chain(self.table2.rows.iter().filter_map(|r| r.preset.as_deref()));
+        for p in all {
+            if !out.contains(&p) {
+                out.push(p);
+            }
+        }
+        out
+    }
+
+    /// The checkpoint folder a row reads: its `ckpt`, or its preset's shipped folder.
+    pub fn row_checkpoint(
+        &self,
+        ckpt: Option<&Path>,
+        preset: Option<&Path>,
+    ) -> fastgrasp_core::Result<Option<PathBuf>> {
+        match (ckpt, preset) {
+            (Some(c), _) => Ok(Some(c.to_path_buf())),
+            (None, Some(p)) => Ok(Some(
+                self.train
+                    .shipped_dir(p)?
+                    .join("checkpoints")
+                    .join(self.train.checkpoint_name()),
+            )),
+            (None, None) => Ok(None),
+        }
     }
 }
 
@@ -51,6 +205,7 @@ impl Default for Table1Config {
                 method: "Burgess et al.".into(),
                 controller: "burgess".into(),
                 ckpt: None,
+                preset: None,
                 paper: Some("burgess".into()),
             }],
         }
@@ -70,6 +225,10 @@ pub struct Table1Row {
     /// env config and the grasp pipeline. A missing folder skips the row ("not trained").
     #[serde(default)]
     pub ckpt: Option<std::path::PathBuf>,
+    /// A training preset instead of `ckpt`: the row reads its checkpoint at the shared budget
+    /// (`[train]`), trained by `fastgrasp tables train`.
+    #[serde(default)]
+    pub preset: Option<std::path::PathBuf>,
     /// Key of the paper's row to print beside it (`burgess`, `os`, `ts_fs`, `ours`).
     pub paper: Option<String>,
 }
@@ -216,7 +375,11 @@ pub struct Table2Row {
     /// Row label (`w/o R_radius`, ...).
     pub label: String,
     /// The ablation's checkpoint or run folder; a missing folder is reported as not trained.
-    pub ckpt: std::path::PathBuf,
+    #[serde(default)]
+    pub ckpt: Option<std::path::PathBuf>,
+    /// A training preset instead of `ckpt` (as in Table I).
+    #[serde(default)]
+    pub preset: Option<std::path::PathBuf>,
     /// Key of the paper's column ([`PAPER_TABLE2`]).
     pub paper: Option<String>,
 }
@@ -326,7 +489,7 @@ pub const PAPER_TABLE2: [(&str, &str, [PaperCell; 3]); 15] = [
 
 /// Render Table II: per row our figures with Wilson intervals (or "not trained") and, under
 /// them, the paper's. `runs[i] = (row, report if the ablation's checkpoint exists)`.
-pub fn table2_with_paper(runs: &[(Table2Row, Option<Report>)]) -> String {
+pub fn table2_with_paper(runs: &[(Table2Row, PathBuf, Option<Report>)]) -> String {
     let mut s = String::from(
         "Ablations: S.R. (%) and, in parentheses, HO.D. (cm) on held-out objects, full cloud. \
          **ours** = this project (MuJoCo 3.17, procedural objects); **paper** = FastGrasp Table II \
@@ -334,7 +497,7 @@ pub fn table2_with_paper(runs: &[(Table2Row, Option<Report>)]) -> String {
     );
     s += "| w/o | source | Easy | Hard | Average | 95 % S.R. (average) | trials/object |\n";
     s += "|---|---|---|---|---|---|---|\n";
-    for (row, rep) in runs {
+    for (row, ckpt, rep) in runs {
         match rep {
             Some(r) => {
                 s += &format!(
@@ -352,7 +515,7 @@ pub fn table2_with_paper(runs: &[(Table2Row, Option<Report>)]) -> String {
                 s += &format!(
                     "| {} | ours | not trained (`{}` missing) | | | | |\n",
                     row.label,
-                    row.ckpt.display()
+                    ckpt.display()
                 );
             }
         }
@@ -397,8 +560,49 @@ mod tests {
     fn the_shipped_tables_config_parses_and_names_every_paper_column() {
         let text = include_str!("../../../configs/tables.toml");
         let c = TablesConfig::from_toml_str(text).unwrap();
-        // The paper's four methods, plus ours trained on partial clouds.
-        assert_eq!(c.table1.rows.len(), 5);
+        // The paper's four methods, ours trained on partial clouds, and the shipped policy.
+        assert_eq!(c.table1.rows.len(), 6);
+        // Every learned row of the paper's tables is trained with the shared budget: a preset
+        // that exists, never a hand-picked checkpoint (the shipped policy's row is extra).
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        for r in &c.table1.rows {
+            match (&r.preset, &r.ckpt) {
+                (Some(p), None) => assert!(root.join(p).is_file(), "{}", p.display()),
+                (None, Some(ck)) => assert!(
+                    r.paper.is_none() && root.join(ck).is_dir(),
+                    "`{}`: a checkpoint row is beside the paper's rows, not one of them",
+                    r.method
+                ),
+                (None, None) => assert!(!r.controller.is_empty(), "{}", r.method),
+                _ => unreachable!("validated"),
+            }
+        }
+        for r in &c.table2.rows {
+            let p = r
+                .preset
+                .as_ref()
+                .unwrap_or_else(|| panic!("`{}` has no preset", r.label));
+            assert!(root.join(p).is_file(), "{}", p.display());
+        }
+        // Ours is one run shared by both tables.
+        let ours1 = c
+            .table1
+            .rows
+            .iter()
+            .find(|r| r.paper.as_deref() == Some("ours"))
+            .unwrap();
+        let ours2 = c
+            .table2
+            .rows
+            .iter()
+            .find(|r| r.paper.as_deref() == Some("ours"))
+            .unwrap();
+        assert_eq!(ours1.preset, ours2.preset);
+        assert_eq!(
+            c.presets().len(),
+            3 + 15,
+            "OS, TS+FS, ours-partial and Table II's 15"
+        );
         let keys: Vec<&str> = c
             .table2
             .rows
@@ -421,11 +625,44 @@ mod tests {
         assert!((avg - t.2[2].0).abs() < 0.01, "{avg}");
         let row = Table2Row {
             label: "w/o Tactile_obs".into(),
-            ckpt: "runs/none".into(),
+            ckpt: Some("runs/none".into()),
+            preset: None,
             paper: Some("tactile_obs".into()),
         };
-        let md = table2_with_paper(&[(row, None)]);
+        let md = table2_with_paper(&[(row, "runs/none".into(), None)]);
         assert!(md.contains("not trained (`runs/none` missing)"), "{md}");
         assert!(md.contains("43.33 (2.62)"), "{md}");
+    }
+
+    #[test]
+    fn rows_resolve_to_the_budget_checkpoint_and_bad_rows_are_refused() {
+        let c = TablesConfig::from_toml_str(
+            "[train]\niterations = 40\nshipped = \"m/t\"\n[[table2.rows]]\nlabel = \"w/o GDC\"\n\
+             preset = \"configs/train/wo-gdc.toml\"\n",
+        )
+        .unwrap();
+        let r = &c.table2.rows[0];
+        assert_eq!(
+            c.row_checkpoint(r.ckpt.as_deref(), r.preset.as_deref())
+                .unwrap(),
+            Some(PathBuf::from("m/t/wo-gdc/checkpoints/iter_000040"))
+        );
+        assert_eq!(c.presets(), vec![Path::new("configs/train/wo-gdc.toml")]);
+        for (toml, needle) in [
+            ("[[table2.rows]]\nlabel = \"x\"\n", "neither"),
+            (
+                "[[table2.rows]]\nlabel = \"x\"\nckpt = \"a\"\npreset = \"b.toml\"\n",
+                "both",
+            ),
+            ("[train]\niterations = 0\n", "iterations"),
+            (
+                "[[table2.rows]]\nlabel = \"x\"\npreset = \"a/p.toml\"\n\
+                 [[table2.rows]]\nlabel = \"y\"\npreset = \"b/p.toml\"\n",
+                "share the folder name `p`",
+            ),
+        ] {
+            let e = TablesConfig::from_toml_str(toml).unwrap_err().to_string();
+            assert!(e.contains(needle), "{toml}: {e}");
+        }
     }
 }

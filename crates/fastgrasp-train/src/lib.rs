@@ -4,6 +4,7 @@
 //! evaluation harness (`learned::{preset_of, learned_setup}`: its preset, guidance and
 //! evaluation env).
 
+pub mod budget;
 pub mod error;
 pub mod learned;
 pub mod policy_controller;

@@ -1156,7 +1156,26 @@ fn hand_quality_reach_tables_and_demo_inputs_are_refused() {
     );
     let cut = q("cut.json", r#"{"points": [[0,0,"#);
     refused(&["quality", "--input", &cut], &["cut.json", "quality JSON"]);
-    refused(&["tables", "table9"], &["table9", "table1 or table2"]);
+    refused(
+        &["tables", "table9"],
+        &["table9", "train, table1 or table2"],
+    );
+    refused(
+        &["tables", "train", "--only", "wo-r-nothing"],
+        &["wo-r-nothing", "wo-gdc-gwc"],
+    );
+    refused(
+        &["tables", "table2", "--only", "wo-gdc"],
+        &["--only", "tables train"],
+    );
+    let both = q(
+        "both.toml",
+        "[[table2.rows]]\nlabel = \"w/o GDC\"\nckpt = \"a\"\npreset = \"b.toml\"\n",
+    );
+    refused(
+        &["tables", "train", "--config", &both],
+        &["both.toml", "both `ckpt` and `preset`"],
+    );
     let bad_tables = q("tables.toml", "bogus = 1\n");
     refused(
         &[

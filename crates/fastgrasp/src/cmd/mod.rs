@@ -13,6 +13,7 @@ pub mod record;
 pub mod sim;
 pub mod synth;
 pub mod tables;
+pub mod tables_train;
 pub mod train;
 
 /// The one overwrite rule of every command (README "Existing outputs"): a command never

@@ -1,6 +1,7 @@
-//! `fastgrasp tables table1|table2 --config configs/tables.toml`: run every variant of a paper
-//! table through the evaluation harness (resumable in `--out`) and render the paper-shaped
-//! table with our figures beside the paper's, labelled as different simulators.
+//! `fastgrasp tables train|table1|table2 --config configs/tables.toml`: train every learned
+//! row with the shared budget (`train`, resumable), run every variant of a paper table through
+//! the evaluation harness (resumable in `--out`) and render the paper-shaped table with our
+//! figures beside the paper's, labelled as different simulators.
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -22,8 +23,12 @@ pub const SHIPPED: &str = include_str!("../../../../configs/tables.toml");
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// table1 (methods × full/partial cloud) | table2 (ablations).
+    /// train (every learned row at the shared budget) | table1 (methods × full/partial
+    /// cloud) | table2 (ablations).
     pub table: String,
+    /// With `train`: only these presets (file stems, comma-separated, e.g. `fastgrasp,wo-gdc`).
+    #[arg(long, value_delimiter = ',')]
+    pub only: Vec<String>,
     /// Tables TOML (default: built-in = configs/tables.toml).
     #[arg(long)]
     pub config: Option<PathBuf>,
@@ -38,6 +43,9 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<Output> {
+    if !a.only.is_empty() && a.table != "train" {
+        anyhow::bail!("--only selects presets to train: use it with `tables train`");
+    }
     let cfg: TablesConfig = match &a.config {
         Some(p) => {
             let s = std::fs::read_to_string(p)
@@ -51,7 +59,8 @@ pub fn run(a: Args) -> anyhow::Result<Output> {
     match a.table.as_str() {
         "table1" => table1(&cfg, &a),
         "table2" => table2(&cfg, &a),
-        other => anyhow::bail!("unknown table `{other}`: use table1 or table2"),
+        "train" => super::tables_train::run(&cfg, &a),
+        other => anyhow::bail!("unknown table `{other}`: use train, table1 or table2"),
     }
 }
 
@@ -91,7 +100,8 @@ fn table1(cfg: &TablesConfig, a: &Args) -> anyhow::Result<Output> {
     let mut runs = Vec::new();
     let mut rows_json = Vec::new();
     for row in &c.rows {
-        if let Some(ck) = &row.ckpt
+        let ckpt = cfg.row_checkpoint(row.ckpt.as_deref(), row.preset.as_deref())?;
+        if let Some(ck) = &ckpt
             && !ck.exists()
         {
             eprintln!(
@@ -104,7 +114,7 @@ fn table1(cfg: &TablesConfig, a: &Args) -> anyhow::Result<Output> {
         }
         let mut reports = Vec::new();
         for pc in [CloudKind::Full, CloudKind::Partial] {
-            let (factory, guidance, trained_env): super::eval::Setup = match &row.ckpt {
+            let (factory, guidance, trained_env): super::eval::Setup = match &ckpt {
                 Some(ck) => super::eval::learned_setup(ck, None, pc, a.threads)?,
                 None => (
                     super::eval::factory_by_name(&row.controller, None, None)?,
@@ -124,7 +134,7 @@ fn table1(cfg: &TablesConfig, a: &Args) -> anyhow::Result<Output> {
                 threads: a.threads,
                 checkpoint_every: 32,
             };
-            let key = match &row.ckpt {
+            let key = match &ckpt {
                 Some(_) => slug(&row.method),
                 None => row.controller.clone(),
             };
@@ -172,14 +182,17 @@ fn table2(cfg: &TablesConfig, a: &Args) -> anyhow::Result<Output> {
     let mut runs = Vec::new();
     let mut rows_json = Vec::new();
     for row in &c.rows {
-        if !row.ckpt.exists() {
-            eprintln!("{}: {} is not trained yet", row.label, row.ckpt.display());
-            rows_json.push(json!({"label": row.label, "skipped": "not trained", "ckpt": row.ckpt}));
-            runs.push((row.clone(), None));
+        let ckpt = cfg
+            .row_checkpoint(row.ckpt.as_deref(), row.preset.as_deref())?
+            .expect("validated: a Table II row names a ckpt or a preset");
+        if !ckpt.exists() {
+            eprintln!("{}: {} is not trained yet", row.label, ckpt.display());
+            rows_json.push(json!({"label": row.label, "skipped": "not trained", "ckpt": ckpt}));
+            runs.push((row.clone(), ckpt, None));
             continue;
         }
         let (factory, guidance, trained_env) =
-            super::eval::learned_setup(&row.ckpt, None, CloudKind::Full, a.threads)?;
+            super::eval::learned_setup(&ckpt, None, CloudKind::Full, a.threads)?;
         let spec = EvalSpec {
             env_config: trained_env.unwrap_or_default(),
             objects: objects.clone(),
@@ -205,8 +218,8 @@ fn table2(cfg: &TablesConfig, a: &Args) -> anyhow::Result<Output> {
         pb.finish_and_clear();
         let rep = report_of(&res.file.header, &res.file.trials);
         super::eval::write_tables(&dir, &rep)?;
-        rows_json.push(json!({"label": row.label, "report": rep.summary_json()}));
-        runs.push((row.clone(), Some(rep)));
+        rows_json.push(json!({"label": row.label, "ckpt": ckpt, "report": rep.summary_json()}));
+        runs.push((row.clone(), ckpt, Some(rep)));
     }
     let md = table2_with_paper(&runs);
     let path = a.out.join("table2.md");
