@@ -1,5 +1,5 @@
 //! The shipped `configs/tables.toml` parses into the table runner's config and names only
-//! controllers (or learned-policy checkpoints) and paper rows that exist.
+//! controllers (or training presets, or learned-policy checkpoints) and paper rows that exist.
 
 use fastgrasp_eval::table_runner::{PAPER_TABLE1, TablesConfig};
 
@@ -15,8 +15,10 @@ fn shipped_tables_config_parses_and_names_known_rows() {
     );
     for r in &cfg.table1.rows {
         assert!(
-            r.ckpt.is_some() || ["burgess", "zero", "random"].contains(&r.controller.as_str()),
-            "row {}: neither a checkpoint nor a known controller ({})",
+            r.ckpt.is_some()
+                || r.preset.is_some()
+                || ["burgess", "zero", "random"].contains(&r.controller.as_str()),
+            "row {}: neither a preset, a checkpoint nor a known controller ({})",
             r.method,
             r.controller
         );
