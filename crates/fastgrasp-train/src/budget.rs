@@ -81,17 +81,14 @@ pub fn budget_preset(path: &Path, cfg: &TablesTrainConfig) -> anyhow::Result<Tra
     Ok(p)
 }
 
-/// Refuse to continue a run trained with another preset than `preset` (compared with the
-/// threads and progress switches set alike).
+/// Refuse to continue a run trained with another preset than `preset` (its `preset.toml` read
+/// as [`budget_preset`] reads a preset file, so threads and progress do not count).
 fn check_same_preset(
     run: &Path,
     preset: &TrainPreset,
     cfg: &TablesTrainConfig,
 ) -> anyhow::Result<()> {
-    let own = run.join("preset.toml");
-    let mut theirs = TrainPreset::load(&own).map_err(anyhow::Error::msg)?;
-    theirs.run.threads = cfg.threads;
-    theirs.ppo.runner.progress = true;
+    let theirs = budget_preset(&run.join("preset.toml"), cfg)?;
     if theirs.to_toml_string() != preset.to_toml_string() {
         anyhow::bail!(
             "{} was trained with another preset than `{}` (its preset.toml differs); move the run \
@@ -189,7 +186,9 @@ pub fn ship(run: &Path, shipped: &Path, iteration: usize) -> anyhow::Result<()> 
     }
     let name = format!("iter_{iteration:06}");
     let src = run.join("checkpoints").join(&name);
-    let tmp = shipped.with_extension("tmp");
+    let mut tmp_name = shipped.file_name().unwrap_or_default().to_os_string();
+    tmp_name.push(".tmp");
+    let tmp = shipped.with_file_name(tmp_name);
     if tmp.exists() {
         std::fs::remove_dir_all(&tmp)?;
     }
